@@ -1,0 +1,136 @@
+//! Errors: one type for every stage, each with where in the file the trouble is and what to do.
+
+use std::fmt;
+
+/// What kind of failure; it decides the exit code.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ErrorKind {
+    /// The text is not JSON (line and column given).
+    Json,
+    /// JSON, but not a problem file: a missing, unknown or mistyped field.
+    Format,
+    /// A name that is not defined, a duplicate, a value out of bounds (zero length, NaN…).
+    Invalid,
+    /// An expression that does not parse or is undefined at the parameters.
+    Expression,
+    /// The file exceeds a limit (size, bodies, joints).
+    Limit,
+    /// The counts do not fit: degrees of freedom, coordinates and unknowns.
+    IllPosed,
+    /// The mechanism cannot be assembled at the given coordinates.
+    Assembly,
+    /// The configuration is singular (toggle, dead centre) or the coordinates do not
+    /// parametrize the mechanism here.
+    Singular,
+    /// Newton's method did not converge.
+    NoConvergence,
+    /// The equilibrium as posed does not exist (e.g. a tether would have to push).
+    NoEquilibrium,
+    /// The Newton–Euler cross-check disagrees with virtual work.
+    CrossCheck,
+}
+
+impl ErrorKind {
+    /// The CLI's exit code: 2 for bad input, 1 when there is no equilibrium or no convergence,
+    /// 3 when the cross-check fails.
+    pub fn exit_code(self) -> u8 {
+        match self {
+            ErrorKind::Json
+            | ErrorKind::Format
+            | ErrorKind::Invalid
+            | ErrorKind::Expression
+            | ErrorKind::Limit
+            | ErrorKind::IllPosed
+            | ErrorKind::Assembly => 2,
+            ErrorKind::Singular | ErrorKind::NoConvergence | ErrorKind::NoEquilibrium => 1,
+            ErrorKind::CrossCheck => 3,
+        }
+    }
+}
+
+/// An error with its place in the file (a JSON path such as `joints[2].points[1]`), a message,
+/// and hints that say what to do. `more` holds further errors found in the same pass.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Error {
+    /// What kind of failure.
+    pub kind: ErrorKind,
+    /// Where: a JSON path, or `line L, column C`; empty when the trouble is the whole problem.
+    pub path: String,
+    /// What is wrong, lowercase, no trailing period.
+    pub message: String,
+    /// What to do about it.
+    pub hints: Vec<String>,
+    /// Further errors found in the same pass.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub more: Vec<Error>,
+}
+
+impl Error {
+    /// A new error.
+    pub fn new(kind: ErrorKind, path: impl Into<String>, message: impl Into<String>) -> Self {
+        Error {
+            kind,
+            path: path.into(),
+            message: message.into(),
+            hints: Vec::new(),
+            more: Vec::new(),
+        }
+    }
+
+    /// Adds a hint.
+    pub fn hint(mut self, hint: impl Into<String>) -> Self {
+        self.hints.push(hint.into());
+        self
+    }
+
+    /// Bundles several errors (the first leads). `None` when `errors` is empty.
+    pub fn bundle(mut errors: Vec<Error>) -> Option<Error> {
+        if errors.is_empty() {
+            return None;
+        }
+        let mut first = errors.remove(0);
+        first.more.extend(errors);
+        Some(first)
+    }
+
+    /// The CLI's exit code.
+    pub fn exit_code(&self) -> u8 {
+        self.kind.exit_code()
+    }
+
+    fn write_one(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.path.is_empty() {
+            write!(f, "error: {}", self.message)?;
+        } else {
+            write!(f, "error: {}: {}", self.path, self.message)?;
+        }
+        for h in &self.hints {
+            write!(f, "\nhint: {h}")?;
+        }
+        Ok(())
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.write_one(f)?;
+        for e in &self.more {
+            writeln!(f)?;
+            e.write_one(f)?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for Error {}
+
+/// Lists names for a hint: `"OB", "BC", "cart"`.
+pub fn quoted_list<'a>(names: impl IntoIterator<Item = &'a str>) -> String {
+    let v: Vec<String> = names.into_iter().map(|n| format!("\"{n}\"")).collect();
+    if v.is_empty() {
+        "(none)".to_string()
+    } else {
+        v.join(", ")
+    }
+}

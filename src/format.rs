@@ -1,0 +1,473 @@
+//! The problem file format: serde types only, as written in JSON.
+//!
+//! Nothing here is validated beyond its shape; [`crate::model::Model`] resolves names, parses
+//! expressions and checks values, reporting each trouble with its JSON path.
+//! `virtwork schema` prints the JSON Schema of [`ProblemFile`].
+
+use indexmap::IndexMap;
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+/// A number, or an expression over the file's parameters (`"l/2"`, `"30 deg"`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(untagged)]
+pub enum Value {
+    /// A plain number.
+    Number(f64),
+    /// An expression: numbers, parameter names, `+ - * / ^`, parentheses, functions
+    /// (sin cos tan cot sec csc asin acos atan atan2 sqrt exp ln abs), `pi` and a `deg` suffix.
+    Expr(String),
+}
+
+impl From<f64> for Value {
+    fn from(v: f64) -> Self {
+        Value::Number(v)
+    }
+}
+
+impl From<&str> for Value {
+    fn from(v: &str) -> Self {
+        Value::Expr(v.to_string())
+    }
+}
+
+/// A 2-vector `[x, y]` of numbers or expressions.
+pub type Vec2 = [Value; 2];
+
+/// A whole problem file.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ProblemFile {
+    /// The URL of this schema (editors use it); ignored by the solver.
+    #[serde(rename = "$schema", default, skip_serializing_if = "Option::is_none")]
+    pub schema: Option<String>,
+    /// A short title, shown at the top of the report.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub title: Option<String>,
+    /// What the problem is, in words.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    /// Named parameters: a number, an expression over earlier parameters, or an object with a
+    /// `value` and a `range` [lo, hi] used to draw random instances.
+    #[serde(default)]
+    pub parameters: IndexMap<String, Parameter>,
+    /// The rigid bodies (ground is implicit and is named `ground`).
+    pub bodies: Vec<Body>,
+    /// The joints between bodies and ground.
+    #[serde(default)]
+    pub joints: Vec<Joint>,
+    /// The applied loads.
+    #[serde(default)]
+    pub loads: Vec<Load>,
+    /// The generalized coordinates, one per degree of freedom.
+    pub coordinates: Vec<Coordinate>,
+    /// Names of the load magnitudes and coordinates to find.
+    #[serde(default)]
+    pub unknowns: Vec<String>,
+    /// Solver settings.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settings: Option<Settings>,
+}
+
+/// A parameter: a value alone, or with a range.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(untagged)]
+pub enum Parameter {
+    /// A number or an expression over earlier parameters.
+    Value(Value),
+    /// A value with a range and a description.
+    Full(ParameterSpec),
+}
+
+/// A parameter with its range.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ParameterSpec {
+    /// The value.
+    pub value: Value,
+    /// [lo, hi]: the interval random instances are drawn from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub range: Option<Vec2>,
+    /// What the parameter is, with its unit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+}
+
+impl Parameter {
+    /// The value, whatever the form.
+    pub fn value(&self) -> &Value {
+        match self {
+            Parameter::Value(v) => v,
+            Parameter::Full(s) => &s.value,
+        }
+    }
+}
+
+/// A point given in a body's own frame: `[x, y]`, or the name of one of its points.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(untagged)]
+pub enum LocalPoint {
+    /// Local coordinates.
+    Coords(Vec2),
+    /// A named point of the same body (`"end"`, `"center"`, or one of `points`).
+    Name(String),
+}
+
+/// A starting guess for a body's pose; it picks the assembly branch where a loop closes.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PoseGuess {
+    /// x of the body's origin (a bar's start).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub x: Option<Value>,
+    /// y of the body's origin.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub y: Option<Value>,
+    /// Angle of the body's local x axis from +x, counter-clockwise, in radians (`"30 deg"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub angle: Option<Value>,
+}
+
+/// A rigid body.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Body {
+    /// A straight bar. Its local x axis runs from `start` (the origin) to `end` = [length, 0];
+    /// `center` is the midpoint. Its mass, if any, sits at `mass_center` (default `center`).
+    Bar {
+        /// Unique name.
+        name: String,
+        /// Length (positive).
+        length: Value,
+        /// More named points, in the bar's frame.
+        #[serde(default)]
+        points: IndexMap<String, Vec2>,
+        /// Mass (acted on by a `gravity` load).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        mass: Option<Value>,
+        /// Where the mass sits: local [x, y] or a point name.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        mass_center: Option<LocalPoint>,
+        /// Starting guess for the pose.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        guess: Option<PoseGuess>,
+    },
+    /// A block: a cart, a slider, any rigid body given by its points. Its origin is the point
+    /// named `origin`.
+    Block {
+        /// Unique name.
+        name: String,
+        /// Named points, in the block's frame.
+        #[serde(default)]
+        points: IndexMap<String, Vec2>,
+        /// Mass (acted on by a `gravity` load).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        mass: Option<Value>,
+        /// Where the mass sits (default `origin`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        mass_center: Option<LocalPoint>,
+        /// Starting guess for the pose.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        guess: Option<PoseGuess>,
+    },
+    /// A point mass: two degrees of freedom, no rotation, one point (`origin`).
+    Particle {
+        /// Unique name.
+        name: String,
+        /// Mass (acted on by a `gravity` load).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        mass: Option<Value>,
+        /// Starting guess for the position.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        guess: Option<PoseGuess>,
+    },
+}
+
+impl Body {
+    /// The body's name.
+    pub fn name(&self) -> &str {
+        match self {
+            Body::Bar { name, .. } | Body::Block { name, .. } | Body::Particle { name, .. } => name,
+        }
+    }
+}
+
+/// A point of a mechanism: `"body.point"` (`"body"` alone is its origin, a bar's start), or a
+/// fixed ground point `[x, y]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(untagged)]
+pub enum PointRef {
+    /// `"body.point"` or `"body"`.
+    Named(String),
+    /// A ground point.
+    Ground(Vec2),
+}
+
+/// A joint: a constraint between bodies or to ground. Each locked direction is one reaction
+/// component, reported under the joint's name.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Joint {
+    /// A body point pinned to a fixed ground point (a revolute joint to ground, a hinge).
+    Pivot {
+        /// Name (reactions are reported by it).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// The body point.
+        point: String,
+        /// The ground point [x, y].
+        at: Vec2,
+    },
+    /// Two bodies' points pinned together (a revolute joint, a hinge).
+    Pin {
+        /// Name.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// The two body points.
+        points: [String; 2],
+    },
+    /// A body point that slides along a fixed line (a prismatic joint, a track); with
+    /// `rotation: false` the body also keeps its angle (a cart on rails).
+    Slider {
+        /// Name.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// The body point.
+        point: String,
+        /// A ground point on the line (default [0, 0]).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        through: Option<Vec2>,
+        /// The line's direction (default [1, 0]).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        direction: Option<Vec2>,
+        /// Whether the body may rotate (default true). False locks its angle at `angle`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        rotation: Option<bool>,
+        /// The locked angle of the body when `rotation` is false (default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        angle: Option<Value>,
+    },
+    /// A rigid massless link of fixed length between two points (a two-force member, a rod).
+    Link {
+        /// Name.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// The two points (body points or ground [x, y]).
+        points: [PointRef; 2],
+        /// The length (positive).
+        length: Value,
+    },
+    /// A body point on the curve y = f(x), frictionless (a bead on a wire, a cam follower).
+    Curve {
+        /// Name.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// The body point.
+        point: String,
+        /// f(x): an expression in `x` and the parameters, e.g. `"c*x^2"`.
+        y: String,
+    },
+}
+
+/// An applied load.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Load {
+    /// A force at a point: `vector` [Fx, Fy], or `magnitude` along `direction` (which need not
+    /// be a unit vector). A force whose magnitude is unknown needs a `direction`.
+    Force {
+        /// Name (used in `unknowns` and the report).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// The body point it acts at.
+        point: String,
+        /// The force vector.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        vector: Option<Vec2>,
+        /// The direction of the force.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        direction: Option<Vec2>,
+        /// The magnitude along `direction`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        magnitude: Option<Value>,
+    },
+    /// A couple (a pure moment, counter-clockwise positive) on a body.
+    Couple {
+        /// Name.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// The body.
+        body: String,
+        /// The moment.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        moment: Option<Value>,
+    },
+    /// Uniform gravity g in −y, acting on every body's mass.
+    Gravity {
+        /// Name.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// The acceleration of gravity (e.g. 9.81).
+        g: Value,
+    },
+    /// A linear spring between two points: tension k·(length − rest_length).
+    Spring {
+        /// Name.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// The two points (body points or ground [x, y]).
+        points: [PointRef; 2],
+        /// The stiffness k.
+        stiffness: Value,
+        /// The unstretched length (default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        rest_length: Option<Value>,
+    },
+    /// A torsional spring at a pivot or pin: moment −k_t·(angle − rest_angle), where the angle
+    /// is the second body's angle minus the first's at a pin, the body's angle at a pivot.
+    TorsionSpring {
+        /// Name.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// The pivot or pin joint's name.
+        joint: String,
+        /// The stiffness k_t (moment per radian).
+        stiffness: Value,
+        /// The relative angle at which it exerts nothing (default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        rest_angle: Option<Value>,
+    },
+    /// A tether (a cable): a force of magnitude `tension` on a point, toward a fixed anchor.
+    Tether {
+        /// Name.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// The body point it pulls.
+        point: String,
+        /// The ground anchor [x, y].
+        anchor: Vec2,
+        /// The tension (positive pulls toward the anchor).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        tension: Option<Value>,
+    },
+}
+
+/// A named generalized coordinate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Coordinate {
+    /// A body's angle, counter-clockwise from `reference`.
+    Angle {
+        /// Name.
+        name: String,
+        /// The body.
+        body: String,
+        /// Measured from: "+x" (default), "-x", "up", "down", or the reference direction's own
+        /// angle from +x (an expression, e.g. "-90 deg").
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        reference: Option<Value>,
+        /// Its value (required unless it is an unknown).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        value: Option<Value>,
+        /// Starting guess when it is an unknown (default: `value`, else 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        guess: Option<Value>,
+    },
+    /// A point's x coordinate.
+    X {
+        /// Name.
+        name: String,
+        /// The point.
+        point: String,
+        /// Its value.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        value: Option<Value>,
+        /// Starting guess.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        guess: Option<Value>,
+    },
+    /// A point's y coordinate.
+    Y {
+        /// Name.
+        name: String,
+        /// The point.
+        point: String,
+        /// Its value.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        value: Option<Value>,
+        /// Starting guess.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        guess: Option<Value>,
+    },
+    /// The angle of the second body relative to the first (at a pin).
+    RelativeAngle {
+        /// Name.
+        name: String,
+        /// [first, second].
+        bodies: [String; 2],
+        /// Its value.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        value: Option<Value>,
+        /// Starting guess.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        guess: Option<Value>,
+    },
+    /// The distance between two points.
+    Distance {
+        /// Name.
+        name: String,
+        /// The two points.
+        points: [PointRef; 2],
+        /// Its value.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        value: Option<Value>,
+        /// Starting guess.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        guess: Option<Value>,
+    },
+}
+
+impl Coordinate {
+    /// The coordinate's name.
+    pub fn name(&self) -> &str {
+        match self {
+            Coordinate::Angle { name, .. }
+            | Coordinate::X { name, .. }
+            | Coordinate::Y { name, .. }
+            | Coordinate::RelativeAngle { name, .. }
+            | Coordinate::Distance { name, .. } => name,
+        }
+    }
+
+    /// Value and guess.
+    pub fn value_guess(&self) -> (&Option<Value>, &Option<Value>) {
+        match self {
+            Coordinate::Angle { value, guess, .. }
+            | Coordinate::X { value, guess, .. }
+            | Coordinate::Y { value, guess, .. }
+            | Coordinate::RelativeAngle { value, guess, .. }
+            | Coordinate::Distance { value, guess, .. } => (value, guess),
+        }
+    }
+}
+
+/// Solver settings; every field has a sensible default.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Settings {
+    /// Relative tolerance on the generalized forces (default 1e-12 of their scale).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
+    /// Cap on Newton iterations (default 100).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_iterations: Option<u64>,
+    /// Relative tolerance of the Newton–Euler cross-check (default 1e-8).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cross_check_tolerance: Option<f64>,
+}
+
+/// The JSON Schema of problem files, pretty-printed.
+pub fn schema_json() -> String {
+    let schema = schemars::schema_for!(ProblemFile);
+    serde_json::to_string_pretty(&schema).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+}

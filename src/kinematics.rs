@@ -1,0 +1,962 @@
+//! Kinematics in maximal coordinates: constraint equations Φ(p) with their analytic Jacobian,
+//! the generalized coordinates s(p), position analysis (assembly) by Newton's method, and the
+//! virtual displacements ∂p/∂q.
+//!
+//! Every body has a pose (x, y, φ) (a particle only (x, y)); a point fixed at local ρ sits at
+//! r = (x, y) + R(φ) ρ. Every function here is generic over [`Scalar`] so that dual numbers
+//! give the derivatives of the Jacobians (the geometric stiffness) exactly.
+
+use crate::error::{Error, ErrorKind};
+use crate::model::{BodyId, BodyKind, CoordKind, Instance, JointNum, Model, PointId};
+use crate::scalar::{DenseLu, Scalar};
+use nalgebra::DMatrix;
+
+/// Relative size below which a pivot or singular value counts as zero.
+pub const RANK_TOL: f64 = 1e-9;
+/// Position analysis converges when every weighted residual is below this.
+pub const ASSEMBLY_TOL: f64 = 1e-13;
+
+/// One scalar equation in p: a constraint row or a coordinate.
+#[derive(Debug, Clone)]
+pub enum Row {
+    /// r_a[axis] − r_b[axis] (r_b constant when `b` is a ground point).
+    Axis {
+        /// First point.
+        a: PointId,
+        /// Second point.
+        b: PointId,
+        /// 0 for x, 1 for y.
+        axis: usize,
+    },
+    /// n · (r − t).
+    Normal {
+        /// The point.
+        pt: PointId,
+        /// Unit normal of the line.
+        n: [f64; 2],
+        /// A point on the line.
+        t: [f64; 2],
+    },
+    /// φ_b − φ_a − offset (φ_a = 0 for ground).
+    Angle {
+        /// First body.
+        a: Option<BodyId>,
+        /// Second body.
+        b: BodyId,
+        /// Subtracted constant.
+        offset: f64,
+    },
+    /// |r_b − r_a| − len.
+    Distance {
+        /// First point.
+        a: PointId,
+        /// Second point.
+        b: PointId,
+        /// Subtracted length.
+        len: f64,
+    },
+    /// y − f(x) of a point on a curve joint.
+    Curve {
+        /// The point.
+        pt: PointId,
+        /// Index of the curve joint.
+        joint: usize,
+    },
+    /// The point's x (axis 0) or y (axis 1): a coordinate.
+    Position {
+        /// The point.
+        pt: PointId,
+        /// 0 or 1.
+        axis: usize,
+    },
+}
+
+impl Row {
+    /// Whether the row measures a length (true) or an angle (false).
+    pub fn is_length(&self) -> bool {
+        !matches!(self, Row::Angle { .. })
+    }
+}
+
+/// A constraint row and where it comes from.
+#[derive(Debug, Clone)]
+pub struct ConstraintRow {
+    /// The equation.
+    pub row: Row,
+    /// The joint (index into `Model::joints`).
+    pub joint: usize,
+    /// The reaction component it carries: `x`, `y`, `normal`, `moment`, `axial`.
+    pub component: &'static str,
+}
+
+/// The mechanism's equations at one instance.
+pub struct Kinematics<'a> {
+    /// The model.
+    pub model: &'a Model,
+    /// The numbers.
+    pub inst: &'a Instance,
+    /// Constraint rows, joint by joint.
+    pub constraints: Vec<ConstraintRow>,
+    /// One row per coordinate (its value is not subtracted).
+    pub coords: Vec<Row>,
+}
+
+/// Pose and point helpers.
+impl<'a> Kinematics<'a> {
+    /// Builds the equations.
+    pub fn new(model: &'a Model, inst: &'a Instance) -> Self {
+        let mut constraints = Vec::new();
+        for (j, jn) in inst.joints.iter().enumerate() {
+            let mut push = |row: Row, component: &'static str| {
+                constraints.push(ConstraintRow {
+                    row,
+                    joint: j,
+                    component,
+                })
+            };
+            match *jn {
+                JointNum::Pivot(pt, _) => {
+                    let at = match &model.joints[j].kind {
+                        crate::model::JointKind::Pivot { at, .. } => *at,
+                        _ => pt,
+                    };
+                    push(
+                        Row::Axis {
+                            a: pt,
+                            b: at,
+                            axis: 0,
+                        },
+                        "x",
+                    );
+                    push(
+                        Row::Axis {
+                            a: pt,
+                            b: at,
+                            axis: 1,
+                        },
+                        "y",
+                    );
+                }
+                JointNum::Pin(a, b) => {
+                    push(Row::Axis { a, b, axis: 0 }, "x");
+                    push(Row::Axis { a, b, axis: 1 }, "y");
+                }
+                JointNum::Slider(pt, t, d, lock) => {
+                    push(
+                        Row::Normal {
+                            pt,
+                            n: [-d[1], d[0]],
+                            t,
+                        },
+                        "normal",
+                    );
+                    if let (Some(l), Some(b)) = (lock, model.points[pt.0].body) {
+                        push(
+                            Row::Angle {
+                                a: None,
+                                b,
+                                offset: l,
+                            },
+                            "moment",
+                        );
+                    }
+                }
+                JointNum::Link(a, b, len) => push(Row::Distance { a, b, len }, "axial"),
+                JointNum::Curve(pt) => push(Row::Curve { pt, joint: j }, "normal"),
+            }
+        }
+        let coords = model
+            .coords
+            .iter()
+            .enumerate()
+            .map(|(i, c)| match c.kind {
+                CoordKind::Angle { body, .. } => Row::Angle {
+                    a: None,
+                    b: body,
+                    offset: inst.references[i],
+                },
+                CoordKind::X(pt) => Row::Position { pt, axis: 0 },
+                CoordKind::Y(pt) => Row::Position { pt, axis: 1 },
+                CoordKind::Relative(a, b) => Row::Angle {
+                    a: Some(a),
+                    b,
+                    offset: 0.0,
+                },
+                CoordKind::Distance(a, b) => Row::Distance { a, b, len: 0.0 },
+            })
+            .collect();
+        Kinematics {
+            model,
+            inst,
+            constraints,
+            coords,
+        }
+    }
+
+    /// Size of p.
+    pub fn dim(&self) -> usize {
+        self.model.dim
+    }
+
+    /// The body's angle (0 for a particle).
+    pub fn angle<S: Scalar>(&self, b: BodyId, p: &[S]) -> S {
+        let body = &self.model.bodies[b.0];
+        if body.kind == BodyKind::Particle {
+            S::from(0.0)
+        } else {
+            p[body.offset + 2]
+        }
+    }
+
+    /// Column of the body's angle in p, if it has one.
+    pub fn angle_col(&self, b: BodyId) -> Option<usize> {
+        let body = &self.model.bodies[b.0];
+        (body.kind != BodyKind::Particle).then_some(body.offset + 2)
+    }
+
+    /// Global position of a point.
+    pub fn pos<S: Scalar>(&self, pt: PointId, p: &[S]) -> [S; 2] {
+        let rho = self.inst.points[pt.0];
+        match self.model.points[pt.0].body {
+            None => [S::from(rho[0]), S::from(rho[1])],
+            Some(b) => {
+                let body = &self.model.bodies[b.0];
+                let o = body.offset;
+                if body.kind == BodyKind::Particle {
+                    return [p[o], p[o + 1]];
+                }
+                let (s, c) = p[o + 2].sin_cos();
+                [
+                    p[o] + c * rho[0] - s * rho[1],
+                    p[o + 1] + s * rho[0] + c * rho[1],
+                ]
+            }
+        }
+    }
+
+    /// ∂r/∂p of a point as sparse entries: (column, [∂x/∂p_col, ∂y/∂p_col]).
+    pub fn pos_grad<S: Scalar>(&self, pt: PointId, p: &[S]) -> Vec<(usize, [S; 2])> {
+        let rho = self.inst.points[pt.0];
+        let Some(b) = self.model.points[pt.0].body else {
+            return Vec::new();
+        };
+        let body = &self.model.bodies[b.0];
+        let o = body.offset;
+        let one = S::from(1.0);
+        let zero = S::from(0.0);
+        let mut g = vec![(o, [one, zero]), (o + 1, [zero, one])];
+        if body.kind != BodyKind::Particle {
+            let (s, c) = p[o + 2].sin_cos();
+            // ∂(R ρ)/∂φ = k × (R ρ)
+            g.push((o + 2, [-(s * rho[0] + c * rho[1]), c * rho[0] - s * rho[1]]));
+        }
+        g
+    }
+
+    /// Value of a row.
+    pub fn row_value<S: Scalar>(&self, row: &Row, p: &[S]) -> S {
+        match *row {
+            Row::Axis { a, b, axis } => self.pos(a, p)[axis] - self.pos(b, p)[axis],
+            Row::Normal { pt, n, t } => {
+                let r = self.pos(pt, p);
+                (r[0] - t[0]) * n[0] + (r[1] - t[1]) * n[1]
+            }
+            Row::Angle { a, b, offset } => {
+                let pa = a.map_or(S::from(0.0), |a| self.angle(a, p));
+                self.angle(b, p) - pa - offset
+            }
+            Row::Distance { a, b, len } => {
+                let (ra, rb) = (self.pos(a, p), self.pos(b, p));
+                let d = [rb[0] - ra[0], rb[1] - ra[1]];
+                (d[0] * d[0] + d[1] * d[1]).sqrt() - len
+            }
+            Row::Curve { pt, joint } => {
+                let r = self.pos(pt, p);
+                r[1] - self.model.curve_f(joint, &self.inst.params, r[0])
+            }
+            Row::Position { pt, axis } => self.pos(pt, p)[axis],
+        }
+    }
+
+    /// Gradient of a row (dense, length `dim`).
+    pub fn row_grad<S: Scalar>(&self, row: &Row, p: &[S]) -> Vec<S> {
+        let mut g = vec![S::from(0.0); self.dim()];
+        let add_point = |g: &mut Vec<S>, pt: PointId, w: [S; 2]| {
+            for (col, d) in self.pos_grad(pt, p) {
+                g[col] += w[0] * d[0] + w[1] * d[1];
+            }
+        };
+        let one = S::from(1.0);
+        let zero = S::from(0.0);
+        match *row {
+            Row::Axis { a, b, axis } => {
+                let w = if axis == 0 { [one, zero] } else { [zero, one] };
+                add_point(&mut g, a, w);
+                add_point(&mut g, b, [-w[0], -w[1]]);
+            }
+            Row::Normal { pt, n, .. } => add_point(&mut g, pt, [S::from(n[0]), S::from(n[1])]),
+            Row::Angle { a, b, .. } => {
+                if let Some(c) = self.angle_col(b) {
+                    g[c] += one;
+                }
+                if let Some(c) = a.and_then(|a| self.angle_col(a)) {
+                    g[c] -= one;
+                }
+            }
+            Row::Distance { a, b, .. } => {
+                let (ra, rb) = (self.pos(a, p), self.pos(b, p));
+                let d = [rb[0] - ra[0], rb[1] - ra[1]];
+                let n = (d[0] * d[0] + d[1] * d[1]).sqrt();
+                if n.re() > 0.0 {
+                    let e = [d[0] / n, d[1] / n];
+                    add_point(&mut g, b, e);
+                    add_point(&mut g, a, [-e[0], -e[1]]);
+                }
+            }
+            Row::Curve { pt, joint } => {
+                let r = self.pos(pt, p);
+                let x = num_dual::Dual::new(r[0], one);
+                let fp = self.model.curve_f(joint, &self.inst.params, x).eps;
+                add_point(&mut g, pt, [-fp, one]);
+            }
+            Row::Position { pt, axis } => {
+                let w = if axis == 0 { [one, zero] } else { [zero, one] };
+                add_point(&mut g, pt, w);
+            }
+        }
+        g
+    }
+
+    /// The rows of the square system: the constraint rows in `used`, then the coordinates.
+    pub fn system_rows(&self, used: &[usize]) -> Vec<&Row> {
+        used.iter()
+            .map(|&i| &self.constraints[i].row)
+            .chain(self.coords.iter())
+            .collect()
+    }
+
+    /// Residual weight of a row: 1/L for lengths, 1 for angles.
+    pub fn weight(&self, row: &Row) -> f64 {
+        if row.is_length() {
+            1.0 / self.inst.length_scale
+        } else {
+            1.0
+        }
+    }
+
+    /// The initial guess for p: each body's `guess`, completed by walking the joints from the
+    /// ground (a pivot places its body, a pin places the body on its far side, a slider or a
+    /// curve puts the point on its line), with angles taken from angle coordinates.
+    pub fn initial_guess(&self) -> Vec<f64> {
+        let model = self.model;
+        let inst = self.inst;
+        let nb = model.bodies.len();
+        let mut p = vec![0.0; self.dim()];
+        let mut angle: Vec<Option<f64>> = inst.guesses.iter().map(|g| g[2]).collect();
+        for (i, c) in model.coords.iter().enumerate() {
+            if let CoordKind::Angle { body, .. } = c.kind {
+                if angle[body.0].is_none() {
+                    angle[body.0] = Some(inst.coords[i] + inst.references[i]);
+                }
+            }
+        }
+        // point coordinates from x / y coordinates
+        let coord_of = |pt: PointId, axis: usize| -> Option<f64> {
+            model
+                .coords
+                .iter()
+                .enumerate()
+                .find_map(|(i, c)| match c.kind {
+                    CoordKind::X(q) if axis == 0 && q == pt => Some(inst.coords[i]),
+                    CoordKind::Y(q) if axis == 1 && q == pt => Some(inst.coords[i]),
+                    _ => None,
+                })
+        };
+        let mut placed = vec![false; nb];
+        let place = |p: &mut Vec<f64>, b: BodyId, ang: f64, pt: PointId, at: [f64; 2]| {
+            let body = &model.bodies[b.0];
+            let o = body.offset;
+            let rho = inst.points[pt.0];
+            if body.kind == BodyKind::Particle {
+                p[o] = at[0];
+                p[o + 1] = at[1];
+            } else {
+                let (s, c) = ang.sin_cos();
+                p[o] = at[0] - (c * rho[0] - s * rho[1]);
+                p[o + 1] = at[1] - (s * rho[0] + c * rho[1]);
+                p[o + 2] = ang;
+            }
+        };
+        // explicit position guesses place a body first
+        for (b, g) in inst.guesses.iter().enumerate() {
+            if let (Some(x), Some(y)) = (g[0], g[1]) {
+                let body = &model.bodies[b];
+                p[body.offset] = x;
+                p[body.offset + 1] = y;
+                if body.kind != BodyKind::Particle {
+                    p[body.offset + 2] = angle[b].unwrap_or(0.0);
+                }
+                placed[b] = true;
+            }
+        }
+        loop {
+            let mut progress = false;
+            for (j, jn) in inst.joints.iter().enumerate() {
+                let _ = j;
+                match *jn {
+                    JointNum::Pivot(pt, at) => {
+                        if let Some(b) = model.points[pt.0].body {
+                            if !placed[b.0] {
+                                place(&mut p, b, angle[b.0].unwrap_or(0.0), pt, at);
+                                placed[b.0] = true;
+                                progress = true;
+                            }
+                        }
+                    }
+                    JointNum::Pin(a, c) => {
+                        let (ba, bc) = (model.points[a.0].body, model.points[c.0].body);
+                        if let (Some(ba), Some(bc)) = (ba, bc) {
+                            let (from, to, fp, tp) = if placed[ba.0] && !placed[bc.0] {
+                                (ba, bc, a, c)
+                            } else if placed[bc.0] && !placed[ba.0] {
+                                (bc, ba, c, a)
+                            } else {
+                                continue;
+                            };
+                            let _ = from;
+                            let at = self.pos(fp, &p);
+                            place(&mut p, to, angle[to.0].unwrap_or(0.0), tp, at);
+                            placed[to.0] = true;
+                            progress = true;
+                        }
+                    }
+                    JointNum::Slider(pt, t, d, lock) => {
+                        if let Some(b) = model.points[pt.0].body {
+                            if !placed[b.0] {
+                                // along the line by the x (or y) coordinate if one is given
+                                let s = if d[0].abs() >= d[1].abs() {
+                                    coord_of(pt, 0).map(|x| (x - t[0]) / d[0])
+                                } else {
+                                    coord_of(pt, 1).map(|y| (y - t[1]) / d[1])
+                                }
+                                .unwrap_or(0.0);
+                                let at = [t[0] + s * d[0], t[1] + s * d[1]];
+                                let ang = lock.or(angle[b.0]).unwrap_or(0.0);
+                                place(&mut p, b, ang, pt, at);
+                                placed[b.0] = true;
+                                progress = true;
+                            }
+                        }
+                    }
+                    JointNum::Curve(pt) => {
+                        if let Some(b) = model.points[pt.0].body {
+                            if !placed[b.0] {
+                                let x = coord_of(pt, 0).unwrap_or(0.0);
+                                let y = model.curve_f(j, &inst.params, x);
+                                let y = if y.is_finite() { y } else { 0.0 };
+                                place(&mut p, b, angle[b.0].unwrap_or(0.0), pt, [x, y]);
+                                placed[b.0] = true;
+                                progress = true;
+                            }
+                        }
+                    }
+                    JointNum::Link(..) => {}
+                }
+            }
+            if !progress {
+                break;
+            }
+        }
+        for (b, body) in model.bodies.iter().enumerate() {
+            if !placed[b] {
+                let g = inst.guesses[b];
+                p[body.offset] = g[0].unwrap_or(0.0);
+                p[body.offset + 1] = g[1].unwrap_or(0.0);
+                if body.kind != BodyKind::Particle {
+                    p[body.offset + 2] = angle[b].unwrap_or(0.0);
+                }
+            }
+        }
+        p
+    }
+
+    /// Largest weighted residual of [Φ(p); s(p) − q] and the row where it is.
+    pub fn residual(&self, p: &[f64], q: &[f64]) -> (f64, Option<usize>) {
+        let mut worst = (0.0, None);
+        for (i, c) in self.constraints.iter().enumerate() {
+            let v = (self.row_value(&c.row, p) * self.weight(&c.row)).abs();
+            if v > worst.0 || v.is_nan() {
+                worst = (v, Some(i));
+            }
+        }
+        for (i, r) in self.coords.iter().enumerate() {
+            let v = ((self.row_value(r, p) - q[i]) * self.weight(r)).abs();
+            if v > worst.0 || v.is_nan() {
+                worst = (v, None);
+            }
+        }
+        worst
+    }
+
+    /// Dense weighted Jacobian of all constraint rows and coordinates, angle columns times L:
+    /// dimensionless, so that ranks and condition numbers do not depend on units.
+    pub fn scaled_jacobian(&self, p: &[f64], with_coords: bool) -> DMatrix<f64> {
+        let rows: Vec<&Row> = self
+            .constraints
+            .iter()
+            .map(|c| &c.row)
+            .chain(self.coords.iter().filter(|_| with_coords))
+            .collect();
+        let n = self.dim();
+        let l = self.inst.length_scale;
+        let mut m = DMatrix::zeros(rows.len(), n);
+        for (i, r) in rows.iter().enumerate() {
+            let g = self.row_grad(r, p);
+            let w = self.weight(r);
+            for (j, v) in g.iter().enumerate() {
+                m[(i, j)] = v * w * self.col_scale(j, l);
+            }
+        }
+        m
+    }
+
+    fn col_scale(&self, col: usize, l: f64) -> f64 {
+        // angle columns: multiply by L so that every entry is dimensionless
+        let is_angle = self
+            .model
+            .bodies
+            .iter()
+            .any(|b| b.kind != BodyKind::Particle && b.offset + 2 == col);
+        if is_angle {
+            l
+        } else {
+            1.0
+        }
+    }
+
+    /// Position analysis: solves [Φ(p); s(p) − q] = 0 by damped Newton (least squares where the
+    /// system is not square) from `p0`. Returns p and whether it converged.
+    pub fn assemble(&self, q: &[f64], p0: &[f64], max_iter: usize) -> (Vec<f64>, bool) {
+        let mut p = p0.to_vec();
+        let n = self.dim();
+        let l = self.inst.length_scale;
+        let rows: Vec<&Row> = self
+            .constraints
+            .iter()
+            .map(|c| &c.row)
+            .chain(self.coords.iter())
+            .collect();
+        let m = rows.len();
+        let mc = self.constraints.len();
+        let resid = |p: &[f64]| -> Vec<f64> {
+            rows.iter()
+                .enumerate()
+                .map(|(i, r)| {
+                    let target = if i >= mc { q[i - mc] } else { 0.0 };
+                    (self.row_value(r, p) - target) * self.weight(r)
+                })
+                .collect()
+        };
+        let norm = |v: &[f64]| v.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
+        let mut f = resid(&p);
+        let mut fnorm = norm(&f);
+        for _ in 0..max_iter {
+            if !(fnorm.is_finite()) {
+                return (p, false);
+            }
+            if fnorm <= ASSEMBLY_TOL {
+                return (p, true);
+            }
+            let mut jm = DMatrix::zeros(m, n);
+            for (i, r) in rows.iter().enumerate() {
+                let g = self.row_grad(r, &p);
+                let w = self.weight(r);
+                for (j, v) in g.iter().enumerate() {
+                    jm[(i, j)] = v * w;
+                }
+            }
+            let rhs = nalgebra::DVector::from_iterator(m, f.iter().map(|v| -v));
+            let step = if m == n {
+                jm.clone().lu().solve(&rhs)
+            } else {
+                None
+            };
+            let step = match step {
+                Some(s) if s.iter().all(|v| v.is_finite()) => s,
+                _ => {
+                    let svd = jm.svd(true, true);
+                    let smax = svd.singular_values.iter().fold(0.0f64, |a, &b| a.max(b));
+                    match svd.solve(&rhs, smax * 1e-12) {
+                        Ok(s) => s,
+                        Err(_) => return (p, false),
+                    }
+                }
+            };
+            // cap the step: at most 0.5 rad of rotation, 0.5 L of travel
+            let mut cap: f64 = 1.0;
+            for (j, v) in step.iter().enumerate() {
+                let lim = if self.col_scale(j, l) == l {
+                    0.5
+                } else {
+                    0.5 * l
+                };
+                if v.abs() > lim {
+                    cap = cap.min(lim / v.abs());
+                }
+            }
+            let mut t = cap;
+            let mut accepted = false;
+            for _ in 0..40 {
+                let trial: Vec<f64> = p.iter().zip(step.iter()).map(|(a, b)| a + t * b).collect();
+                let ft = resid(&trial);
+                let nt = norm(&ft);
+                if nt < fnorm || nt <= ASSEMBLY_TOL {
+                    p = trial;
+                    f = ft;
+                    fnorm = nt;
+                    accepted = true;
+                    break;
+                }
+                t *= 0.5;
+            }
+            if !accepted {
+                return (p, fnorm <= ASSEMBLY_TOL * 100.0);
+            }
+        }
+        (p, fnorm <= ASSEMBLY_TOL * 100.0)
+    }
+
+    /// Indices of a maximal independent set of constraint rows at p (Gram–Schmidt on the
+    /// dimensionless rows, in joint order).
+    pub fn independent_rows(&self, p: &[f64]) -> Vec<usize> {
+        let jm = self.scaled_jacobian(p, false);
+        let mut basis: Vec<Vec<f64>> = Vec::new();
+        let mut used = Vec::new();
+        for i in 0..jm.nrows() {
+            let mut v: Vec<f64> = jm.row(i).iter().copied().collect();
+            let n0 = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if n0 == 0.0 {
+                continue;
+            }
+            for b in &basis {
+                let d: f64 = v.iter().zip(b).map(|(x, y)| x * y).sum();
+                for (x, y) in v.iter_mut().zip(b) {
+                    *x -= d * y;
+                }
+            }
+            let n1 = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if n1 > RANK_TOL * n0 {
+                for x in v.iter_mut() {
+                    *x /= n1;
+                }
+                basis.push(v);
+                used.push(i);
+            }
+        }
+        used
+    }
+
+    /// The square Jacobian J = [Φ_p(used); s_p] at p, row-major.
+    pub fn square_jacobian<S: Scalar>(&self, p: &[S], used: &[usize]) -> Vec<S> {
+        let rows = self.system_rows(used);
+        let mut out = Vec::with_capacity(rows.len() * self.dim());
+        for r in rows {
+            out.extend(self.row_grad(r, p));
+        }
+        out
+    }
+
+    /// ∂p/∂q: n columns, each of length `dim`, from J ∂p/∂q = [0; I].
+    ///
+    /// # Errors
+    /// `None` when J is singular at p.
+    pub fn dp_dq<S: Scalar>(&self, p: &[S], used: &[usize]) -> Option<Vec<Vec<S>>> {
+        let n = self.dim();
+        if used.len() + self.coords.len() != n {
+            return None;
+        }
+        let lu = DenseLu::new(n, self.square_jacobian(p, used), 1e-13)?;
+        let mut cols = Vec::with_capacity(self.coords.len());
+        for j in 0..self.coords.len() {
+            let mut e = vec![S::from(0.0); n];
+            e[used.len() + j] = S::from(1.0);
+            cols.push(lu.solve(&e));
+        }
+        Some(cols)
+    }
+
+    /// One Newton step of position analysis in the scalar type S, from a converged `p`: its
+    /// derivative parts are exactly ∂p/∂(whatever q carries derivatives in).
+    pub fn lift<S: Scalar>(&self, p: &[f64], q: &[S], used: &[usize]) -> Option<Vec<S>> {
+        let n = self.dim();
+        let ps: Vec<S> = p.iter().map(|&v| S::from(v)).collect();
+        let rows = self.system_rows(used);
+        let mut f = Vec::with_capacity(n);
+        for (i, r) in rows.iter().enumerate() {
+            let v = self.row_value(r, &ps);
+            f.push(if i >= used.len() {
+                v - q[i - used.len()]
+            } else {
+                v
+            });
+        }
+        let jac: Vec<S> = {
+            let mut out = Vec::with_capacity(n * n);
+            for r in &rows {
+                out.extend(self.row_grad(r, &ps));
+            }
+            out
+        };
+        let lu = DenseLu::new(n, jac, 1e-13)?;
+        let d = lu.solve(&f);
+        Some(ps.iter().zip(d).map(|(a, b)| *a - b).collect())
+    }
+
+    /// Describes a motion δp (a null vector of the Jacobian) in words: which bodies move and
+    /// how ("\"BC\" can still rotate about BC.start").
+    pub fn describe_motion(&self, v: &[f64], p: &[f64]) -> String {
+        let l = self.inst.length_scale;
+        let vmax = v
+            .iter()
+            .enumerate()
+            .map(|(j, x)| (x * self.col_scale(j, l)).abs())
+            .fold(0.0f64, f64::max);
+        let mut parts = Vec::new();
+        for (bi, body) in self.model.bodies.iter().enumerate() {
+            let o = body.offset;
+            let tr = v[o].hypot(v[o + 1]);
+            let w = if body.kind == BodyKind::Particle {
+                0.0
+            } else {
+                v[o + 2]
+            };
+            if vmax == 0.0 || tr.max(w.abs() * l) < 1e-6 * vmax {
+                continue;
+            }
+            if w.abs() * l < 1e-6 * vmax {
+                parts.push(format!("\"{}\" can still translate", body.name));
+                continue;
+            }
+            // instantaneous centre c: v_o + ω k × (c − o) = 0
+            let c = [p[o] - v[o + 1] / w, p[o + 1] + v[o] / w];
+            let about = self
+                .model
+                .points
+                .iter()
+                .enumerate()
+                .filter(|(_, pd)| pd.body == Some(BodyId(bi)))
+                .find(|(i, _)| {
+                    let r = self.pos(PointId(*i), p);
+                    (r[0] - c[0]).hypot(r[1] - c[1]) < 1e-6 * l
+                })
+                .map(|(_, pd)| format!(" about {}", pd.label))
+                .unwrap_or_default();
+            parts.push(format!("\"{}\" can still rotate{about}", body.name));
+        }
+        if parts.is_empty() {
+            "no body moves".to_string()
+        } else {
+            parts.join(", ")
+        }
+    }
+}
+
+/// The outcome of assembly: p, the independent constraint rows, and the degree-of-freedom count.
+#[derive(Debug, Clone)]
+pub struct Assembly {
+    /// Maximal coordinates.
+    pub p: Vec<f64>,
+    /// Independent constraint rows used in the square system.
+    pub used: Vec<usize>,
+    /// Degrees of freedom (dim − rank Φ_p).
+    pub dof: usize,
+    /// The Grübler–Kutzbach count (dim − number of constraint rows).
+    pub grubler: i64,
+    /// Constraint rows that are redundant here.
+    pub redundant: Vec<usize>,
+}
+
+/// Position analysis with every check: counts, closure, and the parametrization.
+///
+/// # Errors
+/// [`ErrorKind::IllPosed`] when the coordinates do not match the degrees of freedom,
+/// [`ErrorKind::Assembly`] when the loops cannot be closed, [`ErrorKind::Singular`] when the
+/// coordinates do not parametrize the mechanism at this configuration.
+pub fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<Assembly, Error> {
+    let (p, ok) = k.assemble(q, p0, 200);
+    let used = k.independent_rows(&p);
+    let dim = k.dim();
+    let dof = dim - used.len();
+    let grubler = dim as i64 - k.constraints.len() as i64;
+    let redundant: Vec<usize> = (0..k.constraints.len())
+        .filter(|i| !used.contains(i))
+        .collect();
+    let nc = k.coords.len();
+    if nc != dof {
+        return Err(count_error(k, &p, &used, dof, nc, grubler));
+    }
+    if !ok {
+        let (worst, row) = k.residual(&p, q);
+        let place = match row {
+            Some(r) => {
+                let j = &k.model.joints[k.constraints[r].joint];
+                format!("joint \"{}\" ({}) stays open", j.name, j.path)
+            }
+            None => "the coordinates cannot take the values given".to_string(),
+        };
+        return Err(Error::new(
+            ErrorKind::Assembly,
+            row.map(|r| k.model.joints[k.constraints[r].joint].path.clone())
+                .unwrap_or_else(|| "coordinates".to_string()),
+            format!(
+                "the mechanism cannot be assembled at the given coordinates: {place} (gap {:.3e} of the length scale)",
+                worst
+            ),
+        )
+        .hint("check lengths and coordinate values; a loop closes only if its links are long enough")
+        .hint("where the loop can close, give bodies a \"guess\" near the intended assembly"));
+    }
+    let jm = {
+        let n = dim;
+        let v = k.square_jacobian(&p, &used);
+        DMatrix::from_row_slice(n, n, &v)
+    };
+    let svd = jm.clone().svd(false, true);
+    let smax = svd.singular_values.iter().fold(0.0f64, |a, &b| a.max(b));
+    let smin = svd
+        .singular_values
+        .iter()
+        .fold(f64::INFINITY, |a, &b| a.min(b));
+    if smin <= RANK_TOL * smax || smin.is_nan() {
+        let motion = svd
+            .v_t
+            .as_ref()
+            .map(|vt| {
+                let (i, _) = svd.singular_values.iter().enumerate().fold(
+                    (0, f64::INFINITY),
+                    |acc, (i, &s)| if s < acc.1 { (i, s) } else { acc },
+                );
+                let v: Vec<f64> = vt.row(i).iter().copied().collect();
+                k.describe_motion(&v, &p)
+            })
+            .unwrap_or_default();
+        return Err(Error::new(
+            ErrorKind::Singular,
+            "coordinates",
+            format!(
+                "the coordinates {} do not parametrize the mechanism at this configuration: with them held, {motion}",
+                crate::error::quoted_list(k.model.coords.iter().map(|c| c.name.as_str()))
+            ),
+        )
+        .hint("the mechanism may be at a singular (toggle or dead-centre) position; move it, or choose other coordinates"));
+    }
+    Ok(Assembly {
+        p,
+        used,
+        dof,
+        grubler,
+        redundant,
+    })
+}
+
+fn count_error(
+    k: &Kinematics,
+    p: &[f64],
+    used: &[usize],
+    dof: usize,
+    nc: usize,
+    grubler: i64,
+) -> Error {
+    let model = k.model;
+    let names = crate::error::quoted_list(model.coords.iter().map(|c| c.name.as_str()));
+    let plural = |n: usize, w: &str| format!("{n} {w}{}", if n == 1 { "" } else { "s" });
+    let mut e = if dof == 0 {
+        Error::new(
+            ErrorKind::IllPosed,
+            "coordinates",
+            format!(
+                "the mechanism has 0 degrees of freedom (it is a structure) but {} given",
+                plural(nc, "coordinate")
+            ),
+        )
+        .hint("virtual work needs a mechanism that can move: release a joint and put its reaction in as an unknown load")
+    } else if nc < dof {
+        let mut e = Error::new(
+            ErrorKind::IllPosed,
+            "coordinates",
+            format!(
+                "{} but {} ({names})",
+                plural(dof, "degree of freedom"),
+                plural(nc, "coordinate")
+            ),
+        );
+        // suggest a body angle or point coordinate that would add rank
+        let base = k.scaled_jacobian(p, true);
+        let rank = |m: &DMatrix<f64>| {
+            let s = m.clone().svd(false, false).singular_values;
+            let smax = s.iter().fold(0.0f64, |a, &b| a.max(b));
+            s.iter().filter(|&&v| v > RANK_TOL * smax).count()
+        };
+        let r0 = rank(&base);
+        let l = k.inst.length_scale;
+        let mut suggestion = None;
+        for body in &model.bodies {
+            if body.kind == BodyKind::Particle {
+                continue;
+            }
+            let mut m = base.clone().insert_row(base.nrows(), 0.0);
+            let last = m.nrows() - 1;
+            m[(last, body.offset + 2)] = l;
+            if rank(&m) > r0 {
+                suggestion = Some(format!("the angle of {}", body.name));
+                break;
+            }
+        }
+        if suggestion.is_none() {
+            for body in &model.bodies {
+                let mut m = base.clone().insert_row(base.nrows(), 0.0);
+                let last = m.nrows() - 1;
+                m[(last, body.offset)] = 1.0;
+                if rank(&m) > r0 {
+                    suggestion = Some(format!("the x of {}", body.name));
+                    break;
+                }
+            }
+        }
+        let add = dof - nc;
+        e = e.hint(format!(
+            "add {}{}",
+            if add == 1 {
+                "one".to_string()
+            } else {
+                format!("{add}")
+            },
+            suggestion
+                .map(|s| format!(", e.g. {s}"))
+                .unwrap_or_default()
+        ));
+        e
+    } else {
+        let mut e = Error::new(
+            ErrorKind::IllPosed,
+            "coordinates",
+            format!(
+                "{} but {} ({names})",
+                plural(dof, "degree of freedom"),
+                plural(nc, "coordinate")
+            ),
+        );
+        e = e.hint(format!(
+            "remove {}: coordinates must be independent, one per degree of freedom",
+            nc - dof
+        ));
+        e
+    };
+    let _ = used;
+    if grubler != dof as i64 {
+        e = e.hint(format!(
+            "the Grübler count gives {grubler}; the constraints are redundant here, so the rank of the constraint Jacobian decides"
+        ));
+    }
+    e
+}

@@ -1,0 +1,231 @@
+//! # virtwork
+//!
+//! Statics of planar rigid-body mechanisms by the principle of virtual work, with every answer
+//! cross-checked by an independent Newton–Euler free-body solution.
+//!
+//! A problem (bodies, joints, loads, generalized coordinates, unknowns) comes from a JSON file
+//! or is built in Rust; [`Problem::solve`] forms δW = Σ Q_j δq_j, finds the equilibrium (a
+//! linear solve for unknown load magnitudes, Newton's method through argmin for unknown
+//! configurations) and returns a [`Solution`] that serde serializes.
+//!
+//! ```
+//! let json = r#"{
+//!   "parameters": { "F": 100, "l": 2, "a": 0.5 },
+//!   "bodies": [ { "name": "bar", "type": "bar", "length": "l", "points": { "A": ["a", 0] } } ],
+//!   "joints": [ { "name": "O", "type": "pivot", "point": "bar.start", "at": [0, 0] } ],
+//!   "loads": [
+//!     { "name": "F", "type": "force", "point": "bar.end", "vector": [0, "-F"] },
+//!     { "name": "R", "type": "force", "point": "bar.A", "direction": [0, 1] }
+//!   ],
+//!   "coordinates": [ { "name": "theta", "type": "angle", "body": "bar", "value": 0 } ],
+//!   "unknowns": ["R"]
+//! }"#;
+//! let problem = virtwork::Problem::from_json(json).unwrap();
+//! let solution = problem.solve().unwrap();
+//! assert!((solution.unknowns["R"] - 400.0).abs() < 1e-9);      // R = F·l/a
+//! assert!(solution.cross_check.agrees);                        // Newton–Euler agrees
+//! assert!((solution.cross_check.reactions["O"].fy + 300.0).abs() < 1e-9);
+//! ```
+
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod expr;
+pub mod format;
+pub mod kinematics;
+pub mod model;
+pub mod newton;
+pub mod newton_euler;
+pub mod report;
+pub mod scalar;
+pub mod solution;
+pub mod solve;
+pub mod virtual_work;
+
+pub use error::{Error, ErrorKind};
+pub use format::ProblemFile;
+pub use model::Model;
+pub use solution::Solution;
+
+/// Largest problem file accepted, in bytes.
+pub const MAX_FILE_SIZE: usize = 8 * 1024 * 1024;
+
+/// A validated problem with its parameter values.
+#[derive(Debug, Clone)]
+pub struct Problem {
+    file: ProblemFile,
+    model: Model,
+    overrides: Vec<(String, f64)>,
+}
+
+impl Problem {
+    /// Parses and validates a problem from JSON text.
+    ///
+    /// # Errors
+    /// [`ErrorKind::Json`] for text that is not JSON (with line and column),
+    /// [`ErrorKind::Format`] for a missing, unknown or mistyped field (with its JSON path), and
+    /// the model's validation errors ([`Model::new`]).
+    ///
+    /// ```
+    /// let err = virtwork::Problem::from_json(r#"{"bodies": [], "coordinates": [], "oops": 1}"#)
+    ///     .unwrap_err();
+    /// assert_eq!(err.kind, virtwork::ErrorKind::Format);
+    /// assert!(err.message.contains("oops"));
+    /// ```
+    pub fn from_json(text: &str) -> Result<Problem, Error> {
+        if text.len() > MAX_FILE_SIZE {
+            return Err(Error::new(
+                ErrorKind::Limit,
+                "",
+                format!(
+                    "the file is {} bytes; at most {MAX_FILE_SIZE} are accepted",
+                    text.len()
+                ),
+            ));
+        }
+        let file = parse_file(text)?;
+        Problem::new(file)
+    }
+
+    /// Validates a problem built in Rust.
+    ///
+    /// # Errors
+    /// The model's validation errors ([`Model::new`]).
+    pub fn new(file: ProblemFile) -> Result<Problem, Error> {
+        let model = Model::new(&file)?;
+        // evaluate once so that bad parameter expressions are reported now
+        let problem = Problem {
+            file,
+            model,
+            overrides: Vec::new(),
+        };
+        problem.model.parameter_values(&[])?;
+        Ok(problem)
+    }
+
+    /// Overrides a parameter's value.
+    ///
+    /// # Errors
+    /// [`ErrorKind::Invalid`] for a name that is not a parameter or a value that is not finite.
+    pub fn set_parameter(&mut self, name: &str, value: f64) -> Result<(), Error> {
+        if !value.is_finite() {
+            return Err(Error::new(
+                ErrorKind::Invalid,
+                "--set",
+                format!("{name} = {value} is not a finite number"),
+            ));
+        }
+        let mut o = self.overrides.clone();
+        o.push((name.to_string(), value));
+        self.model.parameter_values(&o)?;
+        self.overrides = o;
+        Ok(())
+    }
+
+    /// The parameter values in use, in file order.
+    ///
+    /// # Errors
+    /// A parameter expression undefined at the overrides.
+    pub fn parameter_values(&self) -> Result<Vec<f64>, Error> {
+        self.model.parameter_values(&self.overrides)
+    }
+
+    /// The validated model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The problem file it came from.
+    pub fn file(&self) -> &ProblemFile {
+        &self.file
+    }
+
+    /// Finds the equilibrium and cross-checks it.
+    ///
+    /// # Errors
+    /// See [`ErrorKind`]: counting errors, assembly failures, singular positions, no
+    /// convergence. A failed cross-check is not an error: see `solution.cross_check.agrees`.
+    pub fn solve(&self) -> Result<Solution, Error> {
+        let params = self.parameter_values()?;
+        solve::solve(&self.model, &params)
+    }
+
+    /// Solves at explicit parameter values (in file order).
+    ///
+    /// # Errors
+    /// As [`Problem::solve`].
+    pub fn solve_at(&self, params: &[f64]) -> Result<Solution, Error> {
+        if params.len() != self.model.params.len() || params.iter().any(|v| !v.is_finite()) {
+            return Err(Error::new(
+                ErrorKind::Invalid,
+                "parameters",
+                format!(
+                    "expected {} finite parameter values",
+                    self.model.params.len()
+                ),
+            ));
+        }
+        solve::solve(&self.model, params)
+    }
+}
+
+fn parse_file(text: &str) -> Result<ProblemFile, Error> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    let file: ProblemFile = match serde_path_to_error::deserialize(&mut de) {
+        Ok(f) => f,
+        Err(e) => {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            let at = format!("line {}, column {}", inner.line(), inner.column());
+            return Err(match inner.classify() {
+                serde_json::error::Category::Syntax | serde_json::error::Category::Eof => {
+                    Error::new(
+                        ErrorKind::Json,
+                        at,
+                        format!("malformed JSON: {}", strip_position(&inner.to_string())),
+                    )
+                    .hint("check for a missing comma, quote or bracket just before this place")
+                }
+                serde_json::error::Category::Io => {
+                    Error::new(ErrorKind::Json, at, inner.to_string())
+                }
+                serde_json::error::Category::Data => {
+                    let msg = strip_position(&inner.to_string());
+                    let mut err = Error::new(
+                        ErrorKind::Format,
+                        if path == "." {
+                            at.clone()
+                        } else {
+                            format!("{path} ({at})")
+                        },
+                        msg.clone(),
+                    );
+                    if msg.contains("did not match any variant") {
+                        err = err.hint("a value is a number or an expression string such as \"l/2\" or \"30 deg\"; a point is \"body.point\" or [x, y]");
+                    }
+                    if msg.contains("unknown field") || msg.contains("unknown variant") {
+                        err = err.hint("`virtwork schema` prints every field the format has");
+                    }
+                    err
+                }
+            });
+        }
+    };
+    // trailing characters are reported by serde_json through end()
+    de.end().map_err(|e| {
+        Error::new(
+            ErrorKind::Json,
+            format!("line {}, column {}", e.line(), e.column()),
+            format!("malformed JSON: {}", strip_position(&e.to_string())),
+        )
+    })?;
+    Ok(file)
+}
+
+/// serde_json appends " at line L column C"; we report the place separately.
+fn strip_position(s: &str) -> String {
+    match s.rfind(" at line ") {
+        Some(i) => s[..i].to_string(),
+        None => s.to_string(),
+    }
+}

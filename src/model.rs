@@ -1,0 +1,1746 @@
+//! The validated model: every name resolved, every expression parsed, every value checked.
+//!
+//! The only way in is [`Model::new`], which returns every error found, each with its JSON path.
+//! [`Model::instantiate`] evaluates the expressions at a set of parameter values and gives the
+//! numbers the kinematics works with ([`Instance`]).
+
+use crate::error::{quoted_list, Error, ErrorKind};
+use crate::expr::Expr;
+use crate::format::{self, LocalPoint, PointRef, ProblemFile, Value};
+
+/// Most bodies a problem may have.
+pub const MAX_BODIES: usize = 2000;
+/// Most joints, loads or coordinates a problem may have (each).
+pub const MAX_ITEMS: usize = 10_000;
+/// Most parameters.
+pub const MAX_PARAMETERS: usize = 1000;
+
+/// Index of a body in [`Model::bodies`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct BodyId(pub usize);
+
+/// Index of a point in [`Model::points`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct PointId(pub usize);
+
+/// Index of a joint in [`Model::joints`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct JointId(pub usize);
+
+/// What sort of body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BodyKind {
+    /// A straight bar.
+    Bar,
+    /// A block.
+    Block,
+    /// A point mass (no rotation).
+    Particle,
+}
+
+/// A body of the model.
+#[derive(Debug, Clone)]
+pub struct BodyDef {
+    /// Name.
+    pub name: String,
+    /// Kind.
+    pub kind: BodyKind,
+    /// Offset of its pose in the maximal coordinates p.
+    pub offset: usize,
+    /// Its length, for a bar.
+    pub length: Option<Expr>,
+    /// Mass and the point where it sits.
+    pub mass: Option<(Expr, PointId)>,
+    /// Guesses for x, y, angle.
+    pub guess: [Option<Expr>; 3],
+    /// JSON path.
+    pub path: String,
+}
+
+impl BodyDef {
+    /// 2 for a particle, 3 otherwise.
+    pub fn dim(&self) -> usize {
+        if self.kind == BodyKind::Particle {
+            2
+        } else {
+            3
+        }
+    }
+}
+
+/// A point: fixed in a body (local coordinates) or in ground (global coordinates).
+#[derive(Debug, Clone)]
+pub struct PointDef {
+    /// The body, or `None` for ground.
+    pub body: Option<BodyId>,
+    /// Local coordinates (global for ground).
+    pub at: [Expr; 2],
+    /// How to name it: `OB.end`, `(0, 0)`.
+    pub label: String,
+}
+
+/// A joint's kind, with resolved points.
+#[derive(Debug, Clone)]
+pub enum JointKind {
+    /// A body point pinned to ground.
+    Pivot {
+        /// The body point.
+        point: PointId,
+        /// The ground point.
+        at: PointId,
+    },
+    /// Two body points pinned together.
+    Pin {
+        /// First.
+        a: PointId,
+        /// Second.
+        b: PointId,
+    },
+    /// A point on a ground line.
+    Slider {
+        /// The body point.
+        point: PointId,
+        /// A ground point on the line.
+        through: [Expr; 2],
+        /// Direction of the line.
+        direction: [Expr; 2],
+        /// The locked angle, when the body may not rotate.
+        lock: Option<Expr>,
+    },
+    /// A rigid link of fixed length.
+    Link {
+        /// First end.
+        a: PointId,
+        /// Second end.
+        b: PointId,
+        /// Length.
+        length: Expr,
+    },
+    /// A point on y = f(x); `f` has the parameters in slots `0..n` and `x` in slot `n`.
+    Curve {
+        /// The body point.
+        point: PointId,
+        /// f(x).
+        f: Expr,
+        /// The text of f (for the report).
+        text: String,
+    },
+}
+
+/// A joint.
+#[derive(Debug, Clone)]
+pub struct JointDef {
+    /// Its name (given or made: `pin2`).
+    pub name: String,
+    /// Kind and points.
+    pub kind: JointKind,
+    /// JSON path.
+    pub path: String,
+}
+
+impl JointDef {
+    /// The number of constraint equations (locked directions, reaction components).
+    pub fn rows(&self) -> usize {
+        match &self.kind {
+            JointKind::Pivot { .. } | JointKind::Pin { .. } => 2,
+            JointKind::Slider { lock, .. } => 1 + usize::from(lock.is_some()),
+            JointKind::Link { .. } | JointKind::Curve { .. } => 1,
+        }
+    }
+}
+
+/// How a force is given.
+#[derive(Debug, Clone)]
+pub enum ForceSpec {
+    /// A vector.
+    Vector([Expr; 2]),
+    /// A magnitude along a direction; `None` when it is an unknown.
+    Directed {
+        /// Direction (normalized at instantiation).
+        direction: [Expr; 2],
+        /// Magnitude.
+        magnitude: Option<Expr>,
+    },
+}
+
+/// A load's kind.
+#[derive(Debug, Clone)]
+pub enum LoadKind {
+    /// A force at a point.
+    Force {
+        /// Where.
+        point: PointId,
+        /// What.
+        spec: ForceSpec,
+    },
+    /// A couple on a body.
+    Couple {
+        /// On which body.
+        body: BodyId,
+        /// Moment (`None`: unknown).
+        moment: Option<Expr>,
+    },
+    /// Gravity on every mass.
+    Gravity {
+        /// Acceleration.
+        g: Expr,
+    },
+    /// A linear spring.
+    Spring {
+        /// First end.
+        a: PointId,
+        /// Second end.
+        b: PointId,
+        /// Stiffness.
+        k: Expr,
+        /// Rest length.
+        rest: Expr,
+    },
+    /// A torsional spring: angle = φ_b − φ_a (φ_a = 0 for ground).
+    Torsion {
+        /// First body (`None`: ground).
+        a: Option<BodyId>,
+        /// Second body.
+        b: BodyId,
+        /// Stiffness.
+        k: Expr,
+        /// Rest angle.
+        rest: Expr,
+        /// The joint it sits at.
+        joint: JointId,
+    },
+    /// A tether toward a ground anchor.
+    Tether {
+        /// The point pulled.
+        point: PointId,
+        /// The anchor.
+        anchor: PointId,
+        /// Tension (`None`: unknown).
+        tension: Option<Expr>,
+    },
+}
+
+/// A load.
+#[derive(Debug, Clone)]
+pub struct LoadDef {
+    /// Name (given or made).
+    pub name: String,
+    /// Kind.
+    pub kind: LoadKind,
+    /// Index into the unknown magnitudes, when its magnitude is an unknown.
+    pub unknown: Option<usize>,
+    /// JSON path.
+    pub path: String,
+}
+
+/// A coordinate's kind.
+#[derive(Debug, Clone)]
+pub enum CoordKind {
+    /// A body's angle minus a reference angle.
+    Angle {
+        /// The body.
+        body: BodyId,
+        /// The reference angle from +x.
+        reference: Expr,
+    },
+    /// A point's x.
+    X(PointId),
+    /// A point's y.
+    Y(PointId),
+    /// φ_b − φ_a.
+    Relative(BodyId, BodyId),
+    /// The distance between two points.
+    Distance(PointId, PointId),
+}
+
+/// A generalized coordinate.
+#[derive(Debug, Clone)]
+pub struct CoordDef {
+    /// Name.
+    pub name: String,
+    /// Kind.
+    pub kind: CoordKind,
+    /// Value (known coordinate).
+    pub value: Option<Expr>,
+    /// Guess (unknown coordinate).
+    pub guess: Option<Expr>,
+    /// Whether it is an unknown.
+    pub unknown: bool,
+    /// JSON path.
+    pub path: String,
+}
+
+impl CoordDef {
+    /// True for angles (radians), false for lengths.
+    pub fn is_angle(&self) -> bool {
+        matches!(self.kind, CoordKind::Angle { .. } | CoordKind::Relative(..))
+    }
+}
+
+/// A parameter.
+#[derive(Debug, Clone)]
+pub struct ParamDef {
+    /// Name.
+    pub name: String,
+    /// Value, over earlier parameters.
+    pub value: Expr,
+    /// Range [lo, hi], over earlier parameters.
+    pub range: Option<[Expr; 2]>,
+    /// Description.
+    pub description: Option<String>,
+}
+
+/// What an unknown is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum UnknownTarget {
+    /// A coordinate (index into coordinates).
+    Coordinate(usize),
+    /// A load magnitude (index into loads).
+    Load(usize),
+}
+
+/// The validated problem.
+#[derive(Debug, Clone)]
+pub struct Model {
+    /// Title.
+    pub title: Option<String>,
+    /// Parameters, in file order.
+    pub params: Vec<ParamDef>,
+    /// Bodies.
+    pub bodies: Vec<BodyDef>,
+    /// Every point referred to.
+    pub points: Vec<PointDef>,
+    /// Joints.
+    pub joints: Vec<JointDef>,
+    /// Loads.
+    pub loads: Vec<LoadDef>,
+    /// Coordinates.
+    pub coords: Vec<CoordDef>,
+    /// Unknowns in file order.
+    pub unknowns: Vec<(String, UnknownTarget)>,
+    /// Loads whose magnitude is unknown, in the order of their magnitude index.
+    pub magnitude_loads: Vec<usize>,
+    /// Size of the maximal coordinates p.
+    pub dim: usize,
+    /// Relative tolerance on Q.
+    pub tolerance: f64,
+    /// Iteration cap.
+    pub max_iterations: u64,
+    /// Relative tolerance of the cross-check.
+    pub cross_check_tolerance: f64,
+}
+
+/// The model evaluated at one set of parameter values.
+#[derive(Debug, Clone)]
+pub struct Instance {
+    /// Parameter values.
+    pub params: Vec<f64>,
+    /// Each point's coordinates (local to its body, global for ground).
+    pub points: Vec<[f64; 2]>,
+    /// Each joint's numbers.
+    pub joints: Vec<JointNum>,
+    /// Each load's numbers (unknown magnitudes are 1 here: the unit load).
+    pub loads: Vec<LoadNum>,
+    /// Each body's mass and mass point.
+    pub masses: Vec<Option<(f64, PointId)>>,
+    /// Each coordinate's value, or its guess when it is an unknown.
+    pub coords: Vec<f64>,
+    /// Each angle coordinate's reference angle (0 for others).
+    pub references: Vec<f64>,
+    /// Each body's guess (x, y, angle).
+    pub guesses: Vec<[Option<f64>; 3]>,
+    /// Characteristic length: the largest length or coordinate in the problem.
+    pub length_scale: f64,
+}
+
+/// A joint's numbers.
+#[derive(Debug, Clone)]
+pub enum JointNum {
+    /// Point pinned to a ground point.
+    Pivot(PointId, [f64; 2]),
+    /// Two points pinned together.
+    Pin(PointId, PointId),
+    /// Point on a line: through, unit direction, lock angle.
+    Slider(PointId, [f64; 2], [f64; 2], Option<f64>),
+    /// Link of a length.
+    Link(PointId, PointId, f64),
+    /// Point on a curve.
+    Curve(PointId),
+}
+
+/// A load's numbers.
+#[derive(Debug, Clone)]
+pub enum LoadNum {
+    /// Force vector at a point (for an unknown magnitude: the unit direction).
+    Force(PointId, [f64; 2]),
+    /// Couple on a body (unknown: 1).
+    Couple(BodyId, f64),
+    /// Gravity.
+    Gravity(f64),
+    /// Spring: ends, stiffness, rest length.
+    Spring(PointId, PointId, f64, f64),
+    /// Torsion spring: bodies, stiffness, rest angle.
+    Torsion(Option<BodyId>, BodyId, f64, f64),
+    /// Tether: point, anchor, tension (unknown: 1).
+    Tether(PointId, [f64; 2], f64),
+}
+
+struct Builder<'a> {
+    errors: Vec<Error>,
+    param_names: Vec<String>,
+    file: &'a ProblemFile,
+    points: Vec<PointDef>,
+    bodies: Vec<BodyDef>,
+    /// per body: named local points
+    body_points: Vec<Vec<(String, PointId)>>,
+}
+
+fn item_name(name: &Option<String>, kind: &str, i: usize) -> String {
+    name.clone().unwrap_or_else(|| format!("{kind}{}", i + 1))
+}
+
+impl Builder<'_> {
+    fn err(&mut self, kind: ErrorKind, path: &str, msg: impl Into<String>) -> &mut Error {
+        self.errors.push(Error::new(kind, path, msg));
+        let n = self.errors.len() - 1;
+        &mut self.errors[n]
+    }
+
+    /// Parses an expression over the parameters.
+    fn expr(&mut self, v: &Value, path: &str) -> Expr {
+        self.expr_with(v, path, self.param_names.len(), None)
+    }
+
+    /// Parses an expression over the first `visible` parameters (and `x` in slot `x_slot`).
+    fn expr_with(&mut self, v: &Value, path: &str, visible: usize, x_slot: Option<usize>) -> Expr {
+        match v {
+            Value::Number(n) => {
+                if !n.is_finite() {
+                    self.err(ErrorKind::Invalid, path, "the value is not a finite number");
+                }
+                Expr::Num(*n)
+            }
+            Value::Expr(s) => {
+                let names = &self.param_names[..visible];
+                let resolve = |n: &str| {
+                    if x_slot.is_some() && n == "x" {
+                        return x_slot;
+                    }
+                    names.iter().position(|m| m == n)
+                };
+                match Expr::parse(s, &resolve) {
+                    Ok(e) => e,
+                    Err(e) => {
+                        let msg = format!("expression \"{s}\" {e}");
+                        let hint = if e.message.starts_with("unknown name") {
+                            Some(if visible < self.param_names.len() {
+                                format!(
+                                    "a parameter may use only the parameters before it: {}",
+                                    quoted_list(names.iter().map(String::as_str))
+                                )
+                            } else {
+                                format!(
+                                    "the parameters are {}",
+                                    quoted_list(names.iter().map(String::as_str))
+                                )
+                            })
+                        } else {
+                            None
+                        };
+                        let er = self.err(ErrorKind::Expression, path, msg);
+                        if let Some(h) = hint {
+                            er.hints.push(h);
+                        }
+                        Expr::Num(f64::NAN)
+                    }
+                }
+            }
+        }
+    }
+
+    fn vec2(&mut self, v: &format::Vec2, path: &str) -> [Expr; 2] {
+        [
+            self.expr(&v[0], &format!("{path}[0]")),
+            self.expr(&v[1], &format!("{path}[1]")),
+        ]
+    }
+
+    fn body_index(&self, name: &str) -> Option<usize> {
+        self.bodies.iter().position(|b| b.name == name)
+    }
+
+    fn body_names_hint(&self) -> String {
+        format!(
+            "bodies are {}",
+            quoted_list(self.bodies.iter().map(|b| b.name.as_str()))
+        )
+    }
+
+    /// Resolves a body by name.
+    fn body(&mut self, name: &str, path: &str) -> Option<BodyId> {
+        match self.body_index(name) {
+            Some(i) => Some(BodyId(i)),
+            None => {
+                let hint = self.body_names_hint();
+                let e = self.err(ErrorKind::Invalid, path, format!("unknown body \"{name}\""));
+                e.hints.push(hint);
+                None
+            }
+        }
+    }
+
+    /// Resolves `"body.point"` or `"body"`.
+    fn body_point(&mut self, s: &str, path: &str) -> Option<PointId> {
+        let (bname, pname) = match s.split_once('.') {
+            Some((b, p)) => (b, Some(p)),
+            None => (s, None),
+        };
+        if bname == "ground" {
+            self.err(
+                ErrorKind::Invalid,
+                path,
+                "a ground point is written as coordinates [x, y], not by name",
+            );
+            return None;
+        }
+        let b = self.body(bname, path)?;
+        let list = &self.body_points[b.0];
+        let pname = pname.unwrap_or(if self.bodies[b.0].kind == BodyKind::Bar {
+            "start"
+        } else {
+            "origin"
+        });
+        if let Some((_, id)) = list.iter().find(|(n, _)| n == pname) {
+            return Some(*id);
+        }
+        let names: Vec<&str> = list.iter().map(|(n, _)| n.as_str()).collect();
+        let hint = format!("the points of \"{bname}\" are {}", quoted_list(names));
+        let e = self.err(
+            ErrorKind::Invalid,
+            path,
+            format!("body \"{bname}\" has no point \"{pname}\""),
+        );
+        e.hints.push(hint);
+        None
+    }
+
+    fn ground_point(&mut self, v: &format::Vec2, path: &str) -> PointId {
+        let at = self.vec2(v, path);
+        let label = format!("({}, {})", show_value(&v[0]), show_value(&v[1]));
+        self.points.push(PointDef {
+            body: None,
+            at,
+            label,
+        });
+        PointId(self.points.len() - 1)
+    }
+
+    fn point_ref(&mut self, r: &PointRef, path: &str) -> Option<PointId> {
+        match r {
+            PointRef::Named(s) => self.body_point(s, path),
+            PointRef::Ground(v) => Some(self.ground_point(v, path)),
+        }
+    }
+
+    fn add_local(&mut self, body: usize, name: &str, at: [Expr; 2]) -> PointId {
+        let label = format!("{}.{}", self.bodies[body].name, name);
+        self.points.push(PointDef {
+            body: Some(BodyId(body)),
+            at,
+            label,
+        });
+        let id = PointId(self.points.len() - 1);
+        self.body_points[body].push((name.to_string(), id));
+        id
+    }
+}
+
+fn show_value(v: &Value) -> String {
+    match v {
+        Value::Number(n) => format!("{n}"),
+        Value::Expr(s) => s.clone(),
+    }
+}
+
+impl Model {
+    /// Validates a problem file into a model.
+    ///
+    /// # Errors
+    /// Every trouble found, bundled into one [`Error`] (see [`Error::more`]): unknown or
+    /// duplicate names, expressions that do not parse, non-finite numbers, unknowns that name
+    /// nothing, a coordinate without a value, limits exceeded.
+    pub fn new(file: &ProblemFile) -> Result<Model, Error> {
+        if file.bodies.len() > MAX_BODIES {
+            return Err(Error::new(
+                ErrorKind::Limit,
+                "bodies",
+                format!(
+                    "{} bodies; at most {MAX_BODIES} are allowed",
+                    file.bodies.len()
+                ),
+            ));
+        }
+        for (what, n) in [
+            ("joints", file.joints.len()),
+            ("loads", file.loads.len()),
+            ("coordinates", file.coordinates.len()),
+        ] {
+            if n > MAX_ITEMS {
+                return Err(Error::new(
+                    ErrorKind::Limit,
+                    what,
+                    format!("{n} {what}; at most {MAX_ITEMS} are allowed"),
+                ));
+            }
+        }
+        if file.parameters.len() > MAX_PARAMETERS {
+            return Err(Error::new(
+                ErrorKind::Limit,
+                "parameters",
+                format!("at most {MAX_PARAMETERS} parameters are allowed"),
+            ));
+        }
+        let mut b = Builder {
+            errors: Vec::new(),
+            param_names: file.parameters.keys().cloned().collect(),
+            file,
+            points: Vec::new(),
+            bodies: Vec::new(),
+            body_points: Vec::new(),
+        };
+        let params = build_params(&mut b);
+        build_bodies(&mut b);
+        let joints = build_joints(&mut b);
+        let mut loads = build_loads(&mut b, &joints);
+        let mut coords = build_coords(&mut b);
+        let (unknowns, magnitude_loads) = build_unknowns(&mut b, &mut loads, &mut coords);
+        // A load whose magnitude is missing must be an unknown.
+        for (i, l) in loads.iter().enumerate() {
+            if l.unknown.is_none() && load_magnitude_missing(&l.kind) {
+                let path = l.path.clone();
+                let name = l.name.clone();
+                b.err(
+                    ErrorKind::Invalid,
+                    &path,
+                    format!("load \"{name}\" has no magnitude and is not an unknown"),
+                )
+                .hints
+                .push(format!(
+                    "give its magnitude, or list \"{name}\" in \"unknowns\" (loads[{i}])"
+                ));
+            }
+        }
+        for c in &coords {
+            if !c.unknown && c.value.is_none() {
+                let (path, name) = (c.path.clone(), c.name.clone());
+                b.err(
+                    ErrorKind::Invalid,
+                    &path,
+                    format!("coordinate \"{name}\" has no value and is not an unknown"),
+                )
+                .hints
+                .push(format!(
+                    "give it a \"value\", or list \"{name}\" in \"unknowns\" with a \"guess\""
+                ));
+            }
+        }
+        let settings = file.settings.clone().unwrap_or_default();
+        let tolerance = settings.tolerance.unwrap_or(1e-12);
+        if !(tolerance > 0.0 && tolerance < 1e-2) {
+            b.err(
+                ErrorKind::Invalid,
+                "settings.tolerance",
+                "the tolerance must be in (0, 0.01)",
+            );
+        }
+        let cross_check_tolerance = settings.cross_check_tolerance.unwrap_or(1e-8);
+        if !(cross_check_tolerance > 0.0 && cross_check_tolerance < 1.0) {
+            b.err(
+                ErrorKind::Invalid,
+                "settings.cross_check_tolerance",
+                "the cross-check tolerance must be in (0, 1)",
+            );
+        }
+        let max_iterations = settings.max_iterations.unwrap_or(100);
+        if max_iterations == 0 || max_iterations > 100_000 {
+            b.err(
+                ErrorKind::Invalid,
+                "settings.max_iterations",
+                "max_iterations must be in 1..=100000",
+            );
+        }
+        if let Some(e) = Error::bundle(std::mem::take(&mut b.errors)) {
+            return Err(e);
+        }
+        let dim = b.bodies.iter().map(BodyDef::dim).sum();
+        Ok(Model {
+            title: file.title.clone(),
+            params,
+            bodies: b.bodies,
+            points: b.points,
+            joints,
+            loads,
+            coords,
+            unknowns,
+            magnitude_loads,
+            dim,
+            tolerance,
+            max_iterations,
+            cross_check_tolerance,
+        })
+    }
+
+    /// The parameter values given in the file, with `overrides` (name → value) applied.
+    ///
+    /// # Errors
+    /// An unknown name in `overrides`, or a parameter expression undefined at these values.
+    pub fn parameter_values(&self, overrides: &[(String, f64)]) -> Result<Vec<f64>, Error> {
+        for (name, _) in overrides {
+            if !self.params.iter().any(|p| &p.name == name) {
+                return Err(Error::new(
+                    ErrorKind::Invalid,
+                    "--set",
+                    format!("unknown parameter \"{name}\""),
+                )
+                .hint(format!(
+                    "the parameters are {}",
+                    quoted_list(self.params.iter().map(|p| p.name.as_str()))
+                )));
+            }
+        }
+        let mut values: Vec<f64> = Vec::with_capacity(self.params.len());
+        for (i, p) in self.params.iter().enumerate() {
+            let v = match overrides.iter().rev().find(|(n, _)| n == &p.name) {
+                Some((_, v)) => *v,
+                None => p.value.eval(&values).map_err(|e| {
+                    Error::new(
+                        ErrorKind::Expression,
+                        format!("parameters.{}", p.name),
+                        format!("parameter \"{}\" is undefined: {e}", p.name),
+                    )
+                })?,
+            };
+            if !v.is_finite() {
+                return Err(Error::new(
+                    ErrorKind::Invalid,
+                    format!("parameters.{}", p.name),
+                    "the value is not a finite number",
+                ));
+            }
+            values.push(v);
+            debug_assert_eq!(values.len(), i + 1);
+        }
+        Ok(values)
+    }
+
+    /// The range [lo, hi] of each parameter at the values `params` (ranges may use earlier
+    /// parameters); `None` where no range is declared.
+    pub fn parameter_ranges(&self, params: &[f64]) -> Vec<Option<[f64; 2]>> {
+        self.params
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                let r = p.range.as_ref()?;
+                let lo = r[0].eval(&params[..i]).ok()?;
+                let hi = r[1].eval(&params[..i]).ok()?;
+                Some([lo.min(hi), lo.max(hi)])
+            })
+            .collect()
+    }
+
+    /// Evaluates every expression at the parameter values `params`.
+    ///
+    /// # Errors
+    /// An expression undefined at these values (division by zero…), a length that is not
+    /// positive, a zero direction, a negative mass.
+    pub fn instantiate(&self, params: &[f64]) -> Result<Instance, Error> {
+        let ev = |e: &Expr, path: &str| -> Result<f64, Error> {
+            e.eval(params).map_err(|err| {
+                Error::new(
+                    ErrorKind::Expression,
+                    path,
+                    format!("the expression is undefined here: {err}"),
+                )
+            })
+        };
+        let ev2 = |e: &[Expr; 2], path: &str| -> Result<[f64; 2], Error> {
+            Ok([
+                ev(&e[0], &format!("{path}[0]"))?,
+                ev(&e[1], &format!("{path}[1]"))?,
+            ])
+        };
+        let mut scale: f64 = 0.0;
+        let mut points = Vec::with_capacity(self.points.len());
+        for pt in &self.points {
+            let at = ev2(&pt.at, &format!("point {}", pt.label))?;
+            scale = scale.max(at[0].abs()).max(at[1].abs());
+            points.push(at);
+        }
+        for b in &self.bodies {
+            if let Some(l) = &b.length {
+                let v = ev(l, &format!("{}.length", b.path))?;
+                if v <= 0.0 {
+                    return Err(Error::new(
+                        ErrorKind::Invalid,
+                        format!("{}.length", b.path),
+                        format!("the length of \"{}\" is {v}; it must be positive", b.name),
+                    ));
+                }
+                scale = scale.max(v);
+            }
+        }
+        let mut masses = Vec::with_capacity(self.bodies.len());
+        let mut guesses = Vec::with_capacity(self.bodies.len());
+        for b in &self.bodies {
+            masses.push(match &b.mass {
+                Some((m, pt)) => {
+                    let v = ev(m, &format!("{}.mass", b.path))?;
+                    if v < 0.0 {
+                        return Err(Error::new(
+                            ErrorKind::Invalid,
+                            format!("{}.mass", b.path),
+                            format!("the mass of \"{}\" is {v}; it must not be negative", b.name),
+                        ));
+                    }
+                    Some((v, *pt))
+                }
+                None => None,
+            });
+            let mut g = [None; 3];
+            for (k, field) in ["x", "y", "angle"].iter().enumerate() {
+                if let Some(e) = &b.guess[k] {
+                    g[k] = Some(ev(e, &format!("{}.guess.{field}", b.path))?);
+                }
+            }
+            guesses.push(g);
+        }
+        let mut joints = Vec::with_capacity(self.joints.len());
+        for j in &self.joints {
+            joints.push(match &j.kind {
+                JointKind::Pivot { point, at } => JointNum::Pivot(*point, points[at.0]),
+                JointKind::Pin { a, b } => JointNum::Pin(*a, *b),
+                JointKind::Slider {
+                    point,
+                    through,
+                    direction,
+                    lock,
+                } => {
+                    let t = ev2(through, &format!("{}.through", j.path))?;
+                    let d = unit(
+                        ev2(direction, &format!("{}.direction", j.path))?,
+                        &format!("{}.direction", j.path),
+                    )?;
+                    let l = match lock {
+                        Some(e) => Some(ev(e, &format!("{}.angle", j.path))?),
+                        None => None,
+                    };
+                    JointNum::Slider(*point, t, d, l)
+                }
+                JointKind::Link { a, b, length } => {
+                    let v = ev(length, &format!("{}.length", j.path))?;
+                    if v <= 0.0 {
+                        return Err(Error::new(
+                            ErrorKind::Invalid,
+                            format!("{}.length", j.path),
+                            format!(
+                                "the length of link \"{}\" is {v}; it must be positive",
+                                j.name
+                            ),
+                        ));
+                    }
+                    scale = scale.max(v);
+                    JointNum::Link(*a, *b, v)
+                }
+                JointKind::Curve { point, .. } => JointNum::Curve(*point),
+            });
+        }
+        let mut loads = Vec::with_capacity(self.loads.len());
+        for l in &self.loads {
+            let opt = |e: &Option<Expr>, field: &str| -> Result<f64, Error> {
+                match e {
+                    Some(e) if l.unknown.is_none() => ev(e, &format!("{}.{field}", l.path)),
+                    _ => Ok(1.0),
+                }
+            };
+            loads.push(match &l.kind {
+                LoadKind::Force { point, spec } => match spec {
+                    ForceSpec::Vector(v) => {
+                        LoadNum::Force(*point, ev2(v, &format!("{}.vector", l.path))?)
+                    }
+                    ForceSpec::Directed {
+                        direction,
+                        magnitude,
+                    } => {
+                        let d = unit(
+                            ev2(direction, &format!("{}.direction", l.path))?,
+                            &format!("{}.direction", l.path),
+                        )?;
+                        let m = opt(magnitude, "magnitude")?;
+                        LoadNum::Force(*point, [d[0] * m, d[1] * m])
+                    }
+                },
+                LoadKind::Couple { body, moment } => LoadNum::Couple(*body, opt(moment, "moment")?),
+                LoadKind::Gravity { g } => LoadNum::Gravity(ev(g, &format!("{}.g", l.path))?),
+                LoadKind::Spring { a, b, k, rest } => {
+                    let kv = ev(k, &format!("{}.stiffness", l.path))?;
+                    let r = ev(rest, &format!("{}.rest_length", l.path))?;
+                    if r < 0.0 {
+                        return Err(Error::new(
+                            ErrorKind::Invalid,
+                            format!("{}.rest_length", l.path),
+                            "the rest length must not be negative",
+                        ));
+                    }
+                    LoadNum::Spring(*a, *b, kv, r)
+                }
+                LoadKind::Torsion { a, b, k, rest, .. } => LoadNum::Torsion(
+                    *a,
+                    *b,
+                    ev(k, &format!("{}.stiffness", l.path))?,
+                    ev(rest, &format!("{}.rest_angle", l.path))?,
+                ),
+                LoadKind::Tether {
+                    point,
+                    anchor,
+                    tension,
+                } => LoadNum::Tether(*point, points[anchor.0], opt(tension, "tension")?),
+            });
+        }
+        let mut coords = Vec::with_capacity(self.coords.len());
+        let mut references = Vec::with_capacity(self.coords.len());
+        for c in &self.coords {
+            let v = if c.unknown {
+                match (&c.guess, &c.value) {
+                    (Some(g), _) => ev(g, &format!("{}.guess", c.path))?,
+                    (None, Some(v)) => ev(v, &format!("{}.value", c.path))?,
+                    (None, None) => 0.0,
+                }
+            } else {
+                match &c.value {
+                    Some(v) => ev(v, &format!("{}.value", c.path))?,
+                    None => 0.0,
+                }
+            };
+            if !c.is_angle() {
+                scale = scale.max(v.abs());
+            }
+            coords.push(v);
+            references.push(match &c.kind {
+                CoordKind::Angle { reference, .. } => {
+                    ev(reference, &format!("{}.reference", c.path))?
+                }
+                _ => 0.0,
+            });
+        }
+        for g in &guesses {
+            for v in g.iter().take(2).flatten() {
+                scale = scale.max(v.abs());
+            }
+        }
+        let length_scale = if scale > 0.0 && scale.is_finite() {
+            scale
+        } else {
+            1.0
+        };
+        Ok(Instance {
+            params: params.to_vec(),
+            points,
+            joints,
+            loads,
+            masses,
+            coords,
+            references,
+            guesses,
+            length_scale,
+        })
+    }
+
+    /// The index of the coordinate named `name`.
+    pub fn coord_index(&self, name: &str) -> Option<usize> {
+        self.coords.iter().position(|c| c.name == name)
+    }
+
+    /// The index of the load named `name`.
+    pub fn load_index(&self, name: &str) -> Option<usize> {
+        self.loads.iter().position(|l| l.name == name)
+    }
+
+    /// The index of the parameter named `name`.
+    pub fn param_index(&self, name: &str) -> Option<usize> {
+        self.params.iter().position(|p| p.name == name)
+    }
+
+    /// Evaluates a curve joint's f and f' at x (for the Newton–Euler normal).
+    pub fn curve_f<S: crate::scalar::Scalar>(&self, joint: usize, params: &[f64], x: S) -> S {
+        if let JointKind::Curve { f, .. } = &self.joints[joint].kind {
+            let mut vars: Vec<S> = params.iter().map(|&v| S::from(v)).collect();
+            vars.push(x);
+            // Undefined values become NaN and are caught by the callers' finiteness checks.
+            f.eval(&vars).unwrap_or_else(|_| S::from(f64::NAN))
+        } else {
+            S::from(f64::NAN)
+        }
+    }
+}
+
+fn unit(v: [f64; 2], path: &str) -> Result<[f64; 2], Error> {
+    let n = v[0].hypot(v[1]);
+    if n == 0.0 || !n.is_finite() {
+        return Err(Error::new(
+            ErrorKind::Invalid,
+            path,
+            "the direction is the zero vector; give a nonzero [x, y]",
+        ));
+    }
+    Ok([v[0] / n, v[1] / n])
+}
+
+fn load_magnitude_missing(k: &LoadKind) -> bool {
+    match k {
+        LoadKind::Force { spec, .. } => matches!(
+            spec,
+            ForceSpec::Directed {
+                magnitude: None,
+                ..
+            }
+        ),
+        LoadKind::Couple { moment, .. } => moment.is_none(),
+        LoadKind::Tether { tension, .. } => tension.is_none(),
+        _ => false,
+    }
+}
+
+fn check_name(b: &mut Builder, name: &str, path: &str, what: &str) {
+    let ok = !name.is_empty()
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+        && !name.starts_with(|c: char| c.is_ascii_digit());
+    if !ok {
+        b.err(
+            ErrorKind::Invalid,
+            path,
+            format!(
+                "{what} name \"{name}\" must be letters, digits and '_', not starting with a digit"
+            ),
+        );
+    }
+}
+
+fn build_params(b: &mut Builder) -> Vec<ParamDef> {
+    let mut out = Vec::new();
+    let file = b.file;
+    for (i, (name, p)) in file.parameters.iter().enumerate() {
+        let path = format!("parameters.{name}");
+        check_name(b, name, &path, "parameter");
+        if matches!(name.as_str(), "pi" | "deg") || is_function(name) {
+            b.err(
+                ErrorKind::Invalid,
+                &path,
+                format!("\"{name}\" is reserved by the expression language; choose another name"),
+            );
+        }
+        let value = b.expr_with(p.value(), &path, i, None);
+        let (range, description) = match p {
+            format::Parameter::Full(s) => (
+                s.range.as_ref().map(|r| {
+                    [
+                        b.expr_with(&r[0], &format!("{path}.range[0]"), i, None),
+                        b.expr_with(&r[1], &format!("{path}.range[1]"), i, None),
+                    ]
+                }),
+                s.description.clone(),
+            ),
+            _ => (None, None),
+        };
+        out.push(ParamDef {
+            name: name.clone(),
+            value,
+            range,
+            description,
+        });
+    }
+    out
+}
+
+fn is_function(name: &str) -> bool {
+    matches!(
+        name,
+        "sin"
+            | "cos"
+            | "tan"
+            | "cot"
+            | "sec"
+            | "csc"
+            | "asin"
+            | "acos"
+            | "atan"
+            | "atan2"
+            | "sqrt"
+            | "exp"
+            | "ln"
+            | "abs"
+    )
+}
+
+fn build_bodies(b: &mut Builder) {
+    let file = b.file;
+    if file.bodies.is_empty() {
+        b.err(ErrorKind::Invalid, "bodies", "the problem has no bodies");
+    }
+    let mut offset = 0;
+    for (i, body) in file.bodies.iter().enumerate() {
+        let path = format!("bodies[{i}]");
+        let name = body.name().to_string();
+        check_name(b, &name, &format!("{path}.name"), "body");
+        if name == "ground" {
+            b.err(
+                ErrorKind::Invalid,
+                &format!("{path}.name"),
+                "\"ground\" is reserved for the fixed frame",
+            );
+        }
+        if b.bodies.iter().any(|o| o.name == name) {
+            b.err(
+                ErrorKind::Invalid,
+                &format!("{path}.name"),
+                format!("a second body named \"{name}\""),
+            )
+            .hints
+            .push("body names must be unique".to_string());
+        }
+        let (kind, length, points, mass, mass_center, guess) = match body {
+            format::Body::Bar {
+                length,
+                points,
+                mass,
+                mass_center,
+                guess,
+                ..
+            } => (
+                BodyKind::Bar,
+                Some(length),
+                Some(points),
+                mass,
+                mass_center.clone(),
+                guess,
+            ),
+            format::Body::Block {
+                points,
+                mass,
+                mass_center,
+                guess,
+                ..
+            } => (
+                BodyKind::Block,
+                None,
+                Some(points),
+                mass,
+                mass_center.clone(),
+                guess,
+            ),
+            format::Body::Particle { mass, guess, .. } => {
+                (BodyKind::Particle, None, None, mass, None, guess)
+            }
+        };
+        let length = length.map(|l| b.expr(l, &format!("{path}.length")));
+        let g = guess.clone().unwrap_or_default();
+        let guess = [
+            g.x.as_ref().map(|v| b.expr(v, &format!("{path}.guess.x"))),
+            g.y.as_ref().map(|v| b.expr(v, &format!("{path}.guess.y"))),
+            g.angle
+                .as_ref()
+                .map(|v| b.expr(v, &format!("{path}.guess.angle"))),
+        ];
+        if kind == BodyKind::Particle && guess[2].is_some() {
+            b.err(
+                ErrorKind::Invalid,
+                &format!("{path}.guess.angle"),
+                "a particle has no angle",
+            );
+        }
+        let id = b.bodies.len();
+        b.bodies.push(BodyDef {
+            name: name.clone(),
+            kind,
+            offset,
+            length: length.clone(),
+            mass: None,
+            guess,
+            path: path.clone(),
+        });
+        offset += b.bodies[id].dim();
+        b.body_points.push(Vec::new());
+        match kind {
+            BodyKind::Bar => {
+                let l = length.unwrap_or(Expr::Num(f64::NAN));
+                b.add_local(id, "start", [Expr::Num(0.0), Expr::Num(0.0)]);
+                b.add_local(id, "end", [l.clone(), Expr::Num(0.0)]);
+                b.add_local(
+                    id,
+                    "center",
+                    [
+                        Expr::Div(Box::new(l), Box::new(Expr::Num(2.0))),
+                        Expr::Num(0.0),
+                    ],
+                );
+            }
+            _ => {
+                b.add_local(id, "origin", [Expr::Num(0.0), Expr::Num(0.0)]);
+            }
+        }
+        for (pname, at) in points.into_iter().flatten() {
+            let ppath = format!("{path}.points.{pname}");
+            check_name(b, pname, &ppath, "point");
+            if b.body_points[id].iter().any(|(n, _)| n == pname) {
+                b.err(
+                    ErrorKind::Invalid,
+                    &ppath,
+                    format!("\"{name}\" already has a point named \"{pname}\""),
+                );
+                continue;
+            }
+            let at = b.vec2(at, &ppath);
+            b.add_local(id, pname, at);
+        }
+        if let Some(m) = mass {
+            let me = b.expr(m, &format!("{path}.mass"));
+            let pt = match mass_center {
+                None => b.body_point(
+                    &format!(
+                        "{name}.{}",
+                        if kind == BodyKind::Bar {
+                            "center"
+                        } else {
+                            "origin"
+                        }
+                    ),
+                    &path,
+                ),
+                Some(LocalPoint::Name(n)) => {
+                    b.body_point(&format!("{name}.{n}"), &format!("{path}.mass_center"))
+                }
+                Some(LocalPoint::Coords(c)) => {
+                    let at = b.vec2(&c, &format!("{path}.mass_center"));
+                    Some(b.add_local(id, "mass_center", at))
+                }
+            };
+            if let Some(pt) = pt {
+                b.bodies[id].mass = Some((me, pt));
+            }
+        } else if mass_center.is_some() {
+            b.err(
+                ErrorKind::Invalid,
+                &format!("{path}.mass_center"),
+                "a mass centre without a mass",
+            )
+            .hints
+            .push("add \"mass\", or remove \"mass_center\"".to_string());
+        }
+    }
+}
+
+fn build_joints(b: &mut Builder) -> Vec<JointDef> {
+    let file = b.file;
+    let mut out: Vec<JointDef> = Vec::new();
+    for (i, j) in file.joints.iter().enumerate() {
+        let path = format!("joints[{i}]");
+        let (name, kind) = match j {
+            format::Joint::Pivot { name, point, at } => {
+                let p = b.body_point(point, &format!("{path}.point"));
+                let g = b.ground_point(at, &format!("{path}.at"));
+                (
+                    item_name(name, "pivot", i),
+                    p.map(|point| JointKind::Pivot { point, at: g }),
+                )
+            }
+            format::Joint::Pin { name, points } => {
+                let a = b.body_point(&points[0], &format!("{path}.points[0]"));
+                let c = b.body_point(&points[1], &format!("{path}.points[1]"));
+                let kind = match (a, c) {
+                    (Some(a), Some(c)) => {
+                        if b.points[a.0].body == b.points[c.0].body {
+                            b.err(
+                                ErrorKind::Invalid,
+                                &format!("{path}.points"),
+                                "a pin must join two different bodies",
+                            );
+                            None
+                        } else {
+                            Some(JointKind::Pin { a, b: c })
+                        }
+                    }
+                    _ => None,
+                };
+                (item_name(name, "pin", i), kind)
+            }
+            format::Joint::Slider {
+                name,
+                point,
+                through,
+                direction,
+                rotation,
+                angle,
+            } => {
+                let p = b.body_point(point, &format!("{path}.point"));
+                let zero = [Value::Number(0.0), Value::Number(0.0)];
+                let xdir = [Value::Number(1.0), Value::Number(0.0)];
+                let t = b.vec2(
+                    through.as_ref().unwrap_or(&zero),
+                    &format!("{path}.through"),
+                );
+                let d = b.vec2(
+                    direction.as_ref().unwrap_or(&xdir),
+                    &format!("{path}.direction"),
+                );
+                let lock = if rotation == &Some(false) {
+                    Some(match angle {
+                        Some(a) => b.expr(a, &format!("{path}.angle")),
+                        None => Expr::Num(0.0),
+                    })
+                } else {
+                    if angle.is_some() {
+                        b.err(
+                            ErrorKind::Invalid,
+                            &format!("{path}.angle"),
+                            "\"angle\" locks the body's angle and needs \"rotation\": false",
+                        );
+                    }
+                    None
+                };
+                if let (Some(pt), Some(_)) = (p, &lock) {
+                    if let Some(body) = b.points[pt.0].body {
+                        if b.bodies[body.0].kind == BodyKind::Particle {
+                            b.err(
+                                ErrorKind::Invalid,
+                                &format!("{path}.rotation"),
+                                "a particle has no angle to lock",
+                            );
+                        }
+                    }
+                }
+                (
+                    item_name(name, "slider", i),
+                    p.map(|point| JointKind::Slider {
+                        point,
+                        through: t,
+                        direction: d,
+                        lock,
+                    }),
+                )
+            }
+            format::Joint::Link {
+                name,
+                points,
+                length,
+            } => {
+                let a = b.point_ref(&points[0], &format!("{path}.points[0]"));
+                let c = b.point_ref(&points[1], &format!("{path}.points[1]"));
+                let l = b.expr(length, &format!("{path}.length"));
+                let kind = match (a, c) {
+                    (Some(a), Some(c)) => {
+                        if b.points[a.0].body.is_none() && b.points[c.0].body.is_none() {
+                            b.err(
+                                ErrorKind::Invalid,
+                                &format!("{path}.points"),
+                                "a link between two ground points constrains nothing",
+                            );
+                            None
+                        } else {
+                            Some(JointKind::Link { a, b: c, length: l })
+                        }
+                    }
+                    _ => None,
+                };
+                (item_name(name, "link", i), kind)
+            }
+            format::Joint::Curve { name, point, y } => {
+                let p = b.body_point(point, &format!("{path}.point"));
+                let n = b.param_names.len();
+                let f = b.expr_with(&Value::Expr(y.clone()), &format!("{path}.y"), n, Some(n));
+                (
+                    item_name(name, "curve", i),
+                    p.map(|point| JointKind::Curve {
+                        point,
+                        f,
+                        text: y.clone(),
+                    }),
+                )
+            }
+        };
+        check_name(b, &name, &format!("{path}.name"), "joint");
+        if out.iter().any(|o| o.name == name) {
+            b.err(
+                ErrorKind::Invalid,
+                &format!("{path}.name"),
+                format!("a second joint named \"{name}\""),
+            );
+        }
+        // A joint that failed to resolve has an error recorded; the build stops before use.
+        if let Some(kind) = kind {
+            out.push(JointDef { name, kind, path });
+        }
+    }
+    out
+}
+
+fn build_loads(b: &mut Builder, joints: &[JointDef]) -> Vec<LoadDef> {
+    let file = b.file;
+    let mut out: Vec<LoadDef> = Vec::new();
+    let mut gravity_seen = false;
+    for (i, l) in file.loads.iter().enumerate() {
+        let path = format!("loads[{i}]");
+        let (name, kind) = match l {
+            format::Load::Force {
+                name,
+                point,
+                vector,
+                direction,
+                magnitude,
+            } => {
+                let p = b.body_point(point, &format!("{path}.point"));
+                let spec = match (vector, direction, magnitude) {
+                    (Some(v), None, None) => {
+                        Some(ForceSpec::Vector(b.vec2(v, &format!("{path}.vector"))))
+                    }
+                    (None, Some(d), m) => Some(ForceSpec::Directed {
+                        direction: b.vec2(d, &format!("{path}.direction")),
+                        magnitude: m.as_ref().map(|m| b.expr(m, &format!("{path}.magnitude"))),
+                    }),
+                    (None, None, _) => {
+                        b.err(ErrorKind::Invalid, &path, "a force needs a \"vector\" or a \"direction\"")
+                            .hints
+                            .push("write \"vector\": [Fx, Fy], or \"direction\": [dx, dy] with \"magnitude\"".to_string());
+                        None
+                    }
+                    (Some(_), _, _) => {
+                        b.err(
+                            ErrorKind::Invalid,
+                            &path,
+                            "give either \"vector\", or \"direction\" and \"magnitude\", not both",
+                        );
+                        None
+                    }
+                };
+                (
+                    item_name(name, "force", i),
+                    p.zip(spec)
+                        .map(|(point, spec)| LoadKind::Force { point, spec }),
+                )
+            }
+            format::Load::Couple { name, body, moment } => {
+                let bd = b.body(body, &format!("{path}.body"));
+                if let Some(bd) = bd {
+                    if b.bodies[bd.0].kind == BodyKind::Particle {
+                        b.err(
+                            ErrorKind::Invalid,
+                            &format!("{path}.body"),
+                            "a couple cannot act on a particle (it has no rotation)",
+                        );
+                    }
+                }
+                let m = moment
+                    .as_ref()
+                    .map(|m| b.expr(m, &format!("{path}.moment")));
+                (
+                    item_name(name, "couple", i),
+                    bd.map(|body| LoadKind::Couple { body, moment: m }),
+                )
+            }
+            format::Load::Gravity { name, g } => {
+                if gravity_seen {
+                    b.err(ErrorKind::Invalid, &path, "gravity is given twice");
+                }
+                gravity_seen = true;
+                let g = b.expr(g, &format!("{path}.g"));
+                (item_name(name, "gravity", i), Some(LoadKind::Gravity { g }))
+            }
+            format::Load::Spring {
+                name,
+                points,
+                stiffness,
+                rest_length,
+            } => {
+                let a = b.point_ref(&points[0], &format!("{path}.points[0]"));
+                let c = b.point_ref(&points[1], &format!("{path}.points[1]"));
+                let k = b.expr(stiffness, &format!("{path}.stiffness"));
+                let r = match rest_length {
+                    Some(r) => b.expr(r, &format!("{path}.rest_length")),
+                    None => Expr::Num(0.0),
+                };
+                (
+                    item_name(name, "spring", i),
+                    a.zip(c).map(|(a, c)| LoadKind::Spring {
+                        a,
+                        b: c,
+                        k,
+                        rest: r,
+                    }),
+                )
+            }
+            format::Load::TorsionSpring {
+                name,
+                joint,
+                stiffness,
+                rest_angle,
+            } => {
+                let k = b.expr(stiffness, &format!("{path}.stiffness"));
+                let r = match rest_angle {
+                    Some(r) => b.expr(r, &format!("{path}.rest_angle")),
+                    None => Expr::Num(0.0),
+                };
+                let kind = match joints.iter().position(|j| &j.name == joint) {
+                    Some(ji) => match &joints[ji].kind {
+                        JointKind::Pivot { point, .. } => {
+                            let body = b.points[point.0].body;
+                            body.map(|bb| LoadKind::Torsion {
+                                a: None,
+                                b: bb,
+                                k,
+                                rest: r,
+                                joint: JointId(ji),
+                            })
+                        }
+                        JointKind::Pin { a, b: c } => {
+                            let (ba, bb) = (b.points[a.0].body, b.points[c.0].body);
+                            bb.map(|bb| LoadKind::Torsion {
+                                a: ba,
+                                b: bb,
+                                k,
+                                rest: r,
+                                joint: JointId(ji),
+                            })
+                        }
+                        _ => {
+                            b.err(
+                                ErrorKind::Invalid,
+                                &format!("{path}.joint"),
+                                format!("joint \"{joint}\" is not a pivot or a pin"),
+                            )
+                            .hints
+                            .push("a torsion spring sits at a pivot or a pin".to_string());
+                            None
+                        }
+                    },
+                    None => {
+                        let names = quoted_list(joints.iter().map(|j| j.name.as_str()));
+                        b.err(
+                            ErrorKind::Invalid,
+                            &format!("{path}.joint"),
+                            format!("unknown joint \"{joint}\""),
+                        )
+                        .hints
+                        .push(format!("joints are {names}"));
+                        None
+                    }
+                };
+                if let Some(LoadKind::Torsion {
+                    a: Some(a), b: bb, ..
+                }) = &kind
+                {
+                    if b.bodies[a.0].kind == BodyKind::Particle
+                        || b.bodies[bb.0].kind == BodyKind::Particle
+                    {
+                        b.err(
+                            ErrorKind::Invalid,
+                            &format!("{path}.joint"),
+                            "a torsion spring needs bodies that rotate, not particles",
+                        );
+                    }
+                }
+                (item_name(name, "torsion_spring", i), kind)
+            }
+            format::Load::Tether {
+                name,
+                point,
+                anchor,
+                tension,
+            } => {
+                let p = b.body_point(point, &format!("{path}.point"));
+                let a = b.ground_point(anchor, &format!("{path}.anchor"));
+                let t = tension
+                    .as_ref()
+                    .map(|t| b.expr(t, &format!("{path}.tension")));
+                (
+                    item_name(name, "tether", i),
+                    p.map(|point| LoadKind::Tether {
+                        point,
+                        anchor: a,
+                        tension: t,
+                    }),
+                )
+            }
+        };
+        check_name(b, &name, &format!("{path}.name"), "load");
+        if out.iter().any(|o| o.name == name) {
+            b.err(
+                ErrorKind::Invalid,
+                &format!("{path}.name"),
+                format!("a second load named \"{name}\""),
+            );
+        }
+        if let Some(kind) = kind {
+            out.push(LoadDef {
+                name,
+                kind,
+                unknown: None,
+                path,
+            });
+        }
+    }
+    out
+}
+
+fn build_coords(b: &mut Builder) -> Vec<CoordDef> {
+    let file = b.file;
+    let mut out: Vec<CoordDef> = Vec::new();
+    for (i, c) in file.coordinates.iter().enumerate() {
+        let path = format!("coordinates[{i}]");
+        let kind = match c {
+            format::Coordinate::Angle {
+                body, reference, ..
+            } => {
+                let bd = b.body(body, &format!("{path}.body"));
+                if let Some(bd) = bd {
+                    if b.bodies[bd.0].kind == BodyKind::Particle {
+                        b.err(
+                            ErrorKind::Invalid,
+                            &format!("{path}.body"),
+                            "a particle has no angle; use an \"x\" or \"y\" coordinate",
+                        );
+                    }
+                }
+                let r = match reference {
+                    None => Expr::Num(0.0),
+                    Some(Value::Expr(s))
+                        if matches!(
+                            s.as_str(),
+                            "+x" | "x" | "-x" | "up" | "down" | "+y" | "-y"
+                        ) =>
+                    {
+                        Expr::Num(match s.as_str() {
+                            "-x" => std::f64::consts::PI,
+                            "up" | "+y" => std::f64::consts::FRAC_PI_2,
+                            "down" | "-y" => -std::f64::consts::FRAC_PI_2,
+                            _ => 0.0,
+                        })
+                    }
+                    Some(v) => b.expr(v, &format!("{path}.reference")),
+                };
+                bd.map(|body| CoordKind::Angle { body, reference: r })
+            }
+            format::Coordinate::X { point, .. } => b
+                .body_point(point, &format!("{path}.point"))
+                .map(CoordKind::X),
+            format::Coordinate::Y { point, .. } => b
+                .body_point(point, &format!("{path}.point"))
+                .map(CoordKind::Y),
+            format::Coordinate::RelativeAngle { bodies, .. } => {
+                let a = b.body(&bodies[0], &format!("{path}.bodies[0]"));
+                let c = b.body(&bodies[1], &format!("{path}.bodies[1]"));
+                a.zip(c).map(|(a, c)| CoordKind::Relative(a, c))
+            }
+            format::Coordinate::Distance { points, .. } => {
+                let a = b.point_ref(&points[0], &format!("{path}.points[0]"));
+                let c = b.point_ref(&points[1], &format!("{path}.points[1]"));
+                a.zip(c).map(|(a, c)| CoordKind::Distance(a, c))
+            }
+        };
+        let name = c.name().to_string();
+        check_name(b, &name, &format!("{path}.name"), "coordinate");
+        if out.iter().any(|o| o.name == name) {
+            b.err(
+                ErrorKind::Invalid,
+                &format!("{path}.name"),
+                format!("a second coordinate named \"{name}\""),
+            );
+        }
+        let (value, guess) = c.value_guess();
+        let value = value.as_ref().map(|v| b.expr(v, &format!("{path}.value")));
+        let guess = guess.as_ref().map(|v| b.expr(v, &format!("{path}.guess")));
+        if let Some(kind) = kind {
+            out.push(CoordDef {
+                name,
+                kind,
+                value,
+                guess,
+                unknown: false,
+                path,
+            });
+        }
+    }
+    out
+}
+
+fn build_unknowns(
+    b: &mut Builder,
+    loads: &mut [LoadDef],
+    coords: &mut [CoordDef],
+) -> (Vec<(String, UnknownTarget)>, Vec<usize>) {
+    let file = b.file;
+    let mut out: Vec<(String, UnknownTarget)> = Vec::new();
+    let mut mags = Vec::new();
+    for (i, u) in file.unknowns.iter().enumerate() {
+        let path = format!("unknowns[{i}]");
+        if out.iter().any(|(n, _)| n == u) {
+            b.err(
+                ErrorKind::Invalid,
+                &path,
+                format!("\"{u}\" is listed twice"),
+            );
+            continue;
+        }
+        let ci = coords.iter().position(|c| &c.name == u);
+        let li = loads.iter().position(|l| &l.name == u);
+        match (ci, li) {
+            (Some(_), Some(_)) => {
+                b.err(
+                    ErrorKind::Invalid,
+                    &path,
+                    format!("\"{u}\" names both a coordinate and a load"),
+                )
+                .hints
+                .push("rename one of them".to_string());
+            }
+            (Some(c), None) => {
+                coords[c].unknown = true;
+                out.push((u.clone(), UnknownTarget::Coordinate(c)));
+            }
+            (None, Some(l)) => {
+                let ok = match &loads[l].kind {
+                    LoadKind::Force { spec, .. } => matches!(spec, ForceSpec::Directed { .. }),
+                    LoadKind::Couple { .. } | LoadKind::Tether { .. } => true,
+                    _ => false,
+                };
+                if !ok {
+                    let msg = match &loads[l].kind {
+                        LoadKind::Force { .. } => "a force given as a vector cannot have an unknown magnitude",
+                        _ => "only a force's magnitude, a couple's moment or a tether's tension can be an unknown",
+                    };
+                    let e = b.err(ErrorKind::Invalid, &path, format!("\"{u}\": {msg}"));
+                    if matches!(loads[l].kind, LoadKind::Force { .. }) {
+                        e.hints.push(
+                            "give the force a \"direction\" instead of a \"vector\"".to_string(),
+                        );
+                    }
+                    continue;
+                }
+                loads[l].unknown = Some(mags.len());
+                mags.push(l);
+                out.push((u.clone(), UnknownTarget::Load(l)));
+            }
+            (None, None) => {
+                let mut names: Vec<&str> = coords.iter().map(|c| c.name.as_str()).collect();
+                names.extend(loads.iter().map(|l| l.name.as_str()));
+                let hint = format!("coordinates and loads are {}", quoted_list(names));
+                b.err(
+                    ErrorKind::Invalid,
+                    &path,
+                    format!("unknown \"{u}\" is neither a coordinate nor a load"),
+                )
+                .hints
+                .push(hint);
+            }
+        }
+    }
+    (out, mags)
+}

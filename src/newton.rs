@@ -1,0 +1,228 @@
+//! Newton–Raphson for a square system r(x) = 0, written as an argmin [`Solver`] so that argmin's
+//! Executor, observers and termination drive it.
+//!
+//! Each step solves J δ = −r with the exact Jacobian, limits δ component-wise (a good guess
+//! stays on its branch), then backtracks along δ until ‖r‖ decreases (Armijo). For a square
+//! system this is the Gauss–Newton step with a line search; unlike minimizing a potential it
+//! also finds unstable equilibria.
+//!
+//! The cost in the [`IterState`] is the residual relative to the problem's own scale
+//! (the problem's [`CostFunction`]); the Executor stops when it reaches the target cost.
+
+use argmin::core::{
+    CostFunction, Error, IterState, Jacobian, Operator, Problem, Solver, State, TerminationReason,
+    TerminationStatus, KV,
+};
+use nalgebra::{DMatrix, DVector};
+
+/// A residual that limits its Newton steps (its cost, from [`CostFunction`], is the residual
+/// relative to the scale of the terms that make it up).
+pub trait ScaledResidual {
+    /// The largest change allowed in one step, component by component.
+    fn step_limits(&self) -> DVector<f64>;
+}
+
+/// The state the Executor carries.
+pub type NewtonState = IterState<DVector<f64>, (), DMatrix<f64>, (), DVector<f64>, f64>;
+
+/// Settings of the damped Newton method (the iterate lives in the state).
+#[derive(Debug, Clone)]
+pub struct DampedNewton {
+    armijo: f64,
+    max_backtracks: usize,
+    /// Accept a stalled iterate whose relative residual is below this.
+    stall_accept: f64,
+}
+
+impl DampedNewton {
+    /// Default settings: Armijo constant 1e-4, 40 halvings.
+    pub fn new() -> Self {
+        DampedNewton {
+            armijo: 1e-4,
+            max_backtracks: 40,
+            stall_accept: 1e-10,
+        }
+    }
+
+    /// Sets the relative residual below which an iterate that the line search cannot improve
+    /// is accepted as converged to round-off.
+    ///
+    /// # Errors
+    /// When `tol` is not in (0, 1).
+    pub fn with_stall_accept(mut self, tol: f64) -> Result<Self, Error> {
+        if !(tol > 0.0 && tol < 1.0) {
+            return Err(argmin::core::ArgminError::InvalidParameter {
+                text: "DampedNewton: stall_accept must be in (0, 1)".to_string(),
+            }
+            .into());
+        }
+        self.stall_accept = tol;
+        Ok(self)
+    }
+}
+
+impl Default for DampedNewton {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+fn half_sq(r: &DVector<f64>) -> f64 {
+    0.5 * r.norm_squared()
+}
+
+impl<O> Solver<O, NewtonState> for DampedNewton
+where
+    O: Operator<Param = DVector<f64>, Output = DVector<f64>>
+        + Jacobian<Param = DVector<f64>, Jacobian = DMatrix<f64>>
+        + CostFunction<Param = DVector<f64>, Output = f64>
+        + ScaledResidual,
+{
+    fn name(&self) -> &str {
+        "damped Newton (exact Jacobian, step limit, Armijo backtracking)"
+    }
+
+    fn init(
+        &mut self,
+        problem: &mut Problem<O>,
+        state: NewtonState,
+    ) -> Result<(NewtonState, Option<KV>), Error> {
+        let mut state = state;
+        let x = state
+            .take_param()
+            .ok_or_else(|| argmin::core::ArgminError::NotInitialized {
+                text: "DampedNewton needs a starting point".to_string(),
+            })?;
+        let r = problem.apply(&x)?;
+        let cost = problem.cost(&x)?;
+        Ok((state.param(x).residuals(r).cost(cost), None))
+    }
+
+    fn next_iter(
+        &mut self,
+        problem: &mut Problem<O>,
+        state: NewtonState,
+    ) -> Result<(NewtonState, Option<KV>), Error> {
+        let mut state = state;
+        let x = state
+            .take_param()
+            .ok_or_else(|| argmin::core::ArgminError::PotentialBug {
+                text: "DampedNewton: no parameter in the state".to_string(),
+            })?;
+        let r = match state.take_residuals() {
+            Some(r) => r,
+            None => problem.apply(&x)?,
+        };
+        let cost = state.get_cost();
+        let jac = problem.jacobian(&x)?;
+        let rhs = -&r;
+        let delta = match jac.clone().lu().solve(&rhs) {
+            Some(d) if d.iter().all(|v| v.is_finite()) => d,
+            _ => {
+                let state = state.param(x).residuals(r).cost(cost);
+                return Ok((
+                    state.terminate_with(TerminationReason::SolverExit(
+                        "the Jacobian of the generalized forces is singular here (a neutral equilibrium or a singular position)".to_string(),
+                    )),
+                    None,
+                ));
+            }
+        };
+        let limits = problem.problem("step_limits", |o| Ok(o.step_limits()))?;
+        let mut t: f64 = 1.0;
+        for (d, lim) in delta.iter().zip(limits.iter()) {
+            if d.abs() > *lim {
+                t = t.min(lim / d.abs());
+            }
+        }
+        let f0 = half_sq(&r);
+        for _ in 0..self.max_backtracks {
+            let trial = &x + &delta * t;
+            if let Ok(rt) = problem.apply(&trial) {
+                let ft = half_sq(&rt);
+                // Armijo on ½‖r‖²: its slope along the Newton direction is −2·f0
+                if ft.is_finite() && ft <= f0 * (1.0 - 2.0 * self.armijo * t) {
+                    let c = problem.cost(&trial)?;
+                    let kv = argmin::kv!("step" => t;);
+                    return Ok((state.param(trial).residuals(rt).cost(c), Some(kv)));
+                }
+            }
+            t *= 0.5;
+        }
+        let stalled_ok = cost <= self.stall_accept;
+        let state = state.param(x).residuals(r).cost(cost);
+        let reason = if stalled_ok {
+            TerminationReason::SolverConverged
+        } else {
+            TerminationReason::SolverExit(
+                "the line search found no step that lowers the residual".to_string(),
+            )
+        };
+        Ok((state.terminate_with(reason), None))
+    }
+
+    fn terminate(&mut self, state: &NewtonState) -> TerminationStatus {
+        if state.get_cost() <= state.get_target_cost() {
+            return TerminationStatus::Terminated(TerminationReason::TargetCostReached);
+        }
+        TerminationStatus::NotTerminated
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use argmin::core::Executor;
+
+    /// r(x) = [x0² − 2, x0·x1 − 1]: root (√2, 1/√2).
+    struct Toy;
+    impl Operator for Toy {
+        type Param = DVector<f64>;
+        type Output = DVector<f64>;
+        fn apply(&self, x: &Self::Param) -> Result<Self::Output, Error> {
+            Ok(DVector::from_vec(vec![
+                x[0] * x[0] - 2.0,
+                x[0] * x[1] - 1.0,
+            ]))
+        }
+    }
+    impl Jacobian for Toy {
+        type Param = DVector<f64>;
+        type Jacobian = DMatrix<f64>;
+        fn jacobian(&self, x: &Self::Param) -> Result<Self::Jacobian, Error> {
+            Ok(DMatrix::from_row_slice(
+                2,
+                2,
+                &[2.0 * x[0], 0.0, x[1], x[0]],
+            ))
+        }
+    }
+    impl CostFunction for Toy {
+        type Param = DVector<f64>;
+        type Output = f64;
+        fn cost(&self, x: &Self::Param) -> Result<f64, Error> {
+            Ok(self.apply(x)?.amax() / 2.0)
+        }
+    }
+    impl ScaledResidual for Toy {
+        fn step_limits(&self) -> DVector<f64> {
+            DVector::from_element(2, 10.0)
+        }
+    }
+
+    #[test]
+    fn finds_the_root_quadratically() {
+        let res = Executor::new(Toy, DampedNewton::new())
+            .configure(|s| {
+                s.param(DVector::from_vec(vec![1.0, 1.0]))
+                    .max_iters(50)
+                    .target_cost(1e-15)
+            })
+            .run()
+            .unwrap();
+        let x = res.state().get_best_param().unwrap();
+        assert!((x[0] - 2f64.sqrt()).abs() < 1e-14);
+        assert!((x[1] - 0.5f64.sqrt()).abs() < 1e-14);
+        assert!(res.state().get_iter() <= 7);
+    }
+}

@@ -1,0 +1,355 @@
+//! The readable text report of a [`Solution`].
+
+use crate::solution::Solution;
+use crate::solve::fmt_num;
+use std::fmt::Write;
+
+fn deg_note(name: &str, v: f64, angles: &[String]) -> String {
+    if angles.iter().any(|a| a == name) {
+        format!(" rad ({}°)", fmt_num(v.to_degrees()))
+    } else {
+        String::new()
+    }
+}
+
+fn table(out: &mut String, header: &[String], rows: &[Vec<String>]) {
+    let ncol = header.len();
+    let mut w = vec![0; ncol];
+    for r in std::iter::once(header).chain(rows.iter().map(Vec::as_slice)) {
+        for (i, c) in r.iter().enumerate().take(ncol) {
+            w[i] = w[i].max(c.chars().count());
+        }
+    }
+    let line = |out: &mut String, r: &[String]| {
+        let mut s = String::from("  ");
+        for (i, c) in r.iter().enumerate().take(ncol) {
+            let pad = w[i] - c.chars().count();
+            if i == 0 {
+                s.push_str(c);
+                s.push_str(&" ".repeat(pad));
+            } else {
+                s.push_str("  ");
+                s.push_str(&" ".repeat(pad));
+                s.push_str(c);
+            }
+        }
+        let _ = writeln!(out, "{}", s.trim_end());
+    };
+    line(out, header);
+    for r in rows {
+        line(out, r);
+    }
+}
+
+/// Renders the report. `angle_coords` names the coordinates that are angles (shown in degrees
+/// too); `reaction` highlights one joint's reaction by both methods.
+pub fn text(sol: &Solution, angle_coords: &[String], reaction: Option<&str>) -> String {
+    let mut o = String::new();
+    if let Some(t) = &sol.title {
+        let _ = writeln!(o, "{t}");
+        let _ = writeln!(o, "{}", "=".repeat(t.chars().count()));
+    }
+    if !sol.parameters.is_empty() {
+        let ps: Vec<String> = sol
+            .parameters
+            .iter()
+            .map(|(k, v)| format!("{k} = {}", fmt_num(*v)))
+            .collect();
+        let _ = writeln!(o, "parameters: {}", ps.join(", "));
+    }
+    let cc = &sol.cross_check;
+    if !cc.agrees {
+        let _ = writeln!(
+            o,
+            "\n!!! CROSS-CHECK FAILED: virtual work and Newton–Euler disagree (relative {:.3e} > {:.1e}) !!!",
+            cc.max_relative_discrepancy, cc.tolerance
+        );
+    }
+    let _ = writeln!(o, "\nUnknowns");
+    for (k, v) in &sol.unknowns {
+        let _ = writeln!(
+            o,
+            "  {k} = {}{}",
+            fmt_num(*v),
+            deg_note(k, *v, angle_coords)
+        );
+    }
+    let _ = writeln!(o, "\nCoordinates");
+    for (k, v) in &sol.coordinates {
+        let _ = writeln!(
+            o,
+            "  {k} = {}{}",
+            fmt_num(*v),
+            deg_note(k, *v, angle_coords)
+        );
+    }
+    let coords: Vec<&String> = sol.coordinates.keys().collect();
+    // virtual displacements
+    if !sol.virtual_displacements.is_empty() {
+        let _ = writeln!(o, "\nVirtual displacements (per unit δq)");
+        let mut header = vec!["load".to_string(), "point".to_string()];
+        for c in &coords {
+            header.push(format!("δx/δ{c}"));
+            header.push(format!("δy/δ{c}"));
+        }
+        let mut rows = Vec::new();
+        let mut rot_rows = Vec::new();
+        for d in &sol.virtual_displacements {
+            if d.dphi.is_empty() {
+                let mut r = vec![d.load.clone(), d.point.clone()];
+                for c in &coords {
+                    r.push(fmt_num(d.dx.get(*c).copied().unwrap_or(0.0)));
+                    r.push(fmt_num(d.dy.get(*c).copied().unwrap_or(0.0)));
+                }
+                rows.push(r);
+            } else {
+                let mut r = vec![d.load.clone(), d.point.clone()];
+                for c in &coords {
+                    r.push(fmt_num(d.dphi.get(*c).copied().unwrap_or(0.0)));
+                }
+                rot_rows.push(r);
+            }
+        }
+        if !rows.is_empty() {
+            table(&mut o, &header, &rows);
+        }
+        if !rot_rows.is_empty() {
+            let mut h = vec!["load".to_string(), "body".to_string()];
+            for c in &coords {
+                h.push(format!("δφ/δ{c}"));
+            }
+            if !rows.is_empty() {
+                let _ = writeln!(o);
+            }
+            table(&mut o, &h, &rot_rows);
+        }
+    }
+    // virtual work table
+    let _ = writeln!(
+        o,
+        "\nVirtual work  δW = Σ Q_j δq_j  (each load's term in Q_j)"
+    );
+    let mut header = vec!["term".to_string()];
+    for c in &coords {
+        header.push(format!("Q_{c}"));
+    }
+    let mut labels: Vec<String> = Vec::new();
+    for g in sol.generalized_forces.values() {
+        for k in g.terms.keys() {
+            if !labels.contains(k) {
+                labels.push(k.clone());
+            }
+        }
+    }
+    let mut rows = Vec::new();
+    for l in &labels {
+        let mut r = vec![l.clone()];
+        for c in &coords {
+            let g = &sol.generalized_forces[*c];
+            let v = g.terms.get(l).copied().unwrap_or(0.0);
+            let coef = g.coefficients.get(l);
+            r.push(match coef {
+                Some(cf) if sol.unknowns.contains_key(l) => {
+                    format!("{} (= {}·{l})", fmt_num(v), fmt_num(*cf))
+                }
+                _ => fmt_num(v),
+            });
+        }
+        rows.push(r);
+    }
+    let mut sum = vec!["sum Q_j".to_string()];
+    let mut scale = vec!["scale".to_string()];
+    for c in &coords {
+        let g = &sol.generalized_forces[*c];
+        sum.push(format!("{:.3e}", g.value));
+        scale.push(format!("{:.3e}", g.scale));
+    }
+    rows.push(sum);
+    rows.push(scale);
+    table(&mut o, &header, &rows);
+    // solver
+    let s = &sol.solver;
+    let _ = writeln!(o, "\nSolver");
+    match s.method.as_str() {
+        "newton" => {
+            let _ = writeln!(
+                o,
+                "  Newton's method (argmin), {} iteration{}: {}",
+                s.iterations,
+                if s.iterations == 1 { "" } else { "s" },
+                s.stopping_reason
+            );
+            if !s.history.is_empty() {
+                let h: Vec<String> = s.history.iter().map(|v| format!("{v:.1e}")).collect();
+                let _ = writeln!(o, "  relative residual by iteration: {}", h.join(", "));
+            }
+        }
+        _ => {
+            let _ = writeln!(o, "  {}", s.stopping_reason);
+        }
+    }
+    let _ = writeln!(
+        o,
+        "  final residual {:.3e} (relative {:.3e}, tolerance {:.1e}); condition number {:.3e}",
+        s.residual, s.relative_residual, s.tolerance, s.condition_number
+    );
+    let dof = &sol.degrees_of_freedom;
+    let _ = write!(o, "  degrees of freedom: {}", dof.count);
+    if dof.grubler != dof.count as i64 {
+        let _ = write!(
+            o,
+            " (the Grübler count gives {}: redundant constraints {})",
+            dof.grubler,
+            dof.redundant.join(", ")
+        );
+    }
+    let _ = writeln!(o);
+    let ev: Vec<String> = sol
+        .stability
+        .eigenvalues
+        .iter()
+        .map(|v| format!("{v:.4e}"))
+        .collect();
+    let _ = writeln!(
+        o,
+        "  equilibrium: {} (reduced stiffness eigenvalues {})",
+        sol.stability.kind,
+        ev.join(", ")
+    );
+    // cross-check
+    let _ = writeln!(
+        o,
+        "\nNewton–Euler cross-check: {} (max relative discrepancy {:.3e}, tolerance {:.1e})",
+        if cc.agrees { "agrees" } else { "DISAGREES" },
+        cc.max_relative_discrepancy,
+        cc.tolerance
+    );
+    if !cc.unknowns.is_empty() {
+        let header: Vec<String> = ["unknown", "virtual work", "Newton–Euler", "rel. diff"]
+            .map(String::from)
+            .into();
+        let rows: Vec<Vec<String>> = cc
+            .unknowns
+            .iter()
+            .map(|(n, u)| {
+                vec![
+                    n.clone(),
+                    fmt_num(u.virtual_work),
+                    u.newton_euler.map_or("not determined".to_string(), fmt_num),
+                    format!("{:.1e}", u.relative_discrepancy),
+                ]
+            })
+            .collect();
+        table(&mut o, &header, &rows);
+        let _ = writeln!(o);
+    }
+    let header: Vec<String> = ["joint", "on", "Fx", "Fy", "|F|", "other", "by virtual work"]
+        .map(String::from)
+        .into();
+    let rows: Vec<Vec<String>> = cc
+        .reactions
+        .iter()
+        .map(|(n, r)| {
+            let mut other = Vec::new();
+            if let Some(v) = r.normal {
+                other.push(format!("N = {}", fmt_num(v)));
+            }
+            if let Some(v) = r.axial {
+                other.push(format!("axial = {}", fmt_num(v)));
+            }
+            if let Some(v) = r.moment {
+                other.push(format!("M = {}", fmt_num(v)));
+            }
+            if !r.determined {
+                other.push("indeterminate".to_string());
+            }
+            let vw: Vec<String> = r
+                .by_virtual_work
+                .iter()
+                .map(|(c, v)| format!("{c} = {}", fmt_num(*v)))
+                .collect();
+            vec![
+                n.clone(),
+                r.on.clone(),
+                fmt_num(r.fx),
+                fmt_num(r.fy),
+                fmt_num(r.magnitude),
+                other.join(", "),
+                vw.join(", "),
+            ]
+        })
+        .collect();
+    if !rows.is_empty() {
+        table(&mut o, &header, &rows);
+    }
+    let _ = writeln!(
+        o,
+        "  (a pin's reaction is the force on its first body; the second body gets the opposite)"
+    );
+    if !cc.two_force_members.is_empty() {
+        for (b, t) in &cc.two_force_members {
+            let _ = writeln!(
+                o,
+                "  {b} is a two-force member: it carries an axial force {} ({})",
+                fmt_num(*t),
+                if *t >= 0.0 { "tension" } else { "compression" }
+            );
+        }
+    }
+    if !cc.indeterminate.is_empty() {
+        let _ = writeln!(
+            o,
+            "  statically indeterminate: {} (values shown are the minimum-norm choice, one among many)",
+            cc.indeterminate.join(", ")
+        );
+    }
+    let _ = writeln!(o);
+    let header: Vec<String> = ["body", "ΣFx", "ΣFy", "ΣM", "relative"]
+        .map(String::from)
+        .into();
+    let rows: Vec<Vec<String>> = cc
+        .bodies
+        .iter()
+        .map(|(n, b)| {
+            vec![
+                n.clone(),
+                format!("{:.1e}", b.fx),
+                format!("{:.1e}", b.fy),
+                format!("{:.1e}", b.moment),
+                format!("{:.1e}", b.relative),
+            ]
+        })
+        .collect();
+    table(&mut o, &header, &rows);
+    if let Some(j) = reaction {
+        if let Some(r) = cc.reactions.get(j) {
+            let _ = writeln!(
+                o,
+                "\nReaction at {j} (released constraint, by virtual work, beside Newton–Euler)"
+            );
+            for (c, v) in &r.by_virtual_work {
+                let ne = match *c {
+                    ref s if s == "x" => Some(r.fx),
+                    ref s if s == "y" => Some(r.fy),
+                    ref s if s == "normal" => r.normal,
+                    ref s if s == "axial" => r.axial,
+                    ref s if s == "moment" => r.moment,
+                    _ => None,
+                };
+                let _ = writeln!(
+                    o,
+                    "  {c}: virtual work {}, Newton–Euler {}",
+                    fmt_num(*v),
+                    ne.map_or("-".to_string(), fmt_num)
+                );
+            }
+        }
+    }
+    if !sol.warnings.is_empty() {
+        let _ = writeln!(o);
+        for w in &sol.warnings {
+            let _ = writeln!(o, "warning: {w}");
+        }
+    }
+    o
+}

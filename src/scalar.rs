@@ -1,0 +1,107 @@
+//! The number type the kinematics is generic over: `f64`, or a dual number (num-dual) when a
+//! derivative is wanted exactly, and a small dense LU that works for both.
+
+use num_dual::DualNum;
+
+/// A real number or a dual number over `f64`.
+pub trait Scalar: DualNum<f64> + Copy {}
+
+impl<T: DualNum<f64> + Copy> Scalar for T {}
+
+/// A dense square system in row-major order, solved by LU with partial pivoting on the real
+/// parts. Generic so that the same factorization differentiates through dual numbers.
+#[derive(Debug, Clone)]
+pub struct DenseLu<S> {
+    n: usize,
+    lu: Vec<S>,
+    perm: Vec<usize>,
+}
+
+impl<S: Scalar> DenseLu<S> {
+    /// Factorizes the `n`×`n` matrix `a` (row-major). `None` when a pivot is exactly zero or its
+    /// size relative to the largest entry of its column falls below `rel_tol`.
+    pub fn new(n: usize, mut a: Vec<S>, rel_tol: f64) -> Option<Self> {
+        if a.len() != n * n {
+            return None;
+        }
+        let mut perm: Vec<usize> = (0..n).collect();
+        let scale = a.iter().map(|v| v.re().abs()).fold(0.0, f64::max);
+        if scale == 0.0 && n > 0 {
+            return None;
+        }
+        for k in 0..n {
+            let (mut best, mut best_val) = (k, a[k * n + k].re().abs());
+            for i in k + 1..n {
+                let v = a[i * n + k].re().abs();
+                if v > best_val {
+                    best = i;
+                    best_val = v;
+                }
+            }
+            if best_val <= rel_tol * scale || !best_val.is_finite() {
+                return None;
+            }
+            if best != k {
+                for j in 0..n {
+                    a.swap(k * n + j, best * n + j);
+                }
+                perm.swap(k, best);
+            }
+            let pivot = a[k * n + k];
+            for i in k + 1..n {
+                let f = a[i * n + k] / pivot;
+                a[i * n + k] = f;
+                for j in k + 1..n {
+                    let t = a[k * n + j];
+                    a[i * n + j] -= f * t;
+                }
+            }
+        }
+        Some(DenseLu { n, lu: a, perm })
+    }
+
+    /// Solves `A x = b`.
+    pub fn solve(&self, b: &[S]) -> Vec<S> {
+        let n = self.n;
+        let mut x: Vec<S> = self.perm.iter().map(|&p| b[p]).collect();
+        for i in 0..n {
+            for j in 0..i {
+                let t = self.lu[i * n + j] * x[j];
+                x[i] -= t;
+            }
+        }
+        for i in (0..n).rev() {
+            for j in i + 1..n {
+                let t = self.lu[i * n + j] * x[j];
+                x[i] -= t;
+            }
+            x[i] /= self.lu[i * n + i];
+        }
+        x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_dual::Dual64;
+
+    #[test]
+    fn solves_and_differentiates() {
+        // A(t) = [[2, t], [1, 3]], b = [1, 2]; x(t) = A⁻¹ b; check dx/dt against the formula.
+        let t = Dual64::new(0.5, 1.0);
+        let a = vec![Dual64::from(2.0), t, Dual64::from(1.0), Dual64::from(3.0)];
+        let lu = DenseLu::new(2, a, 1e-14).unwrap();
+        let x = lu.solve(&[Dual64::from(1.0), Dual64::from(2.0)]);
+        // det = 6 - t; x0 = (3 - 2t)/(6 - t)
+        let x0 = |t: f64| (3.0 - 2.0 * t) / (6.0 - t);
+        assert!((x[0].re - x0(0.5)).abs() < 1e-15);
+        let d = (-2.0 * 5.5 + 2.0) / (5.5 * 5.5);
+        assert!((x[0].eps - d).abs() < 1e-14);
+    }
+
+    #[test]
+    fn singular_is_none() {
+        assert!(DenseLu::new(2, vec![1.0, 2.0, 2.0, 4.0], 1e-12).is_none());
+    }
+}

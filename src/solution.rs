@@ -1,0 +1,119 @@
+//! The result of solving a problem, as the library returns it and `--json` prints it.
+//!
+//! Angles are in radians and every other quantity in the problem file's own units.
+
+use indexmap::IndexMap;
+use serde::Serialize;
+
+/// The solved problem.
+#[derive(Debug, Clone, Serialize)]
+pub struct Solution {
+    /// The problem's title.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub title: Option<String>,
+    /// Parameter values used.
+    pub parameters: IndexMap<String, f64>,
+    /// The unknowns found, by name.
+    pub unknowns: IndexMap<String, f64>,
+    /// Every generalized coordinate at equilibrium, by name.
+    pub coordinates: IndexMap<String, f64>,
+    /// Q_j at equilibrium, with each load's term.
+    pub generalized_forces: IndexMap<String, GeneralizedForce>,
+    /// The virtual displacements of the loads' points (∂r/∂q_j), the table a student writes.
+    pub virtual_displacements: Vec<Displacement>,
+    /// Degrees of freedom (from the rank of the constraint Jacobian), and the Grübler count.
+    pub degrees_of_freedom: Dof,
+    /// How the equilibrium was found.
+    pub solver: SolverReport,
+    /// Stability of the equilibrium from the reduced stiffness K = −∂Q/∂q.
+    pub stability: Stability,
+    /// Each body's pose at equilibrium.
+    pub poses: IndexMap<String, Pose>,
+    /// Things the user should know (near-singular positions…).
+    pub warnings: Vec<String>,
+    /// The Newton–Euler cross-check.
+    pub cross_check: crate::newton_euler::CrossCheck,
+}
+
+/// One generalized force.
+#[derive(Debug, Clone, Serialize)]
+pub struct GeneralizedForce {
+    /// Q_j (vanishes at equilibrium). A moment for angle coordinates, a force for lengths.
+    pub value: f64,
+    /// The scale of its terms (Σ |load|·|∂r/∂q_j|): the tolerance is relative to it.
+    pub scale: f64,
+    /// Each load's term in Q_j at the solution.
+    pub terms: IndexMap<String, f64>,
+    /// For each unknown magnitude, its coefficient: Q_j = (known terms) + Σ coefficient·u.
+    pub coefficients: IndexMap<String, f64>,
+}
+
+/// The virtual displacement of a point (or a body's rotation) per unit δq_j.
+#[derive(Debug, Clone, Serialize)]
+pub struct Displacement {
+    /// The load this belongs to.
+    pub load: String,
+    /// The point, as `body.point`, or the body for a couple.
+    pub point: String,
+    /// ∂x/∂q_j by coordinate.
+    #[serde(skip_serializing_if = "IndexMap::is_empty")]
+    pub dx: IndexMap<String, f64>,
+    /// ∂y/∂q_j by coordinate.
+    #[serde(skip_serializing_if = "IndexMap::is_empty")]
+    pub dy: IndexMap<String, f64>,
+    /// ∂φ/∂q_j by coordinate (couples, torsion springs).
+    #[serde(skip_serializing_if = "IndexMap::is_empty")]
+    pub dphi: IndexMap<String, f64>,
+}
+
+/// Degree-of-freedom count.
+#[derive(Debug, Clone, Serialize)]
+pub struct Dof {
+    /// 3·bodies (2 per particle) − rank Φ_p.
+    pub count: usize,
+    /// 3·bodies − number of constraint equations.
+    pub grubler: i64,
+    /// Constraint rows that are redundant (joint name and component).
+    pub redundant: Vec<String>,
+}
+
+/// How the equilibrium was found.
+#[derive(Debug, Clone, Serialize)]
+pub struct SolverReport {
+    /// `linear` (unknown magnitudes only), `newton`, or `evaluation` (nothing unknown).
+    pub method: String,
+    /// Newton iterations (0 for linear).
+    pub iterations: u64,
+    /// max |Q_j| (angles: moment units; lengths: times the length scale).
+    pub residual: f64,
+    /// The residual relative to the scale of the terms.
+    pub relative_residual: f64,
+    /// The tolerance it was held to.
+    pub tolerance: f64,
+    /// Why it stopped.
+    pub stopping_reason: String,
+    /// Residual after each iteration (relative).
+    pub history: Vec<f64>,
+    /// Condition number of the system solved last (scaled).
+    pub condition_number: f64,
+}
+
+/// Stability.
+#[derive(Debug, Clone, Serialize)]
+pub struct Stability {
+    /// `stable`, `unstable`, or `neutral` (a zero eigenvalue to the tolerance).
+    pub kind: String,
+    /// Eigenvalues of the (scaled, symmetrized) reduced stiffness.
+    pub eigenvalues: Vec<f64>,
+}
+
+/// A body's pose.
+#[derive(Debug, Clone, Serialize)]
+pub struct Pose {
+    /// x of the origin.
+    pub x: f64,
+    /// y of the origin.
+    pub y: f64,
+    /// Angle of the local x axis from +x (0 for particles).
+    pub angle: f64,
+}

@@ -1,0 +1,944 @@
+//! Finding the equilibrium: Q(q, u) = 0.
+//!
+//! - Only load magnitudes unknown: Q is affine in them, Q = Q0 + A u; one linear solve, with a
+//!   conditioning test relative to the problem's scale (a toggle position makes A singular).
+//! - Coordinates unknown (with or without magnitudes): Newton's method through argmin
+//!   ([`crate::newton::DampedNewton`]) with the exact Jacobian ∂Q/∂z. The Jacobian includes how
+//!   the virtual displacements change with the configuration (∂²r/∂q²): the position analysis
+//!   is differentiated through one Newton step in dual numbers, then ∂p/∂q is solved in dual
+//!   numbers too.
+
+use crate::error::{quoted_list, Error, ErrorKind};
+use crate::kinematics::{assemble_checked, Assembly, Kinematics};
+use crate::model::{Instance, Model, UnknownTarget};
+use crate::newton::{DampedNewton, ScaledResidual};
+use crate::solution::{
+    Displacement, Dof, GeneralizedForce, Pose, Solution, SolverReport, Stability,
+};
+use crate::virtual_work::{self, Term};
+use argmin::core::{CostFunction, Executor, Jacobian, Operator, State, TerminationReason};
+use indexmap::IndexMap;
+use nalgebra::{DMatrix, DVector};
+use num_dual::Dual64;
+use std::cell::RefCell;
+
+/// Answers more sensitive than this to the loads are reported with a warning.
+pub const NEAR_SINGULAR: f64 = 1e6;
+/// Sensitivity beyond which no finite answer is reported.
+pub const SINGULAR: f64 = 1e10;
+
+/// Everything evaluated at one configuration.
+#[derive(Debug, Clone)]
+pub struct Evaluation {
+    /// Maximal coordinates.
+    pub p: Vec<f64>,
+    /// All coordinate values.
+    pub q: Vec<f64>,
+    /// Unknown magnitudes.
+    pub u: Vec<f64>,
+    /// ∂p/∂q_j.
+    pub dpdq: Vec<Vec<f64>>,
+    /// Term × coordinate contributions.
+    pub table: Vec<Vec<f64>>,
+    /// Q_j.
+    pub forces: Vec<f64>,
+    /// Scale of each Q_j.
+    pub scales: Vec<f64>,
+}
+
+/// The equilibrium problem at one parameter instance.
+pub struct Equilibrium<'a> {
+    /// Kinematics.
+    pub k: Kinematics<'a>,
+    /// The virtual-work terms.
+    pub terms: Vec<Term>,
+    /// Independent constraint rows.
+    pub used: Vec<usize>,
+    /// The assembly at the starting point.
+    pub assembly: Assembly,
+    /// Coordinate values (guesses for the unknown ones).
+    pub q0: Vec<f64>,
+    /// The unknown coordinates, in `Model::unknowns` order, as (position in z, coordinate).
+    z_coords: Vec<(usize, usize)>,
+    /// The unknown magnitudes, as (position in z, magnitude index).
+    z_mags: Vec<(usize, usize)>,
+    /// Warm start for position analysis.
+    p_cache: RefCell<Vec<f64>>,
+}
+
+impl<'a> Equilibrium<'a> {
+    /// Sets up the problem and assembles the mechanism at the starting coordinates.
+    ///
+    /// # Errors
+    /// Counting errors, an assembly that does not close, a singular parametrization.
+    pub fn new(model: &'a Model, inst: &'a Instance) -> Result<Self, Error> {
+        let k = Kinematics::new(model, inst);
+        let p0 = k.initial_guess();
+        let assembly = assemble_checked(&k, &inst.coords, &p0)?;
+        let terms = virtual_work::terms(&k);
+        let mut z_coords = Vec::new();
+        let mut z_mags = Vec::new();
+        for (z, (_, t)) in model.unknowns.iter().enumerate() {
+            match *t {
+                UnknownTarget::Coordinate(c) => z_coords.push((z, c)),
+                UnknownTarget::Load(l) => {
+                    z_mags.push((z, model.loads[l].unknown.unwrap_or(0)));
+                }
+            }
+        }
+        let n = assembly.dof;
+        let nz = model.unknowns.len();
+        if nz != n {
+            let names = quoted_list(model.unknowns.iter().map(|(n, _)| n.as_str()));
+            let plural = |n: usize, w: &str| format!("{n} {w}{}", if n == 1 { "" } else { "s" });
+            let mut e = Error::new(
+                ErrorKind::IllPosed,
+                "unknowns",
+                format!(
+                    "{} but {} ({names})",
+                    plural(n, "degree of freedom"),
+                    plural(nz, "unknown")
+                ),
+            );
+            e = if nz > n {
+                e.hint(format!("virtual work gives one equation per degree of freedom: remove {} unknown{}, or release a joint to add a degree of freedom", nz - n, if nz - n == 1 { "" } else { "s" }))
+            } else if nz == 0 {
+                e.hint("list what to find in \"unknowns\": a load magnitude (a reaction, a tension) or a coordinate")
+            } else {
+                e.hint(format!(
+                    "add {} unknown{}: a load magnitude or a coordinate",
+                    n - nz,
+                    if n - nz == 1 { "" } else { "s" }
+                ))
+            };
+            return Err(e);
+        }
+        Ok(Equilibrium {
+            used: assembly.used.clone(),
+            p_cache: RefCell::new(assembly.p.clone()),
+            k,
+            terms,
+            assembly,
+            q0: inst.coords.clone(),
+            z_coords,
+            z_mags,
+        })
+    }
+
+    /// Number of unknowns.
+    pub fn nz(&self) -> usize {
+        self.z_coords.len() + self.z_mags.len()
+    }
+
+    /// Number of magnitude unknowns.
+    pub fn nu(&self) -> usize {
+        self.k.model.magnitude_loads.len()
+    }
+
+    fn split(&self, z: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let mut q = self.q0.clone();
+        let mut u = vec![0.0; self.nu()];
+        for &(zi, c) in &self.z_coords {
+            q[c] = z[zi];
+        }
+        for &(zi, m) in &self.z_mags {
+            u[m] = z[zi];
+        }
+        (q, u)
+    }
+
+    /// The starting point z0.
+    pub fn z0(&self) -> Vec<f64> {
+        let mut z = vec![0.0; self.nz()];
+        for &(zi, c) in &self.z_coords {
+            z[zi] = self.q0[c];
+        }
+        z
+    }
+
+    /// Weight that makes Q_j a moment: L for length coordinates, 1 for angles.
+    pub fn weight(&self, j: usize) -> f64 {
+        if self.k.model.coords[j].is_angle() {
+            1.0
+        } else {
+            self.k.inst.length_scale
+        }
+    }
+
+    /// Evaluates everything at z.
+    ///
+    /// # Errors
+    /// When the mechanism cannot be assembled at these coordinates or they stop parametrizing it.
+    pub fn evaluate(&self, z: &[f64]) -> Result<Evaluation, Error> {
+        let (q, u) = self.split(z);
+        let p = {
+            let start = self.p_cache.borrow().clone();
+            let (p, ok) = self.k.assemble(&q, &start, 100);
+            if !ok {
+                return Err(Error::new(
+                    ErrorKind::Assembly,
+                    "coordinates",
+                    format!(
+                        "the mechanism cannot be assembled at {}",
+                        self.k
+                            .model
+                            .coords
+                            .iter()
+                            .zip(&q)
+                            .map(|(c, v)| format!("{} = {v}", c.name))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                ));
+            }
+            p
+        };
+        let dpdq = self.k.dp_dq(&p, &self.used).ok_or_else(|| {
+            Error::new(
+                ErrorKind::Singular,
+                "coordinates",
+                "the coordinates stop parametrizing the mechanism here (a singular position)",
+            )
+        })?;
+        *self.p_cache.borrow_mut() = p.clone();
+        let table = virtual_work::term_table(&self.k, &self.terms, &p, &u, &dpdq);
+        let n = self.k.coords.len();
+        let forces = virtual_work::generalized_forces(&table, n);
+        let scales = virtual_work::term_scales(&self.k, &self.terms, &p, &u, &dpdq);
+        Ok(Evaluation {
+            p,
+            q,
+            u,
+            dpdq,
+            table,
+            forces,
+            scales,
+        })
+    }
+
+    /// ∂Q/∂(q_a, u_b) at an evaluated configuration, in dual numbers: returns the n×(nq + nu)
+    /// matrix whose columns are ∂Q/∂q_j for every coordinate j, then ∂Q/∂u_i.
+    pub fn derivatives(&self, ev: &Evaluation) -> Result<DMatrix<f64>, Error> {
+        let n = self.k.coords.len();
+        let nu = self.nu();
+        let mut out = DMatrix::zeros(n, n + nu);
+        for col in 0..n + nu {
+            let q: Vec<Dual64> =
+                ev.q.iter()
+                    .enumerate()
+                    .map(|(j, &v)| Dual64::new(v, if j == col { 1.0 } else { 0.0 }))
+                    .collect();
+            let u: Vec<Dual64> =
+                ev.u.iter()
+                    .enumerate()
+                    .map(|(i, &v)| Dual64::new(v, if n + i == col { 1.0 } else { 0.0 }))
+                    .collect();
+            let ps = self
+                .k
+                .lift(&ev.p, &q, &self.used)
+                .ok_or_else(singular_here)?;
+            let dpdq = self.k.dp_dq(&ps, &self.used).ok_or_else(singular_here)?;
+            let table = virtual_work::term_table(&self.k, &self.terms, &ps, &u, &dpdq);
+            for (j, qj) in virtual_work::generalized_forces(&table, n)
+                .iter()
+                .enumerate()
+            {
+                out[(j, col)] = qj.eps;
+            }
+        }
+        Ok(out)
+    }
+
+    /// The Jacobian of the weighted residual with respect to z.
+    fn z_jacobian(&self, ev: &Evaluation) -> Result<DMatrix<f64>, Error> {
+        let d = self.derivatives(ev)?;
+        let n = self.k.coords.len();
+        let mut j = DMatrix::zeros(n, self.nz());
+        for r in 0..n {
+            let w = self.weight(r);
+            for &(zi, c) in &self.z_coords {
+                j[(r, zi)] = d[(r, c)] * w;
+            }
+            for &(zi, m) in &self.z_mags {
+                j[(r, zi)] = d[(r, n + m)] * w;
+            }
+        }
+        Ok(j)
+    }
+
+    /// The overall scale: max_j w_j·scale_j (a moment).
+    pub fn scale(&self, ev: &Evaluation) -> f64 {
+        ev.scales
+            .iter()
+            .enumerate()
+            .map(|(j, s)| s * self.weight(j))
+            .fold(0.0, f64::max)
+    }
+
+    /// max_j w_j |Q_j|.
+    pub fn residual_norm(&self, ev: &Evaluation) -> f64 {
+        ev.forces
+            .iter()
+            .enumerate()
+            .map(|(j, q)| (q * self.weight(j)).abs())
+            .fold(0.0, f64::max)
+    }
+
+    fn relative(&self, ev: &Evaluation) -> f64 {
+        let r = self.residual_norm(ev);
+        let s = self.scale(ev);
+        if r == 0.0 {
+            0.0
+        } else if s > 0.0 {
+            r / s
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+fn singular_here() -> Error {
+    Error::new(
+        ErrorKind::Singular,
+        "coordinates",
+        "the coordinates stop parametrizing the mechanism here (a singular position)",
+    )
+}
+
+fn to_argmin(e: Error) -> argmin::core::Error {
+    argmin::core::Error::new(e)
+}
+
+impl Operator for Equilibrium<'_> {
+    type Param = DVector<f64>;
+    type Output = DVector<f64>;
+    fn apply(&self, z: &Self::Param) -> Result<Self::Output, argmin::core::Error> {
+        let ev = self.evaluate(z.as_slice()).map_err(to_argmin)?;
+        Ok(DVector::from_iterator(
+            ev.forces.len(),
+            ev.forces
+                .iter()
+                .enumerate()
+                .map(|(j, q)| q * self.weight(j)),
+        ))
+    }
+}
+
+impl Jacobian for Equilibrium<'_> {
+    type Param = DVector<f64>;
+    type Jacobian = DMatrix<f64>;
+    fn jacobian(&self, z: &Self::Param) -> Result<Self::Jacobian, argmin::core::Error> {
+        let ev = self.evaluate(z.as_slice()).map_err(to_argmin)?;
+        self.z_jacobian(&ev).map_err(to_argmin)
+    }
+}
+
+impl CostFunction for Equilibrium<'_> {
+    type Param = DVector<f64>;
+    type Output = f64;
+    fn cost(&self, z: &Self::Param) -> Result<f64, argmin::core::Error> {
+        let ev = self.evaluate(z.as_slice()).map_err(to_argmin)?;
+        Ok(self.relative(&ev))
+    }
+}
+
+impl ScaledResidual for Equilibrium<'_> {
+    fn step_limits(&self) -> DVector<f64> {
+        let mut lim = DVector::from_element(self.nz(), f64::INFINITY);
+        for &(zi, c) in &self.z_coords {
+            lim[zi] = if self.k.model.coords[c].is_angle() {
+                0.5
+            } else {
+                0.5 * self.k.inst.length_scale
+            };
+        }
+        lim
+    }
+}
+
+/// Solves the problem at the parameter values `params`.
+///
+/// # Errors
+/// Any input, counting, assembly, singularity or convergence failure, typed by [`ErrorKind`].
+pub fn solve(model: &Model, params: &[f64]) -> Result<Solution, Error> {
+    let inst = model.instantiate(params)?;
+    let eq = Equilibrium::new(model, &inst)?;
+    let mut warnings = Vec::new();
+    let (ev, report) = if eq.z_coords.is_empty() {
+        solve_linear(&eq, &mut warnings)?
+    } else {
+        solve_newton(&eq)?
+    };
+    finish(model, &eq, ev, report, warnings)
+}
+
+fn solve_linear(
+    eq: &Equilibrium,
+    warnings: &mut Vec<String>,
+) -> Result<(Evaluation, SolverReport), Error> {
+    let model = eq.k.model;
+    let n = eq.k.coords.len();
+    let nu = eq.nu();
+    // Q0: the known terms; A: each unknown's unit term
+    let ones = vec![1.0; nu];
+    let z_ones: Vec<f64> = {
+        let mut z = eq.z0();
+        for &(zi, _) in &eq.z_mags {
+            z[zi] = 1.0;
+        }
+        z
+    };
+    let ev1 = eq.evaluate(&z_ones)?;
+    let _ = ones;
+    let mut q0 = vec![0.0; n];
+    let mut a = DMatrix::zeros(n, nu);
+    for (t, term) in eq.terms.iter().enumerate() {
+        match model.loads[term.load].unknown {
+            Some(i) => {
+                for j in 0..n {
+                    a[(j, i)] += ev1.table[t][j];
+                }
+            }
+            None => {
+                for (q, v) in q0.iter_mut().zip(&ev1.table[t]) {
+                    *q += v;
+                }
+            }
+        }
+    }
+    let l = eq.k.inst.length_scale;
+    if nu == 0 {
+        // nothing unknown: report Q and whether it vanishes
+        let ev = eq.evaluate(&eq.z0())?;
+        let rel = eq.relative(&ev);
+        let ok = rel <= model.tolerance.max(1e-9);
+        if !ok {
+            return Err(Error::new(
+                ErrorKind::NoEquilibrium,
+                "",
+                format!(
+                    "the mechanism is not in equilibrium at the given coordinates: {}",
+                    ev.forces
+                        .iter()
+                        .zip(&model.coords)
+                        .map(|(q, c)| format!("Q_{} = {}", c.name, fmt_num(*q)))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            )
+            .hint("list the load magnitudes or coordinates to find in \"unknowns\""));
+        }
+        let report = SolverReport {
+            method: "evaluation".to_string(),
+            iterations: 0,
+            residual: eq.residual_norm(&ev),
+            relative_residual: rel,
+            tolerance: model.tolerance,
+            stopping_reason:
+                "nothing unknown: the generalized forces vanish at the given coordinates"
+                    .to_string(),
+            history: vec![],
+            condition_number: 1.0,
+        };
+        return Ok((ev, report));
+    }
+    // scaled system: rows by w_j, columns by L (a unit force moving through L)
+    let mut s = DMatrix::zeros(n, nu);
+    for j in 0..n {
+        for i in 0..nu {
+            s[(j, i)] = a[(j, i)] * eq.weight(j) / l;
+        }
+    }
+    let svd = s.clone().svd(true, true);
+    let sv = &svd.singular_values;
+    let smin = sv.iter().fold(f64::INFINITY, |x, &y| x.min(y));
+    let smax = sv.iter().fold(0.0f64, |x, &y| x.max(y));
+    let sensitivity = if smin > 0.0 {
+        1.0 / smin
+    } else {
+        f64::INFINITY
+    };
+    if sensitivity >= SINGULAR || sensitivity.is_nan() {
+        return Err(singular_linear(eq, &ev1, &svd));
+    }
+    if sensitivity > NEAR_SINGULAR {
+        warnings.push(format!(
+            "near a singular position: the unknowns are {:.3e} times as sensitive to the loads as at an ordinary position (condition {:.3e}); the answer is correct for the exact geometry but small changes alter it greatly",
+            sensitivity,
+            smax / smin
+        ));
+    }
+    let rhs = DVector::from_iterator(n, q0.iter().map(|v| -v));
+    let lu = a.clone().lu();
+    let u = lu
+        .solve(&rhs)
+        .ok_or_else(|| singular_linear(eq, &ev1, &svd))?;
+    let mut z = eq.z0();
+    for &(zi, m) in &eq.z_mags {
+        z[zi] = u[m];
+    }
+    let ev = eq.evaluate(&z)?;
+    let rel = eq.relative(&ev);
+    let report = SolverReport {
+        method: "linear".to_string(),
+        iterations: 0,
+        residual: eq.residual_norm(&ev),
+        relative_residual: rel,
+        tolerance: model.tolerance,
+        stopping_reason: "solved the linear system Q(u) = 0 for the unknown magnitudes".to_string(),
+        history: vec![rel],
+        condition_number: if smin > 0.0 {
+            smax / smin
+        } else {
+            f64::INFINITY
+        },
+    };
+    Ok((ev, report))
+}
+
+fn singular_linear(
+    eq: &Equilibrium,
+    ev: &Evaluation,
+    svd: &nalgebra::SVD<f64, nalgebra::Dyn, nalgebra::Dyn>,
+) -> Error {
+    let model = eq.k.model;
+    // the unknowns in the null direction
+    let mut involved = Vec::new();
+    if let Some(vt) = &svd.v_t {
+        let (i, _) =
+            svd.singular_values
+                .iter()
+                .enumerate()
+                .fold(
+                    (0, f64::INFINITY),
+                    |acc, (i, &s)| if s < acc.1 { (i, s) } else { acc },
+                );
+        for (m, v) in vt.row(i).iter().enumerate() {
+            if v.abs() > 1e-3 {
+                involved.push(model.loads[model.magnitude_loads[m]].name.clone());
+            }
+        }
+    }
+    let points: Vec<String> = involved
+        .iter()
+        .filter_map(|name| {
+            let li = model.load_index(name)?;
+            let pt = match &model.loads[li].kind {
+                crate::model::LoadKind::Force { point, .. }
+                | crate::model::LoadKind::Tether { point, .. } => *point,
+                _ => return None,
+            };
+            let still: f64 = ev
+                .dpdq
+                .iter()
+                .map(|c| {
+                    let v = virtual_work::point_velocity(&eq.k, pt, &ev.p, c);
+                    v[0].hypot(v[1])
+                })
+                .fold(0.0, f64::max);
+            Some(if still < 1e-9 * eq.k.inst.length_scale {
+                format!(
+                    "{} does not move at all in any admissible virtual displacement",
+                    model.points[pt.0].label
+                )
+            } else {
+                format!(
+                    "{} moves only at right angles to {name}",
+                    model.points[pt.0].label
+                )
+            })
+        })
+        .collect();
+    let what = quoted_list(involved.iter().map(String::as_str));
+    let mut e = Error::new(
+        ErrorKind::Singular,
+        "unknowns",
+        format!(
+            "no finite {what} holds the mechanism here: the unknown does no virtual work in any admissible displacement, so the equilibrium equations do not determine it (a toggle or dead-centre position)"
+        ),
+    );
+    for p in points {
+        e = e.hint(p);
+    }
+    e.hint("move the mechanism away from this position (change the coordinates), or choose another unknown")
+}
+
+fn solve_newton(eq: &Equilibrium) -> Result<(Evaluation, SolverReport), Error> {
+    let model = eq.k.model;
+    let z0 = DVector::from_vec(eq.z0());
+    let history = std::rc::Rc::new(RefCell::new(Vec::new()));
+    let observer = HistoryObserver(history.clone());
+    let solver = DampedNewton::new()
+        .with_stall_accept((model.tolerance * 1e3).min(1e-9))
+        .map_err(|e| Error::new(ErrorKind::NoConvergence, "settings", e.to_string()))?;
+    let run = Executor::new(EqRef(eq), solver)
+        .configure(|s| {
+            s.param(z0)
+                .max_iters(model.max_iterations)
+                .target_cost(model.tolerance)
+        })
+        .add_observer(observer, argmin::core::observers::ObserverMode::Always)
+        .run();
+    let res = match run {
+        Ok(r) => r,
+        Err(e) => {
+            if let Some(inner) = e.downcast_ref::<Error>() {
+                return Err(inner.clone());
+            }
+            return Err(Error::new(
+                ErrorKind::NoConvergence,
+                "",
+                format!("Newton's method failed: {e}"),
+            ));
+        }
+    };
+    let state = res.state();
+    let iters = state.get_iter();
+    let z = state
+        .get_best_param()
+        .or_else(|| state.get_param())
+        .cloned()
+        .unwrap_or_else(|| DVector::from_vec(eq.z0()));
+    let reason = state.get_termination_reason().cloned();
+    let ev = eq.evaluate(z.as_slice())?;
+    let rel = eq.relative(&ev);
+    let converged = matches!(
+        reason,
+        Some(TerminationReason::TargetCostReached) | Some(TerminationReason::SolverConverged)
+    ) && rel <= (model.tolerance * 1e3).max(model.tolerance);
+    if !converged {
+        let last = model
+            .unknowns
+            .iter()
+            .zip(z.iter())
+            .map(|((n, _), v)| format!("{n} = {}", fmt_num(*v)))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let why = reason
+            .map(|r| r.text().to_string())
+            .unwrap_or_else(|| "stopped".to_string());
+        return Err(Error::new(
+            ErrorKind::NoConvergence,
+            "unknowns",
+            format!(
+                "Newton's method did not converge: {why} after {iters} iterations; relative residual {rel:.3e} (tolerance {:.1e}); last iterate {last}",
+                model.tolerance
+            ),
+        )
+        .hint("start nearer the equilibrium: change the coordinates' \"guess\"")
+        .hint("or raise settings.max_iterations"));
+    }
+    let jac = eq.z_jacobian(&ev)?;
+    let sv = jac.clone().svd(false, false).singular_values;
+    let smax = sv.iter().fold(0.0f64, |a, &b| a.max(b));
+    let smin = sv.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+    let stop = match state.get_termination_reason() {
+        Some(TerminationReason::SolverConverged) => {
+            "converged to round-off (the line search could not lower the residual further)"
+                .to_string()
+        }
+        _ => format!(
+            "relative residual below the tolerance {:.1e}",
+            model.tolerance
+        ),
+    };
+    let report = SolverReport {
+        method: "newton".to_string(),
+        iterations: iters,
+        residual: eq.residual_norm(&ev),
+        relative_residual: rel,
+        tolerance: model.tolerance,
+        stopping_reason: stop,
+        history: history.borrow().clone(),
+        condition_number: if smin > 0.0 {
+            smax / smin
+        } else {
+            f64::INFINITY
+        },
+    };
+    Ok((ev, report))
+}
+
+/// A borrowed equilibrium, so the Executor can own its problem.
+struct EqRef<'a, 'b>(&'b Equilibrium<'a>);
+
+impl Operator for EqRef<'_, '_> {
+    type Param = DVector<f64>;
+    type Output = DVector<f64>;
+    fn apply(&self, z: &Self::Param) -> Result<Self::Output, argmin::core::Error> {
+        self.0.apply(z)
+    }
+}
+impl Jacobian for EqRef<'_, '_> {
+    type Param = DVector<f64>;
+    type Jacobian = DMatrix<f64>;
+    fn jacobian(&self, z: &Self::Param) -> Result<Self::Jacobian, argmin::core::Error> {
+        self.0.jacobian(z)
+    }
+}
+impl CostFunction for EqRef<'_, '_> {
+    type Param = DVector<f64>;
+    type Output = f64;
+    fn cost(&self, z: &Self::Param) -> Result<f64, argmin::core::Error> {
+        self.0.cost(z)
+    }
+}
+impl ScaledResidual for EqRef<'_, '_> {
+    fn step_limits(&self) -> DVector<f64> {
+        self.0.step_limits()
+    }
+}
+
+/// Records the relative residual after every iteration.
+struct HistoryObserver(std::rc::Rc<RefCell<Vec<f64>>>);
+
+impl<I: State<Float = f64>> argmin::core::observers::Observe<I> for HistoryObserver {
+    fn observe_iter(
+        &mut self,
+        state: &I,
+        _kv: &argmin::core::KV,
+    ) -> Result<(), argmin::core::Error> {
+        self.0.borrow_mut().push(state.get_cost());
+        Ok(())
+    }
+}
+
+/// Formats a number for messages: up to 10 significant digits.
+pub fn fmt_num(v: f64) -> String {
+    if v == 0.0 {
+        return "0".to_string();
+    }
+    if v.abs() >= 1e-4 && v.abs() < 1e9 {
+        let s = format!(
+            "{:.*}",
+            (9 - v.abs().log10().floor() as i64).max(0) as usize,
+            v
+        );
+        if s.contains('.') {
+            let s = s.trim_end_matches('0').trim_end_matches('.');
+            return s.to_string();
+        }
+        return s;
+    }
+    format!("{v:.9e}")
+}
+
+fn stability(eq: &Equilibrium, ev: &Evaluation, scale: f64) -> Stability {
+    let n = eq.k.coords.len();
+    let Ok(d) = eq.derivatives(ev) else {
+        return Stability {
+            kind: "unknown".to_string(),
+            eigenvalues: vec![],
+        };
+    };
+    let mut kmat = DMatrix::zeros(n, n);
+    for r in 0..n {
+        for c in 0..n {
+            kmat[(r, c)] = -d[(r, c)] * eq.weight(r) * eq.weight(c);
+        }
+    }
+    let sym = (&kmat + kmat.transpose()) * 0.5;
+    let eig = sym.symmetric_eigen().eigenvalues;
+    let mut e: Vec<f64> = eig.iter().copied().collect();
+    e.sort_by(f64::total_cmp);
+    let tol = 1e-9 * scale.max(f64::MIN_POSITIVE);
+    let kind = if e.iter().any(|&v| v < -tol) {
+        "unstable"
+    } else if e.iter().all(|&v| v > tol) {
+        "stable"
+    } else {
+        "neutral"
+    };
+    Stability {
+        kind: kind.to_string(),
+        eigenvalues: e,
+    }
+}
+
+fn finish(
+    model: &Model,
+    eq: &Equilibrium,
+    ev: Evaluation,
+    report: SolverReport,
+    mut warnings: Vec<String>,
+) -> Result<Solution, Error> {
+    let k = &eq.k;
+    let coord_names: Vec<&str> = model.coords.iter().map(|c| c.name.as_str()).collect();
+    let mut unknowns = IndexMap::new();
+    for (name, t) in &model.unknowns {
+        let v = match *t {
+            UnknownTarget::Coordinate(c) => ev.q[c],
+            UnknownTarget::Load(l) => ev.u[model.loads[l].unknown.unwrap_or(0)],
+        };
+        unknowns.insert(name.clone(), v);
+    }
+    for (name, t) in &model.unknowns {
+        if let UnknownTarget::Load(l) = *t {
+            if let crate::model::LoadKind::Tether { .. } = model.loads[l].kind {
+                let v = unknowns[name];
+                if v < 0.0 {
+                    warnings.push(format!(
+                        "the tether \"{name}\" would have to push (tension {}): a tether goes slack, so the equilibrium as posed does not exist",
+                        fmt_num(v)
+                    ));
+                }
+            }
+        }
+    }
+    let coordinates: IndexMap<String, f64> = model
+        .coords
+        .iter()
+        .zip(&ev.q)
+        .map(|(c, v)| (c.name.clone(), *v))
+        .collect();
+    // coefficients of the unknown magnitudes: their terms per unit magnitude
+    let mut generalized_forces = IndexMap::new();
+    for (j, name) in coord_names.iter().enumerate() {
+        let mut terms_map = IndexMap::new();
+        let mut coefficients = IndexMap::new();
+        for (t, term) in eq.terms.iter().enumerate() {
+            *terms_map.entry(term.label.clone()).or_insert(0.0) += ev.table[t][j];
+            if let Some(i) = model.loads[term.load].unknown {
+                let u = ev.u[i];
+                let c = if u != 0.0 {
+                    ev.table[t][j] / u
+                } else {
+                    // recompute the unit term
+                    let mut unit = vec![0.0; eq.nu()];
+                    unit[i] = 1.0;
+                    let g = virtual_work::term_force(k, term, &ev.p, &unit);
+                    g.iter().zip(&ev.dpdq[j]).map(|(a, b)| a * b).sum()
+                };
+                coefficients.insert(term.label.clone(), c);
+            }
+        }
+        generalized_forces.insert(
+            name.to_string(),
+            GeneralizedForce {
+                value: ev.forces[j],
+                scale: ev.scales[j],
+                terms: terms_map,
+                coefficients,
+            },
+        );
+    }
+    let virtual_displacements = displacements(eq, &ev, &coord_names);
+    let scale = eq.scale(&ev);
+    let stab = stability(eq, &ev, scale);
+    if stab.kind == "unstable" && !eq.z_coords.is_empty() {
+        warnings.push("this equilibrium is unstable (the reduced stiffness has a negative eigenvalue); another guess may lead to a stable one".to_string());
+    }
+    let poses = model
+        .bodies
+        .iter()
+        .map(|b| {
+            let o = b.offset;
+            (
+                b.name.clone(),
+                Pose {
+                    x: ev.p[o],
+                    y: ev.p[o + 1],
+                    angle: if b.dim() == 3 { ev.p[o + 2] } else { 0.0 },
+                },
+            )
+        })
+        .collect();
+    let dof = Dof {
+        count: eq.assembly.dof,
+        grubler: eq.assembly.grubler,
+        redundant: eq
+            .assembly
+            .redundant
+            .iter()
+            .map(|&r| {
+                let c = &k.constraints[r];
+                format!("{}.{}", model.joints[c.joint].name, c.component)
+            })
+            .collect(),
+    };
+    let cross_check = crate::newton_euler::cross_check(model, k, &ev, &unknowns, &eq.used)?;
+    Ok(Solution {
+        title: model.title.clone(),
+        parameters: model
+            .params
+            .iter()
+            .zip(&k.inst.params)
+            .map(|(p, v)| (p.name.clone(), *v))
+            .collect(),
+        unknowns,
+        coordinates,
+        generalized_forces,
+        virtual_displacements,
+        degrees_of_freedom: dof,
+        solver: report,
+        stability: stab,
+        poses,
+        warnings,
+        cross_check,
+    })
+}
+
+fn displacements(eq: &Equilibrium, ev: &Evaluation, coord_names: &[&str]) -> Vec<Displacement> {
+    use crate::model::LoadNum;
+    let k = &eq.k;
+    let model = k.model;
+    let mut out = Vec::new();
+    let point_row = |load: &str, pt: crate::model::PointId| {
+        let mut d = Displacement {
+            load: load.to_string(),
+            point: model.points[pt.0].label.clone(),
+            dx: IndexMap::new(),
+            dy: IndexMap::new(),
+            dphi: IndexMap::new(),
+        };
+        for (j, col) in ev.dpdq.iter().enumerate() {
+            let v = virtual_work::point_velocity(k, pt, &ev.p, col);
+            d.dx.insert(coord_names[j].to_string(), v[0]);
+            d.dy.insert(coord_names[j].to_string(), v[1]);
+        }
+        d
+    };
+    for term in &eq.terms {
+        let label = &term.label;
+        match k.inst.loads[term.load] {
+            LoadNum::Force(pt, _) | LoadNum::Tether(pt, _, _) => out.push(point_row(label, pt)),
+            LoadNum::Gravity(_) => {
+                if let Some((_, pt)) = term.body.and_then(|b| k.inst.masses[b.0]) {
+                    out.push(point_row(label, pt));
+                }
+            }
+            LoadNum::Spring(a, b, _, _) => {
+                for pt in [a, b] {
+                    if model.points[pt.0].body.is_some() {
+                        out.push(point_row(label, pt));
+                    }
+                }
+            }
+            LoadNum::Couple(b, _) | LoadNum::Torsion(_, b, _, _) => {
+                let mut d = Displacement {
+                    load: label.clone(),
+                    point: model.bodies[b.0].name.clone(),
+                    dx: IndexMap::new(),
+                    dy: IndexMap::new(),
+                    dphi: IndexMap::new(),
+                };
+                if let LoadNum::Torsion(a, _, _, _) = k.inst.loads[term.load] {
+                    d.point = format!(
+                        "{} relative to {}",
+                        model.bodies[b.0].name,
+                        a.map_or("ground".to_string(), |a| model.bodies[a.0].name.clone())
+                    );
+                }
+                for (j, col) in ev.dpdq.iter().enumerate() {
+                    let mut w = k.angle_col(b).map_or(0.0, |c| col[c]);
+                    if let LoadNum::Torsion(Some(a), _, _, _) = k.inst.loads[term.load] {
+                        w -= k.angle_col(a).map_or(0.0, |c| col[c]);
+                    }
+                    d.dphi.insert(coord_names[j].to_string(), w);
+                }
+                out.push(d);
+            }
+        }
+    }
+    out
+}

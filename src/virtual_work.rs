@@ -1,0 +1,243 @@
+//! Virtual work: each load's generalized force in maximal coordinates, its term in each Q_j,
+//! its potential energy, and the scale of the terms (for tolerances relative to the problem).
+//!
+//! A load's term in Q_j is f · ∂r/∂q_j (a force), M ∂φ/∂q_j (a couple), or −∂V/∂q_j (springs).
+
+use crate::kinematics::Kinematics;
+use crate::model::{BodyId, LoadNum, PointId};
+use crate::scalar::Scalar;
+
+/// One row of the virtual-work table: a load, or gravity on one body.
+#[derive(Debug, Clone)]
+pub struct Term {
+    /// How the report names it: `F`, `gravity on OB`.
+    pub label: String,
+    /// The load (index into `Model::loads`).
+    pub load: usize,
+    /// For gravity: the body it acts on.
+    pub body: Option<BodyId>,
+}
+
+/// The terms of a problem, load by load (gravity expanded per body with a mass).
+pub fn terms(k: &Kinematics) -> Vec<Term> {
+    let mut out = Vec::new();
+    for (i, l) in k.model.loads.iter().enumerate() {
+        if let LoadNum::Gravity(_) = k.inst.loads[i] {
+            for (b, m) in k.inst.masses.iter().enumerate() {
+                if m.is_some() {
+                    out.push(Term {
+                        label: format!("{} on {}", l.name, k.model.bodies[b].name),
+                        load: i,
+                        body: Some(BodyId(b)),
+                    });
+                }
+            }
+        } else {
+            out.push(Term {
+                label: l.name.clone(),
+                load: i,
+                body: None,
+            });
+        }
+    }
+    out
+}
+
+/// The magnitude factor of a load: `u[i]` when its magnitude is unknown number i, else 1.
+fn factor<S: Scalar>(k: &Kinematics, load: usize, u: &[S]) -> S {
+    match k.model.loads[load].unknown {
+        Some(i) => u[i],
+        None => S::from(1.0),
+    }
+}
+
+fn add_force<S: Scalar>(k: &Kinematics, g: &mut [S], pt: PointId, f: [S; 2], p: &[S]) {
+    for (col, d) in k.pos_grad(pt, p) {
+        g[col] += f[0] * d[0] + f[1] * d[1];
+    }
+}
+
+/// Unit vector from a to b and the distance.
+fn direction<S: Scalar>(ra: [S; 2], rb: [S; 2]) -> ([S; 2], S) {
+    let d = [rb[0] - ra[0], rb[1] - ra[1]];
+    let n = (d[0] * d[0] + d[1] * d[1]).sqrt();
+    if n.re() == 0.0 {
+        return ([S::from(0.0), S::from(0.0)], n);
+    }
+    ([d[0] / n, d[1] / n], n)
+}
+
+/// The spring's tension k (|d| − L0) and unit vector from its first end to its second.
+pub fn spring_state<S: Scalar>(
+    k: &Kinematics,
+    a: PointId,
+    b: PointId,
+    stiff: f64,
+    rest: f64,
+    p: &[S],
+) -> (S, [S; 2], S) {
+    let (e, len) = direction(k.pos(a, p), k.pos(b, p));
+    ((len - rest) * stiff, e, len)
+}
+
+/// A term's generalized force in maximal coordinates, f · ∂r/∂p (dense, length `dim`), with the
+/// unknown magnitudes `u`.
+pub fn term_force<S: Scalar>(k: &Kinematics, term: &Term, p: &[S], u: &[S]) -> Vec<S> {
+    let mut g = vec![S::from(0.0); k.dim()];
+    let s = factor(k, term.load, u);
+    match k.inst.loads[term.load] {
+        LoadNum::Force(pt, f) => add_force(k, &mut g, pt, [s * f[0], s * f[1]], p),
+        LoadNum::Couple(b, m) => {
+            if let Some(c) = k.angle_col(b) {
+                g[c] += s * m;
+            }
+        }
+        LoadNum::Gravity(gv) => {
+            if let Some(b) = term.body {
+                if let Some((m, pt)) = k.inst.masses[b.0] {
+                    add_force(k, &mut g, pt, [S::from(0.0), S::from(-m * gv)], p);
+                }
+            }
+        }
+        LoadNum::Spring(a, b, stiff, rest) => {
+            let (t, e, _) = spring_state(k, a, b, stiff, rest, p);
+            add_force(k, &mut g, a, [t * e[0], t * e[1]], p);
+            add_force(k, &mut g, b, [-t * e[0], -t * e[1]], p);
+        }
+        LoadNum::Torsion(a, b, stiff, rest) => {
+            let rel = k.angle(b, p) - a.map_or(S::from(0.0), |a| k.angle(a, p));
+            let m = -(rel - rest) * stiff;
+            if let Some(c) = k.angle_col(b) {
+                g[c] += m;
+            }
+            if let Some(c) = a.and_then(|a| k.angle_col(a)) {
+                g[c] -= m;
+            }
+        }
+        LoadNum::Tether(pt, anchor, t) => {
+            let r = k.pos(pt, p);
+            let (e, _) = direction(r, [S::from(anchor[0]), S::from(anchor[1])]);
+            add_force(k, &mut g, pt, [s * t * e[0], s * t * e[1]], p);
+        }
+    }
+    g
+}
+
+/// A term's potential energy V (every load here is conservative): −F·r for a constant force,
+/// −M φ for a couple, m g y for gravity, ½ k s² for springs, T·|anchor − r| for a tether.
+pub fn term_potential<S: Scalar>(k: &Kinematics, term: &Term, p: &[S], u: &[S]) -> S {
+    let s = factor(k, term.load, u);
+    match k.inst.loads[term.load] {
+        LoadNum::Force(pt, f) => {
+            let r = k.pos(pt, p);
+            -(r[0] * f[0] + r[1] * f[1]) * s
+        }
+        LoadNum::Couple(b, m) => -k.angle(b, p) * m * s,
+        LoadNum::Gravity(gv) => match term.body.and_then(|b| k.inst.masses[b.0]) {
+            Some((m, pt)) => k.pos(pt, p)[1] * (m * gv),
+            None => S::from(0.0),
+        },
+        LoadNum::Spring(a, b, stiff, rest) => {
+            let (_, _, len) = spring_state(k, a, b, stiff, rest, p);
+            (len - rest) * (len - rest) * (0.5 * stiff)
+        }
+        LoadNum::Torsion(a, b, stiff, rest) => {
+            let rel = k.angle(b, p) - a.map_or(S::from(0.0), |a| k.angle(a, p)) - rest;
+            rel * rel * (0.5 * stiff)
+        }
+        LoadNum::Tether(pt, anchor, t) => {
+            let r = k.pos(pt, p);
+            let (_, d) = direction(r, [S::from(anchor[0]), S::from(anchor[1])]);
+            d * t * s
+        }
+    }
+}
+
+/// Each term's contribution to each Q_j: `out[term][j]` = G_term · ∂p/∂q_j.
+pub fn term_table<S: Scalar>(
+    k: &Kinematics,
+    terms: &[Term],
+    p: &[S],
+    u: &[S],
+    dpdq: &[Vec<S>],
+) -> Vec<Vec<S>> {
+    terms
+        .iter()
+        .map(|t| {
+            let g = term_force(k, t, p, u);
+            dpdq.iter()
+                .map(|col| {
+                    g.iter()
+                        .zip(col)
+                        .fold(S::from(0.0), |a, (x, y)| a + *x * *y)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Q_j = Σ over terms.
+pub fn generalized_forces<S: Scalar>(table: &[Vec<S>], n: usize) -> Vec<S> {
+    (0..n)
+        .map(|j| table.iter().fold(S::from(0.0), |a, row| a + row[j]))
+        .collect()
+}
+
+/// The velocity of a point along ∂p/∂q_j: ∂r/∂q_j.
+pub fn point_velocity(k: &Kinematics, pt: PointId, p: &[f64], col: &[f64]) -> [f64; 2] {
+    let mut v = [0.0, 0.0];
+    for (c, d) in k.pos_grad(pt, p) {
+        v[0] += d[0] * col[c];
+        v[1] += d[1] * col[c];
+    }
+    v
+}
+
+/// The scale of the terms that make up Q_j: Σ |load| · |∂r/∂q_j| over the loads' points
+/// (a force's magnitude times how far its point moves), never the terms themselves (those can
+/// vanish at equilibrium). Tolerances on Q_j are relative to it.
+pub fn term_scales(
+    k: &Kinematics,
+    terms: &[Term],
+    p: &[f64],
+    u: &[f64],
+    dpdq: &[Vec<f64>],
+) -> Vec<f64> {
+    let speed = |pt: PointId, col: &[f64]| {
+        let v = point_velocity(k, pt, p, col);
+        v[0].hypot(v[1])
+    };
+    dpdq.iter()
+        .map(|col| {
+            terms
+                .iter()
+                .map(|t| {
+                    let s = factor(k, t.load, u).abs();
+                    match k.inst.loads[t.load] {
+                        LoadNum::Force(pt, f) => s * f[0].hypot(f[1]) * speed(pt, col),
+                        LoadNum::Couple(b, m) => {
+                            s * m.abs() * k.angle_col(b).map_or(0.0, |c| col[c].abs())
+                        }
+                        LoadNum::Gravity(gv) => match t.body.and_then(|b| k.inst.masses[b.0]) {
+                            Some((m, pt)) => (m * gv).abs() * speed(pt, col),
+                            None => 0.0,
+                        },
+                        LoadNum::Spring(a, b, stiff, rest) => {
+                            let (tension, _, len) = spring_state(k, a, b, stiff, rest, p);
+                            // a spring at its rest length still sets a scale: k·L
+                            (tension.abs() + stiff.abs() * len.max(rest) * 1e-3)
+                                * (speed(a, col) + speed(b, col))
+                        }
+                        LoadNum::Torsion(a, b, stiff, rest) => {
+                            let rel = k.angle(b, p) - a.map_or(0.0, |a| k.angle(a, p)) - rest;
+                            let w = k.angle_col(b).map_or(0.0, |c| col[c])
+                                - a.and_then(|a| k.angle_col(a)).map_or(0.0, |c| col[c]);
+                            (stiff * rel).abs().max(stiff.abs() * 1e-3) * w.abs()
+                        }
+                        LoadNum::Tether(pt, _, tn) => s * tn.abs() * speed(pt, col),
+                    }
+                })
+                .sum()
+        })
+        .collect()
+}

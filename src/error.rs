@@ -134,3 +134,14 @@ pub fn quoted_list<'a>(names: impl IntoIterator<Item = &'a str>) -> String {
         v.join(", ")
     }
 }
+
+/// `1 coordinate`, `2 coordinates`, `2 degrees of freedom`.
+pub fn plural(n: usize, what: &str) -> String {
+    if n == 1 {
+        return format!("{n} {what}");
+    }
+    match what.split_once(' ') {
+        Some((head, tail)) => format!("{n} {head}s {tail}"),
+        None => format!("{n} {what}s"),
+    }
+}

@@ -792,29 +792,60 @@ pub fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<Assembl
         .filter(|i| !used.contains(i))
         .collect();
     let nc = k.coords.len();
-    if nc != dof {
-        return Err(count_error(k, &p, &used, dof, nc, grubler));
-    }
     if !ok {
         let (worst, row) = k.residual(&p, q);
-        let place = match row {
-            Some(r) => {
-                let j = &k.model.joints[k.constraints[r].joint];
-                format!("joint \"{}\" ({}) stays open", j.name, j.path)
+        // every joint whose equations are not met, worst first
+        let mut open: Vec<(f64, usize)> = Vec::new();
+        for c in &k.constraints {
+            let v = (k.row_value(&c.row, &p) * k.weight(&c.row)).abs();
+            if v > 1e-3 * worst && v > ASSEMBLY_TOL {
+                match open.iter_mut().find(|(_, j)| *j == c.joint) {
+                    Some(e) => e.0 = e.0.max(v),
+                    None => open.push((v, c.joint)),
+                }
             }
-            None => "the coordinates cannot take the values given".to_string(),
+        }
+        open.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let place = if open.is_empty() {
+            "the coordinates cannot take the values given".to_string()
+        } else {
+            let names: Vec<String> = open
+                .iter()
+                .map(|(_, j)| {
+                    format!(
+                        "\"{}\" ({})",
+                        k.model.joints[*j].name, k.model.joints[*j].path
+                    )
+                })
+                .collect();
+            format!(
+                "the loop does not close; joint{} {} stay{} open",
+                if names.len() == 1 { "" } else { "s" },
+                names.join(", "),
+                if names.len() == 1 { "s" } else { "" }
+            )
         };
-        return Err(Error::new(
+        let mut e = Error::new(
             ErrorKind::Assembly,
             row.map(|r| k.model.joints[k.constraints[r].joint].path.clone())
                 .unwrap_or_else(|| "coordinates".to_string()),
             format!(
-                "the mechanism cannot be assembled at the given coordinates: {place} (gap {:.3e} of the length scale)",
-                worst
+                "the mechanism cannot be assembled at the given coordinates: {place} (gap {worst:.3e} of the length scale)"
             ),
         )
         .hint("check lengths and coordinate values; a loop closes only if its links are long enough")
-        .hint("where the loop can close, give bodies a \"guess\" near the intended assembly"));
+        .hint("where the loop can close, give bodies a \"guess\" near the intended assembly");
+        if nc != dof {
+            e = e.hint(format!(
+                "also, at the closest configuration found the mechanism has {} and {} are given",
+                crate::error::plural(dof, "degree of freedom"),
+                crate::error::plural(nc, "coordinate")
+            ));
+        }
+        return Err(e);
+    }
+    if nc != dof {
+        return Err(count_error(k, &p, &used, dof, nc, grubler));
     }
     let jm = {
         let n = dim;
@@ -869,7 +900,7 @@ fn count_error(
 ) -> Error {
     let model = k.model;
     let names = crate::error::quoted_list(model.coords.iter().map(|c| c.name.as_str()));
-    let plural = |n: usize, w: &str| format!("{n} {w}{}", if n == 1 { "" } else { "s" });
+    let plural = crate::error::plural;
     let mut e = if dof == 0 {
         Error::new(
             ErrorKind::IllPosed,

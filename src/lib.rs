@@ -37,6 +37,7 @@ pub mod model;
 pub mod newton;
 pub mod newton_euler;
 pub mod report;
+pub mod sample;
 pub mod scalar;
 pub mod solution;
 pub mod solve;
@@ -179,12 +180,13 @@ fn parse_file(text: &str) -> Result<ProblemFile, Error> {
             let at = format!("line {}, column {}", inner.line(), inner.column());
             return Err(match inner.classify() {
                 serde_json::error::Category::Syntax | serde_json::error::Category::Eof => {
-                    Error::new(
-                        ErrorKind::Json,
-                        at,
-                        format!("malformed JSON: {}", strip_position(&inner.to_string())),
-                    )
-                    .hint("check for a missing comma, quote or bracket just before this place")
+                    let msg = strip_position(&inner.to_string());
+                    let hint = if msg.contains("number out of range") {
+                        "numbers must be finite and within the range of f64 (about 1.8e308)"
+                    } else {
+                        "check for a missing comma, quote or bracket just before this place"
+                    };
+                    Error::new(ErrorKind::Json, at, format!("malformed JSON: {msg}")).hint(hint)
                 }
                 serde_json::error::Category::Io => {
                     Error::new(ErrorKind::Json, at, inner.to_string())

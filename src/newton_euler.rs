@@ -509,6 +509,12 @@ pub fn cross_check(
                 (n[0] * nv, n[1] * nv, None, Some(nv), None, "curve")
             }
         };
+        // round-off below 1e-13 of the problem's scale is shown as zero
+        let clean = |v: f64, scale: f64| if v.abs() < 1e-13 * scale { 0.0 } else { v };
+        let (fx, fy) = (clean(fx, force_scale), clean(fy, force_scale));
+        let moment = moment.map(|m| clean(m, force_scale * l));
+        let normal = normal.map(|v| clean(v, force_scale));
+        let axial = axial.map(|v| clean(v, force_scale));
         let mut by_vw = IndexMap::new();
         let mut disc: f64 = 0.0;
         for (comp, v) in vw
@@ -516,7 +522,12 @@ pub fn cross_check(
             .filter(|(jj, _, _)| *jj == j)
             .map(|(_, c, v)| (c, v))
         {
-            by_vw.insert(comp.to_string(), *v);
+            let sc = if *comp == "moment" {
+                force_scale * l
+            } else {
+                force_scale
+            };
+            by_vw.insert(comp.to_string(), clean(*v, sc));
             if determined {
                 if let Some(ne) = val(comp) {
                     let scale = if *comp == "moment" {

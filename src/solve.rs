@@ -64,6 +64,8 @@ pub struct Equilibrium<'a> {
     z_mags: Vec<(usize, usize)>,
     /// Warm start for position analysis.
     p_cache: RefCell<Vec<f64>>,
+    /// Known coordinate values to use instead of `q0` (for [`Equilibrium::evaluate_at`]).
+    q_override: RefCell<Option<Vec<f64>>>,
 }
 
 impl<'a> Equilibrium<'a> {
@@ -90,7 +92,7 @@ impl<'a> Equilibrium<'a> {
         let nz = model.unknowns.len();
         if nz != n {
             let names = quoted_list(model.unknowns.iter().map(|(n, _)| n.as_str()));
-            let plural = |n: usize, w: &str| format!("{n} {w}{}", if n == 1 { "" } else { "s" });
+            let plural = crate::error::plural;
             let mut e = Error::new(
                 ErrorKind::IllPosed,
                 "unknowns",
@@ -116,6 +118,7 @@ impl<'a> Equilibrium<'a> {
         Ok(Equilibrium {
             used: assembly.used.clone(),
             p_cache: RefCell::new(assembly.p.clone()),
+            q_override: RefCell::new(None),
             k,
             terms,
             assembly,
@@ -136,7 +139,11 @@ impl<'a> Equilibrium<'a> {
     }
 
     fn split(&self, z: &[f64]) -> (Vec<f64>, Vec<f64>) {
-        let mut q = self.q0.clone();
+        let mut q = self
+            .q_override
+            .borrow()
+            .clone()
+            .unwrap_or_else(|| self.q0.clone());
         let mut u = vec![0.0; self.nu()];
         for &(zi, c) in &self.z_coords {
             q[c] = z[zi];
@@ -247,6 +254,57 @@ impl<'a> Equilibrium<'a> {
             }
         }
         Ok(out)
+    }
+
+    /// −∂V/∂q_j for every coordinate: the conservative generalized forces taken through the
+    /// potential (differentiated exactly through the position analysis). Every load virtwork
+    /// knows is conservative, so this must equal [`Evaluation::forces`].
+    pub fn potential_forces(&self, ev: &Evaluation) -> Result<Vec<f64>, Error> {
+        let n = self.k.coords.len();
+        let u: Vec<Dual64> = ev.u.iter().map(|&v| Dual64::from(v)).collect();
+        let mut out = Vec::with_capacity(n);
+        for j in 0..n {
+            let q: Vec<Dual64> =
+                ev.q.iter()
+                    .enumerate()
+                    .map(|(i, &v)| Dual64::new(v, if i == j { 1.0 } else { 0.0 }))
+                    .collect();
+            let ps = self
+                .k
+                .lift(&ev.p, &q, &self.used)
+                .ok_or_else(singular_here)?;
+            let v = self.terms.iter().fold(Dual64::from(0.0), |a, t| {
+                a + virtual_work::term_potential(&self.k, t, &ps, &u)
+            });
+            out.push(-v.eps);
+        }
+        Ok(out)
+    }
+
+    /// The potential energy V at an evaluated configuration.
+    pub fn potential(&self, ev: &Evaluation) -> f64 {
+        self.terms
+            .iter()
+            .map(|t| virtual_work::term_potential(&self.k, t, &ev.p, &ev.u))
+            .sum()
+    }
+
+    /// Evaluates at given coordinate values and magnitudes (for checks away from equilibrium).
+    ///
+    /// # Errors
+    /// As [`Equilibrium::evaluate`].
+    pub fn evaluate_at(&self, q: &[f64], u: &[f64]) -> Result<Evaluation, Error> {
+        let mut z = vec![0.0; self.nz()];
+        for &(zi, c) in &self.z_coords {
+            z[zi] = q[c];
+        }
+        for &(zi, m) in &self.z_mags {
+            z[zi] = u[m];
+        }
+        let saved = self.q_override.borrow_mut().replace(q.to_vec());
+        let r = self.evaluate(&z);
+        *self.q_override.borrow_mut() = saved;
+        r
     }
 
     /// The Jacobian of the weighted residual with respect to z.
@@ -461,11 +519,10 @@ fn solve_linear(
     if sensitivity >= SINGULAR || sensitivity.is_nan() {
         return Err(singular_linear(eq, &ev1, &svd));
     }
-    if sensitivity > NEAR_SINGULAR {
+    let condition = (smax / smin).max(sensitivity);
+    if condition > NEAR_SINGULAR {
         warnings.push(format!(
-            "near a singular position: the unknowns are {:.3e} times as sensitive to the loads as at an ordinary position (condition {:.3e}); the answer is correct for the exact geometry but small changes alter it greatly",
-            sensitivity,
-            smax / smin
+            "near a singular position: condition number {condition:.3e} (the unknowns are that many times as sensitive to the loads as at an ordinary position); the answer holds for the exact geometry, but small changes alter it greatly"
         ));
     }
     let rhs = DVector::from_iterator(n, q0.iter().map(|v| -v));

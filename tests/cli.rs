@@ -1,0 +1,447 @@
+//! The `virtwork` binary as a user runs it: reports, JSON, overrides, standard input, exit
+//! codes, and a clear message for every kind of bad input.
+
+use std::io::Write;
+use std::process::{Command, Stdio};
+
+const BIN: &str = env!("CARGO_BIN_EXE_virtwork");
+
+fn problems(name: &str) -> String {
+    format!("{}/problems/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn read(name: &str) -> String {
+    std::fs::read_to_string(problems(name)).unwrap()
+}
+
+struct Out {
+    code: i32,
+    stdout: String,
+    stderr: String,
+}
+
+fn run(args: &[&str], stdin: Option<&str>) -> Out {
+    let mut cmd = Command::new(BIN);
+    cmd.args(args).stdout(Stdio::piped()).stderr(Stdio::piped());
+    cmd.stdin(if stdin.is_some() {
+        Stdio::piped()
+    } else {
+        Stdio::null()
+    });
+    let mut child = cmd.spawn().expect("run virtwork");
+    if let Some(text) = stdin {
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(text.as_bytes())
+            .unwrap();
+    }
+    let out = child.wait_with_output().unwrap();
+    Out {
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+/// Runs `solve -` on `text` and expects exit 2 with every fragment in the message.
+#[track_caller]
+fn bad(text: &str, fragments: &[&str]) {
+    let o = run(&["solve", "-"], Some(text));
+    assert_eq!(
+        o.code, 2,
+        "expected exit 2; stderr:\n{}\nstdout:\n{}",
+        o.stderr, o.stdout
+    );
+    assert!(
+        o.stdout.is_empty(),
+        "nothing may be written on bad input: {}",
+        o.stdout
+    );
+    for f in fragments {
+        assert!(o.stderr.contains(f), "expected {f:?} in:\n{}", o.stderr);
+    }
+    assert!(!o.stderr.contains("panicked"), "{}", o.stderr);
+}
+
+#[test]
+fn every_bundled_problem_solves_from_the_cli() {
+    for name in [
+        "hanging_bar.json",
+        "tethered_cart.json",
+        "cart_pendulum.json",
+        "bead_on_wire.json",
+        "rod_pivot.json",
+        "two_bar_pendulum.json",
+    ] {
+        let o = run(&["solve", &problems(name)], None);
+        assert_eq!(o.code, 0, "{name}: {}", o.stderr);
+        for section in [
+            "Unknowns",
+            "Virtual work",
+            "Solver",
+            "Newton–Euler cross-check: agrees",
+        ] {
+            assert!(
+                o.stdout.contains(section),
+                "{name}: no {section:?} in\n{}",
+                o.stdout
+            );
+        }
+    }
+}
+
+#[test]
+fn text_report_of_the_tethered_cart() {
+    let o = run(&["solve", &problems("tethered_cart.json")], None);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert!(o.stdout.contains("R = 86.60254038"), "{}", o.stdout);
+    // the student's table: δy_B = l cos θ = 0.866, δx_C = −2 l sin θ · ½... per unit δθ
+    assert!(o.stdout.contains("0.8660254038"), "{}", o.stdout);
+    assert!(
+        o.stdout.contains("BC is a two-force member"),
+        "{}",
+        o.stdout
+    );
+}
+
+#[test]
+fn json_output_has_the_promised_objects() {
+    let o = run(&["solve", &problems("tethered_cart.json"), "--json"], None);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let v: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
+    let r = v["unknowns"]["R"].as_f64().unwrap();
+    assert!((r - 86.60254037844388).abs() < 1e-9 * r);
+    assert!((v["coordinates"]["theta"].as_f64().unwrap() - 30f64.to_radians()).abs() < 1e-15);
+    let q = &v["generalized_forces"]["theta"];
+    assert!((q["terms"]["F"].as_f64().unwrap() + 86.60254037844388).abs() < 1e-9);
+    assert_eq!(v["cross_check"]["agrees"], serde_json::Value::Bool(true));
+    assert!(
+        v["cross_check"]["max_relative_discrepancy"]
+            .as_f64()
+            .unwrap()
+            < 1e-12
+    );
+    assert!(v["cross_check"]["reactions"]["O"]["fx"].is_number());
+    assert!(v["cross_check"]["bodies"]["OB"]["relative"].is_number());
+}
+
+#[test]
+fn set_overrides_a_parameter_with_an_expression() {
+    let o = run(
+        &[
+            "solve",
+            &problems("tethered_cart.json"),
+            "--json",
+            "--set",
+            "theta=45 deg",
+            "--set",
+            "F=2*50",
+        ],
+        None,
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let v: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
+    let r = v["unknowns"]["R"].as_f64().unwrap();
+    assert!((r - 50.0).abs() < 1e-9 * 50.0, "R = {r}");
+}
+
+#[test]
+fn reads_standard_input() {
+    let o = run(&["solve", "-", "--json"], Some(&read("hanging_bar.json")));
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let v: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
+    assert!((v["unknowns"]["R"].as_f64().unwrap() - 400.0).abs() < 1e-9);
+}
+
+#[test]
+fn help_on_every_subcommand() {
+    for args in [
+        vec!["--help"],
+        vec!["solve", "--help"],
+        vec!["schema", "--help"],
+    ] {
+        let o = run(&args, None);
+        assert_eq!(o.code, 0);
+        assert!(o.stdout.contains("Usage"), "{}", o.stdout);
+    }
+}
+
+#[test]
+fn schema_is_json_schema_of_the_format() {
+    let o = run(&["schema"], None);
+    assert_eq!(o.code, 0);
+    let v: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
+    assert!(v["$schema"].as_str().unwrap().contains("json-schema.org"));
+    for field in [
+        "parameters",
+        "bodies",
+        "joints",
+        "loads",
+        "coordinates",
+        "unknowns",
+    ] {
+        assert!(
+            v["properties"][field].is_object(),
+            "no {field} in the schema"
+        );
+    }
+}
+
+#[test]
+fn reaction_by_released_constraint() {
+    let o = run(
+        &["solve", &problems("hanging_bar.json"), "--reaction", "O"],
+        None,
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert!(o.stdout.contains("Reaction at O"), "{}", o.stdout);
+    assert!(
+        o.stdout.contains("y: virtual work -300, Newton–Euler -300"),
+        "{}",
+        o.stdout
+    );
+    let o = run(
+        &["solve", &problems("hanging_bar.json"), "--reaction", "Q"],
+        None,
+    );
+    assert_eq!(o.code, 2);
+    assert!(
+        o.stderr.contains("unknown joint \"Q\"") && o.stderr.contains("joints are \"O\""),
+        "{}",
+        o.stderr
+    );
+}
+
+#[test]
+fn toggle_position_is_refused_not_answered_with_a_huge_number() {
+    let o = run(
+        &["solve", &problems("tethered_cart.json"), "--set", "theta=0"],
+        None,
+    );
+    assert_eq!(o.code, 1, "{}{}", o.stdout, o.stderr);
+    assert!(o.stderr.contains("toggle"), "{}", o.stderr);
+    assert!(o.stdout.is_empty());
+    // near it: answered, with a warning and the condition number
+    let o = run(
+        &[
+            "solve",
+            &problems("tethered_cart.json"),
+            "--set",
+            "theta=1e-7",
+        ],
+        None,
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert!(
+        o.stdout
+            .contains("warning: near a singular position: condition number"),
+        "{}",
+        o.stdout
+    );
+}
+
+#[test]
+fn malformed_json_gives_line_and_column() {
+    bad(
+        "{\"bodies\": [\n  {\"name\": \"a\",, }\n]}",
+        &["line 2, column", "malformed JSON"],
+    );
+    bad("{\"bodies\": [", &["malformed JSON", "EOF"]);
+    bad("", &["malformed JSON"]);
+    bad(
+        &read("hanging_bar.json").replace("\"F\": { \"value\": 100", "\"F\": { \"value\": 1e999"),
+        &["number out of range"],
+    );
+}
+
+#[test]
+fn missing_and_unknown_fields_name_their_path() {
+    bad(
+        r#"{"bodies": [{"name": "a", "type": "bar"}], "coordinates": []}"#,
+        &["bodies[0]", "missing field `length`"],
+    );
+    bad(
+        r#"{"bodies": [{"name": "a", "type": "bar", "length": 1, "colour": 2}], "coordinates": []}"#,
+        &["bodies[0]", "unknown field `colour`"],
+    );
+    bad(
+        r#"{"bodies": [{"name": "a", "type": "beam", "length": 1}], "coordinates": []}"#,
+        &["bodies[0]", "unknown variant `beam`"],
+    );
+    bad(
+        r#"{"bodies": [], "coordinates": [], "extra": 1}"#,
+        &["unknown field `extra`"],
+    );
+}
+
+#[test]
+fn unknown_names_get_a_hint_with_the_names_that_exist() {
+    let cart = read("tethered_cart.json");
+    bad(
+        &cart.replace("\"BC.start\"", "\"BD.start\""),
+        &[
+            "joints[1].points[1]",
+            "unknown body \"BD\"",
+            "bodies are \"OB\", \"BC\", \"cart\"",
+        ],
+    );
+    bad(
+        &cart.replace("\"OB.end\", \"BC.start\"", "\"OB.tip\", \"BC.start\""),
+        &[
+            "joints[1].points[0]",
+            "no point \"tip\"",
+            "\"start\", \"end\", \"center\"",
+        ],
+    );
+    bad(
+        &cart.replace("\"magnitude\": \"F\"", "\"magnitude\": \"G\""),
+        &[
+            "loads[0].magnitude",
+            "unknown name 'G'",
+            "the parameters are \"F\", \"l\", \"theta\"",
+        ],
+    );
+    bad(
+        &cart.replace("\"unknowns\": [\"R\"]", "\"unknowns\": [\"S\"]"),
+        &["unknowns[0]", "\"S\" is neither a coordinate nor a load"],
+    );
+    let pend = read("cart_pendulum.json");
+    bad(
+        &pend.replace("\"joint\": \"hinge\"", "\"joint\": \"hing\""),
+        &[
+            "loads[2].joint",
+            "unknown joint \"hing\"",
+            "joints are \"rail\", \"hinge\"",
+        ],
+    );
+}
+
+#[test]
+fn impossible_values_are_refused() {
+    let cart = read("tethered_cart.json");
+    bad(
+        &cart.replace("\"length\": \"l\" }", "\"length\": \"l*0\" }"),
+        &["bodies[0].length", "it must be positive"],
+    );
+    bad(
+        &cart.replace("\"length\": \"l\" }", "\"length\": \"-l\" }"),
+        &["bodies[0].length", "is -1"],
+    );
+    bad(
+        &cart.replace("\"direction\": [0, -1]", "\"direction\": [0, 0]"),
+        &["loads[0].direction", "zero vector"],
+    );
+    let pend = read("cart_pendulum.json");
+    bad(
+        &pend.replace("\"mass\": \"M\"", "\"mass\": \"-M\""),
+        &["bodies[0].mass", "must not be negative"],
+    );
+}
+
+#[test]
+fn expressions_that_do_not_parse_or_are_undefined() {
+    let cart = read("tethered_cart.json");
+    bad(
+        &cart.replace("\"magnitude\": \"F\"", "\"magnitude\": \"F*\""),
+        &[
+            "loads[0].magnitude",
+            "position 3",
+            "unexpected end of expression",
+        ],
+    );
+    bad(
+        &cart.replace("\"magnitude\": \"F\"", "\"magnitude\": \"F/(l-1)\""),
+        &["loads[0].magnitude", "division by zero"],
+    );
+    bad(
+        &cart.replace("\"value\": \"30 deg\"", "\"value\": \"sqrt(-1)\""),
+        &["parameters.theta", "sqrt of a negative"],
+    );
+    bad(
+        &cart.replace("\"magnitude\": \"F\"", "\"magnitude\": \"sin(F\""),
+        &["expected ')'"],
+    );
+    let deep = format!("{}1{}", "(".repeat(500), ")".repeat(500));
+    bad(
+        &cart.replace(
+            "\"magnitude\": \"F\"",
+            &format!("\"magnitude\": \"{deep}\""),
+        ),
+        &["nested deeper than"],
+    );
+}
+
+#[test]
+fn a_mechanism_that_cannot_be_assembled() {
+    // a link too short to close the loop: bar of length 1 from the origin, its end tied by a
+    // link of length 0.5 to the ground point (3, 0)
+    let json = r#"{
+      "bodies": [ { "name": "crank", "type": "bar", "length": 1 } ],
+      "joints": [
+        { "name": "O", "type": "pivot", "point": "crank.start", "at": [0, 0] },
+        { "name": "tie", "type": "link", "points": ["crank.end", [3, 0]], "length": 0.5 }
+      ],
+      "loads": [],
+      "coordinates": [],
+      "unknowns": []
+    }"#;
+    bad(json, &["cannot be assembled", "tie"]);
+}
+
+#[test]
+fn a_missing_coordinate_is_named() {
+    let two = read("two_bar_pendulum.json");
+    let one = two
+        .replace(",\n    { \"name\": \"theta2\", \"type\": \"angle\", \"body\": \"bar2\", \"reference\": \"down\", \"guess\": 0 }", "")
+        .replace("\"unknowns\": [\"theta1\", \"theta2\"]", "\"unknowns\": [\"theta1\"]");
+    assert_ne!(one, two);
+    bad(
+        &one,
+        &[
+            "2 degrees of freedom but 1 coordinate",
+            "add one, e.g. the angle of bar2",
+        ],
+    );
+    // too many unknowns for the degrees of freedom
+    let cart = read("tethered_cart.json");
+    bad(
+        &cart.replace("\"unknowns\": [\"R\"]", "\"unknowns\": [\"R\", \"theta\"]"),
+        &["1 degree of freedom but 2 unknowns"],
+    );
+}
+
+#[test]
+fn bad_command_line_values() {
+    let o = run(
+        &["solve", &problems("tethered_cart.json"), "--set", "zeta=1"],
+        None,
+    );
+    assert_eq!(o.code, 2);
+    assert!(
+        o.stderr.contains("unknown parameter \"zeta\""),
+        "{}",
+        o.stderr
+    );
+    let o = run(
+        &[
+            "solve",
+            &problems("tethered_cart.json"),
+            "--set",
+            "theta=30 dge",
+        ],
+        None,
+    );
+    assert_eq!(o.code, 2);
+    assert!(o.stderr.contains("position 4"), "{}", o.stderr);
+    let o = run(
+        &["solve", &problems("tethered_cart.json"), "--set", "theta"],
+        None,
+    );
+    assert_eq!(o.code, 2);
+    assert!(o.stderr.contains("NAME=VALUE"), "{}", o.stderr);
+    let o = run(&["solve", "no/such/file.json"], None);
+    assert_eq!(o.code, 2);
+    assert!(o.stderr.contains("cannot read the file"), "{}", o.stderr);
+}

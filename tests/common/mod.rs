@@ -1,0 +1,58 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use virtwork::sample::{draw, Rng};
+use virtwork::{Problem, Solution};
+
+/// Loads a bundled problem file.
+pub fn problem(name: &str) -> Problem {
+    let path = format!("{}/problems/{name}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    Problem::from_json(&text).unwrap_or_else(|e| panic!("{path}:\n{e}"))
+}
+
+/// Relative difference against a reference value.
+pub fn rel(got: f64, want: f64) -> f64 {
+    (got - want).abs() / want.abs().max(f64::MIN_POSITIVE)
+}
+
+/// Asserts got ≈ want to a relative tolerance, printing both.
+#[track_caller]
+pub fn close(what: &str, got: f64, want: f64, tol: f64) {
+    let r = if want == 0.0 {
+        got.abs()
+    } else {
+        rel(got, want)
+    };
+    assert!(
+        r <= tol,
+        "{what}: expected {want:.17e}, got {got:.17e} (relative {r:.2e} > {tol:.0e})"
+    );
+}
+
+/// The parameter set given in the file, then `n` seeded random draws inside the ranges.
+pub fn parameter_sets(p: &Problem, n: usize, seed: u64) -> Vec<Vec<f64>> {
+    let mut out = vec![p.parameter_values().expect("given values")];
+    let mut rng = Rng::new(seed);
+    for _ in 0..n {
+        out.push(draw(p.model(), &mut rng).expect("draw"));
+    }
+    out
+}
+
+/// Solves at every parameter set and hands each (values, solution) to `check`.
+pub fn for_each_draw(name: &str, n: usize, mut check: impl FnMut(&dyn Fn(&str) -> f64, &Solution)) {
+    let p = problem(name);
+    for params in parameter_sets(&p, n, 0x5eed ^ name.len() as u64) {
+        let sol = p
+            .solve_at(&params)
+            .unwrap_or_else(|e| panic!("{name} at {params:?}:\n{e}"));
+        let get = |n: &str| params[p.model().param_index(n).expect("parameter")];
+        assert!(
+            sol.cross_check.agrees,
+            "{name} at {params:?}: cross-check failed ({:.2e})",
+            sol.cross_check.max_relative_discrepancy
+        );
+        check(&get, &sol);
+    }
+}

@@ -1,0 +1,210 @@
+//! The reference problems (../shared/REFERENCE-PROBLEMS.md) at the given values and at 25
+//! seeded random draws inside their ranges: the solver against the exact formulas, and the
+//! Newton–Euler reactions against the free-body values worked by hand.
+
+mod common;
+use common::{close, for_each_draw, problem};
+
+/// Linear unknowns: relative 1e-9; iterated ones: 1e-8 (REFERENCE-PROBLEMS.md).
+const LINEAR: f64 = 1e-9;
+const ITERATED: f64 = 1e-8;
+const DRAWS: usize = 25;
+
+#[test]
+fn hanging_bar_reaction_is_f_l_over_a() {
+    let s = problem("hanging_bar.json").solve().unwrap();
+    // R = F·l/a = 100·2/0.5 (REFERENCE-PROBLEMS.md §1)
+    close("R", s.unknowns["R"], 400.0, LINEAR);
+    // pivot O: (0, F − R) = (0, −300)
+    close("O.fy", s.cross_check.reactions["O"].fy, -300.0, LINEAR);
+    assert!(s.cross_check.reactions["O"].fx.abs() < 1e-12);
+    for_each_draw("hanging_bar.json", DRAWS, |p, s| {
+        let r = p("F") * p("l") / p("a");
+        close("R", s.unknowns["R"], r, LINEAR);
+        close("O.fy", s.cross_check.reactions["O"].fy, p("F") - r, LINEAR);
+        close(
+            "R (Newton–Euler)",
+            s.cross_check.unknowns["R"].newton_euler.unwrap(),
+            r,
+            LINEAR,
+        );
+    });
+}
+
+#[test]
+fn tethered_cart_tension_is_f_over_2_tan_theta() {
+    let s = problem("tethered_cart.json").solve().unwrap();
+    close("R", s.unknowns["R"], 86.60254037844388, LINEAR);
+    for_each_draw("tethered_cart.json", DRAWS, |p, s| {
+        let (f, th) = (p("F"), p("theta"));
+        let r = f / (2.0 * th.tan());
+        close("R", s.unknowns["R"], r, LINEAR);
+        let cc = &s.cross_check;
+        // whole linkage: O carries (R, F/2); the track's normal force is F/2
+        close("O.fx", cc.reactions["O"].fx, r, LINEAR);
+        close("O.fy", cc.reactions["O"].fy, f / 2.0, LINEAR);
+        close(
+            "track.normal",
+            cc.reactions["track"].normal.unwrap(),
+            f / 2.0,
+            LINEAR,
+        );
+        // BC is a two-force member in compression F/(2 sin θ), along BC (angle −θ)
+        let c = f / (2.0 * th.sin());
+        close("BC axial", cc.two_force_members["BC"], -c, LINEAR);
+        // pin C acts on BC (its first body) along BC, toward B
+        close("C.fx", cc.reactions["C"].fx, -c * th.cos(), LINEAR);
+        close("C.fy", cc.reactions["C"].fy, c * th.sin(), LINEAR);
+        close("|C|", cc.reactions["C"].magnitude, c, LINEAR);
+        // and pin B on OB: the opposite of BC's push at B
+        close("B.fx", cc.reactions["B"].fx, -c * th.cos(), LINEAR);
+        close("B.fy", cc.reactions["B"].fy, c * th.sin(), LINEAR);
+    });
+}
+
+/// m g l sin θ + k_t θ − F0 l cos θ, solved by bisection: an independent reference.
+fn pendulum_theta(m: f64, g: f64, l: f64, kt: f64, f0: f64) -> f64 {
+    let f = |t: f64| m * g * l * t.sin() + kt * t - f0 * l * t.cos();
+    let (mut lo, mut hi) = (0.0, std::f64::consts::FRAC_PI_2);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) > 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[test]
+fn cart_pendulum_equilibrium() {
+    let s = problem("cart_pendulum.json").solve().unwrap();
+    close("x", s.unknowns["x"], 0.1, ITERATED);
+    close("theta", s.unknowns["theta"], 0.5847350269319396, ITERATED);
+    assert_eq!(s.stability.kind, "stable");
+    for_each_draw("cart_pendulum.json", DRAWS, |p, s| {
+        let (m, g, l, kt, f0) = (p("m"), p("g"), p("l"), p("k_t"), p("F0"));
+        close("x", s.unknowns["x"], f0 / p("k"), ITERATED);
+        close(
+            "theta",
+            s.unknowns["theta"],
+            pendulum_theta(m, g, l, kt, f0),
+            ITERATED,
+        );
+        // hinge: the pendulum pulls the cart with (F0, −m g)
+        let h = &s.cross_check.reactions["hinge"];
+        close("hinge.fx", h.fx, f0, ITERATED);
+        close("hinge.fy", h.fy, -m * g, ITERATED);
+        // rail: carries the weight of both, and the torsion spring's moment
+        close(
+            "rail.normal",
+            s.cross_check.reactions["rail"].normal.unwrap(),
+            (m + p("M")) * g,
+            ITERATED,
+        );
+    });
+}
+
+#[test]
+fn bead_on_wire_position() {
+    let s = problem("bead_on_wire.json").solve().unwrap();
+    close("x", s.unknowns["x"], 0.20387359836901123, ITERATED);
+    for_each_draw("bead_on_wire.json", DRAWS, |p, s| {
+        let (m, c, g, pp) = (p("m"), p("c"), p("g"), p("P"));
+        close("x", s.unknowns["x"], pp / (2.0 * c * m * g), ITERATED);
+        close(
+            "wire.normal",
+            s.cross_check.reactions["wire"].normal.unwrap(),
+            pp.hypot(m * g),
+            ITERATED,
+        );
+    });
+}
+
+#[test]
+fn rod_on_pivot_angle() {
+    let s = problem("rod_pivot.json").solve().unwrap();
+    close(
+        "theta",
+        s.unknowns["theta"],
+        std::f64::consts::FRAC_PI_4,
+        ITERATED,
+    );
+    for_each_draw("rod_pivot.json", DRAWS, |p, s| {
+        close(
+            "theta",
+            s.unknowns["theta"],
+            (2.0 * p("P") / p("W")).atan(),
+            ITERATED,
+        );
+        let o = &s.cross_check.reactions["O"];
+        close("O.fx", o.fx, -p("P"), ITERATED);
+        close("O.fy", o.fy, p("W"), ITERATED);
+    });
+}
+
+#[test]
+fn two_bar_pendulum_angles() {
+    let s = problem("two_bar_pendulum.json").solve().unwrap();
+    close(
+        "theta1",
+        s.unknowns["theta1"].to_degrees(),
+        18.434948822922,
+        1e-11,
+    );
+    close("theta2", s.unknowns["theta2"].to_degrees(), 45.0, ITERATED);
+    for_each_draw("two_bar_pendulum.json", DRAWS, |p, s| {
+        let (w, pp) = (p("W"), p("P"));
+        close(
+            "theta1",
+            s.unknowns["theta1"],
+            (2.0 * pp / (3.0 * w)).atan(),
+            ITERATED,
+        );
+        close(
+            "theta2",
+            s.unknowns["theta2"],
+            (2.0 * pp / w).atan(),
+            ITERATED,
+        );
+        // pin A acts on bar1 with the pull of bar2: (P, −W)
+        let a = &s.cross_check.reactions["A"];
+        close("A.fx", a.fx, pp, ITERATED);
+        close("A.fy", a.fy, -w, ITERATED);
+    });
+}
+
+#[test]
+fn hanging_bar_holds_at_any_angle() {
+    // REFERENCE-PROBLEMS.md §1: the same R with the bar rotated by any θ (forces stay vertical)
+    let mut p = problem("hanging_bar.json");
+    for deg in [-60.0f64, -25.0, 10.0, 45.0, 80.0] {
+        p.set_parameter("theta", deg.to_radians()).unwrap();
+        close("R", p.solve().unwrap().unknowns["R"], 400.0, LINEAR);
+    }
+}
+
+#[test]
+fn every_bundled_problem_solves_and_cross_checks() {
+    let dir = format!("{}/problems", env!("CARGO_MANIFEST_DIR"));
+    let mut n = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().and_then(|e| e.to_str()) != Some("json") {
+            continue;
+        }
+        let name = path.file_name().unwrap().to_str().unwrap().to_string();
+        let s = problem(&name)
+            .solve()
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(s.cross_check.agrees, "{name}: cross-check failed");
+        assert!(
+            s.solver.relative_residual <= 1e-10,
+            "{name}: residual {}",
+            s.solver.relative_residual
+        );
+        n += 1;
+    }
+    assert!(n >= 6, "only {n} problem files found");
+}

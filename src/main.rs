@@ -143,6 +143,16 @@ fn run(cli: Cli) -> Result<u8, Error> {
                 }
                 print!("{out}");
             }
+            if !solution.slack_tethers.is_empty() {
+                eprintln!(
+                    "error: no equilibrium as posed: {} would have to push (negative tension); a tether goes slack",
+                    virtwork::error::quoted_list(solution.slack_tethers.iter().map(String::as_str))
+                );
+                eprintln!(
+                    "hint: reverse the tether (anchor it on the other side) or change the loads"
+                );
+                return Ok(ErrorKind::NoEquilibrium.exit_code());
+            }
             if !solution.cross_check.agrees {
                 eprintln!(
                     "error: the Newton–Euler cross-check disagrees with virtual work (max relative discrepancy {:.3e} > {:.1e})",

@@ -47,6 +47,25 @@ pub struct CrossCheck {
     pub two_force_members: IndexMap<String, f64>,
     /// Force scale of the problem (largest load).
     pub force_scale: f64,
+    /// Every applied load at equilibrium (unknown magnitudes at their values), body by body:
+    /// with `reactions`, enough to recompute each body's Σ F and Σ M independently.
+    pub applied: Vec<Applied>,
+}
+
+/// A load applied to a body: a force at a point, or a couple.
+#[derive(Debug, Clone, Serialize)]
+pub struct Applied {
+    /// The load's name (gravity: `gravity on BODY`).
+    pub load: String,
+    /// The body it acts on.
+    pub body: String,
+    /// Where the force acts (absent for a couple).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub point: Option<[f64; 2]>,
+    /// The force (zero for a couple).
+    pub force: [f64; 2],
+    /// The couple (zero for a force).
+    pub moment: f64,
 }
 
 /// One unknown by both methods.
@@ -82,8 +101,14 @@ pub struct Reaction {
     /// Axial force of a link, tension positive.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub axial: Option<f64>,
-    /// Where it acts.
+    /// Where it acts on the first body.
     pub point: [f64; 2],
+    /// The second body, which gets the opposite force (pins, links between bodies).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub second: Option<String>,
+    /// Where the opposite force acts on the second body (a link's other end).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub second_point: Option<[f64; 2]>,
     /// Whether statics determines it.
     pub determined: bool,
     /// The same components by virtual work (released constraint), by component name.
@@ -154,13 +179,24 @@ impl Fb<'_> {
 
     /// The loads' force vector of one term (with magnitude factor s).
     fn load(&self, v: &mut [f64], term: &virtual_work::Term, s: f64) {
+        for item in self.load_items(term, s) {
+            match item {
+                Item::Force(pt, f) => self.force(v, pt, f),
+                Item::Couple(b, m) => self.couple(v, b, m),
+            }
+        }
+    }
+
+    /// The forces at points and couples on bodies that one term applies, from the geometry.
+    fn load_items(&self, term: &virtual_work::Term, s: f64) -> Vec<Item> {
         let k = self.k;
+        let mut out = Vec::new();
         match k.inst.loads[term.load] {
-            LoadNum::Force(pt, f) => self.force(v, pt, [s * f[0], s * f[1]]),
-            LoadNum::Couple(b, m) => self.couple(v, b, s * m),
+            LoadNum::Force(pt, f) => out.push(Item::Force(pt, [s * f[0], s * f[1]])),
+            LoadNum::Couple(b, m) => out.push(Item::Couple(b, s * m)),
             LoadNum::Gravity(g) => {
                 if let Some((m, pt)) = term.body.and_then(|b| k.inst.masses[b.0]) {
-                    self.force(v, pt, [0.0, -m * g]);
+                    out.push(Item::Force(pt, [0.0, -m * g]));
                 }
             }
             LoadNum::Spring(a, b, stiff, rest) => {
@@ -170,16 +206,16 @@ impl Fb<'_> {
                 if len > 0.0 {
                     let t = stiff * (len - rest);
                     let e = [d[0] / len, d[1] / len];
-                    self.force(v, a, [t * e[0], t * e[1]]);
-                    self.force(v, b, [-t * e[0], -t * e[1]]);
+                    out.push(Item::Force(a, [t * e[0], t * e[1]]));
+                    out.push(Item::Force(b, [-t * e[0], -t * e[1]]));
                 }
             }
             LoadNum::Torsion(a, b, stiff, rest) => {
                 let rel = k.angle(b, self.p) - a.map_or(0.0, |a| k.angle(a, self.p));
                 let m = -stiff * (rel - rest);
-                self.couple(v, b, m);
+                out.push(Item::Couple(b, m));
                 if let Some(a) = a {
-                    self.couple(v, a, -m);
+                    out.push(Item::Couple(a, -m));
                 }
             }
             LoadNum::Tether(pt, anchor, t) => {
@@ -187,11 +223,18 @@ impl Fb<'_> {
                 let d = [anchor[0] - r[0], anchor[1] - r[1]];
                 let len = d[0].hypot(d[1]);
                 if len > 0.0 {
-                    self.force(v, pt, [s * t * d[0] / len, s * t * d[1] / len]);
+                    out.push(Item::Force(pt, [s * t * d[0] / len, s * t * d[1] / len]));
                 }
             }
         }
+        out
     }
+}
+
+/// What a load applies to a body.
+enum Item {
+    Force(PointId, [f64; 2]),
+    Couple(BodyId, f64),
 }
 
 /// The unit normal of a curve y = f(x) at a point: (−f', 1)/√(1 + f'²).
@@ -454,6 +497,16 @@ pub fn cross_check(
         let val = |name: &str| comps.iter().find(|(_, n)| *n == name).map(|(c, _)| x[*c]);
         let (pt, first_body) = joint_point(model, &inst.joints[j]);
         let at = k.pos(pt, p);
+        let other = match inst.joints[j] {
+            JointNum::Pin(_, b) => Some(b),
+            JointNum::Link(a, b, _) if model.points[a.0].body.is_some() => Some(b),
+            _ => None,
+        };
+        let (second, second_point) =
+            match other.and_then(|o| model.points[o.0].body.map(|b| (o, b))) {
+                Some((o, b)) => (Some(model.bodies[b.0].name.clone()), Some(k.pos(o, p))),
+                None => (None, None),
+            };
         let (fx, fy, moment, normal, axial, kind) = match inst.joints[j] {
             JointNum::Pivot(..) => (
                 val("x").unwrap_or(0.0),
@@ -554,6 +607,8 @@ pub fn cross_check(
                 normal,
                 axial,
                 point: at,
+                second,
+                second_point,
                 determined,
                 by_virtual_work: by_vw,
                 relative_discrepancy: disc,
@@ -561,6 +616,26 @@ pub fn cross_check(
         );
     }
     let two_force_members = two_force(model, k, &terms, &reactions, p);
+    let mut applied = Vec::new();
+    for t in &terms {
+        let s = model.loads[t.load].unknown.map_or(1.0, |i| ev.u[i]);
+        for item in fb.load_items(t, s) {
+            let (body, point, force, moment) = match item {
+                Item::Force(pt, f) => match model.points[pt.0].body {
+                    Some(b) => (b, Some(k.pos(pt, p)), f, 0.0),
+                    None => continue,
+                },
+                Item::Couple(b, m) => (b, None, [0.0, 0.0], m),
+            };
+            applied.push(Applied {
+                load: t.label.clone(),
+                body: model.bodies[body.0].name.clone(),
+                point,
+                force,
+                moment,
+            });
+        }
+    }
     let tolerance = model.cross_check_tolerance;
     Ok(CrossCheck {
         agrees: max_disc <= tolerance,
@@ -572,6 +647,7 @@ pub fn cross_check(
         indeterminate,
         two_force_members,
         force_scale,
+        applied,
     })
 }
 
@@ -715,4 +791,37 @@ fn two_force(
         out.insert(body.name.clone(), axial);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::virtual_work::FLIP_TERM;
+    use crate::Problem;
+
+    fn solve_with_flip(text: &str, load: &str) -> crate::Solution {
+        let p = Problem::from_json(text).unwrap();
+        let i = p.model().load_index(load).unwrap();
+        FLIP_TERM.with(|f| f.set(Some(i)));
+        let s = p.solve();
+        FLIP_TERM.with(|f| f.set(None));
+        s.unwrap()
+    }
+
+    #[test]
+    fn a_flipped_virtual_work_term_is_caught_by_the_cross_check() {
+        let cart = include_str!("../problems/tethered_cart.json");
+        let honest = Problem::from_json(cart).unwrap().solve().unwrap();
+        assert!(honest.cross_check.agrees);
+        // flip the sign of F's term: virtual work now says R = −F/(2 tan θ)
+        let broken = solve_with_flip(cart, "F");
+        assert!((broken.unknowns["R"] + 86.60254037844388).abs() < 1e-9);
+        assert!(!broken.cross_check.agrees, "the check must fail");
+        assert!(broken.cross_check.max_relative_discrepancy > 0.5);
+        // for an unknown configuration the broken term moves the equilibrium: the free bodies
+        // no longer balance
+        let rod = include_str!("../problems/rod_pivot.json");
+        let broken = solve_with_flip(rod, "W");
+        assert!(!broken.cross_check.agrees);
+        assert!(broken.cross_check.bodies["rod"].relative > 1e-3);
+    }
 }

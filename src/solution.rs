@@ -31,6 +31,9 @@ pub struct Solution {
     pub poses: IndexMap<String, Pose>,
     /// Things the user should know (near-singular positions…).
     pub warnings: Vec<String>,
+    /// Tethers whose tension came out negative: they would have to push, so the equilibrium
+    /// as posed does not exist (a tether goes slack). The CLI exits 1 when this is not empty.
+    pub slack_tethers: Vec<String>,
     /// The Newton–Euler cross-check.
     pub cross_check: crate::newton_euler::CrossCheck,
 }

@@ -829,11 +829,13 @@ fn finish(
         };
         unknowns.insert(name.clone(), v);
     }
+    let mut slack_tethers = Vec::new();
     for (name, t) in &model.unknowns {
         if let UnknownTarget::Load(l) = *t {
             if let crate::model::LoadKind::Tether { .. } = model.loads[l].kind {
                 let v = unknowns[name];
                 if v < 0.0 {
+                    slack_tethers.push(name.clone());
                     warnings.push(format!(
                         "the tether \"{name}\" would have to push (tension {}): a tether goes slack, so the equilibrium as posed does not exist",
                         fmt_num(v)
@@ -931,6 +933,7 @@ fn finish(
         stability: stab,
         poses,
         warnings,
+        slack_tethers,
         cross_check,
     })
 }

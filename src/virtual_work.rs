@@ -80,6 +80,13 @@ pub fn spring_state<S: Scalar>(
     ((len - rest) * stiff, e, len)
 }
 
+#[cfg(test)]
+thread_local! {
+    /// Test builds only: flip the sign of this load's virtual-work term, to prove that the
+    /// Newton–Euler cross-check catches a broken term.
+    pub(crate) static FLIP_TERM: std::cell::Cell<Option<usize>> = const { std::cell::Cell::new(None) };
+}
+
 /// A term's generalized force in maximal coordinates, f · ∂r/∂p (dense, length `dim`), with the
 /// unknown magnitudes `u`.
 pub fn term_force<S: Scalar>(k: &Kinematics, term: &Term, p: &[S], u: &[S]) -> Vec<S> {
@@ -118,6 +125,12 @@ pub fn term_force<S: Scalar>(k: &Kinematics, term: &Term, p: &[S], u: &[S]) -> V
             let r = k.pos(pt, p);
             let (e, _) = direction(r, [S::from(anchor[0]), S::from(anchor[1])]);
             add_force(k, &mut g, pt, [s * t * e[0], s * t * e[1]], p);
+        }
+    }
+    #[cfg(test)]
+    if FLIP_TERM.with(|f| f.get()) == Some(term.load) {
+        for x in g.iter_mut() {
+            *x = -*x;
         }
     }
     g

@@ -1,0 +1,220 @@
+//! Property test: random planar mechanisms (open and closed chains of 1–6 bars with random
+//! lengths, pivots, sliders, forces, couples, springs and gravity). Virtual work and the
+//! independent Newton–Euler solution must agree to 1e-9 relative, and every reaction found by
+//! releasing its constraint (virtual work) must equal the Newton–Euler reaction.
+
+use proptest::prelude::*;
+use serde_json::{json, Value};
+
+#[derive(Debug, Clone)]
+enum Closure {
+    /// The chain's free end is free.
+    Open,
+    /// The last bar's end is pinned to ground (needs ≥ 3 bars for a mechanism).
+    Pivot,
+    /// The last bar's end slides on a ground line of this direction angle.
+    Slider(f64),
+}
+
+#[derive(Debug, Clone)]
+enum LoadSpec {
+    Force {
+        bar: usize,
+        at: usize,
+        fx: f64,
+        fy: f64,
+    },
+    Couple {
+        bar: usize,
+        m: f64,
+    },
+    Spring {
+        bar: usize,
+        at: usize,
+        ground: (f64, f64),
+        k: f64,
+        rest: f64,
+    },
+    Mass {
+        bar: usize,
+        m: f64,
+    },
+}
+
+#[derive(Debug, Clone)]
+struct Mech {
+    lengths: Vec<f64>,
+    angles: Vec<f64>,
+    closure: Closure,
+    loads: Vec<LoadSpec>,
+    gravity: f64,
+}
+
+fn mech() -> impl Strategy<Value = Mech> {
+    (1usize..=6)
+        .prop_flat_map(|n| {
+            let closure = if n >= 3 {
+                prop_oneof![
+                    Just(Closure::Open),
+                    Just(Closure::Pivot),
+                    (-3.0f64..3.0).prop_map(Closure::Slider)
+                ]
+                .boxed()
+            } else if n == 2 {
+                prop_oneof![
+                    Just(Closure::Open),
+                    (-3.0f64..3.0).prop_map(Closure::Slider)
+                ]
+                .boxed()
+            } else {
+                Just(Closure::Open).boxed()
+            };
+            let load = prop_oneof![
+                (0..n, 0usize..3, -100.0f64..100.0, -100.0f64..100.0)
+                    .prop_map(|(bar, at, fx, fy)| LoadSpec::Force { bar, at, fx, fy }),
+                (0..n, -50.0f64..50.0).prop_map(|(bar, m)| LoadSpec::Couple { bar, m }),
+                (
+                    0..n,
+                    0usize..3,
+                    (-3.0f64..3.0, -3.0f64..3.0),
+                    1.0f64..100.0,
+                    0.0f64..2.0
+                )
+                    .prop_map(|(bar, at, ground, k, rest)| LoadSpec::Spring {
+                        bar,
+                        at,
+                        ground,
+                        k,
+                        rest
+                    }),
+                (0..n, 0.1f64..10.0).prop_map(|(bar, m)| LoadSpec::Mass { bar, m }),
+            ];
+            (
+                proptest::collection::vec(0.3f64..3.0, n),
+                proptest::collection::vec(-3.1f64..3.1, n),
+                closure,
+                proptest::collection::vec(load, 1..6),
+                prop_oneof![Just(0.0), Just(9.81)],
+            )
+        })
+        .prop_map(|(lengths, angles, closure, loads, gravity)| Mech {
+            lengths,
+            angles,
+            closure,
+            loads,
+            gravity,
+        })
+}
+
+const POINTS: [&str; 3] = ["start", "center", "end"];
+
+fn to_json(m: &Mech) -> (Value, usize) {
+    let n = m.lengths.len();
+    let mut masses = vec![0.0; n];
+    for l in &m.loads {
+        if let LoadSpec::Mass { bar, m } = l {
+            masses[*bar] += m;
+        }
+    }
+    let bodies: Vec<Value> = (0..n)
+        .map(|i| {
+            let mut b = json!({ "name": format!("b{i}"), "type": "bar", "length": m.lengths[i],
+                                "guess": { "angle": m.angles[i] } });
+            if masses[i] > 0.0 {
+                b["mass"] = json!(masses[i]);
+            }
+            b
+        })
+        .collect();
+    let mut joints =
+        vec![json!({ "name": "O", "type": "pivot", "point": "b0.start", "at": [0, 0] })];
+    for i in 1..n {
+        joints.push(json!({ "name": format!("P{i}"), "type": "pin",
+                            "points": [format!("b{}.end", i - 1), format!("b{i}.start")] }));
+    }
+    let end = (0..n).fold((0.0, 0.0), |(x, y), i| {
+        (
+            x + m.lengths[i] * m.angles[i].cos(),
+            y + m.lengths[i] * m.angles[i].sin(),
+        )
+    });
+    let dof = match m.closure {
+        Closure::Open => n,
+        Closure::Pivot => {
+            joints.push(json!({ "name": "E", "type": "pivot", "point": format!("b{}.end", n - 1), "at": [end.0, end.1] }));
+            n - 2
+        }
+        Closure::Slider(a) => {
+            joints.push(
+                json!({ "name": "E", "type": "slider", "point": format!("b{}.end", n - 1),
+                                "through": [end.0, end.1], "direction": [a.cos(), a.sin()] }),
+            );
+            n - 1
+        }
+    };
+    let mut loads = Vec::new();
+    for (i, l) in m.loads.iter().enumerate() {
+        match l {
+            LoadSpec::Force { bar, at, fx, fy } => loads.push(json!({ "name": format!("f{i}"), "type": "force",
+                "point": format!("b{bar}.{}", POINTS[*at]), "vector": [fx, fy] })),
+            LoadSpec::Couple { bar, m } => loads.push(json!({ "name": format!("c{i}"), "type": "couple", "body": format!("b{bar}"), "moment": m })),
+            LoadSpec::Spring { bar, at, ground, k, rest } => loads.push(json!({ "name": format!("s{i}"), "type": "spring",
+                "points": [format!("b{bar}.{}", POINTS[*at]), [ground.0, ground.1]], "stiffness": k, "rest_length": rest })),
+            LoadSpec::Mass { .. } => {}
+        }
+    }
+    if m.gravity > 0.0 && masses.iter().any(|&v| v > 0.0) {
+        loads.push(json!({ "name": "gravity", "type": "gravity", "g": m.gravity }));
+    }
+    // unknowns: a couple on each bar that has a coordinate (its angle)
+    let mut coords = Vec::new();
+    let mut unknowns = Vec::new();
+    for i in 0..dof {
+        coords.push(json!({ "name": format!("q{i}"), "type": "angle", "body": format!("b{i}"), "value": m.angles[i] }));
+        loads.push(json!({ "name": format!("U{i}"), "type": "couple", "body": format!("b{i}") }));
+        unknowns.push(json!(format!("U{i}")));
+    }
+    (
+        json!({ "bodies": bodies, "joints": joints, "loads": loads, "coordinates": coords, "unknowns": unknowns }),
+        dof,
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, .. ProptestConfig::default() })]
+
+    #[test]
+    fn virtual_work_and_newton_euler_agree(m in mech()) {
+        let (problem, dof) = to_json(&m);
+        prop_assume!(dof > 0);
+        let text = problem.to_string();
+        let p = virtwork::Problem::from_json(&text).map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+        let s = match p.solve() {
+            Ok(s) => s,
+            // a random closed chain can land at (or next to) a singular position: skip it
+            Err(e) if e.kind == virtwork::ErrorKind::Singular => return Err(TestCaseError::reject("singular")),
+            Err(e) => return Err(TestCaseError::fail(format!("{e}\n{text}"))),
+        };
+        let cc = &s.cross_check;
+        prop_assert!(cc.max_relative_discrepancy <= 1e-9,
+            "discrepancy {:.3e}\n{text}", cc.max_relative_discrepancy);
+        for (name, u) in &cc.unknowns {
+            let ne = u.newton_euler.ok_or_else(|| TestCaseError::fail(format!("{name} not determined\n{text}")))?;
+            let d = (ne - u.virtual_work).abs() / ne.abs().max(u.virtual_work.abs()).max(cc.force_scale);
+            prop_assert!(d <= 1e-9, "{name}: VW {} NE {ne}\n{text}", u.virtual_work);
+        }
+        for (j, r) in &cc.reactions {
+            prop_assert!(r.determined, "{j} undetermined\n{text}");
+            prop_assert!(!r.by_virtual_work.is_empty(), "{j}: no released-constraint reaction\n{text}");
+            let ne = |c: &str| match c { "x" => Some(r.fx), "y" => Some(r.fy), "normal" => r.normal, _ => None };
+            for (c, v) in &r.by_virtual_work {
+                let want = ne(c).unwrap();
+                let d = (want - v).abs() / want.abs().max(v.abs()).max(cc.force_scale);
+                prop_assert!(d <= 1e-9, "{j}.{c}: released {v}, Newton–Euler {want}\n{text}");
+            }
+        }
+        for (b, r) in &cc.bodies {
+            prop_assert!(r.relative <= 1e-9, "body {b} residual {:.3e}\n{text}", r.relative);
+        }
+    }
+}

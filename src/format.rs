@@ -67,6 +67,56 @@ pub struct ProblemFile {
     /// Solver settings.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub settings: Option<Settings>,
+    /// The exercise: which quantities `virtwork check` grades, their points and tolerances.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub exercise: Option<Exercise>,
+}
+
+/// How a numeric answer is compared with the right value.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum Tolerance {
+    /// |answer − right| ≤ r·|right| (default 0.001, i.e. 0.1 %).
+    Relative(f64),
+    /// |answer − right| ≤ a.
+    Absolute(f64),
+    /// The answer rounded to n significant figures equals the right value so rounded.
+    Sigfigs(u32),
+}
+
+/// An exercise: what is asked, for how many points, how answers are compared.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Exercise {
+    /// The quantities asked (default: every unknown, 1 point each).
+    #[serde(default)]
+    pub quantities: Vec<Quantity>,
+    /// Random parameter draws for formula answers (default 20, at least 20).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub draws: Option<usize>,
+    /// Seed of the draws (default 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+    /// Relative tolerance for formula answers at the draws (default 1e-6).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub formula_tolerance: Option<f64>,
+    /// Default tolerance for numeric answers (default relative 0.001).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<Tolerance>,
+}
+
+/// One quantity asked.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Quantity {
+    /// An unknown (`R`), or a step: `dy_B/dtheta`, `Q_theta`, `V`, `equilibrium`.
+    pub name: String,
+    /// Points (default 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub points: Option<f64>,
+    /// Tolerance for a numeric answer (default: the exercise's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<Tolerance>,
 }
 
 /// A parameter: a value alone, or with a range.

@@ -29,6 +29,7 @@
 
 #![warn(missing_docs)]
 
+pub mod check;
 pub mod error;
 pub mod expr;
 pub mod format;

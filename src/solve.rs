@@ -421,13 +421,23 @@ impl ScaledResidual for Equilibrium<'_> {
 pub fn solve(model: &Model, params: &[f64]) -> Result<Solution, Error> {
     let inst = model.instantiate(params)?;
     let eq = Equilibrium::new(model, &inst)?;
+    let (ev, report, warnings) = equilibrium(&eq)?;
+    finish(model, &eq, ev, report, warnings)
+}
+
+/// Finds the equilibrium of a set-up problem: the evaluation there, how it was found, and the
+/// warnings (near-singular positions). No cross-check, no report: the fast path the checker uses.
+///
+/// # Errors
+/// As [`solve`].
+pub fn equilibrium(eq: &Equilibrium) -> Result<(Evaluation, SolverReport, Vec<String>), Error> {
     let mut warnings = Vec::new();
     let (ev, report) = if eq.z_coords.is_empty() {
-        solve_linear(&eq, &mut warnings)?
+        solve_linear(eq, &mut warnings)?
     } else {
-        solve_newton(&eq)?
+        solve_newton(eq)?
     };
-    finish(model, &eq, ev, report, warnings)
+    Ok((ev, report, warnings))
 }
 
 fn solve_linear(

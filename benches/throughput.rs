@@ -1,0 +1,104 @@
+//! `cargo bench`: how fast virtwork solves the bundled problems and grades submissions.
+//!
+//! A plain timing harness (no extra dependency): each measurement repeats its work until at
+//! least a second has passed and reports the rate. The checker target from issue 4 is
+//! ≥ 5,000 submissions per second per core on the tethered cart with 20 draws each.
+
+use indexmap::IndexMap;
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+use virtwork::check::Checker;
+use virtwork::Problem;
+
+fn rate<F: FnMut() -> usize>(what: &str, mut f: F) -> f64 {
+    let start = Instant::now();
+    let mut n = 0usize;
+    while start.elapsed() < Duration::from_secs(1) {
+        n += f();
+    }
+    let per_s = n as f64 / start.elapsed().as_secs_f64();
+    println!("{what:<58} {per_s:>12.0} /s  ({:.3} µs each)", 1e6 / per_s);
+    per_s
+}
+
+fn load(name: &str) -> Problem {
+    let path = format!("{}/problems/{name}", env!("CARGO_MANIFEST_DIR"));
+    Problem::from_json(&std::fs::read_to_string(path).expect("problem file"))
+        .expect("valid problem")
+}
+
+fn main() {
+    // the harness is also run by `cargo test --benches` with --bench absent: keep it short then
+    if !std::env::args().any(|a| a == "--bench") {
+        return;
+    }
+    println!(
+        "single thread; {} cores on this machine",
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    );
+    for name in [
+        "hanging_bar.json",
+        "tethered_cart.json",
+        "cart_pendulum.json",
+        "bead_on_wire.json",
+        "rod_pivot.json",
+        "two_bar_pendulum.json",
+    ] {
+        let p = load(name);
+        rate(&format!("solve + cross-check {name}"), || {
+            black_box(p.solve().expect("solves"));
+            1
+        });
+    }
+    let p = load("tethered_cart.json");
+    let params = p.parameter_values().expect("params");
+    let t0 = Instant::now();
+    let checker = Checker::new(p.model(), &params, None).expect("checker");
+    println!(
+        "{:<58} {:>12.3} ms (once per exercise)",
+        "checker set-up: 20 draws solved, wrong-answer library",
+        t0.elapsed().as_secs_f64() * 1e3
+    );
+    let forms = [
+        "F/(2*tan(theta))",
+        "F*cot(theta)/2",
+        "F/tan(theta)",
+        "-F/(2*tan(theta))",
+        "F*tan(theta)/2",
+        "86.6",
+        "F/(2*tan(theta)",
+        "F*l/(2*tan(theta))",
+    ];
+    let subs: Vec<IndexMap<String, String>> = (0..1000)
+        .map(|i| {
+            let mut m = IndexMap::new();
+            m.insert("R".to_string(), forms[i % forms.len()].to_string());
+            m
+        })
+        .collect();
+    let mut i = 0;
+    let per_s = rate(
+        "grade one-answer submissions (mix: right, wrong, invalid)",
+        || {
+            black_box(checker.check(&subs[i % subs.len()]));
+            i += 1;
+            1
+        },
+    );
+    let right: IndexMap<String, String> =
+        [("R".to_string(), "F/(2*tan(theta))".to_string())].into();
+    rate("grade a right formula (20 draws)", || {
+        black_box(checker.check(&right));
+        1
+    });
+    let wrong: IndexMap<String, String> =
+        [("R".to_string(), "F*l/(2*tan(theta))".to_string())].into();
+    rate("grade a wrong formula with feedback", || {
+        black_box(checker.check(&wrong));
+        1
+    });
+    println!(
+        "target: ≥ 5000 submissions/s per core — {}",
+        if per_s >= 5000.0 { "met" } else { "NOT met" }
+    );
+}

@@ -1,0 +1,493 @@
+//! `virtwork check`: right answers in equivalent forms, each kind of mistake detected and
+//! named, invalid answers, numeric tolerance modes, Gradescope and PrairieLearn results, and
+//! batch grading.
+
+mod common;
+use indexmap::IndexMap;
+use std::process::Command;
+use virtwork::check::{Checker, Verdict};
+use virtwork::format::{Exercise, Quantity, Tolerance};
+
+fn checker(name: &str) -> Checker {
+    let p = common::problem(name);
+    Checker::new(p.model(), &p.parameter_values().unwrap(), None).unwrap()
+}
+
+fn grade(c: &Checker, name: &str, answer: &str) -> virtwork::check::AnswerResult {
+    let mut a = IndexMap::new();
+    a.insert(name.to_string(), answer.to_string());
+    let r = c.check(&a);
+    r.answers.into_iter().find(|x| x.name == name).unwrap()
+}
+
+#[track_caller]
+fn correct(c: &Checker, name: &str, answer: &str) {
+    let r = grade(c, name, answer);
+    assert_eq!(
+        r.verdict,
+        Verdict::Correct,
+        "{name} = {answer}: {}",
+        r.feedback
+    );
+    assert_eq!(r.score, r.max_score);
+}
+
+#[track_caller]
+fn wrong(c: &Checker, name: &str, answer: &str, fragment: &str) {
+    let r = grade(c, name, answer);
+    assert_eq!(
+        r.verdict,
+        Verdict::Incorrect,
+        "{name} = {answer}: {}",
+        r.feedback
+    );
+    assert_eq!(r.score, 0.0);
+    assert!(
+        r.feedback.contains(fragment),
+        "{name} = {answer}: expected {fragment:?} in {:?}",
+        r.feedback
+    );
+}
+
+#[track_caller]
+fn invalid(c: &Checker, name: &str, answer: &str, fragment: &str) {
+    let r = grade(c, name, answer);
+    assert_eq!(
+        r.verdict,
+        Verdict::Invalid,
+        "{name} = {answer}: {}",
+        r.feedback
+    );
+    assert!(
+        r.feedback.contains(fragment),
+        "{name} = {answer}: expected {fragment:?} in {:?}",
+        r.feedback
+    );
+}
+
+#[test]
+fn right_answers_of_every_problem_in_equivalent_forms() {
+    let c = checker("hanging_bar.json");
+    for a in ["F*l/a", "l*F/a", "F/(a/l)", "400"] {
+        correct(&c, "R", a);
+    }
+    let c = checker("tethered_cart.json");
+    for a in [
+        "F/(2*tan(theta))",
+        "F*cos(theta)/(2*sin(theta))",
+        "F*cot(theta)/2",
+        "86.6",
+    ] {
+        correct(&c, "R", a);
+    }
+    let c = checker("cart_pendulum.json");
+    for a in ["F0/k", "F0*k^-1", "0.1"] {
+        correct(&c, "x", a);
+    }
+    // θ solves m g l sin θ + k_t θ = F0 l cos θ: no closed form; numbers in two forms
+    for a in ["0.5847", "33.503 deg"] {
+        correct(&c, "theta", a);
+    }
+    let c = checker("bead_on_wire.json");
+    for a in ["P/(2*c*m*g)", "P/c/m/g/2", "0.2039"] {
+        correct(&c, "x", a);
+    }
+    let c = checker("rod_pivot.json");
+    for a in ["atan(2*P/W)", "atan2(2*P, W)", "45 deg", "pi/4"] {
+        correct(&c, "theta", a);
+    }
+    let c = checker("two_bar_pendulum.json");
+    for a in ["atan(2*P/(3*W))", "atan2(2*P, 3*W)"] {
+        correct(&c, "theta1", a);
+    }
+    for a in ["atan(2*P/W)", "asin(2*P/sqrt(W^2 + 4*P^2))"] {
+        correct(&c, "theta2", a);
+    }
+}
+
+#[test]
+fn steps_are_checked_by_their_invariant() {
+    let c = checker("tethered_cart.json");
+    correct(&c, "dy_B/dtheta", "l*cos(theta)");
+    correct(&c, "dx_C/dtheta", "-2*l*sin(theta)");
+    correct(&c, "dx_F/dtheta", "-l*sin(theta)"); // a load's name means its point
+    correct(&c, "Q_theta", "-F*l*cos(theta) + 2*R*l*sin(theta)");
+    correct(&c, "Q_theta", "2*l*(R*sin(theta) - F*cos(theta)/2)");
+    // V up to an additive constant (which may depend on the parameters)
+    correct(&c, "V", "F*l*sin(theta) + 2*R*l*cos(theta)");
+    correct(&c, "V", "F*l*sin(theta) + 2*R*l*cos(theta) + 17*F*l + R");
+    // the equilibrium equation up to a nonzero factor
+    correct(&c, "equilibrium", "F*l*cos(theta) = 2*R*l*sin(theta)");
+    correct(&c, "equilibrium", "F/(2*tan(theta)) - R");
+    wrong(&c, "dy_B/dtheta", "l*sin(theta)", "not right");
+    wrong(
+        &c,
+        "Q_theta",
+        "F*l*cos(theta) + 2*R*l*sin(theta)",
+        "does not match the generalized force",
+    );
+    wrong(&c, "V", "F*l*cos(theta)", "−∂V/∂q");
+    wrong(
+        &c,
+        "equilibrium",
+        "F*l*cos(theta) = R*l*sin(theta)",
+        "not the equilibrium equation",
+    );
+    // two coordinates: Q per coordinate, V, and the equations by name
+    let c = checker("two_bar_pendulum.json");
+    correct(&c, "Q_theta1", "-3*W*l/2*sin(theta1) + P*l*cos(theta1)");
+    correct(&c, "Q_theta2", "-W*l/2*sin(theta2) + P*l*cos(theta2)");
+    correct(&c, "V", "-W*l/2*cos(theta1) - W*(l*cos(theta1) + l/2*cos(theta2)) - P*(l*sin(theta1) + l*sin(theta2))");
+    correct(&c, "equilibrium_theta2", "tan(theta2) = 2*P/W");
+    wrong(
+        &c,
+        "Q_theta2",
+        "-W*l*sin(theta2) + P*l*cos(theta2)",
+        "does not match",
+    );
+}
+
+#[test]
+fn each_kind_of_mistake_is_found_and_named() {
+    let c = checker("tethered_cart.json");
+    // (a) from the solver's own derivation
+    wrong(&c, "R", "0", "you leave out the work of F");
+    wrong(
+        &c,
+        "R",
+        "F/2",
+        "sin and cos are swapped in the virtual displacement of B (where F acts)",
+    );
+    wrong(
+        &c,
+        "R",
+        "-F/(2*tan(theta))",
+        "the virtual work of F has the wrong sign",
+    );
+    // (b) transformations of the right answer
+    wrong(
+        &c,
+        "R",
+        "F/tan(theta)",
+        "twice the correct value; check δx_C",
+    );
+    wrong(&c, "R", "F/(4*tan(theta))", "half the correct value");
+    wrong(&c, "R", "2*tan(theta)/F", "reciprocal");
+    wrong(&c, "R", "F*tan(theta)/2", "tan and cot are swapped");
+    wrong(&c, "R", "F*l/(2*tan(theta))", "extra factor l");
+    wrong(&c, "R", "1/(2*tan(theta))", "missing a factor F");
+    wrong(
+        &c,
+        "R",
+        "F/(2*tan(theta*pi/180))",
+        "treats the angles as degrees",
+    );
+    wrong(&c, "R", "-7.806", "degrees taken as radians");
+    wrong(&c, "R", "173.2", "twice the correct value");
+    // (c) scaling with the parameters
+    let c = checker("hanging_bar.json");
+    wrong(
+        &c,
+        "R",
+        "F*a/l",
+        "your R grows with a (in proportion) but should fall with a as 1/a",
+    );
+    let c = checker("rod_pivot.json");
+    wrong(&c, "theta", "atan(P/W)", "should grow with P");
+}
+
+#[test]
+fn invalid_answers_say_why() {
+    let c = checker("tethered_cart.json");
+    invalid(&c, "R", "F/(2*tan(theta)", "expected ')'");
+    invalid(&c, "R", "G/2", "'G' (at position 1) is not a name");
+    invalid(&c, "R", "R/2", "not a parameter");
+    invalid(&c, "R", "1/(theta - theta)", "undefined (division by zero)");
+    invalid(&c, "R", "", "empty");
+    invalid(&c, "S", "1", "\"S\" is not a quantity of this problem");
+    invalid(&c, "dy_Z/dtheta", "1", "\"Z\" is not a point");
+    invalid(
+        &c,
+        "dy_B/dphi",
+        "1",
+        "\"phi\" in dy_B/dphi is not a coordinate",
+    );
+    invalid(&c, "equilibrium", "a = b = c", "one '='");
+}
+
+#[test]
+fn numeric_tolerance_modes() {
+    let p = common::problem("tethered_cart.json");
+    let params = p.parameter_values().unwrap();
+    let ex = |t: Tolerance| Exercise {
+        quantities: vec![Quantity {
+            name: "R".into(),
+            points: Some(2.0),
+            tolerance: Some(t),
+        }],
+        ..Default::default()
+    };
+    // R = 86.60254037844388
+    let relative = Checker::new(p.model(), &params, Some(&ex(Tolerance::Relative(1e-3)))).unwrap();
+    correct(&relative, "R", "86.55");
+    wrong(&relative, "R", "86.5", "to within 0.1%");
+    let absolute = Checker::new(p.model(), &params, Some(&ex(Tolerance::Absolute(0.5)))).unwrap();
+    correct(&absolute, "R", "86.2");
+    wrong(&absolute, "R", "86.0", "±0.5");
+    let sig = Checker::new(p.model(), &params, Some(&ex(Tolerance::Sigfigs(3)))).unwrap();
+    correct(&sig, "R", "86.6");
+    wrong(&sig, "R", "86.5", "3 significant figures");
+    wrong(&sig, "R", "86.7", "3 significant figures");
+    // points come from the exercise
+    let r = grade(&sig, "R", "86.6");
+    assert_eq!(r.max_score, 2.0);
+    // a bad tolerance is refused
+    assert!(Checker::new(p.model(), &params, Some(&ex(Tolerance::Relative(0.0)))).is_err());
+}
+
+#[test]
+fn draws_are_reported_and_at_least_twenty() {
+    let c = checker("tethered_cart.json");
+    let info = c.draw_info();
+    assert!(info.used >= 20);
+    let r = grade(&c, "R", "F/(2*tan(theta))");
+    assert!(
+        r.feedback.contains("20 random parameter draws"),
+        "{}",
+        r.feedback
+    );
+}
+
+fn cli(args: &[&str]) -> (i32, String, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_virtwork"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+fn cart() -> String {
+    format!("{}/problems/tethered_cart.json", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn fixture(name: &str) -> String {
+    format!("{}/tests/fixtures/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn cli_json_has_answers_with_verdict_score_feedback() {
+    let (code, out, err) = cli(&[
+        "check",
+        &cart(),
+        "--answer",
+        "R = F/(2*tan(theta))",
+        "--answer",
+        "dy_B/dtheta = l*sin(theta)",
+        "--answer",
+        "Q_theta = (",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let answers = v["answers"].as_array().unwrap();
+    assert_eq!(answers.len(), 3);
+    let by = |n: &str| answers.iter().find(|a| a["name"] == n).unwrap().clone();
+    assert_eq!(by("R")["verdict"], "correct");
+    assert_eq!(by("R")["score"], 1.0);
+    assert_eq!(by("dy_B/dtheta")["verdict"], "incorrect");
+    assert!(by("dy_B/dtheta")["counterexample"]["expected"].is_number());
+    assert_eq!(by("Q_theta")["verdict"], "invalid");
+    for a in answers {
+        assert!(a["feedback"].is_string());
+    }
+    assert_eq!(v["score"], 1.0);
+    assert_eq!(v["max_score"], 3.0);
+}
+
+#[test]
+fn cli_answers_file_and_exit_codes() {
+    let dir = std::env::temp_dir().join(format!("virtwork-check-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let answers = dir.join("answers.json");
+    std::fs::write(&answers, r#"{"R": "F*cot(theta)/2", "dx_C/dtheta": -1}"#).unwrap();
+    let (code, out, err) = cli(&["check", &cart(), "--answers", answers.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("R: correct"), "{out}");
+    assert!(out.contains("dx_C/dtheta: correct"), "{out}"); // −2 l sin 30° = −1 at l = 1
+                                                            // bad input: exit 2
+    std::fs::write(&answers, "{\"R\": ").unwrap();
+    let (code, _, err) = cli(&["check", &cart(), "--answers", answers.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("line 1"), "{err}");
+    let (code, _, err) = cli(&["check", &cart()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("no answers given"), "{err}");
+    let (code, _, err) = cli(&["check", &cart(), "--answer", "F/2"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("NAME = ANSWER"), "{err}");
+    // an exercise naming a quantity the problem does not have
+    let ex = dir.join("ex.json");
+    std::fs::write(&ex, r#"{"quantities": [{"name": "S"}]}"#).unwrap();
+    let (code, _, err) = cli(&[
+        "check",
+        &cart(),
+        "--exercise",
+        ex.to_str().unwrap(),
+        "--answer",
+        "R = 1",
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("exercise.quantities[0].name"), "{err}");
+    // wrong and invalid answers still exit 0: the check ran
+    let (code, _, _) = cli(&["check", &cart(), "--answer", "R = 3", "--answer", "R = ("]);
+    assert_eq!(code, 0);
+}
+
+#[test]
+fn gradescope_results_json_field_by_field() {
+    let (code, out, err) = cli(&[
+        "check",
+        &cart(),
+        "--exercise",
+        &fixture("cart_exercise.json"),
+        "--format",
+        "gradescope",
+        "--answer",
+        "R = F/(2*tan(theta))",
+        "--answer",
+        "dx_C/dtheta = -l*sin(theta)",
+        "--answer",
+        "Q_theta = oops(",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // https://gradescope-autograders.readthedocs.io/en/latest/specs/ : score, output, tests[]
+    assert_eq!(v["score"].as_f64(), Some(4.0));
+    assert!(v["output"].is_string());
+    let tests = v["tests"].as_array().unwrap();
+    assert_eq!(tests.len(), 3);
+    assert_eq!(tests[0]["name"], "R");
+    assert_eq!(tests[0]["score"].as_f64(), Some(4.0));
+    assert_eq!(tests[0]["max_score"].as_f64(), Some(4.0));
+    assert_eq!(tests[0]["status"], "passed");
+    assert_eq!(tests[1]["name"], "dx_C/dtheta");
+    assert_eq!(tests[1]["score"].as_f64(), Some(0.0));
+    assert_eq!(tests[1]["max_score"].as_f64(), Some(1.0));
+    assert_eq!(tests[1]["status"], "failed");
+    assert!(tests[1]["output"]
+        .as_str()
+        .unwrap()
+        .starts_with("incorrect"));
+    assert_eq!(tests[2]["max_score"].as_f64(), Some(2.0));
+    assert!(tests[2]["output"].as_str().unwrap().starts_with("invalid"));
+    for t in tests {
+        let keys: Vec<&str> = t.as_object().unwrap().keys().map(String::as_str).collect();
+        for k in &keys {
+            assert!(
+                ["name", "score", "max_score", "status", "output"].contains(k),
+                "unexpected field {k}"
+            );
+        }
+    }
+}
+
+#[test]
+fn prairielearn_results_json_field_by_field() {
+    let args = |q: &str| {
+        vec![
+            "check".to_string(),
+            cart(),
+            "--exercise".into(),
+            fixture("cart_exercise.json"),
+            "--format".into(),
+            "prairielearn".into(),
+            "--answer".into(),
+            "R = F/(2*tan(theta))".into(),
+            "--answer".into(),
+            "dx_C/dtheta = -2*l*sin(theta)".into(),
+            "--answer".into(),
+            format!("Q_theta = {q}"),
+        ]
+    };
+    let run = |q: &str| {
+        let a = args(q);
+        let a: Vec<&str> = a.iter().map(String::as_str).collect();
+        let (code, out, err) = cli(&a);
+        assert_eq!(code, 0, "{err}");
+        serde_json::from_str::<serde_json::Value>(&out).unwrap()
+    };
+    // https://prairielearn.readthedocs.io/en/latest/externalGrading/ : gradable, score in [0, 1], tests[]
+    let v = run("F*l*cos(theta)");
+    assert_eq!(v["gradable"], true);
+    assert_eq!(v["succeeded"], true);
+    let score = v["score"].as_f64().unwrap();
+    assert!((score - 5.0 / 7.0).abs() < 1e-12, "score {score}");
+    let tests = v["tests"].as_array().unwrap();
+    assert_eq!(tests.len(), 3);
+    assert_eq!(tests[0]["name"], "R");
+    assert_eq!(tests[0]["points"].as_f64(), Some(4.0));
+    assert_eq!(tests[0]["max_points"].as_f64(), Some(4.0));
+    assert!(tests[0]["message"].is_string());
+    assert_eq!(tests[2]["points"].as_f64(), Some(0.0));
+    assert_eq!(tests[2]["max_points"].as_f64(), Some(2.0));
+    // an invalid answer: not gradable
+    let v = run("(");
+    assert_eq!(v["gradable"], false);
+    assert!(v["message"].as_str().unwrap().contains("Q_theta"));
+}
+
+#[test]
+fn batch_grading_of_a_fixture() {
+    let (code, out, err) = cli(&[
+        "check",
+        &cart(),
+        "--exercise",
+        &fixture("cart_exercise.json"),
+        "--submissions",
+        &fixture("submissions.jsonl"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let lines: Vec<serde_json::Value> = out
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), 7, "{out}"); // 6 non-empty lines + summary
+    let by = |id: &str| lines.iter().find(|l| l["id"] == id).unwrap().clone();
+    assert_eq!(by("alice")["score"].as_f64(), Some(7.0));
+    assert_eq!(by("erin")["score"].as_f64(), Some(7.0));
+    assert_eq!(by("bob")["score"].as_f64(), Some(0.0));
+    let bob = by("bob");
+    let bob_r = bob["answers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|a| a["name"] == "R")
+        .unwrap()
+        .clone();
+    assert!(
+        bob_r["feedback"].as_str().unwrap().contains("twice"),
+        "{bob_r}"
+    );
+    let carol = by("carol");
+    let verdicts: Vec<&str> = carol["answers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a["verdict"].as_str().unwrap())
+        .collect();
+    assert_eq!(verdicts, vec!["invalid", "invalid", "incorrect"]); // R, dx_C (phi), Q missing
+    assert_eq!(by("dave")["score"].as_f64(), Some(4.0)); // 86.6 within 0.1 %
+    let bad = lines.iter().find(|l| l.get("error").is_some()).unwrap();
+    assert_eq!(bad["line"], 5);
+    let s = &lines.last().unwrap()["summary"];
+    assert_eq!(s["submissions"], 6);
+    assert_eq!(s["graded"], 5);
+    assert_eq!(s["quantities"]["R"]["correct"], 3);
+    assert_eq!(s["quantities"]["R"]["incorrect"], 1);
+    assert_eq!(s["quantities"]["R"]["invalid"], 1);
+    assert!(s["draws"]["used"].as_u64().unwrap() >= 24);
+}

@@ -712,6 +712,19 @@ impl<'a> Kinematics<'a> {
         Some(ps.iter().zip(d).map(|(a, b)| *a - b).collect())
     }
 
+    /// The name of the joint at a point, if one sits there.
+    fn site_name(&self, pt: PointId) -> Option<String> {
+        use crate::model::JointKind;
+        self.model.joints.iter().find_map(|j| {
+            let at = match &j.kind {
+                JointKind::Pivot { point, .. } => *point == pt,
+                JointKind::Pin { a, b } => *a == pt || *b == pt,
+                _ => false,
+            };
+            at.then(|| j.name.clone())
+        })
+    }
+
     /// Describes a motion δp (a null vector of the Jacobian) in words: which bodies move and
     /// how ("\"BC\" can still rotate about BC.start").
     pub fn describe_motion(&self, v: &[f64], p: &[f64]) -> String {
@@ -749,7 +762,13 @@ impl<'a> Kinematics<'a> {
                     let r = self.pos(PointId(*i), p);
                     (r[0] - c[0]).hypot(r[1] - c[1]) < 1e-6 * l
                 })
-                .map(|(_, pd)| format!(" about {}", pd.label))
+                .map(|(i, pd)| {
+                    format!(
+                        " about {}",
+                        self.site_name(PointId(i))
+                            .unwrap_or_else(|| pd.label.clone())
+                    )
+                })
                 .unwrap_or_default();
             parts.push(format!("\"{}\" can still rotate{about}", body.name));
         }
@@ -759,6 +778,62 @@ impl<'a> Kinematics<'a> {
             parts.join(", ")
         }
     }
+}
+
+/// Triples of joints on two bodies that share a pin, lying on one line at p (a toggle or
+/// dead-centre position): `["O, B and C"]`.
+pub fn collinear_joints(k: &Kinematics, p: &[f64]) -> Vec<String> {
+    use crate::model::JointKind;
+    let model = k.model;
+    // sites: (body, joint index, point)
+    let mut sites: Vec<(BodyId, usize, PointId)> = Vec::new();
+    for (j, jd) in model.joints.iter().enumerate() {
+        let pts: Vec<PointId> = match &jd.kind {
+            JointKind::Pivot { point, .. }
+            | JointKind::Slider { point, .. }
+            | JointKind::Curve { point, .. } => vec![*point],
+            JointKind::Pin { a, b } | JointKind::Link { a, b, .. } => vec![*a, *b],
+        };
+        for pt in pts {
+            if let Some(b) = model.points[pt.0].body {
+                sites.push((b, j, pt));
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for (j, jd) in model.joints.iter().enumerate() {
+        let JointKind::Pin { a, b } = &jd.kind else {
+            continue;
+        };
+        let (Some(b1), Some(b2)) = (model.points[a.0].body, model.points[b.0].body) else {
+            continue;
+        };
+        let s = k.pos(*a, p);
+        for &(ba, ja, pa) in &sites {
+            if ba != b1 || ja == j {
+                continue;
+            }
+            for &(bc, jc, pc) in &sites {
+                if bc != b2 || jc == j || jc == ja {
+                    continue;
+                }
+                let (ra, rc) = (k.pos(pa, p), k.pos(pc, p));
+                let u = [ra[0] - s[0], ra[1] - s[1]];
+                let v = [rc[0] - s[0], rc[1] - s[1]];
+                let (nu, nv) = (u[0].hypot(u[1]), v[0].hypot(v[1]));
+                if nu > 0.0 && nv > 0.0 && (u[0] * v[1] - u[1] * v[0]).abs() <= 1e-9 * nu * nv {
+                    let text = format!(
+                        "{}, {} and {}",
+                        model.joints[ja].name, jd.name, model.joints[jc].name
+                    );
+                    if !out.contains(&text) {
+                        out.push(text);
+                    }
+                }
+            }
+        }
+    }
+    out
 }
 
 /// The outcome of assembly: p, the independent constraint rows, and the degree-of-freedom count.
@@ -792,6 +867,11 @@ pub fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<Assembl
         .filter(|i| !used.contains(i))
         .collect();
     let nc = k.coords.len();
+    // more coordinates than degrees of freedom cannot all be met: say that, not that the
+    // loop stays open (the rank of Φ_p does not depend on the coordinates)
+    if nc > dof {
+        return Err(count_error(k, &p, &used, dof, nc, grubler));
+    }
     if !ok {
         let (worst, row) = k.residual(&p, q);
         // every joint whose equations are not met, worst first
@@ -806,7 +886,22 @@ pub fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<Assembl
             }
         }
         open.sort_by(|a, b| b.0.total_cmp(&a.0));
-        let place = if open.is_empty() {
+        let conflicting: Vec<&str> = k
+            .coords
+            .iter()
+            .zip(q)
+            .zip(&k.model.coords)
+            .filter(|((r, v), _)| {
+                ((k.row_value(r, &p) - **v) * k.weight(r)).abs() > (1e-3 * worst).max(ASSEMBLY_TOL)
+            })
+            .map(|(_, c)| c.name.as_str())
+            .collect();
+        let place = if !conflicting.is_empty() {
+            format!(
+                "the coordinates {} cannot all take the values given (are they independent, and consistent with the joints?)",
+                crate::error::quoted_list(conflicting.iter().copied())
+            )
+        } else if open.is_empty() {
             "the coordinates cannot take the values given".to_string()
         } else {
             let names: Vec<String> = open
@@ -847,39 +942,35 @@ pub fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<Assembl
     if nc != dof {
         return Err(count_error(k, &p, &used, dof, nc, grubler));
     }
-    let jm = {
-        let n = dim;
-        let v = k.square_jacobian(&p, &used);
-        DMatrix::from_row_slice(n, n, &v)
-    };
-    let svd = jm.clone().svd(false, true);
-    let smax = svd.singular_values.iter().fold(0.0f64, |a, &b| a.max(b));
-    let smin = svd
-        .singular_values
-        .iter()
-        .fold(f64::INFINITY, |a, &b| a.min(b));
-    if smin <= RANK_TOL * smax || smin.is_nan() {
-        let motion = svd
-            .v_t
-            .as_ref()
-            .map(|vt| {
-                let (i, _) = svd.singular_values.iter().enumerate().fold(
-                    (0, f64::INFINITY),
-                    |acc, (i, &s)| if s < acc.1 { (i, s) } else { acc },
-                );
-                let v: Vec<f64> = vt.row(i).iter().copied().collect();
-                k.describe_motion(&v, &p)
-            })
-            .unwrap_or_default();
+    if let Some(v) = square_null_vector(k, &p, &used) {
+        let motion = k.describe_motion(&v, &p);
+        let names = crate::error::quoted_list(k.model.coords.iter().map(|c| c.name.as_str()));
+        // the same coordinates a little away from here: still singular means they are
+        // dependent (bad input); regular means this configuration is special
+        let l = k.inst.length_scale;
+        let nudged: Vec<f64> = q
+            .iter()
+            .zip(&k.model.coords)
+            .map(|(v, c)| v + if c.is_angle() { 1e-3 } else { 1e-3 * l })
+            .collect();
+        let (pn, okn) = k.assemble(&nudged, &p, 100);
+        let dependent = okn && square_null_vector(k, &pn, &used).is_some();
+        if dependent {
+            return Err(Error::new(
+                ErrorKind::IllPosed,
+                "coordinates",
+                format!("the coordinates {names} are not independent: with them held, {motion}"),
+            )
+            .hint("replace one coordinate with one that measures that motion (e.g. the angle of the body that can still move)"));
+        }
         return Err(Error::new(
             ErrorKind::Singular,
             "coordinates",
             format!(
-                "the coordinates {} do not parametrize the mechanism at this configuration: with them held, {motion}",
-                crate::error::quoted_list(k.model.coords.iter().map(|c| c.name.as_str()))
+                "the coordinates {names} do not parametrize the mechanism at this configuration (a singular, toggle or dead-centre position): with them held, {motion}"
             ),
         )
-        .hint("the mechanism may be at a singular (toggle or dead-centre) position; move it, or choose other coordinates"));
+        .hint("move the mechanism away from this position, or choose other coordinates"));
     }
     Ok(Assembly {
         p,
@@ -888,6 +979,39 @@ pub fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<Assembl
         grubler,
         redundant,
     })
+}
+
+/// A null vector of the dimensionless square Jacobian [Φ_p(used); s_p] at p, if it is singular.
+fn square_null_vector(k: &Kinematics, p: &[f64], used: &[usize]) -> Option<Vec<f64>> {
+    let n = k.dim();
+    let l = k.inst.length_scale;
+    let rows = k.system_rows(used);
+    if rows.len() != n {
+        return None;
+    }
+    let mut m = DMatrix::zeros(n, n);
+    for (i, r) in rows.iter().enumerate() {
+        let w = k.weight(r);
+        for (j, v) in k.row_grad(r, p).iter().enumerate() {
+            m[(i, j)] = v * w * k.col_scale(j, l);
+        }
+    }
+    let svd = m.svd(false, true);
+    let smax = svd.singular_values.iter().fold(0.0f64, |a, &b| a.max(b));
+    let (i, smin) =
+        svd.singular_values
+            .iter()
+            .enumerate()
+            .fold(
+                (0, f64::INFINITY),
+                |acc, (i, &s)| if s < acc.1 { (i, s) } else { acc },
+            );
+    if smin > RANK_TOL * smax && !smin.is_nan() {
+        return None;
+    }
+    // back to p's units: angle columns were scaled by L
+    let vt = svd.v_t?;
+    Some((0..n).map(|j| vt[(i, j)] * k.col_scale(j, l)).collect())
 }
 
 fn count_error(
@@ -955,6 +1079,28 @@ fn count_error(
             }
         }
         let add = dof - nc;
+        // name a motion the coordinates do not cover: a null vector of [Φ_p; s_p]
+        let n = base.ncols();
+        let mut sq = DMatrix::zeros(n.max(base.nrows()), n);
+        sq.view_mut((0, 0), (base.nrows(), n)).copy_from(&base);
+        let svd = sq.svd(false, true);
+        if let Some(vt) = &svd.v_t {
+            let (i, _) =
+                svd.singular_values
+                    .iter()
+                    .enumerate()
+                    .fold(
+                        (0, f64::INFINITY),
+                        |acc, (i, &s)| if s < acc.1 { (i, s) } else { acc },
+                    );
+            let l = k.inst.length_scale;
+            let v: Vec<f64> = (0..n).map(|j| vt[(i, j)] * k.col_scale(j, l)).collect();
+            e.message = format!(
+                "{}: with them held, {}",
+                e.message,
+                k.describe_motion(&v, p)
+            );
+        }
         e = e.hint(format!(
             "add {}{}",
             if add == 1 {

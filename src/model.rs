@@ -8,10 +8,10 @@ use crate::error::{quoted_list, Error, ErrorKind};
 use crate::expr::Expr;
 use crate::format::{self, LocalPoint, PointRef, ProblemFile, Value};
 
-/// Most bodies a problem may have.
-pub const MAX_BODIES: usize = 2000;
+/// Most bodies a problem may have (the dense minimal-coordinate solver is O(bodies³)).
+pub const MAX_BODIES: usize = 200;
 /// Most joints, loads or coordinates a problem may have (each).
-pub const MAX_ITEMS: usize = 10_000;
+pub const MAX_ITEMS: usize = 1000;
 /// Most parameters.
 pub const MAX_PARAMETERS: usize = 1000;
 

@@ -30,7 +30,8 @@ pub const RANK_TOL: f64 = 1e-10;
 pub struct CrossCheck {
     /// Whether every unknown agrees and every body balances, to `tolerance`.
     pub agrees: bool,
-    /// The relative tolerance.
+    /// The relative tolerance: the file's (default 1e-8), or 1000·ε·condition number near a
+    /// singular position, whichever is larger.
     pub tolerance: f64,
     /// Largest relative discrepancy over unknowns, body residuals and reactions.
     pub max_relative_discrepancy: f64,
@@ -244,7 +245,8 @@ fn curve_normal(model: &Model, joint: usize, params: &[f64], x: f64) -> [f64; 2]
     [-fp / n, 1.0 / n]
 }
 
-/// Runs the cross-check at an equilibrium.
+/// Runs the cross-check at an equilibrium. `condition` is the condition number of the system
+/// virtual work solved: the tolerance is widened to 1000·ε·condition where that is larger.
 ///
 /// # Errors
 /// None at present; the `Result` leaves room for failures of the free-body solve.
@@ -254,6 +256,7 @@ pub fn cross_check(
     ev: &Evaluation,
     unknowns: &IndexMap<String, f64>,
     used: &[usize],
+    condition: f64,
 ) -> Result<CrossCheck, Error> {
     let p = &ev.p;
     let inst = k.inst;
@@ -636,7 +639,13 @@ pub fn cross_check(
             });
         }
     }
-    let tolerance = model.cross_check_tolerance;
+    // near a singular position round-off is amplified by the condition number: the check can
+    // only ask for the accuracy the conditioning allows
+    let tolerance = model.cross_check_tolerance.max(if condition.is_finite() {
+        1e3 * f64::EPSILON * condition
+    } else {
+        0.0
+    });
     Ok(CrossCheck {
         agrees: max_disc <= tolerance,
         tolerance,

@@ -66,6 +66,9 @@ pub struct Equilibrium<'a> {
     p_cache: RefCell<Vec<f64>>,
     /// Known coordinate values to use instead of `q0` (for [`Equilibrium::evaluate_at`]).
     q_override: RefCell<Option<Vec<f64>>>,
+    /// Continuation (a Newton homotopy): solve Q(z) − (1 − λ) Q(z0) = 0 for λ from 0 (where
+    /// the guess z0 is the solution) to 1. Holds (λ, Q(z0)) while ramping, `None` otherwise.
+    homotopy: RefCell<Option<(f64, Vec<f64>)>>,
 }
 
 impl<'a> Equilibrium<'a> {
@@ -90,7 +93,8 @@ impl<'a> Equilibrium<'a> {
         }
         let n = assembly.dof;
         let nz = model.unknowns.len();
-        if nz != n {
+        // no unknowns at all: evaluate whether the given configuration is in equilibrium
+        if nz != n && nz != 0 {
             let names = quoted_list(model.unknowns.iter().map(|(n, _)| n.as_str()));
             let plural = crate::error::plural;
             let mut e = Error::new(
@@ -119,6 +123,7 @@ impl<'a> Equilibrium<'a> {
             used: assembly.used.clone(),
             p_cache: RefCell::new(assembly.p.clone()),
             q_override: RefCell::new(None),
+            homotopy: RefCell::new(None),
             k,
             terms,
             assembly,
@@ -210,7 +215,12 @@ impl<'a> Equilibrium<'a> {
         *self.p_cache.borrow_mut() = p.clone();
         let table = virtual_work::term_table(&self.k, &self.terms, &p, &u, &dpdq);
         let n = self.k.coords.len();
-        let forces = virtual_work::generalized_forces(&table, n);
+        let mut forces = virtual_work::generalized_forces(&table, n);
+        if let Some((lam, q0)) = &*self.homotopy.borrow() {
+            for (f, q) in forces.iter_mut().zip(q0) {
+                *f -= (1.0 - lam) * q;
+            }
+        }
         let scales = virtual_work::term_scales(&self.k, &self.terms, &p, &u, &dpdq);
         Ok(Evaluation {
             p,
@@ -554,11 +564,7 @@ fn solve_linear(
         tolerance: model.tolerance,
         stopping_reason: "solved the linear system Q(u) = 0 for the unknown magnitudes".to_string(),
         history: vec![rel],
-        condition_number: if smin > 0.0 {
-            smax / smin
-        } else {
-            f64::INFINITY
-        },
+        condition_number: condition,
     };
     Ok((ev, report))
 }
@@ -617,6 +623,7 @@ fn singular_linear(
         })
         .collect();
     let what = quoted_list(involved.iter().map(String::as_str));
+    let lines = crate::kinematics::collinear_joints(&eq.k, &ev.p);
     let mut e = Error::new(
         ErrorKind::Singular,
         "unknowns",
@@ -624,27 +631,50 @@ fn singular_linear(
             "no finite {what} holds the mechanism here: the unknown does no virtual work in any admissible displacement, so the equilibrium equations do not determine it (a toggle or dead-centre position)"
         ),
     );
+    if !lines.is_empty() {
+        e.message = format!(
+            "the linkage is at its toggle position: {} {} collinear; {}",
+            lines.join("; "),
+            if lines.len() == 1 { "are" } else { "are each" },
+            e.message
+        );
+    }
     for p in points {
         e = e.hint(p);
     }
     e.hint("move the mechanism away from this position (change the coordinates), or choose another unknown")
 }
 
-fn solve_newton(eq: &Equilibrium) -> Result<(Evaluation, SolverReport), Error> {
+/// One run of Newton's method through argmin's Executor.
+struct Run {
+    z: DVector<f64>,
+    iters: u64,
+    reason: Option<TerminationReason>,
+    history: Vec<f64>,
+    converged: bool,
+}
+
+fn newton_run(
+    eq: &Equilibrium,
+    z0: DVector<f64>,
+    tol: f64,
+    deadline: std::time::Instant,
+) -> Result<Run, Error> {
     let model = eq.k.model;
-    let z0 = DVector::from_vec(eq.z0());
     let history = std::rc::Rc::new(RefCell::new(Vec::new()));
     let observer = HistoryObserver(history.clone());
     let solver = DampedNewton::new()
         .with_stall_accept((model.tolerance * 1e3).min(1e-9))
         .map_err(|e| Error::new(ErrorKind::NoConvergence, "settings", e.to_string()))?;
+    let left = deadline.saturating_duration_since(std::time::Instant::now());
     let run = Executor::new(EqRef(eq), solver)
         .configure(|s| {
-            s.param(z0)
+            s.param(z0.clone())
                 .max_iters(model.max_iterations)
-                .target_cost(model.tolerance)
+                .target_cost(tol)
         })
         .add_observer(observer, argmin::core::observers::ObserverMode::Always)
+        .timeout(left.max(std::time::Duration::from_millis(1)))
         .run();
     let res = match run {
         Ok(r) => r,
@@ -660,46 +690,114 @@ fn solve_newton(eq: &Equilibrium) -> Result<(Evaluation, SolverReport), Error> {
         }
     };
     let state = res.state();
-    let iters = state.get_iter();
     let z = state
         .get_best_param()
         .or_else(|| state.get_param())
         .cloned()
-        .unwrap_or_else(|| DVector::from_vec(eq.z0()));
+        .unwrap_or(z0);
     let reason = state.get_termination_reason().cloned();
-    let ev = eq.evaluate(z.as_slice())?;
-    let rel = eq.relative(&ev);
+    let rel = eq.relative(&eq.evaluate(z.as_slice())?);
     let converged = matches!(
         reason,
         Some(TerminationReason::TargetCostReached) | Some(TerminationReason::SolverConverged)
-    ) && rel <= (model.tolerance * 1e3).max(model.tolerance);
-    if !converged {
-        let last = model
-            .unknowns
-            .iter()
-            .zip(z.iter())
-            .map(|((n, _), v)| format!("{n} = {}", fmt_num(*v)))
-            .collect::<Vec<_>>()
-            .join(", ");
-        let why = reason
-            .map(|r| r.text().to_string())
-            .unwrap_or_else(|| "stopped".to_string());
-        return Err(Error::new(
-            ErrorKind::NoConvergence,
-            "unknowns",
-            format!(
-                "Newton's method did not converge: {why} after {iters} iterations; relative residual {rel:.3e} (tolerance {:.1e}); last iterate {last}",
-                model.tolerance
-            ),
-        )
-        .hint("start nearer the equilibrium: change the coordinates' \"guess\"")
-        .hint("or raise settings.max_iterations"));
-    }
+    ) && rel <= (tol * 1e3).max(model.tolerance * 1e3);
+    let history = history.borrow().clone();
+    Ok(Run {
+        z,
+        iters: state.get_iter(),
+        reason,
+        history,
+        converged,
+    })
+}
+
+/// Longest a Newton solve (with continuation) may run.
+pub const TIME_LIMIT: std::time::Duration = std::time::Duration::from_secs(20);
+
+fn solve_newton(eq: &Equilibrium) -> Result<(Evaluation, SolverReport), Error> {
+    let model = eq.k.model;
+    let deadline = std::time::Instant::now() + TIME_LIMIT;
+    let z0 = DVector::from_vec(eq.z0());
+    let direct = newton_run(eq, z0.clone(), model.tolerance, deadline);
+    let mut continuation = None;
+    let run = match direct {
+        Ok(r) if r.converged => r,
+        first => {
+            // continuation: a Newton homotopy from the guess, Q(z) − (1 − λ) Q(z0) = 0 for λ
+            // from 0 to 1, each stage starting from the last, halving the increment when a
+            // stage fails
+            let q_start = eq.evaluate(z0.as_slice())?.forces;
+            let (mut lam, mut step, mut z) = (0.0f64, 0.25f64, z0.clone());
+            let mut total = 0u64;
+            let mut stages = 0usize;
+            let mut last: Option<Run> = None;
+            while lam < 1.0 && step >= 1.0 / 1024.0 && std::time::Instant::now() < deadline {
+                let target = (lam + step).min(1.0);
+                *eq.homotopy.borrow_mut() = Some((target, q_start.clone()));
+                // intermediate stages need only be near their equilibrium
+                let tol = if target >= 1.0 { model.tolerance } else { 1e-6 };
+                let r = newton_run(eq, z.clone(), tol, deadline);
+                match r {
+                    Ok(r) if r.converged => {
+                        total += r.iters;
+                        stages += 1;
+                        lam = target;
+                        z = r.z.clone();
+                        step *= 1.5;
+                        last = Some(r);
+                    }
+                    _ => step *= 0.5,
+                }
+            }
+            *eq.homotopy.borrow_mut() = None;
+            match last {
+                Some(mut r) if lam >= 1.0 => {
+                    continuation = Some((stages, total));
+                    r.iters = total;
+                    r
+                }
+                _ => {
+                    let r = first?;
+                    let ev = eq.evaluate(r.z.as_slice())?;
+                    let rel = eq.relative(&ev);
+                    let last_iterate = model
+                        .unknowns
+                        .iter()
+                        .zip(r.z.iter())
+                        .map(|((n, _), v)| format!("{n} = {}", fmt_num(*v)))
+                        .collect::<Vec<_>>()
+                        .join(", ");
+                    let why = if std::time::Instant::now() >= deadline {
+                        format!("the time limit of {} s was reached", TIME_LIMIT.as_secs())
+                    } else {
+                        r.reason
+                            .map(|r| r.text().to_string())
+                            .unwrap_or_else(|| "stopped".to_string())
+                    };
+                    return Err(Error::new(
+                        ErrorKind::NoConvergence,
+                        "unknowns",
+                        format!(
+                            "Newton's method did not converge: {why} after {} iterations; relative residual {rel:.3e} (tolerance {:.1e}); last iterate {last_iterate}; continuation from the guess did not reach it either",
+                            r.iters,
+                            model.tolerance
+                        ),
+                    )
+                    .hint("start nearer the equilibrium: change the coordinates' \"guess\"")
+                    .hint("or raise settings.max_iterations"));
+                }
+            }
+        }
+    };
+    let ev = eq.evaluate(run.z.as_slice())?;
+    let rel = eq.relative(&ev);
+    let iters = run.iters;
+    let history = run.history.clone();
     let jac = eq.z_jacobian(&ev)?;
     let sv = jac.clone().svd(false, false).singular_values;
     let smax = sv.iter().fold(0.0f64, |a, &b| a.max(b));
     let smin = sv.iter().fold(f64::INFINITY, |a, &b| a.min(b));
-    let stop = match state.get_termination_reason() {
+    let mut stop = match run.reason {
         Some(TerminationReason::SolverConverged) => {
             "converged to round-off (the line search could not lower the residual further)"
                 .to_string()
@@ -709,6 +807,11 @@ fn solve_newton(eq: &Equilibrium) -> Result<(Evaluation, SolverReport), Error> {
             model.tolerance
         ),
     };
+    if let Some((stages, _)) = continuation {
+        stop = format!(
+            "{stop}, by continuation: Newton from the guess failed, so the residual at the guess was scaled away in {stages} stages (a Newton homotopy)"
+        );
+    }
     let report = SolverReport {
         method: "newton".to_string(),
         iterations: iters,
@@ -716,7 +819,7 @@ fn solve_newton(eq: &Equilibrium) -> Result<(Evaluation, SolverReport), Error> {
         relative_residual: rel,
         tolerance: model.tolerance,
         stopping_reason: stop,
-        history: history.borrow().clone(),
+        history,
         condition_number: if smin > 0.0 {
             smax / smin
         } else {
@@ -925,7 +1028,14 @@ fn finish(
             })
             .collect(),
     };
-    let cross_check = crate::newton_euler::cross_check(model, k, &ev, &unknowns, &eq.used)?;
+    let cross_check = crate::newton_euler::cross_check(
+        model,
+        k,
+        &ev,
+        &unknowns,
+        &eq.used,
+        report.condition_number,
+    )?;
     Ok(Solution {
         title: model.title.clone(),
         parameters: model

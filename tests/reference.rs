@@ -206,5 +206,26 @@ fn every_bundled_problem_solves_and_cross_checks() {
         );
         n += 1;
     }
-    assert!(n >= 6, "only {n} problem files found");
+    assert!(n >= 7, "only {n} problem files found");
+}
+
+#[test]
+fn slider_crank_piston_force() {
+    let s = problem("slider_crank.json").solve().unwrap();
+    close("P", s.unknowns["P"], 503.16294091627867, LINEAR);
+    for_each_draw("slider_crank.json", DRAWS, |p, s| {
+        let (m, r, l, th) = (p("M"), p("r"), p("L"), p("theta"));
+        let root = (l * l - r * r * th.sin().powi(2)).sqrt();
+        let want = m / (r * th.sin() * (1.0 + r * th.cos() / root));
+        close("P", s.unknowns["P"], want, LINEAR);
+        // the piston's cylinder carries the rod's sideways push: the rod is a two-force member
+        let rod_angle = -(r * th.sin() / l).asin();
+        let axial = s.cross_check.two_force_members["rod"];
+        close(
+            "cylinder.normal",
+            s.cross_check.reactions["cylinder"].normal.unwrap(),
+            axial * rod_angle.sin(),
+            1e-8,
+        );
+    });
 }

@@ -1,0 +1,344 @@
+//! Hard cases: singular positions, ill-posed mechanisms, convergence, hostile input. Each has a
+//! problem that triggers it and an assertion on the message and the exit code.
+
+use std::io::Write;
+use std::process::{Command, Stdio};
+
+fn problem_text(name: &str) -> String {
+    std::fs::read_to_string(format!("{}/problems/{name}", env!("CARGO_MANIFEST_DIR"))).unwrap()
+}
+
+/// Runs `virtwork solve - ARGS` on `text`: (exit code, stdout, stderr).
+fn solve(text: &str, args: &[&str]) -> (i32, String, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_virtwork"))
+        .arg("solve")
+        .arg("-")
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // a large input may be refused before it is all read: ignore a broken pipe
+    let _ = child.stdin.take().unwrap().write_all(text.as_bytes());
+    let out = child.wait_with_output().unwrap();
+    let (o, e) = (
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    );
+    assert!(!e.contains("panicked"), "{e}");
+    (out.status.code().unwrap_or(-1), o, e)
+}
+
+#[track_caller]
+fn expect(text: &str, args: &[&str], code: i32, fragments: &[&str]) -> String {
+    let (c, o, e) = solve(text, args);
+    assert_eq!(
+        c, code,
+        "expected exit {code}, got {c}\nstdout:\n{o}\nstderr:\n{e}"
+    );
+    for f in fragments {
+        assert!(
+            e.contains(f) || o.contains(f),
+            "expected {f:?} in\n{e}\n{o}"
+        );
+    }
+    o
+}
+
+// 1. singular positions
+
+#[test]
+fn toggle_of_the_tethered_cart() {
+    let cart = problem_text("tethered_cart.json");
+    expect(
+        &cart,
+        &["--set", "theta=0"],
+        1,
+        &[
+            "toggle position: O, B and C are collinear",
+            "no finite \"R\"",
+        ],
+    );
+}
+
+#[test]
+fn dead_centres_of_the_slider_crank() {
+    let sc = problem_text("slider_crank.json");
+    for at in ["0", "180 deg"] {
+        expect(
+            &sc,
+            &["--set", &format!("theta={at}")],
+            1,
+            &["O, A and B are collinear", "no finite \"P\""],
+        );
+    }
+}
+
+#[test]
+fn near_a_singular_position_the_answer_comes_with_a_warning() {
+    let sc = problem_text("slider_crank.json");
+    let out = expect(&sc, &["--set", "theta=1e-7", "--json"], 0, &[]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let w = v["warnings"][0].as_str().unwrap();
+    assert!(
+        w.contains("near a singular position") && w.contains("condition number"),
+        "{w}"
+    );
+    assert!(v["solver"]["condition_number"].as_f64().unwrap() > 1e6);
+    // the answer is the exact one for this geometry: P = M / (r sin θ (1 + r cos θ / √(L² − r² sin² θ)))
+    let (m, r, l, t): (f64, f64, f64, f64) = (50.0, 0.1, 0.35, 1e-7);
+    let want = m / (r * t.sin() * (1.0 + r * t.cos() / (l * l - r * r * t.sin().powi(2)).sqrt()));
+    let got = v["unknowns"]["P"].as_f64().unwrap();
+    assert!((got - want).abs() <= 1e-6 * want, "{got} vs {want}");
+    assert_eq!(v["cross_check"]["agrees"], true);
+}
+
+#[test]
+fn a_coordinate_that_stops_parametrizing_at_a_dead_centre() {
+    // the piston's x as the coordinate: at its largest value (crank and rod in line) the crank
+    // angle is not determined by it
+    let sc = problem_text("slider_crank.json").replace(
+        r#"{ "name": "theta", "type": "angle", "body": "crank", "value": "theta" }"#,
+        r#"{ "name": "xB", "type": "x", "point": "piston", "value": "r + L" }"#,
+    );
+    expect(
+        &sc,
+        &["--set", "theta=0"],
+        1,
+        &[
+            "do not parametrize the mechanism at this configuration",
+            "can still rotate",
+        ],
+    );
+}
+
+// 2. ill-posed mechanisms
+
+#[test]
+fn a_structure_has_no_degree_of_freedom() {
+    let json = r#"{
+      "bodies": [ { "name": "beam", "type": "bar", "length": 2 } ],
+      "joints": [
+        { "name": "A", "type": "pivot", "point": "beam.start", "at": [0, 0] },
+        { "name": "B", "type": "slider", "point": "beam.end", "through": [2, 0], "direction": [1, 0] },
+        { "name": "C", "type": "slider", "point": "beam.end", "through": [2, 0], "direction": [0, 1] }
+      ],
+      "loads": [ { "name": "F", "type": "force", "point": "beam.center", "vector": [0, -10] } ],
+      "coordinates": [ { "name": "theta", "type": "angle", "body": "beam", "value": 0 } ],
+      "unknowns": []
+    }"#;
+    expect(
+        json,
+        &[],
+        2,
+        &[
+            "0 degrees of freedom (it is a structure)",
+            "release a joint",
+        ],
+    );
+}
+
+#[test]
+fn too_many_and_too_few_coordinates() {
+    let two = problem_text("two_bar_pendulum.json");
+    let one = two
+        .replace(",\n    { \"name\": \"theta2\", \"type\": \"angle\", \"body\": \"bar2\", \"reference\": \"down\", \"guess\": 0 }", "")
+        .replace("\"unknowns\": [\"theta1\", \"theta2\"]", "\"unknowns\": [\"theta1\"]");
+    expect(
+        &one,
+        &[],
+        2,
+        &[
+            "2 degrees of freedom but 1 coordinate",
+            "\"bar2\" can still rotate about A",
+            "e.g. the angle of bar2",
+        ],
+    );
+    let rod = problem_text("rod_pivot.json").replace(
+        r#"{ "name": "theta", "type": "angle", "body": "rod", "reference": "down", "guess": 0 }"#,
+        r#"{ "name": "theta", "type": "angle", "body": "rod", "reference": "down", "guess": 0 },
+    { "name": "xe", "type": "x", "point": "rod.end", "value": 0.5 }"#,
+    );
+    expect(
+        &rod,
+        &[],
+        2,
+        &["1 degree of freedom but 2 coordinates", "remove 1"],
+    );
+}
+
+#[test]
+fn dependent_coordinates() {
+    let dep = problem_text("two_bar_pendulum.json").replace(
+        r#""body": "bar2", "reference": "down", "guess": 0"#,
+        r#""body": "bar1", "reference": "up", "guess": "-180 deg""#,
+    );
+    expect(
+        &dep,
+        &[],
+        2,
+        &["are not independent", "\"bar2\" can still rotate about A"],
+    );
+}
+
+#[test]
+fn more_or_fewer_unknowns_than_degrees_of_freedom() {
+    let cart = problem_text("tethered_cart.json");
+    let no_unknowns = cart
+        .replace(r#""unknowns": ["R"]"#, r#""unknowns": []"#)
+        .replace(
+            r#""anchor": ["-l", 0] }"#,
+            r#""anchor": ["-l", 0], "tension": 50 }"#,
+        );
+    expect(&no_unknowns, &[], 1, &["not in equilibrium", "Q_theta"]);
+    expect(
+        &cart.replace(r#""unknowns": ["R"]"#, r#""unknowns": ["R", "theta"]"#),
+        &[],
+        2,
+        &["1 degree of freedom but 2 unknowns"],
+    );
+    let two = problem_text("two_bar_pendulum.json").replace(
+        r#""unknowns": ["theta1", "theta2"]"#,
+        r#""unknowns": ["theta1"]"#,
+    );
+    expect(
+        &two,
+        &[],
+        2,
+        &["coordinate \"theta2\" has no value and is not an unknown"],
+    );
+}
+
+#[test]
+fn a_link_too_short_to_close_the_loop() {
+    // a four-bar whose coupler cannot reach: O–A crank 1, A–B coupler 0.5, B pinned at (4, 0)
+    let json = r#"{
+      "bodies": [
+        { "name": "crank", "type": "bar", "length": 1 },
+        { "name": "coupler", "type": "bar", "length": 0.5 },
+        { "name": "rocker", "type": "bar", "length": 1 }
+      ],
+      "joints": [
+        { "name": "O", "type": "pivot", "point": "crank.start", "at": [0, 0] },
+        { "name": "A", "type": "pin", "points": ["crank.end", "coupler.start"] },
+        { "name": "B", "type": "pin", "points": ["coupler.end", "rocker.end"] },
+        { "name": "D", "type": "pivot", "point": "rocker.start", "at": [4, 0] }
+      ],
+      "loads": [ { "name": "M", "type": "couple", "body": "crank" } ],
+      "coordinates": [ { "name": "phi", "type": "angle", "body": "crank", "value": 0 } ],
+      "unknowns": ["M"]
+    }"#;
+    expect(
+        json,
+        &[],
+        2,
+        &["cannot be assembled", "stay", "long enough"],
+    );
+}
+
+// 3. convergence
+
+#[test]
+fn no_convergence_reports_iterations_residual_and_last_iterate() {
+    let pend = problem_text("cart_pendulum.json").replace(
+        r#""unknowns": ["x", "theta"]"#,
+        r#""unknowns": ["x", "theta"], "settings": { "max_iterations": 1 }"#,
+    );
+    expect(
+        &pend,
+        &[],
+        1,
+        &[
+            "did not converge",
+            "after 1 iterations",
+            "relative residual",
+            "last iterate x = ",
+            "guess",
+        ],
+    );
+}
+
+#[test]
+fn continuation_rescues_a_poor_start() {
+    // a rod held nearly horizontal by a large side force, Newton capped at 4 iterations: from
+    // the hanging guess the direct run cannot get there, the homotopy from the guess does
+    let rod = problem_text("rod_pivot.json").replace(
+        r#""unknowns": ["theta"]"#,
+        r#""unknowns": ["theta"], "settings": { "max_iterations": 4 }"#,
+    );
+    let out = expect(&rod, &["--set", "W=1", "--set", "P=50", "--json"], 0, &[]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let th = v["unknowns"]["theta"].as_f64().unwrap();
+    assert!((th - 100f64.atan()).abs() < 1e-10, "theta = {th}");
+    assert!(v["solver"]["stopping_reason"]
+        .as_str()
+        .unwrap()
+        .contains("continuation"));
+}
+
+// 4. hostile input
+
+#[test]
+fn limits_on_size_and_counts() {
+    let big = format!(
+        "{{\"bodies\": [], \"coordinates\": [], \"description\": \"{}\"}}",
+        "x".repeat(9 * 1024 * 1024)
+    );
+    expect(&big, &[], 2, &["at most"]);
+    let bodies: Vec<String> = (0..201)
+        .map(|i| format!(r#"{{"name": "b{i}", "type": "particle"}}"#))
+        .collect();
+    let many = format!(r#"{{"bodies": [{}], "coordinates": []}}"#, bodies.join(","));
+    expect(&many, &[], 2, &["201 bodies; at most 200"]);
+}
+
+#[test]
+fn deep_json_and_deep_expressions_do_not_overflow_the_stack() {
+    // a tagged body is buffered before its type is known: nesting there recurses in serde_json
+    let deep = format!(
+        r#"{{"bodies": [{{"type": "bar", "name": "b", "x": {}{}}}], "coordinates": []}}"#,
+        "[".repeat(100_000),
+        "]".repeat(100_000)
+    );
+    expect(&deep, &[], 2, &["recursion limit"]);
+    let cart = problem_text("tethered_cart.json");
+    let e = format!("{}F{}", "(".repeat(3000), ")".repeat(3000));
+    expect(
+        &cart.replace(r#""magnitude": "F""#, &format!(r#""magnitude": "{e}""#)),
+        &[],
+        2,
+        &["longer than 4096"],
+    );
+    let e = format!("{}F", "-".repeat(2000));
+    expect(
+        &cart.replace(r#""magnitude": "F""#, &format!(r#""magnitude": "{e}""#)),
+        &[],
+        2,
+        &["nested deeper than 64"],
+    );
+}
+
+#[test]
+fn nan_and_infinity_never_enter_the_numerics() {
+    let cart = problem_text("tethered_cart.json");
+    expect(
+        &cart.replace(r#""magnitude": "F""#, r#""magnitude": "exp(1000)""#),
+        &[],
+        2,
+        &["not a finite number"],
+    );
+    expect(
+        &cart.replace(r#""magnitude": "F""#, r#""magnitude": "0/0""#),
+        &[],
+        2,
+        &["division by zero"],
+    );
+    expect(
+        &cart.replace(r#""magnitude": "F""#, r#""magnitude": NaN"#),
+        &[],
+        2,
+        &["malformed JSON"],
+    );
+    expect(&cart, &["--set", "F=1e308*10"], 2, &["not a finite number"]);
+}

@@ -179,6 +179,20 @@ fn invalid(e: impl Into<String>) -> (Verdict, String) {
 impl Checker {
     /// Solves the problem at its given parameters and at the draws.
     ///
+    /// ```
+    /// use indexmap::IndexMap;
+    /// let text = std::fs::read_to_string("problems/tethered_cart.json").unwrap();
+    /// let p = virtwork::Problem::from_json(&text).unwrap();
+    /// let c = virtwork::check::Checker::new(p.model(), &p.parameter_values().unwrap(), None).unwrap();
+    /// let mut answers = IndexMap::new();
+    /// answers.insert("R".to_string(), "F*cot(theta)/2".to_string());
+    /// let report = c.check(&answers);
+    /// assert_eq!(report.answers[0].verdict, virtwork::check::Verdict::Correct);
+    /// answers.insert("R".to_string(), "F/tan(theta)".to_string());
+    /// let report = c.check(&answers);
+    /// assert!(report.answers[0].feedback.contains("twice the correct value"));
+    /// ```
+    ///
     /// # Errors
     /// When the problem cannot be solved at its own parameters, when too few draws can be
     /// solved, or when the exercise names a quantity the problem does not have.

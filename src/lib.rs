@@ -105,7 +105,16 @@ impl Problem {
         Ok(problem)
     }
 
-    /// Overrides a parameter's value.
+    /// Overrides a parameter's value (angles in radians).
+    ///
+    /// ```
+    /// let text = std::fs::read_to_string("problems/tethered_cart.json").unwrap();
+    /// let mut p = virtwork::Problem::from_json(&text).unwrap();
+    /// p.set_parameter("theta", 45f64.to_radians()).unwrap();
+    /// let r = p.solve().unwrap().unknowns["R"];
+    /// assert!((r - 50.0).abs() < 1e-9); // R = F / (2 tan 45°)
+    /// assert!(p.set_parameter("zeta", 1.0).is_err());
+    /// ```
     ///
     /// # Errors
     /// [`ErrorKind::Invalid`] for a name that is not a parameter or a value that is not finite.
@@ -143,6 +152,16 @@ impl Problem {
     }
 
     /// Finds the equilibrium and cross-checks it.
+    ///
+    /// ```
+    /// let text = std::fs::read_to_string("problems/rod_pivot.json").unwrap();
+    /// let s = virtwork::Problem::from_json(&text).unwrap().solve().unwrap();
+    /// // tan θ = 2P/W = 1 at W = 10, P = 5
+    /// assert!((s.unknowns["theta"] - std::f64::consts::FRAC_PI_4).abs() < 1e-10);
+    /// assert_eq!(s.solver.method, "newton");
+    /// assert_eq!(s.stability.kind, "stable");
+    /// assert!(s.cross_check.agrees);
+    /// ```
     ///
     /// # Errors
     /// See [`ErrorKind`]: counting errors, assembly failures, singular positions, no

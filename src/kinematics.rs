@@ -981,6 +981,14 @@ pub fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<Assembl
     })
 }
 
+/// The index and value of the smallest singular value.
+pub fn smallest_singular(values: &nalgebra::DVector<f64>) -> (usize, f64) {
+    values.iter().enumerate().fold(
+        (0, f64::INFINITY),
+        |acc, (i, &s)| if s < acc.1 { (i, s) } else { acc },
+    )
+}
+
 /// A null vector of the dimensionless square Jacobian [Φ_p(used); s_p] at p, if it is singular.
 fn square_null_vector(k: &Kinematics, p: &[f64], used: &[usize]) -> Option<Vec<f64>> {
     let n = k.dim();
@@ -998,14 +1006,7 @@ fn square_null_vector(k: &Kinematics, p: &[f64], used: &[usize]) -> Option<Vec<f
     }
     let svd = m.svd(false, true);
     let smax = svd.singular_values.iter().fold(0.0f64, |a, &b| a.max(b));
-    let (i, smin) =
-        svd.singular_values
-            .iter()
-            .enumerate()
-            .fold(
-                (0, f64::INFINITY),
-                |acc, (i, &s)| if s < acc.1 { (i, s) } else { acc },
-            );
+    let (i, smin) = smallest_singular(&svd.singular_values);
     if smin > RANK_TOL * smax && !smin.is_nan() {
         return None;
     }
@@ -1085,14 +1086,7 @@ fn count_error(
         sq.view_mut((0, 0), (base.nrows(), n)).copy_from(&base);
         let svd = sq.svd(false, true);
         if let Some(vt) = &svd.v_t {
-            let (i, _) =
-                svd.singular_values
-                    .iter()
-                    .enumerate()
-                    .fold(
-                        (0, f64::INFINITY),
-                        |acc, (i, &s)| if s < acc.1 { (i, s) } else { acc },
-                    );
+            let (i, _) = smallest_singular(&svd.singular_values);
             let l = k.inst.length_scale;
             let v: Vec<f64> = (0..n).map(|j| vt[(i, j)] * k.col_scale(j, l)).collect();
             e.message = format!(

@@ -578,14 +578,7 @@ fn singular_linear(
     // the unknowns in the null direction
     let mut involved = Vec::new();
     if let Some(vt) = &svd.v_t {
-        let (i, _) =
-            svd.singular_values
-                .iter()
-                .enumerate()
-                .fold(
-                    (0, f64::INFINITY),
-                    |acc, (i, &s)| if s < acc.1 { (i, s) } else { acc },
-                );
+        let (i, _) = crate::kinematics::smallest_singular(&svd.singular_values);
         for (m, v) in vt.row(i).iter().enumerate() {
             if v.abs() > 1e-3 {
                 involved.push(model.loads[model.magnitude_loads[m]].name.clone());

@@ -216,6 +216,12 @@ pub fn text(sol: &Solution, angle_coords: &[String], reaction: Option<&str>) -> 
         sol.stability.kind,
         ev.join(", ")
     );
+    if s.method == "newton" {
+        let _ = writeln!(
+            o,
+            "  Newton finds the equilibrium the guess leads to; to look for another, change the coordinates' \"guess\""
+        );
+    }
     // cross-check
     let _ = writeln!(
         o,

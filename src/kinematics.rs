@@ -537,24 +537,40 @@ impl<'a> Kinematics<'a> {
     /// Position analysis: solves [Φ(p); s(p) − q] = 0 by damped Newton (least squares where the
     /// system is not square) from `p0`. Returns p and whether it converged.
     pub fn assemble(&self, q: &[f64], p0: &[f64], max_iter: usize) -> (Vec<f64>, bool) {
+        self.assemble_masked(q, p0, max_iter, &vec![false; q.len()])
+    }
+
+    /// Position analysis with the coordinates marked in `skip` left free: the joints and the
+    /// other coordinates are met, by minimum-norm Gauss–Newton steps from `p0`.
+    pub fn assemble_masked(
+        &self,
+        q: &[f64],
+        p0: &[f64],
+        max_iter: usize,
+        skip: &[bool],
+    ) -> (Vec<f64>, bool) {
         let mut p = p0.to_vec();
         let n = self.dim();
         let l = self.inst.length_scale;
-        let rows: Vec<&Row> = self
+        let targets: Vec<(&Row, f64)> = self
             .constraints
             .iter()
-            .map(|c| &c.row)
-            .chain(self.coords.iter())
+            .map(|c| (&c.row, 0.0))
+            .chain(
+                self.coords
+                    .iter()
+                    .zip(q)
+                    .zip(skip)
+                    .filter(|(_, s)| !**s)
+                    .map(|((r, v), _)| (r, *v)),
+            )
             .collect();
+        let rows: Vec<&Row> = targets.iter().map(|(r, _)| *r).collect();
         let m = rows.len();
-        let mc = self.constraints.len();
         let resid = |p: &[f64]| -> Vec<f64> {
-            rows.iter()
-                .enumerate()
-                .map(|(i, r)| {
-                    let target = if i >= mc { q[i - mc] } else { 0.0 };
-                    (self.row_value(r, p) - target) * self.weight(r)
-                })
+            targets
+                .iter()
+                .map(|(r, target)| (self.row_value(r, p) - target) * self.weight(r))
                 .collect()
         };
         let norm = |v: &[f64]| v.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
@@ -839,6 +855,8 @@ pub fn collinear_joints(k: &Kinematics, p: &[f64]) -> Vec<String> {
 /// The outcome of assembly: p, the independent constraint rows, and the degree-of-freedom count.
 #[derive(Debug, Clone)]
 pub struct Assembly {
+    /// The coordinates (unknown ones moved off their guesses where those did not assemble).
+    pub q: Vec<f64>,
     /// Maximal coordinates.
     pub p: Vec<f64>,
     /// Independent constraint rows used in the square system.
@@ -858,7 +876,23 @@ pub struct Assembly {
 /// [`ErrorKind::Assembly`] when the loops cannot be closed, [`ErrorKind::Singular`] when the
 /// coordinates do not parametrize the mechanism at this configuration.
 pub fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<Assembly, Error> {
-    let (p, ok) = k.assemble(q, p0, 200);
+    let (mut p, mut ok) = k.assemble(q, p0, 200);
+    let mut q = q.to_vec();
+    // the unknown coordinates' values are only guesses: where they do not let the loops close,
+    // close them with the known coordinates alone and start from the configuration found
+    let free: Vec<bool> = k.model.coords.iter().map(|c| c.unknown).collect();
+    if !ok && free.iter().any(|&f| f) {
+        let (p2, ok2) = k.assemble_masked(&q, p0, 200, &free);
+        if ok2 {
+            for (c, r) in k.coords.iter().enumerate() {
+                if free[c] {
+                    q[c] = k.row_value(r, &p2);
+                }
+            }
+            (p, ok) = k.assemble(&q, &p2, 200);
+        }
+    }
+    let q = q.as_slice();
     let used = k.independent_rows(&p);
     let dim = k.dim();
     let dof = dim - used.len();
@@ -973,6 +1007,7 @@ pub fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<Assembl
         .hint("move the mechanism away from this position, or choose other coordinates"));
     }
     Ok(Assembly {
+        q: q.to_vec(),
         p,
         used,
         dof,

@@ -34,6 +34,7 @@ pub mod error;
 pub mod expr;
 pub mod format;
 pub mod kinematics;
+pub mod maximal;
 pub mod model;
 pub mod newton;
 pub mod newton_euler;

@@ -62,7 +62,8 @@ pub struct Equilibrium<'a> {
     z_coords: Vec<(usize, usize)>,
     /// The unknown magnitudes, as (position in z, magnitude index).
     z_mags: Vec<(usize, usize)>,
-    /// Warm start for position analysis.
+    /// Warm start for position analysis: p at the last accepted Newton iterate (where the
+    /// Jacobian was last taken), never at a rejected trial point.
     p_cache: RefCell<Vec<f64>>,
     /// Known coordinate values to use instead of `q0` (for [`Equilibrium::evaluate_at`]).
     q_override: RefCell<Option<Vec<f64>>>,
@@ -121,13 +122,14 @@ impl<'a> Equilibrium<'a> {
         }
         Ok(Equilibrium {
             used: assembly.used.clone(),
+            q0: assembly.q.clone(),
             p_cache: RefCell::new(assembly.p.clone()),
             q_override: RefCell::new(None),
             homotopy: RefCell::new(None),
             k,
             terms,
             assembly,
-            q0: inst.coords.clone(),
+
             z_coords,
             z_mags,
         })
@@ -212,7 +214,6 @@ impl<'a> Equilibrium<'a> {
                 "the coordinates stop parametrizing the mechanism here (a singular position)",
             )
         })?;
-        *self.p_cache.borrow_mut() = p.clone();
         let table = virtual_work::term_table(&self.k, &self.terms, &p, &u, &dpdq);
         let n = self.k.coords.len();
         let mut forces = virtual_work::generalized_forces(&table, n);
@@ -397,6 +398,9 @@ impl Jacobian for Equilibrium<'_> {
     type Jacobian = DMatrix<f64>;
     fn jacobian(&self, z: &Self::Param) -> Result<Self::Jacobian, argmin::core::Error> {
         let ev = self.evaluate(z.as_slice()).map_err(to_argmin)?;
+        // an accepted iterate: later trial points start their position analysis from here, so
+        // a rejected trial on another assembly branch cannot drag the iteration onto it
+        *self.p_cache.borrow_mut() = ev.p.clone();
         self.z_jacobian(&ev).map_err(to_argmin)
     }
 }
@@ -651,6 +655,7 @@ fn newton_run(
     eq: &Equilibrium,
     z0: DVector<f64>,
     tol: f64,
+    max_iters: u64,
     deadline: std::time::Instant,
 ) -> Result<Run, Error> {
     let model = eq.k.model;
@@ -661,11 +666,7 @@ fn newton_run(
         .map_err(|e| Error::new(ErrorKind::NoConvergence, "settings", e.to_string()))?;
     let left = deadline.saturating_duration_since(std::time::Instant::now());
     let run = Executor::new(EqRef(eq), solver)
-        .configure(|s| {
-            s.param(z0.clone())
-                .max_iters(model.max_iterations)
-                .target_cost(tol)
-        })
+        .configure(|s| s.param(z0.clone()).max_iters(max_iters).target_cost(tol))
         .add_observer(observer, argmin::core::observers::ObserverMode::Always)
         .timeout(left.max(std::time::Duration::from_millis(1)))
         .run();
@@ -704,6 +705,98 @@ fn newton_run(
     })
 }
 
+/// Newton's method in maximal coordinates (p, λ, u), handed back to minimal coordinates: the
+/// fallback when Newton on Q(q) fails ([`crate::maximal`]).
+fn maximal_run(
+    eq: &Equilibrium,
+    z0: &DVector<f64>,
+    deadline: std::time::Instant,
+) -> Result<Run, Error> {
+    use crate::maximal::MaximalSystem;
+    let model = eq.k.model;
+    let ev0 = eq.evaluate(z0.as_slice())?;
+    let known: Vec<usize> = (0..model.coords.len())
+        .filter(|&c| !model.coords[c].unknown)
+        .collect();
+    let ones = vec![1.0; eq.nu()];
+    let force_scale = eq
+        .terms
+        .iter()
+        .map(|t| {
+            virtual_work::term_force(&eq.k, t, &ev0.p, &ones)
+                .iter()
+                .fold(0.0f64, |a, v| a.max(v.abs()))
+        })
+        .fold(0.0f64, f64::max);
+    let sys = MaximalSystem::new(eq, &ev0.q, &known, force_scale);
+    let x0 = sys.start(&ev0.p);
+    let history = std::rc::Rc::new(RefCell::new(Vec::new()));
+    let solver = DampedNewton::new()
+        .with_stall_accept((model.tolerance * 1e3).min(1e-9))
+        .map_err(|e| Error::new(ErrorKind::NoConvergence, "settings", e.to_string()))?;
+    let left = deadline.saturating_duration_since(std::time::Instant::now());
+    let res = Executor::new(sys, solver)
+        .configure(|s| {
+            s.param(x0)
+                .max_iters(model.max_iterations)
+                .target_cost(model.tolerance)
+        })
+        .add_observer(
+            HistoryObserver(history.clone()),
+            argmin::core::observers::ObserverMode::Always,
+        )
+        .timeout(left.max(std::time::Duration::from_millis(1)))
+        .run()
+        .map_err(|e| {
+            Error::new(
+                ErrorKind::NoConvergence,
+                "",
+                format!("Newton's method in maximal coordinates failed: {e}"),
+            )
+        })?;
+    let state = res.state();
+    let iters = state.get_iter();
+    let reason = state.get_termination_reason().cloned();
+    let x = state
+        .get_best_param()
+        .or_else(|| state.get_param())
+        .cloned()
+        .ok_or_else(|| {
+            Error::new(
+                ErrorKind::NoConvergence,
+                "",
+                "Newton's method in maximal coordinates gave no iterate",
+            )
+        })?;
+    let Some(sys) = res.problem().problem.as_ref() else {
+        return Err(Error::new(
+            ErrorKind::NoConvergence,
+            "",
+            "the maximal-coordinate system was lost",
+        ));
+    };
+    let (p, u) = sys.split(&x);
+    // back to minimal coordinates: read the unknown coordinates off p, then re-evaluate Q
+    let mut z = z0.clone();
+    for &(zi, c) in &eq.z_coords {
+        z[zi] = eq.k.row_value(&eq.k.coords[c], &p);
+    }
+    for &(zi, m) in &eq.z_mags {
+        z[zi] = u[m];
+    }
+    *eq.p_cache.borrow_mut() = p;
+    let ev = eq.evaluate(z.as_slice())?;
+    let converged = eq.relative(&ev) <= (model.tolerance * 1e3).max(model.tolerance);
+    let history = history.borrow().clone();
+    Ok(Run {
+        z,
+        iters,
+        reason,
+        history,
+        converged,
+    })
+}
+
 /// Longest a Newton solve (with continuation) may run.
 pub const TIME_LIMIT: std::time::Duration = std::time::Duration::from_secs(20);
 
@@ -711,8 +804,30 @@ fn solve_newton(eq: &Equilibrium) -> Result<(Evaluation, SolverReport), Error> {
     let model = eq.k.model;
     let deadline = std::time::Instant::now() + TIME_LIMIT;
     let z0 = DVector::from_vec(eq.z0());
-    let direct = newton_run(eq, z0.clone(), model.tolerance, deadline);
+    // Newton with an exact Jacobian converges in a few iterations or not at all: give the
+    // direct run 25 before the fallbacks get their turn
+    let direct = newton_run(
+        eq,
+        z0.clone(),
+        model.tolerance,
+        model.max_iterations.min(25),
+        deadline,
+    );
     let mut continuation = None;
+    let mut by_maximal = false;
+    let direct = match direct {
+        Ok(r) if r.converged => Ok(r),
+        first => match maximal_run(eq, &z0, deadline) {
+            Ok(r) if r.converged => {
+                by_maximal = true;
+                Ok(r)
+            }
+            _ => {
+                *eq.p_cache.borrow_mut() = eq.assembly.p.clone();
+                first
+            }
+        },
+    };
     let run = match direct {
         Ok(r) if r.converged => r,
         first => {
@@ -729,7 +844,7 @@ fn solve_newton(eq: &Equilibrium) -> Result<(Evaluation, SolverReport), Error> {
                 *eq.homotopy.borrow_mut() = Some((target, q_start.clone()));
                 // intermediate stages need only be near their equilibrium
                 let tol = if target >= 1.0 { model.tolerance } else { 1e-6 };
-                let r = newton_run(eq, z.clone(), tol, deadline);
+                let r = newton_run(eq, z.clone(), tol, model.max_iterations, deadline);
                 match r {
                     Ok(r) if r.converged => {
                         total += r.iters;
@@ -800,6 +915,11 @@ fn solve_newton(eq: &Equilibrium) -> Result<(Evaluation, SolverReport), Error> {
             model.tolerance
         ),
     };
+    if by_maximal {
+        stop = format!(
+            "{stop}, by Newton's method in maximal coordinates (positions, reactions and magnitudes at once) after Newton on Q(q) from the guess failed"
+        );
+    }
     if let Some((stages, _)) = continuation {
         stop = format!(
             "{stop}, by continuation: Newton from the guess failed, so the residual at the guess was scaled away in {stages} stages (a Newton homotopy)"

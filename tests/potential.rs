@@ -117,3 +117,79 @@ fn millimetres_and_kilonewtons_solve_like_metres_and_newtons() {
         1e-12,
     );
 }
+
+#[test]
+fn exact_jacobian_of_q_matches_central_differences() {
+    // ∂Q/∂q by dual numbers through the position analysis, against central differences, for
+    // open chains, a closed loop and a mechanism with springs
+    let fourbar = r#"{
+      "bodies": [
+        { "name": "crank", "type": "bar", "length": 1, "mass": 1 },
+        { "name": "coupler", "type": "bar", "length": 2.5, "mass": 2, "guess": { "angle": 0.3 } },
+        { "name": "rocker", "type": "bar", "length": 2, "mass": 1.5, "guess": { "angle": 1.9 } }
+      ],
+      "joints": [
+        { "name": "O", "type": "pivot", "point": "crank.start", "at": [0, 0] },
+        { "name": "A", "type": "pin", "points": ["crank.end", "coupler.start"] },
+        { "name": "B", "type": "pin", "points": ["coupler.end", "rocker.end"] },
+        { "name": "D", "type": "pivot", "point": "rocker.start", "at": [3, 0] }
+      ],
+      "loads": [ { "type": "gravity", "g": 9.81 }, { "name": "F", "type": "force", "point": "coupler.center", "vector": [5, -3] },
+                 { "type": "spring", "points": ["rocker.end", [4, 3]], "stiffness": 20, "rest_length": 1 } ],
+      "coordinates": [ { "name": "phi", "type": "angle", "body": "crank", "guess": 1.0 } ],
+      "unknowns": ["phi"]
+    }"#;
+    let mut texts = vec![fourbar.to_string()];
+    for name in [
+        "cart_pendulum.json",
+        "two_bar_pendulum.json",
+        "bead_on_wire.json",
+        "slider_crank.json",
+    ] {
+        texts.push(
+            std::fs::read_to_string(format!("{}/problems/{name}", env!("CARGO_MANIFEST_DIR")))
+                .unwrap(),
+        );
+    }
+    for text in texts {
+        let p = virtwork::Problem::from_json(&text).unwrap();
+        let model = p.model();
+        let inst = model.instantiate(&p.parameter_values().unwrap()).unwrap();
+        let eq = Equilibrium::new(model, &inst).unwrap();
+        let q0: Vec<f64> = inst.coords.iter().map(|v| v + 0.05).collect();
+        let u: Vec<f64> = (0..eq.nu()).map(|i| 10.0 + i as f64).collect();
+        let ev = eq.evaluate_at(&q0, &u).unwrap();
+        let d = eq.derivatives(&ev).unwrap();
+        let n = ev.q.len();
+        for c in 0..n {
+            let h = 1e-6
+                * if model.coords[c].is_angle() {
+                    1.0
+                } else {
+                    inst.length_scale
+                };
+            let mut qp = ev.q.clone();
+            qp[c] += h;
+            let mut qm = ev.q.clone();
+            qm[c] -= h;
+            let (fp, fm) = (
+                eq.evaluate_at(&qp, &u).unwrap(),
+                eq.evaluate_at(&qm, &u).unwrap(),
+            );
+            for r in 0..n {
+                let fd = (fp.forces[r] - fm.forces[r]) / (2.0 * h);
+                let scale = ev.scales[r].max(1e-300)
+                    / if model.coords[c].is_angle() {
+                        1.0
+                    } else {
+                        inst.length_scale
+                    };
+                assert!(
+                    (fd - d[(r, c)]).abs() <= 1e-6 * scale,
+                    "∂Q_{r}/∂q_{c}: exact {} vs differences {fd}",
+                    d[(r, c)]
+                );
+            }
+        }
+    }
+}

@@ -229,3 +229,135 @@ fn slider_crank_piston_force() {
         );
     });
 }
+
+/// The discrete catenary (REFERENCE-PROBLEMS.md §7): link k's angle from +x satisfies
+/// tan φ_k = (k − (N+1)/2)·w/H, with H found from Σ s cos φ_k = D by bisection.
+fn catenary_angles(n: usize, s: f64, w: f64, d: f64) -> Vec<f64> {
+    let angles = |h: f64| -> Vec<f64> {
+        (1..=n)
+            .map(|k| ((k as f64 - (n as f64 + 1.0) / 2.0) * w / h).atan())
+            .collect()
+    };
+    let span = |h: f64| angles(h).iter().map(|p| s * p.cos()).sum::<f64>();
+    let (mut lo, mut hi) = (1e-9 * w, 1e9 * w); // span grows with H
+    for _ in 0..400 {
+        let mid = (lo * hi).sqrt();
+        if span(mid) < d {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    angles((lo * hi).sqrt())
+}
+
+fn chain_problem(n: usize, s: f64, w: f64, d: f64, guess: &[f64]) -> String {
+    let bodies: Vec<String> = (0..n)
+        .map(|k| {
+            format!(
+                r#"{{ "name": "L{k}", "type": "bar", "length": {s}, "guess": {{ "angle": {} }} }}"#,
+                guess[k]
+            )
+        })
+        .collect();
+    let mut joints =
+        vec![r#"{ "name": "A", "type": "pivot", "point": "L0.start", "at": [0, 0] }"#.to_string()];
+    for k in 1..n {
+        joints.push(format!(
+            r#"{{ "name": "P{k}", "type": "pin", "points": ["L{}.end", "L{k}.start"] }}"#,
+            k - 1
+        ));
+    }
+    joints.push(format!(
+        r#"{{ "name": "B", "type": "pivot", "point": "L{}.end", "at": [{d}, 0] }}"#,
+        n - 1
+    ));
+    let loads: Vec<String> = (0..n)
+        .map(|k| format!(r#"{{ "name": "w{k}", "type": "force", "point": "L{k}.center", "vector": [0, {}] }}"#, -w))
+        .collect();
+    let coords: Vec<String> = (0..n - 2)
+        .map(|k| {
+            format!(
+                r#"{{ "name": "phi{k}", "type": "angle", "body": "L{k}", "guess": {} }}"#,
+                guess[k]
+            )
+        })
+        .collect();
+    let unknowns: Vec<String> = (0..n - 2).map(|k| format!("\"phi{k}\"")).collect();
+    format!(
+        r#"{{ "bodies": [{}], "joints": [{}], "loads": [{}], "coordinates": [{}], "unknowns": [{}] }}"#,
+        bodies.join(","),
+        joints.join(","),
+        loads.join(","),
+        coords.join(","),
+        unknowns.join(",")
+    )
+}
+
+#[test]
+fn hanging_chain_is_the_discrete_catenary() {
+    for (n, total, w, d) in [
+        (6usize, 6.0, 2.0, 4.0),
+        (10, 5.0, 0.5, 3.5),
+        (16, 8.0, 1.0, 2.0),
+    ] {
+        let s = total / n as f64;
+        let exact = catenary_angles(n, s, w, d);
+        // start 0.05 rad off the answer, alternating, so Newton has work to do
+        let guess: Vec<f64> = exact
+            .iter()
+            .enumerate()
+            .map(|(k, p)| p + if k % 2 == 0 { 0.05 } else { -0.05 })
+            .collect();
+        let sol = virtwork::Problem::from_json(&chain_problem(n, s, w, d, &guess))
+            .unwrap()
+            .solve()
+            .unwrap();
+        assert!(sol.cross_check.agrees);
+        // joint positions against the cumulative sums of the exact angles, to 1e-9 of the length
+        let (mut x, mut y) = (0.0, 0.0);
+        for (k, phi) in exact.iter().enumerate() {
+            let pose = &sol.poses[&format!("L{k}")];
+            assert!(
+                (pose.x - x).abs() <= 1e-9 * total && (pose.y - y).abs() <= 1e-9 * total,
+                "N = {n}, joint {k}: ({}, {}) vs ({x}, {y})",
+                pose.x,
+                pose.y
+            );
+            x += s * phi.cos();
+            y += s * phi.sin();
+        }
+        // the horizontal pin force is the same everywhere: H at both supports
+        let h = w / ((exact[n - 1]).tan() / ((n as f64 - 1.0) / 2.0));
+        close("A.fx", -sol.cross_check.reactions["A"].fx, h, 1e-8);
+        close("B.fx", sol.cross_check.reactions["B"].fx, h, 1e-8);
+        assert_eq!(sol.stability.kind, "stable");
+    }
+}
+
+#[test]
+fn hanging_chain_from_a_rough_guess() {
+    // the shape of a chain with the wrong horizontal force (1.5 H): the guessed angles do not
+    // even close the loop; the known coordinates close it, and Newton on Q(q) hands over to
+    // Newton in maximal coordinates when it stalls
+    let (n, total, w, d) = (16usize, 8.0, 1.0, 6.0);
+    let s = total / n as f64;
+    let exact = catenary_angles(n, s, w, d);
+    let h = w * ((n as f64 - 1.0) / 2.0) / exact[n - 1].tan();
+    let guess: Vec<f64> = (1..=n)
+        .map(|k| ((k as f64 - (n as f64 + 1.0) / 2.0) * w / (1.5 * h)).atan())
+        .collect();
+    let sol = virtwork::Problem::from_json(&chain_problem(n, s, w, d, &guess))
+        .unwrap()
+        .solve()
+        .unwrap();
+    assert!(sol.cross_check.agrees);
+    for k in 0..n - 2 {
+        close(
+            &format!("phi{k}"),
+            sol.unknowns[&format!("phi{k}")],
+            exact[k],
+            1e-8,
+        );
+    }
+}

@@ -352,11 +352,11 @@ fn hanging_chain_from_a_rough_guess() {
         .solve()
         .unwrap();
     assert!(sol.cross_check.agrees);
-    for k in 0..n - 2 {
+    for (k, phi) in exact.iter().enumerate().take(n - 2) {
         close(
             &format!("phi{k}"),
             sol.unknowns[&format!("phi{k}")],
-            exact[k],
+            *phi,
             1e-8,
         );
     }

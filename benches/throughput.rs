@@ -27,6 +27,51 @@ fn load(name: &str) -> Problem {
         .expect("valid problem")
 }
 
+/// A chain of n links pinned at (0, 0) and (0.7 L, 0), guessed as a V.
+fn chain(n: usize) -> String {
+    let s = 1.0 / n as f64;
+    let guess = |k: usize| if 2 * k < n { -0.8 } else { 0.8 };
+    let bodies: Vec<String> = (0..n)
+        .map(|k| {
+            format!(
+                r#"{{"name":"L{k}","type":"bar","length":{s},"guess":{{"angle":{}}}}}"#,
+                guess(k)
+            )
+        })
+        .collect();
+    let mut joints = vec![r#"{"type":"pivot","point":"L0.start","at":[0,0]}"#.to_string()];
+    for k in 1..n {
+        joints.push(format!(
+            r#"{{"type":"pin","points":["L{}.end","L{k}.start"]}}"#,
+            k - 1
+        ));
+    }
+    joints.push(format!(
+        r#"{{"type":"pivot","point":"L{}.end","at":[0.7,0]}}"#,
+        n - 1
+    ));
+    let loads: Vec<String> = (0..n)
+        .map(|k| format!(r#"{{"type":"force","point":"L{k}.center","vector":[0,-1]}}"#))
+        .collect();
+    let coords: Vec<String> = (0..n - 2)
+        .map(|k| {
+            format!(
+                r#"{{"name":"q{k}","type":"angle","body":"L{k}","guess":{}}}"#,
+                guess(k)
+            )
+        })
+        .collect();
+    let unknowns: Vec<String> = (0..n - 2).map(|k| format!("\"q{k}\"")).collect();
+    format!(
+        r#"{{"bodies":[{}],"joints":[{}],"loads":[{}],"coordinates":[{}],"unknowns":[{}]}}"#,
+        bodies.join(","),
+        joints.join(","),
+        loads.join(","),
+        coords.join(","),
+        unknowns.join(",")
+    )
+}
+
 fn main() {
     // the harness is also run by `cargo test --benches` with --bench absent: keep it short then
     if !std::env::args().any(|a| a == "--bench") {
@@ -49,6 +94,17 @@ fn main() {
             black_box(p.solve().expect("solves"));
             1
         });
+    }
+    for n in [10usize, 30] {
+        let chain = chain(n);
+        let p = Problem::from_json(&chain).expect("chain");
+        rate(
+            &format!("solve a hanging chain of {n} links (closed, {} DOF)", n - 2),
+            || {
+                black_box(p.solve().expect("solves"));
+                1
+            },
+        );
     }
     let p = load("tethered_cart.json");
     let params = p.parameter_values().expect("params");

@@ -32,6 +32,10 @@ pub struct DampedNewton {
     max_backtracks: usize,
     /// Accept a stalled iterate whose relative residual is below this.
     stall_accept: f64,
+    /// Give up when the residual has not halved over this many iterations (0: never).
+    stall_window: usize,
+    /// The residuals seen, for the stall test (the iteration's memory, like L-BFGS's).
+    seen: Vec<f64>,
 }
 
 impl DampedNewton {
@@ -41,6 +45,8 @@ impl DampedNewton {
             armijo: 1e-4,
             max_backtracks: 40,
             stall_accept: 1e-10,
+            stall_window: 0,
+            seen: Vec::new(),
         }
     }
 
@@ -58,6 +64,15 @@ impl DampedNewton {
         }
         self.stall_accept = tol;
         Ok(self)
+    }
+}
+
+impl DampedNewton {
+    /// Stops (with a `SolverExit` reason) when the residual has not halved over `window`
+    /// iterations, so that a fallback can take over early; 0 never stops.
+    pub fn with_stall_window(mut self, window: usize) -> Self {
+        self.stall_window = window;
+        self
     }
 }
 
@@ -164,6 +179,16 @@ where
     fn terminate(&mut self, state: &NewtonState) -> TerminationStatus {
         if state.get_cost() <= state.get_target_cost() {
             return TerminationStatus::Terminated(TerminationReason::TargetCostReached);
+        }
+        self.seen.push(state.get_cost());
+        let w = self.stall_window;
+        if w > 0 && self.seen.len() > w {
+            let then = self.seen[self.seen.len() - 1 - w];
+            if state.get_cost() > 0.5 * then {
+                return TerminationStatus::Terminated(TerminationReason::SolverExit(format!(
+                    "the residual did not halve in {w} iterations"
+                )));
+            }
         }
         TerminationStatus::NotTerminated
     }

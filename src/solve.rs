@@ -656,6 +656,7 @@ fn newton_run(
     z0: DVector<f64>,
     tol: f64,
     max_iters: u64,
+    stall_window: usize,
     deadline: std::time::Instant,
 ) -> Result<Run, Error> {
     let model = eq.k.model;
@@ -663,7 +664,8 @@ fn newton_run(
     let observer = HistoryObserver(history.clone());
     let solver = DampedNewton::new()
         .with_stall_accept((model.tolerance * 1e3).min(1e-9))
-        .map_err(|e| Error::new(ErrorKind::NoConvergence, "settings", e.to_string()))?;
+        .map_err(|e| Error::new(ErrorKind::NoConvergence, "settings", e.to_string()))?
+        .with_stall_window(stall_window);
     let left = deadline.saturating_duration_since(std::time::Instant::now());
     let run = Executor::new(EqRef(eq), solver)
         .configure(|s| s.param(z0.clone()).max_iters(max_iters).target_cost(tol))
@@ -805,12 +807,14 @@ fn solve_newton(eq: &Equilibrium) -> Result<(Evaluation, SolverReport), Error> {
     let deadline = std::time::Instant::now() + TIME_LIMIT;
     let z0 = DVector::from_vec(eq.z0());
     // Newton with an exact Jacobian converges in a few iterations or not at all: give the
-    // direct run 25 before the fallbacks get their turn
+    // direct run 25, and stop it when its residual has not halved in 6, before the fallbacks
+    // get their turn
     let direct = newton_run(
         eq,
         z0.clone(),
         model.tolerance,
         model.max_iterations.min(25),
+        6,
         deadline,
     );
     let mut continuation = None;
@@ -844,7 +848,7 @@ fn solve_newton(eq: &Equilibrium) -> Result<(Evaluation, SolverReport), Error> {
                 *eq.homotopy.borrow_mut() = Some((target, q_start.clone()));
                 // intermediate stages need only be near their equilibrium
                 let tol = if target >= 1.0 { model.tolerance } else { 1e-6 };
-                let r = newton_run(eq, z.clone(), tol, model.max_iterations, deadline);
+                let r = newton_run(eq, z.clone(), tol, model.max_iterations, 0, deadline);
                 match r {
                     Ok(r) if r.converged => {
                         total += r.iters;

@@ -96,6 +96,14 @@ fn right_answers_of_every_problem_in_equivalent_forms() {
     for a in ["atan(2*P/W)", "atan2(2*P, W)", "45 deg", "pi/4"] {
         correct(&c, "theta", a);
     }
+    let c = checker("slider_crank.json");
+    for a in [
+        "M/(r*sin(theta)*(1 + r*cos(theta)/sqrt(L^2 - r^2*sin(theta)^2)))",
+        "M*sqrt(L^2 - (r*sin(theta))^2)/(r*sin(theta)*(sqrt(L^2 - (r*sin(theta))^2) + r*cos(theta)))",
+        "503.16",
+    ] {
+        correct(&c, "P", a);
+    }
     let c = checker("two_bar_pendulum.json");
     for a in ["atan(2*P/(3*W))", "atan2(2*P, 3*W)"] {
         correct(&c, "theta1", a);

@@ -74,6 +74,7 @@ fn every_bundled_problem_solves_from_the_cli() {
         "bead_on_wire.json",
         "rod_pivot.json",
         "two_bar_pendulum.json",
+        "slider_crank.json",
     ] {
         let o = run(&["solve", &problems(name)], None);
         assert_eq!(o.code, 0, "{name}: {}", o.stderr);

@@ -499,3 +499,32 @@ fn batch_grading_of_a_fixture() {
     assert_eq!(s["quantities"]["R"]["invalid"], 1);
     assert!(s["draws"]["used"].as_u64().unwrap() >= 24);
 }
+
+#[test]
+fn the_exercise_can_be_a_section_of_the_problem_file() {
+    let text = std::fs::read_to_string(cart()).unwrap().replace(
+        r#""unknowns": ["R"]"#,
+        r#""unknowns": ["R"],
+  "exercise": { "quantities": [ { "name": "R", "points": 3, "tolerance": { "absolute": 1 } }, { "name": "V", "points": 2 } ], "draws": 30 }"#,
+    );
+    let dir = std::env::temp_dir().join(format!("virtwork-ex-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("cart.json");
+    std::fs::write(&file, text).unwrap();
+    let (code, out, err) = cli(&[
+        "check",
+        file.to_str().unwrap(),
+        "--answer",
+        "R = 86",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["answers"][0]["name"], "R");
+    assert_eq!(v["answers"][0]["verdict"], "correct"); // within ±1
+    assert_eq!(v["answers"][0]["max_score"], 3.0);
+    assert_eq!(v["answers"][1]["name"], "V");
+    assert_eq!(v["answers"][1]["feedback"], "no answer given");
+    assert_eq!(v["max_score"], 5.0);
+    assert_eq!(v["draws"]["used"], 30);
+}

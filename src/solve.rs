@@ -449,7 +449,14 @@ pub fn equilibrium(eq: &Equilibrium) -> Result<(Evaluation, SolverReport, Vec<St
     let (ev, report) = if eq.z_coords.is_empty() {
         solve_linear(eq, &mut warnings)?
     } else {
-        solve_newton(eq)?
+        let (ev, report) = solve_newton(eq)?;
+        if report.condition_number > NEAR_SINGULAR {
+            warnings.push(format!(
+                "the Jacobian of the generalized forces is nearly singular here (condition number {:.3e}): a nearly neutral equilibrium or a position near a singular one; the answer is sensitive to the loads",
+                report.condition_number
+            ));
+        }
+        (ev, report)
     };
     Ok((ev, report, warnings))
 }
@@ -905,8 +912,16 @@ fn solve_newton(eq: &Equilibrium) -> Result<(Evaluation, SolverReport), Error> {
     let rel = eq.relative(&ev);
     let iters = run.iters;
     let history = run.history.clone();
-    let jac = eq.z_jacobian(&ev)?;
-    let sv = jac.clone().svd(false, false).singular_values;
+    // equilibrate columns (unknowns in different units) before taking the condition number,
+    // so that it does not depend on the units of the file
+    let mut jac = eq.z_jacobian(&ev)?;
+    for mut col in jac.column_iter_mut() {
+        let m = col.amax();
+        if m > 0.0 {
+            col /= m;
+        }
+    }
+    let sv = jac.svd(false, false).singular_values;
     let smax = sv.iter().fold(0.0f64, |a, &b| a.max(b));
     let smin = sv.iter().fold(f64::INFINITY, |a, &b| a.min(b));
     let mut stop = match run.reason {

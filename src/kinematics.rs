@@ -600,7 +600,9 @@ impl<'a> Kinematics<'a> {
             let step = match step {
                 Some(s) if s.iter().all(|v| v.is_finite()) => s,
                 _ => {
-                    let svd = jm.svd(true, true);
+                    let Some(svd) = crate::scalar::svd(jm, true, true) else {
+                        return (p, false);
+                    };
                     let smax = svd.singular_values.iter().fold(0.0f64, |a, &b| a.max(b));
                     match svd.solve(&rhs, smax * 1e-12) {
                         Ok(s) => s,
@@ -1039,7 +1041,10 @@ fn square_null_vector(k: &Kinematics, p: &[f64], used: &[usize]) -> Option<Vec<f
             m[(i, j)] = v * w * k.col_scale(j, l);
         }
     }
-    let svd = m.svd(false, true);
+    // a Jacobian that is not finite here (a zero-length link) counts as singular
+    let Some(svd) = crate::scalar::svd(m, false, true) else {
+        return Some(vec![0.0; n]);
+    };
     let smax = svd.singular_values.iter().fold(0.0f64, |a, &b| a.max(b));
     let (i, smin) = smallest_singular(&svd.singular_values);
     if smin > RANK_TOL * smax && !smin.is_nan() {
@@ -1084,7 +1089,10 @@ fn count_error(
         // suggest a body angle or point coordinate that would add rank
         let base = k.scaled_jacobian(p, true);
         let rank = |m: &DMatrix<f64>| {
-            let s = m.clone().svd(false, false).singular_values;
+            let Some(svd) = crate::scalar::svd(m.clone(), false, false) else {
+                return 0;
+            };
+            let s = svd.singular_values;
             let smax = s.iter().fold(0.0f64, |a, &b| a.max(b));
             s.iter().filter(|&&v| v > RANK_TOL * smax).count()
         };
@@ -1119,9 +1127,11 @@ fn count_error(
         let n = base.ncols();
         let mut sq = DMatrix::zeros(n.max(base.nrows()), n);
         sq.view_mut((0, 0), (base.nrows(), n)).copy_from(&base);
-        let svd = sq.svd(false, true);
-        if let Some(vt) = &svd.v_t {
+        if let Some(vt) = crate::scalar::svd(sq, false, true).and_then(|svd| {
             let (i, _) = smallest_singular(&svd.singular_values);
+            svd.v_t.map(|vt| (i, vt))
+        }) {
+            let (i, vt) = vt;
             let l = k.inst.length_scale;
             let v: Vec<f64> = (0..n).map(|j| vt[(i, j)] * k.col_scale(j, l)).collect();
             e.message = format!(

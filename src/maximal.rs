@@ -134,10 +134,9 @@ impl<'e, 'a> MaximalSystem<'e, 'a> {
                 a[(i, c)] += g;
             }
         }
-        let sol = a
-            .svd(true, true)
-            .solve(&(-g0), 1e-12)
-            .unwrap_or_else(|_| DVector::zeros(n));
+        let sol = crate::scalar::svd(a, true, true)
+            .and_then(|svd| svd.solve(&(-g0), 1e-12).ok())
+            .unwrap_or_else(|| DVector::zeros(n));
         let mut x = DVector::zeros(self.len());
         x.rows_mut(0, self.dim).copy_from_slice(p);
         x.rows_mut(self.dim, n).copy_from(&sol);

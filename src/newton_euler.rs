@@ -393,7 +393,13 @@ pub fn cross_check(
         }
     }
     let b = DVector::from_iterator(neq, rhs.iter().enumerate().map(|(r, v)| v * row_w[r]));
-    let svd = m.clone().svd(true, true);
+    let Some(svd) = crate::scalar::svd(m.clone(), true, true) else {
+        return Err(Error::new(
+            crate::ErrorKind::Singular,
+            "",
+            "the free-body equations are not finite at this configuration (a zero-length link or spring?)",
+        ));
+    };
     let smax = svd.singular_values.iter().fold(0.0f64, |a, &b| a.max(b));
     let tol = RANK_TOL * smax.max(f64::MIN_POSITIVE);
     let x_scaled = svd.solve(&b, tol).unwrap_or_else(|_| DVector::zeros(nc));

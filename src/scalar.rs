@@ -8,6 +8,20 @@ pub trait Scalar: DualNum<f64> + Copy {}
 
 impl<T: DualNum<f64> + Copy> Scalar for T {}
 
+/// The SVD of a matrix, or `None` when an entry is not finite (nalgebra's SVD panics while
+/// sorting NaN singular values, and its iterations need not end on them).
+pub fn svd(
+    m: nalgebra::DMatrix<f64>,
+    u: bool,
+    v: bool,
+) -> Option<nalgebra::SVD<f64, nalgebra::Dyn, nalgebra::Dyn>> {
+    if m.iter().all(|x| x.is_finite()) {
+        Some(m.svd(u, v))
+    } else {
+        None
+    }
+}
+
 /// A dense square system in row-major order, solved by LU with partial pivoting on the real
 /// parts. Generic so that the same factorization differentiates through dual numbers.
 #[derive(Debug, Clone)]

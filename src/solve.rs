@@ -538,7 +538,13 @@ fn solve_linear(
             s[(j, i)] = a[(j, i)] * eq.weight(j) / l;
         }
     }
-    let svd = s.clone().svd(true, true);
+    let Some(svd) = crate::scalar::svd(s.clone(), true, true) else {
+        return Err(Error::new(
+            ErrorKind::Singular,
+            "unknowns",
+            "the virtual work of the unknowns is not finite at this configuration (a zero-length link, spring or tether?)",
+        ));
+    };
     let sv = &svd.singular_values;
     let smin = sv.iter().fold(f64::INFINITY, |x, &y| x.min(y));
     let smax = sv.iter().fold(0.0f64, |x, &y| x.max(y));
@@ -921,7 +927,9 @@ fn solve_newton(eq: &Equilibrium) -> Result<(Evaluation, SolverReport), Error> {
             col /= m;
         }
     }
-    let sv = jac.svd(false, false).singular_values;
+    let sv = crate::scalar::svd(jac, false, false)
+        .map(|svd| svd.singular_values)
+        .unwrap_or_else(|| DVector::from_element(1, 0.0)); // not finite: infinitely ill-conditioned
     let smax = sv.iter().fold(0.0f64, |a, &b| a.max(b));
     let smin = sv.iter().fold(f64::INFINITY, |a, &b| a.min(b));
     let mut stop = match run.reason {
@@ -1040,6 +1048,12 @@ fn stability(eq: &Equilibrium, ev: &Evaluation, scale: f64) -> Stability {
         }
     }
     let sym = (&kmat + kmat.transpose()) * 0.5;
+    if !sym.iter().all(|v| v.is_finite()) {
+        return Stability {
+            kind: "unknown".to_string(),
+            eigenvalues: vec![],
+        };
+    }
     let eig = sym.symmetric_eigen().eigenvalues;
     let mut e: Vec<f64> = eig.iter().copied().collect();
     e.sort_by(f64::total_cmp);

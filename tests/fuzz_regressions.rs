@@ -99,3 +99,47 @@ fn hostile_expressions_parse_or_fail_cleanly() {
         let _ = Expr::names_in(c);
     }
 }
+
+/// Crashing inputs found by `cargo fuzz run problem`, kept as files in tests/fixtures/fuzz/.
+#[test]
+fn fuzz_findings_stay_fixed() {
+    let dir = format!("{}/tests/fixtures/fuzz", env!("CARGO_MANIFEST_DIR"));
+    let mut n = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        let bytes = std::fs::read(&path).unwrap();
+        let Ok(text) = std::str::from_utf8(&bytes) else {
+            continue;
+        };
+        n += 1;
+        if let Ok(p) = Problem::from_json(text) {
+            match p.solve() {
+                Ok(s) => {
+                    for v in s.unknowns.values() {
+                        assert!(v.is_finite(), "{}: {v}", path.display());
+                    }
+                    let _ = serde_json::to_string(&s).unwrap();
+                }
+                Err(e) => assert!(!e.message.is_empty()),
+            }
+        }
+    }
+    assert!(n >= 1);
+}
+
+#[test]
+fn a_spring_of_zero_length_at_the_solution_does_not_crash() {
+    // found by fuzzing: a spring of rest length 0 anchored at (1, 0) reaches zero length when
+    // the cart is at x = 1; its direction and its derivative are undefined there, and nalgebra's
+    // SVD panicked on the NaN this put into the Jacobian
+    let text = std::fs::read_to_string(format!(
+        "{}/tests/fixtures/fuzz/zero_length_spring_nan_jacobian.json",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    let p = Problem::from_json(&text).unwrap();
+    match p.solve() {
+        Ok(s) => assert!(s.unknowns.values().all(|v| v.is_finite())),
+        Err(e) => assert!(!e.message.is_empty()),
+    }
+}

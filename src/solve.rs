@@ -240,22 +240,45 @@ impl<'a> Equilibrium<'a> {
         let n = self.k.coords.len();
         let nu = self.nu();
         let mut out = DMatrix::zeros(n, n + nu);
+        // One real factorization of J = [Φ_p; s_p] serves every direction: along a direction
+        // with ṗ = ∂p/∂(that direction), d(∂p/∂q_j) = −J⁻¹ (dJ/dt) ∂p/∂q_j, where dJ/dt comes
+        // from J evaluated at the dual point p + ε ṗ. The same derivatives as differentiating
+        // the whole position analysis, at O(dim²) per direction instead of O(dim³).
+        let dim = self.k.dim();
+        let lu = crate::scalar::DenseLu::new(dim, self.k.square_jacobian(&ev.p, &self.used), 1e-13)
+            .ok_or_else(singular_here)?;
+        let zero = vec![0.0; dim];
         for col in 0..n + nu {
-            let q: Vec<Dual64> =
-                ev.q.iter()
-                    .enumerate()
-                    .map(|(j, &v)| Dual64::new(v, if j == col { 1.0 } else { 0.0 }))
+            let pdot = if col < n { &ev.dpdq[col] } else { &zero };
+            let ps: Vec<Dual64> =
+                ev.p.iter()
+                    .zip(pdot)
+                    .map(|(&v, &d)| Dual64::new(v, d))
                     .collect();
             let u: Vec<Dual64> =
                 ev.u.iter()
                     .enumerate()
                     .map(|(i, &v)| Dual64::new(v, if n + i == col { 1.0 } else { 0.0 }))
                     .collect();
-            let ps = self
-                .k
-                .lift(&ev.p, &q, &self.used)
-                .ok_or_else(singular_here)?;
-            let dpdq = self.k.dp_dq(&ps, &self.used).ok_or_else(singular_here)?;
+            let dpdq: Vec<Vec<Dual64>> = if col < n {
+                let jd = self.k.square_jacobian(&ps, &self.used);
+                ev.dpdq
+                    .iter()
+                    .map(|c| {
+                        // (dJ/dt)·c, then −J⁻¹ of it
+                        let rhs: Vec<f64> = (0..dim)
+                            .map(|r| -(0..dim).map(|k| jd[r * dim + k].eps * c[k]).sum::<f64>())
+                            .collect();
+                        let d = lu.solve(&rhs);
+                        c.iter().zip(d).map(|(&v, e)| Dual64::new(v, e)).collect()
+                    })
+                    .collect()
+            } else {
+                ev.dpdq
+                    .iter()
+                    .map(|c| c.iter().map(|&v| Dual64::from(v)).collect())
+                    .collect()
+            };
             let table = virtual_work::term_table(&self.k, &self.terms, &ps, &u, &dpdq);
             for (j, qj) in virtual_work::generalized_forces(&table, n)
                 .iter()

@@ -1,6 +1,7 @@
 //! The `virtwork` binary as a user runs it: reports, JSON, overrides, standard input, exit
 //! codes, and a clear message for every kind of bad input.
 
+mod common;
 use std::io::Write;
 use std::process::{Command, Stdio};
 
@@ -67,15 +68,7 @@ fn bad(text: &str, fragments: &[&str]) {
 
 #[test]
 fn every_bundled_problem_solves_from_the_cli() {
-    for name in [
-        "hanging_bar.json",
-        "tethered_cart.json",
-        "cart_pendulum.json",
-        "bead_on_wire.json",
-        "rod_pivot.json",
-        "two_bar_pendulum.json",
-        "slider_crank.json",
-    ] {
+    for &name in common::BUNDLED {
         let o = run(&["solve", &problems(name)], None);
         assert_eq!(o.code, 0, "{name}: {}", o.stderr);
         for section in [

@@ -80,14 +80,7 @@ fn verify_certificate(name: &str, sol: &Value) {
 
 #[test]
 fn reported_reactions_and_loads_balance_every_body() {
-    for name in [
-        "hanging_bar.json",
-        "tethered_cart.json",
-        "cart_pendulum.json",
-        "bead_on_wire.json",
-        "rod_pivot.json",
-        "two_bar_pendulum.json",
-    ] {
+    for &name in common::BUNDLED {
         let sol = serde_json::to_value(problem(name).solve().unwrap()).unwrap();
         assert_eq!(sol["cross_check"]["agrees"], Value::Bool(true), "{name}");
         verify_certificate(name, &sol);

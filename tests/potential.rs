@@ -9,14 +9,7 @@ use virtwork::solve::Equilibrium;
 
 #[test]
 fn forces_equal_minus_gradient_of_potential() {
-    for name in [
-        "hanging_bar.json",
-        "tethered_cart.json",
-        "cart_pendulum.json",
-        "bead_on_wire.json",
-        "rod_pivot.json",
-        "two_bar_pendulum.json",
-    ] {
+    for &name in common::BUNDLED {
         let p = problem(name);
         let model = p.model();
         let mut rng = Rng::new(42);

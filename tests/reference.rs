@@ -195,6 +195,10 @@ fn every_bundled_problem_solves_and_cross_checks() {
             continue;
         }
         let name = path.file_name().unwrap().to_str().unwrap().to_string();
+        assert!(
+            common::BUNDLED.contains(&name.as_str()),
+            "{name} is missing from tests/common BUNDLED"
+        );
         let s = problem(&name)
             .solve()
             .unwrap_or_else(|e| panic!("{name}: {e}"));

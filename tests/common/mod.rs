@@ -4,6 +4,18 @@
 use virtwork::sample::{draw, Rng};
 use virtwork::{Problem, Solution};
 
+/// The bundled problem files (every one in problems/; `every_bundled_problem_solves_and_cross_checks`
+/// in tests/reference.rs checks that none is missing from this list).
+pub const BUNDLED: &[&str] = &[
+    "hanging_bar.json",
+    "tethered_cart.json",
+    "cart_pendulum.json",
+    "bead_on_wire.json",
+    "rod_pivot.json",
+    "two_bar_pendulum.json",
+    "slider_crank.json",
+];
+
 /// Loads a bundled problem file.
 pub fn problem(name: &str) -> Problem {
     let path = format!("{}/problems/{name}", env!("CARGO_MANIFEST_DIR"));

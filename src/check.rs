@@ -399,7 +399,6 @@ impl Checker {
     }
 
     fn parse(&self, text: &str, step: bool) -> Result<Expr, String> {
-        let np = self.n_params();
         match Expr::parse(text, &|n| self.slot_of(n, step)) {
             Ok(e) => Ok(e),
             Err(e) => {
@@ -423,7 +422,6 @@ impl Checker {
                         )
                     });
                 }
-                let _ = np;
                 Err(format!("the answer does not parse: {e}"))
             }
         }

@@ -402,7 +402,6 @@ impl<'a> Kinematics<'a> {
         loop {
             let mut progress = false;
             for (j, jn) in inst.joints.iter().enumerate() {
-                let _ = j;
                 match *jn {
                     JointNum::Pivot(pt, at) => {
                         if let Some(b) = model.points[pt.0].body {
@@ -416,14 +415,13 @@ impl<'a> Kinematics<'a> {
                     JointNum::Pin(a, c) => {
                         let (ba, bc) = (model.points[a.0].body, model.points[c.0].body);
                         if let (Some(ba), Some(bc)) = (ba, bc) {
-                            let (from, to, fp, tp) = if placed[ba.0] && !placed[bc.0] {
-                                (ba, bc, a, c)
+                            let (to, fp, tp) = if placed[ba.0] && !placed[bc.0] {
+                                (bc, a, c)
                             } else if placed[bc.0] && !placed[ba.0] {
-                                (bc, ba, c, a)
+                                (ba, c, a)
                             } else {
                                 continue;
                             };
-                            let _ = from;
                             let at = self.pos(fp, &p);
                             place(&mut p, to, angle[to.0].unwrap_or(0.0), tp, at);
                             placed[to.0] = true;
@@ -906,7 +904,7 @@ pub fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<Assembl
     // more coordinates than degrees of freedom cannot all be met: say that, not that the
     // loop stays open (the rank of Φ_p does not depend on the coordinates)
     if nc > dof {
-        return Err(count_error(k, &p, &used, dof, nc, grubler));
+        return Err(count_error(k, &p, dof, nc, grubler));
     }
     if !ok {
         let (worst, row) = k.residual(&p, q);
@@ -976,7 +974,7 @@ pub fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<Assembl
         return Err(e);
     }
     if nc != dof {
-        return Err(count_error(k, &p, &used, dof, nc, grubler));
+        return Err(count_error(k, &p, dof, nc, grubler));
     }
     if let Some(v) = square_null_vector(k, &p, &used) {
         let motion = k.describe_motion(&v, &p);
@@ -1055,14 +1053,7 @@ fn square_null_vector(k: &Kinematics, p: &[f64], used: &[usize]) -> Option<Vec<f
     Some((0..n).map(|j| vt[(i, j)] * k.col_scale(j, l)).collect())
 }
 
-fn count_error(
-    k: &Kinematics,
-    p: &[f64],
-    used: &[usize],
-    dof: usize,
-    nc: usize,
-    grubler: i64,
-) -> Error {
+fn count_error(k: &Kinematics, p: &[f64], dof: usize, nc: usize, grubler: i64) -> Error {
     let model = k.model;
     let names = crate::error::quoted_list(model.coords.iter().map(|c| c.name.as_str()));
     let plural = crate::error::plural;
@@ -1168,7 +1159,6 @@ fn count_error(
         ));
         e
     };
-    let _ = used;
     if grubler != dof as i64 {
         e = e.hint(format!(
             "the Grübler count gives {grubler}; the constraints are redundant here, so the rank of the constraint Jacobian decides"

@@ -492,7 +492,6 @@ fn solve_linear(
     let n = eq.k.coords.len();
     let nu = eq.nu();
     // Q0: the known terms; A: each unknown's unit term
-    let ones = vec![1.0; nu];
     let z_ones: Vec<f64> = {
         let mut z = eq.z0();
         for &(zi, _) in &eq.z_mags {
@@ -501,7 +500,6 @@ fn solve_linear(
         z
     };
     let ev1 = eq.evaluate(&z_ones)?;
-    let _ = ones;
     let mut q0 = vec![0.0; n];
     let mut a = DMatrix::zeros(n, nu);
     for (t, term) in eq.terms.iter().enumerate() {

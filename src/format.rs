@@ -514,6 +514,10 @@ pub struct Settings {
     /// Relative tolerance of the Newton–Euler cross-check (default 1e-8).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cross_check_tolerance: Option<f64>,
+    /// Joints whose reaction the report shows found by virtual work (a released constraint)
+    /// beside the Newton–Euler value, as `--reaction` does.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub reactions: Vec<String>,
 }
 
 /// The JSON Schema of problem files, pretty-printed.

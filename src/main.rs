@@ -171,11 +171,28 @@ fn run(cli: Cli) -> Result<u8, Error> {
                 let (name, v) = parse_set(s)?;
                 problem.set_parameter(&name, v)?;
             }
-            for r in &reaction {
+            let n_cli = reaction.len();
+            let mut reaction = reaction;
+            let from_file = problem
+                .file()
+                .settings
+                .as_ref()
+                .map(|s| s.reactions.clone())
+                .unwrap_or_default();
+            for r in from_file {
+                if !reaction.contains(&r) {
+                    reaction.push(r);
+                }
+            }
+            for (i, r) in reaction.iter().enumerate() {
                 if !problem.model().joints.iter().any(|j| &j.name == r) {
                     return Err(Error::new(
                         ErrorKind::Invalid,
-                        "--reaction",
+                        if i < n_cli {
+                            "--reaction".to_string()
+                        } else {
+                            format!("settings.reactions[{}]", i - n_cli)
+                        },
                         format!("unknown joint \"{r}\""),
                     )
                     .hint(format!(

@@ -209,6 +209,28 @@ fn reaction_by_released_constraint() {
 }
 
 #[test]
+fn reactions_to_report_may_be_named_in_the_file() {
+    let bar = read("hanging_bar.json").replace(
+        r#""unknowns": ["R"]"#,
+        r#""unknowns": ["R"], "settings": { "reactions": ["O"] }"#,
+    );
+    let o = run(&["solve", "-"], Some(&bar));
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    assert!(
+        o.stdout.contains("y: virtual work -300, Newton–Euler -300"),
+        "{}",
+        o.stdout
+    );
+    let bad = read("hanging_bar.json").replace(
+        r#""unknowns": ["R"]"#,
+        r#""unknowns": ["R"], "settings": { "reactions": ["P"] }"#,
+    );
+    let o = run(&["solve", "-"], Some(&bad));
+    assert_eq!(o.code, 2);
+    assert!(o.stderr.contains("unknown joint \"P\""), "{}", o.stderr);
+}
+
+#[test]
 fn toggle_position_is_refused_not_answered_with_a_huge_number() {
     let o = run(
         &["solve", &problems("tethered_cart.json"), "--set", "theta=0"],

@@ -1379,12 +1379,14 @@ fn truth(model: &Model, params: &[f64], is_base: bool) -> Result<Truth, Error> {
             });
         }
     }
-    let variants = if model.magnitude_loads.is_empty()
-        || model.unknowns.len() != model.magnitude_loads.len()
+    let variants = if !model.magnitude_loads.is_empty()
+        && model.unknowns.len() == model.magnitude_loads.len()
     {
-        Vec::new()
-    } else {
         wrong_variants(model, &eq, &ev)
+    } else if !model.unknowns.is_empty() {
+        wrong_variants_nonlinear(model, &eq, &ev)
+    } else {
+        Vec::new()
     };
     Ok(Truth {
         params: params.to_vec(),
@@ -1491,6 +1493,138 @@ fn wrong_variants(
         })
         .collect();
     out.retain(|(_, u)| u.iter().zip(&right).any(|(a, b)| !close(*a, *b, 1e-6, 0.0)));
+    out
+}
+
+/// The same library of wrong answers where coordinates are unknown: each modified equilibrium
+/// Q(z) + δ(z) = 0 (one known term's sign flipped, one dropped, sin and cos swapped in one
+/// virtual displacement) is solved by Newton's method from the right answer, with a
+/// finite-difference Jacobian (a few unknowns, a few variants per draw). Variants that do not
+/// converge nearby are left out.
+fn wrong_variants_nonlinear(
+    model: &Model,
+    eq: &Equilibrium,
+    ev: &crate::solve::Evaluation,
+) -> Vec<(String, Vec<f64>)> {
+    #[derive(Clone, Copy)]
+    enum Change {
+        Flip,
+        Drop,
+        Swap,
+    }
+    let n = eq.k.coords.len();
+    let l = eq.k.inst.length_scale;
+    // z: the unknowns in Model::unknowns order
+    let to_qu = |z: &[f64]| -> (Vec<f64>, Vec<f64>) {
+        let (mut q, mut u) = (ev.q.clone(), ev.u.clone());
+        for ((_, t), v) in model.unknowns.iter().zip(z) {
+            match *t {
+                UnknownTarget::Coordinate(c) => q[c] = *v,
+                UnknownTarget::Load(li) => u[model.loads[li].unknown.unwrap_or(0)] = *v,
+            }
+        }
+        (q, u)
+    };
+    let residual = |z: &[f64], t: usize, change: Change| -> Option<Vec<f64>> {
+        let (q, u) = to_qu(z);
+        let e = eq.evaluate_at(&q, &u).ok()?;
+        let row = &e.table[t];
+        let delta: Vec<f64> = match change {
+            Change::Flip => row.iter().map(|v| -2.0 * v).collect(),
+            Change::Drop => row.iter().map(|v| -v).collect(),
+            Change::Swap => {
+                let (pt, f) = term_point_force(eq, &eq.terms[t], &e.p, &e.u)?;
+                e.dpdq
+                    .iter()
+                    .zip(row)
+                    .map(|(col, v)| {
+                        let w = virtual_work::point_velocity(&eq.k, pt, &e.p, col);
+                        f[0] * (-w[1]) + f[1] * (-w[0]) - v
+                    })
+                    .collect()
+            }
+        };
+        Some(
+            e.forces
+                .iter()
+                .zip(delta)
+                .enumerate()
+                .map(|(j, (a, b))| (a + b) * eq.weight(j))
+                .collect(),
+        )
+    };
+    let z0: Vec<f64> = model
+        .unknowns
+        .iter()
+        .map(|(_, t)| match *t {
+            UnknownTarget::Coordinate(c) => ev.q[c],
+            UnknownTarget::Load(li) => ev.u[model.loads[li].unknown.unwrap_or(0)],
+        })
+        .collect();
+    let scale = eq.scale(ev).max(f64::MIN_POSITIVE);
+    let mut out = Vec::new();
+    for (t, term) in eq.terms.iter().enumerate() {
+        let known = model.loads[term.load].unknown.is_none();
+        let mut changes = Vec::new();
+        if known {
+            changes.push((
+                Change::Flip,
+                format!("the virtual work of {} has the wrong sign", term.label),
+            ));
+            changes.push((
+                Change::Drop,
+                format!("you leave out the work of {}", term.label),
+            ));
+        }
+        if term_point_force(eq, term, &ev.p, &ev.u).is_some() {
+            changes.push((Change::Swap, format!("sin and cos are swapped in the virtual displacement of the point where {} acts", term.label)));
+        }
+        'variant: for (change, sentence) in changes {
+            let mut z = z0.clone();
+            for _ in 0..30 {
+                let Some(r) = residual(&z, t, change) else {
+                    continue 'variant;
+                };
+                if r.iter().fold(0.0f64, |a, v| a.max(v.abs())) <= 1e-11 * scale {
+                    out.push((sentence, z));
+                    continue 'variant;
+                }
+                // finite-difference Jacobian in z
+                let mut jac = nalgebra::DMatrix::zeros(n, z.len());
+                for (c, (_, tgt)) in model.unknowns.iter().enumerate() {
+                    let h = 1e-7
+                        * match *tgt {
+                            UnknownTarget::Coordinate(ci) if !model.coords[ci].is_angle() => l,
+                            UnknownTarget::Coordinate(_) => 1.0,
+                            UnknownTarget::Load(_) => z[c].abs().max(1.0),
+                        };
+                    let mut zp = z.clone();
+                    zp[c] += h;
+                    let Some(rp) = residual(&zp, t, change) else {
+                        continue 'variant;
+                    };
+                    for j in 0..n {
+                        jac[(j, c)] = (rp[j] - r[j]) / h;
+                    }
+                }
+                let rhs = nalgebra::DVector::from_iterator(n, r.iter().map(|v| -v));
+                let Some(step) = jac.lu().solve(&rhs) else {
+                    continue 'variant;
+                };
+                // stay near the right answer: a wrong answer a student writes is a small change
+                let big = step
+                    .iter()
+                    .any(|s| !s.is_finite() || s.abs() > 2.0 * l.max(1.0));
+                if big {
+                    continue 'variant;
+                }
+                for (zi, s) in z.iter_mut().zip(step.iter()) {
+                    *zi += s;
+                }
+            }
+        }
+    }
+    out.retain(|(_, u)| u.iter().zip(&z0).any(|(a, b)| !close(*a, *b, 1e-6, 0.0)));
     out
 }
 

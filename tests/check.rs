@@ -192,6 +192,16 @@ fn each_kind_of_mistake_is_found_and_named() {
     );
     wrong(&c, "R", "-7.806", "degrees taken as radians");
     wrong(&c, "R", "173.2", "twice the correct value");
+    // (a) also where a coordinate is the unknown: the modified equilibrium solved again
+    let c = checker("rod_pivot.json");
+    wrong(&c, "theta", "pi/2", "you leave out the work of W");
+    let c = checker("two_bar_pendulum.json");
+    wrong(
+        &c,
+        "theta1",
+        "atan(2*P/W)",
+        "the virtual work of W1 has the wrong sign",
+    );
     // (c) scaling with the parameters
     let c = checker("hanging_bar.json");
     wrong(

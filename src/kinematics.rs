@@ -19,7 +19,7 @@ pub const ASSEMBLY_TOL: f64 = 1e-13;
 /// One scalar equation in p: a constraint row or a coordinate.
 #[derive(Debug, Clone)]
 pub enum Row {
-    /// r_a[axis] − r_b[axis] (r_b constant when `b` is a ground point).
+    /// `r_a[axis] − r_b[axis]` (r_b constant when `b` is a ground point).
     Axis {
         /// First point.
         a: PointId,

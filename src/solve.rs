@@ -187,7 +187,9 @@ impl<'a> Equilibrium<'a> {
         let (q, u) = self.split(z);
         let p = {
             let start = self.p_cache.borrow().clone();
-            let (p, ok) = self.k.assemble(&q, &start, 100);
+            // from a warm start Newton closes the loops in a few iterations; a trial point that
+            // needs more than 30 is a step too far, and the line search shortens it
+            let (p, ok) = self.k.assemble(&q, &start, 30);
             if !ok {
                 return Err(Error::new(
                     ErrorKind::Assembly,
@@ -240,13 +242,30 @@ impl<'a> Equilibrium<'a> {
         let n = self.k.coords.len();
         let nu = self.nu();
         let mut out = DMatrix::zeros(n, n + nu);
-        // One real factorization of J = [Φ_p; s_p] serves every direction: along a direction
-        // with ṗ = ∂p/∂(that direction), d(∂p/∂q_j) = −J⁻¹ (dJ/dt) ∂p/∂q_j, where dJ/dt comes
-        // from J evaluated at the dual point p + ε ṗ. The same derivatives as differentiating
-        // the whole position analysis, at O(dim²) per direction instead of O(dim³).
+        // Q_j = G·(∂p/∂q_j) with G = Σ f·∂r/∂p. Along a direction with ṗ (= ∂p/∂q_c, or 0 for a
+        // magnitude), dQ_j = Ġ·∂p/∂q_j + G·d(∂p/∂q_j), and d(∂p/∂q_j) = −J⁻¹ J̇ ∂p/∂q_j, so
+        // G·d(∂p/∂q_j) = −(J⁻ᵀG)·J̇ ∂p/∂q_j. One adjoint solve μ = J⁻ᵀG serves every direction,
+        // and J̇, Ġ come from dual numbers at p + ε ṗ: O(dim²) per direction, no solves.
         let dim = self.k.dim();
-        let lu = crate::scalar::DenseLu::new(dim, self.k.square_jacobian(&ev.p, &self.used), 1e-13)
-            .ok_or_else(singular_here)?;
+        let jac = self.k.square_jacobian(&ev.p, &self.used);
+        let mut jt = vec![0.0; dim * dim];
+        for r in 0..dim {
+            for c in 0..dim {
+                jt[c * dim + r] = jac[r * dim + c];
+            }
+        }
+        let lu_t = crate::scalar::DenseLu::new(dim, jt, 1e-13).ok_or_else(singular_here)?;
+        let mut g = vec![0.0; dim];
+        for t in &self.terms {
+            for (a, b) in g
+                .iter_mut()
+                .zip(virtual_work::term_force(&self.k, t, &ev.p, &ev.u))
+            {
+                *a += b;
+            }
+        }
+        // the homotopy's offset is constant: it does not change the derivatives
+        let mu = lu_t.solve(&g);
         let zero = vec![0.0; dim];
         for col in 0..n + nu {
             let pdot = if col < n { &ev.dpdq[col] } else { &zero };
@@ -260,31 +279,29 @@ impl<'a> Equilibrium<'a> {
                     .enumerate()
                     .map(|(i, &v)| Dual64::new(v, if n + i == col { 1.0 } else { 0.0 }))
                     .collect();
-            let dpdq: Vec<Vec<Dual64>> = if col < n {
+            // Ġ
+            let mut gdot = vec![0.0; dim];
+            for t in &self.terms {
+                for (a, b) in gdot
+                    .iter_mut()
+                    .zip(virtual_work::term_force(&self.k, t, &ps, &u))
+                {
+                    *a += b.eps;
+                }
+            }
+            // − μᵀ J̇ (only where p moves)
+            if col < n {
                 let jd = self.k.square_jacobian(&ps, &self.used);
-                ev.dpdq
-                    .iter()
-                    .map(|c| {
-                        // (dJ/dt)·c, then −J⁻¹ of it
-                        let rhs: Vec<f64> = (0..dim)
-                            .map(|r| -(0..dim).map(|k| jd[r * dim + k].eps * c[k]).sum::<f64>())
-                            .collect();
-                        let d = lu.solve(&rhs);
-                        c.iter().zip(d).map(|(&v, e)| Dual64::new(v, e)).collect()
-                    })
-                    .collect()
-            } else {
-                ev.dpdq
-                    .iter()
-                    .map(|c| c.iter().map(|&v| Dual64::from(v)).collect())
-                    .collect()
-            };
-            let table = virtual_work::term_table(&self.k, &self.terms, &ps, &u, &dpdq);
-            for (j, qj) in virtual_work::generalized_forces(&table, n)
-                .iter()
-                .enumerate()
-            {
-                out[(j, col)] = qj.eps;
+                for (r, m) in mu.iter().enumerate() {
+                    if *m != 0.0 {
+                        for (k, gd) in gdot.iter_mut().enumerate() {
+                            *gd -= m * jd[r * dim + k].eps;
+                        }
+                    }
+                }
+            }
+            for (j, c) in ev.dpdq.iter().enumerate() {
+                out[(j, col)] = gdot.iter().zip(c).map(|(a, b)| a * b).sum();
             }
         }
         Ok(out)

@@ -574,6 +574,9 @@ impl<'a> Kinematics<'a> {
         let norm = |v: &[f64]| v.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
         let mut f = resid(&p);
         let mut fnorm = norm(&f);
+        // a square system keeps its LU while it converges fast (a chord step), and refactors
+        // when it slows down or a stale step is refused
+        let mut lu: Option<nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>> = None;
         for _ in 0..max_iter {
             if !(fnorm.is_finite()) {
                 return (p, false);
@@ -581,32 +584,40 @@ impl<'a> Kinematics<'a> {
             if fnorm <= ASSEMBLY_TOL {
                 return (p, true);
             }
-            let mut jm = DMatrix::zeros(m, n);
-            for (i, r) in rows.iter().enumerate() {
-                let g = self.row_grad(r, &p);
-                let w = self.weight(r);
-                for (j, v) in g.iter().enumerate() {
-                    jm[(i, j)] = v * w;
-                }
-            }
             let rhs = nalgebra::DVector::from_iterator(m, f.iter().map(|v| -v));
-            let step = if m == n {
-                jm.clone().lu().solve(&rhs)
-            } else {
-                None
-            };
-            let step = match step {
-                Some(s) if s.iter().all(|v| v.is_finite()) => s,
-                _ => {
-                    let Some(svd) = crate::scalar::svd(jm, true, true) else {
-                        return (p, false);
-                    };
-                    let smax = svd.singular_values.iter().fold(0.0f64, |a, &b| a.max(b));
-                    match svd.solve(&rhs, smax * 1e-12) {
-                        Ok(s) => s,
-                        Err(_) => return (p, false),
+            let fresh = lu.is_none();
+            let mut step = lu.as_ref().and_then(|lu| lu.solve(&rhs));
+            if step.is_none() {
+                let mut jm = DMatrix::zeros(m, n);
+                for (i, r) in rows.iter().enumerate() {
+                    let g = self.row_grad(r, &p);
+                    let w = self.weight(r);
+                    for (j, v) in g.iter().enumerate() {
+                        jm[(i, j)] = v * w;
                     }
                 }
+                if m == n {
+                    let f = jm.clone().lu();
+                    step = f.solve(&rhs);
+                    lu = Some(f);
+                }
+                step = match step {
+                    Some(s) if s.iter().all(|v| v.is_finite()) => Some(s),
+                    _ => {
+                        lu = None;
+                        let Some(svd) = crate::scalar::svd(jm, true, true) else {
+                            return (p, false);
+                        };
+                        let smax = svd.singular_values.iter().fold(0.0f64, |a, &b| a.max(b));
+                        match svd.solve(&rhs, smax * 1e-12) {
+                            Ok(s) => Some(s),
+                            Err(_) => return (p, false),
+                        }
+                    }
+                };
+            }
+            let Some(step) = step else {
+                return (p, false);
             };
             // cap the step: at most 0.5 rad of rotation, 0.5 L of travel
             let mut cap: f64 = 1.0;
@@ -627,6 +638,9 @@ impl<'a> Kinematics<'a> {
                 let ft = resid(&trial);
                 let nt = norm(&ft);
                 if nt < fnorm || nt <= ASSEMBLY_TOL {
+                    if nt > 0.25 * fnorm {
+                        lu = None; // slow: take a fresh Jacobian next time
+                    }
                     p = trial;
                     f = ft;
                     fnorm = nt;
@@ -634,8 +648,15 @@ impl<'a> Kinematics<'a> {
                     break;
                 }
                 t *= 0.5;
+                if !fresh {
+                    break; // a stale Jacobian's step: refactor rather than backtrack
+                }
             }
             if !accepted {
+                if !fresh {
+                    lu = None;
+                    continue;
+                }
                 return (p, fnorm <= ASSEMBLY_TOL * 100.0);
             }
         }
@@ -876,11 +897,12 @@ pub struct Assembly {
 /// [`ErrorKind::Assembly`] when the loops cannot be closed, [`ErrorKind::Singular`] when the
 /// coordinates do not parametrize the mechanism at this configuration.
 pub fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<Assembly, Error> {
-    let (mut p, mut ok) = k.assemble(q, p0, 200);
-    let mut q = q.to_vec();
     // the unknown coordinates' values are only guesses: where they do not let the loops close,
     // close them with the known coordinates alone and start from the configuration found
     let free: Vec<bool> = k.model.coords.iter().map(|c| c.unknown).collect();
+    let first_try = if free.iter().any(|&f| f) { 40 } else { 200 };
+    let (mut p, mut ok) = k.assemble(q, p0, first_try);
+    let mut q = q.to_vec();
     if !ok && free.iter().any(|&f| f) {
         let (p2, ok2) = k.assemble_masked(&q, p0, 200, &free);
         if ok2 {

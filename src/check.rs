@@ -1369,14 +1369,17 @@ fn truth(model: &Model, params: &[f64], is_base: bool) -> Result<Truth, Error> {
                     }
                 })
                 .collect();
-        if let Ok(e) = eq.evaluate_at(&q, &u) {
-            samples.push(Sample {
+        match eq.evaluate_at(&q, &u) {
+            Ok(e) => samples.push(Sample {
                 u_only,
                 q,
                 u,
                 forces: e.forces,
                 scales: e.scales,
-            });
+            }),
+            // the first sample is the equilibrium itself: the steps are judged against it
+            Err(e) if k == 0 => return Err(e),
+            Err(_) => {}
         }
     }
     let variants = if !model.magnitude_loads.is_empty()

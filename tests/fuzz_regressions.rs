@@ -143,3 +143,61 @@ fn a_spring_of_zero_length_at_the_solution_does_not_crash() {
         Err(e) => assert!(!e.message.is_empty()),
     }
 }
+
+#[test]
+fn hostile_answers_get_a_verdict_not_a_panic() {
+    use indexmap::IndexMap;
+    use virtwork::check::Checker;
+    let text = std::fs::read_to_string(format!(
+        "{}/problems/two_bar_pendulum.json",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    let p = Problem::from_json(&text).unwrap();
+    let c = Checker::new(p.model(), &p.parameter_values().unwrap(), None).unwrap();
+    let names = [
+        "theta1",
+        "theta2",
+        "Q_theta1",
+        "V",
+        "equilibrium_theta2",
+        "dx_P/dtheta1",
+        "dy_bar2.end/dtheta2",
+        "dx_/d",
+        "Q_",
+        "equilibrium",
+        "",
+        "=",
+    ];
+    let answers = [
+        "",
+        "=",
+        "==",
+        "(",
+        ")",
+        "1e999",
+        "-0",
+        "0/0",
+        "theta1",
+        "W/0",
+        "((((",
+        "sqrt(-W)",
+        "W^W^W^W^W",
+        "1 = 1",
+        "x = = y",
+        "\u{0}",
+        "atan2(0,0)",
+        "exp(1e9)",
+    ];
+    for n in names {
+        for a in answers {
+            let mut m = IndexMap::new();
+            m.insert(n.to_string(), a.to_string());
+            let r = c.check(&m);
+            for x in &r.answers {
+                assert!(!x.feedback.is_empty(), "{n} = {a}");
+                assert!(x.score.is_finite());
+            }
+        }
+    }
+}

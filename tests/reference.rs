@@ -365,3 +365,33 @@ fn hanging_chain_from_a_rough_guess() {
         );
     }
 }
+
+#[test]
+fn mixed_unknowns_a_coordinate_and_a_load_magnitude() {
+    // the cart-pendulum with the cart held at x = F0/k and F0 unknown: Newton on (θ, F0) together
+    let text = std::fs::read_to_string(format!(
+        "{}/problems/cart_pendulum.json",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["loads"][3] = serde_json::json!({ "name": "F", "type": "force", "point": "pendulum.end", "direction": [1, 0] });
+    v["coordinates"][0] =
+        serde_json::json!({ "name": "x", "type": "x", "point": "cart", "value": "F0/k" });
+    v["unknowns"] = serde_json::json!(["theta", "F"]);
+    let p = virtwork::Problem::from_json(&v.to_string()).unwrap();
+    for params in common::parameter_sets(&p, 25, 99) {
+        let s = p.solve_at(&params).unwrap();
+        let get = |n: &str| params[p.model().param_index(n).unwrap()];
+        let (m, g, l, kt, f0) = (get("m"), get("g"), get("l"), get("k_t"), get("F0"));
+        assert_eq!(s.solver.method, "newton");
+        close("F", s.unknowns["F"], f0, ITERATED);
+        close(
+            "theta",
+            s.unknowns["theta"],
+            pendulum_theta(m, g, l, kt, f0),
+            ITERATED,
+        );
+        assert!(s.cross_check.agrees);
+    }
+}

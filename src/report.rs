@@ -50,10 +50,17 @@ pub fn text(sol: &Solution, angle_coords: &[String], reaction: Option<&str>) -> 
         let _ = writeln!(o, "{}", "=".repeat(t.chars().count()));
     }
     if !sol.parameters.is_empty() {
+        // a parameter that gives an angle coordinate its value is shown in degrees too
         let ps: Vec<String> = sol
             .parameters
             .iter()
-            .map(|(k, v)| format!("{k} = {}", fmt_num(*v)))
+            .map(|(k, v)| {
+                if angle_coords.iter().any(|a| a == k) {
+                    format!("{k} = {} ({}°)", fmt_num(*v), fmt_num(v.to_degrees()))
+                } else {
+                    format!("{k} = {}", fmt_num(*v))
+                }
+            })
             .collect();
         let _ = writeln!(o, "parameters: {}", ps.join(", "));
     }

@@ -1249,14 +1249,9 @@ fn resolve_point(model: &Model, p: &str) -> Result<PointId, String> {
         }
     }
     if let Some(j) = model.joints.iter().find(|j| j.name == p) {
-        use crate::model::JointKind;
-        let pt = match &j.kind {
-            JointKind::Pivot { point, .. }
-            | JointKind::Slider { point, .. }
-            | JointKind::Curve { point, .. } => *point,
-            JointKind::Pin { a, .. } | JointKind::Link { a, .. } => *a,
-        };
-        return Ok(pt);
+        if let Some(pt) = j.kind.points().first() {
+            return Ok(*pt);
+        }
     }
     let full: Vec<usize> = model
         .points
@@ -1292,19 +1287,11 @@ fn resolve_point(model: &Model, p: &str) -> Result<PointId, String> {
 /// A short name for a point: a joint's name if a joint sits at it, else `body.point`.
 fn point_name(model: &Model, pt: PointId) -> String {
     use crate::model::JointKind;
-    for j in &model.joints {
-        let at = match &j.kind {
-            JointKind::Pin { a, b } => *a == pt || *b == pt,
-            JointKind::Pivot { point, .. }
-            | JointKind::Slider { point, .. }
-            | JointKind::Curve { point, .. } => *point == pt,
-            JointKind::Link { a, b, .. } => *a == pt || *b == pt,
-        };
-        if at && !matches!(j.kind, JointKind::Slider { .. }) {
-            return j.name.clone();
-        }
-    }
-    model.points[pt.0].label.clone()
+    model
+        .joints
+        .iter()
+        .find(|j| !matches!(j.kind, JointKind::Slider { .. }) && j.kind.points().contains(&pt))
+        .map_or_else(|| model.points[pt.0].label.clone(), |j| j.name.clone())
 }
 
 /// Solves one draw and records everything the checks need.
@@ -1319,14 +1306,7 @@ fn truth(model: &Model, params: &[f64], is_base: bool) -> Result<Truth, Error> {
             "near a singular position",
         ));
     }
-    let unknowns: Vec<f64> = model
-        .unknowns
-        .iter()
-        .map(|(_, t)| match *t {
-            UnknownTarget::Coordinate(c) => ev.q[c],
-            UnknownTarget::Load(l) => ev.u[model.loads[l].unknown.unwrap_or(0)],
-        })
-        .collect();
+    let unknowns = ev.unknown_values(model);
     let velocity: Vec<Vec<[f64; 2]>> = (0..model.points.len())
         .map(|i| {
             ev.dpdq
@@ -1487,14 +1467,7 @@ fn wrong_variants(
         }
     }
     // keep only variants that differ from the right answer
-    let right: Vec<f64> = model
-        .unknowns
-        .iter()
-        .map(|(_, t)| match *t {
-            UnknownTarget::Load(l) => ev.u[model.loads[l].unknown.unwrap_or(0)],
-            UnknownTarget::Coordinate(c) => ev.q[c],
-        })
-        .collect();
+    let right = ev.unknown_values(model);
     out.retain(|(_, u)| u.iter().zip(&right).any(|(a, b)| !close(*a, *b, 1e-6, 0.0)));
     out
 }
@@ -1556,14 +1529,7 @@ fn wrong_variants_nonlinear(
                 .collect(),
         )
     };
-    let z0: Vec<f64> = model
-        .unknowns
-        .iter()
-        .map(|(_, t)| match *t {
-            UnknownTarget::Coordinate(c) => ev.q[c],
-            UnknownTarget::Load(li) => ev.u[model.loads[li].unknown.unwrap_or(0)],
-        })
-        .collect();
+    let z0 = ev.unknown_values(model);
     let scale = eq.scale(ev).max(f64::MIN_POSITIVE);
     let mut out = Vec::new();
     for (t, term) in eq.terms.iter().enumerate() {
@@ -1667,8 +1633,11 @@ fn truth_exponents(model: &Model, params: &[f64], unknowns: &[f64]) -> Vec<Vec<f
         let at = |f: f64| -> Option<Vec<f64>> {
             let mut p = params.to_vec();
             p[k] *= f;
-            // parameters computed from this one follow it
-            truth(model, &p, true).ok().map(|t| t.unknowns)
+            // only the answers are needed here, not the samples and variants of a draw
+            let inst = model.instantiate(&p).ok()?;
+            let eq = Equilibrium::new(model, &inst).ok()?;
+            let (ev, _, _) = equilibrium(&eq).ok()?;
+            Some(ev.unknown_values(model))
         };
         let (Some(up), Some(down)) = (at(1.0 + h), at(1.0 - h)) else {
             continue;

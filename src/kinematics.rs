@@ -753,12 +753,8 @@ impl<'a> Kinematics<'a> {
     fn site_name(&self, pt: PointId) -> Option<String> {
         use crate::model::JointKind;
         self.model.joints.iter().find_map(|j| {
-            let at = match &j.kind {
-                JointKind::Pivot { point, .. } => *point == pt,
-                JointKind::Pin { a, b } => *a == pt || *b == pt,
-                _ => false,
-            };
-            at.then(|| j.name.clone())
+            let hinge = matches!(j.kind, JointKind::Pivot { .. } | JointKind::Pin { .. });
+            (hinge && j.kind.points().contains(&pt)).then(|| j.name.clone())
         })
     }
 
@@ -825,13 +821,7 @@ pub fn collinear_joints(k: &Kinematics, p: &[f64]) -> Vec<String> {
     // sites: (body, joint index, point)
     let mut sites: Vec<(BodyId, usize, PointId)> = Vec::new();
     for (j, jd) in model.joints.iter().enumerate() {
-        let pts: Vec<PointId> = match &jd.kind {
-            JointKind::Pivot { point, .. }
-            | JointKind::Slider { point, .. }
-            | JointKind::Curve { point, .. } => vec![*point],
-            JointKind::Pin { a, b } | JointKind::Link { a, b, .. } => vec![*a, *b],
-        };
-        for pt in pts {
+        for pt in jd.kind.points() {
             if let Some(b) = model.points[pt.0].body {
                 sites.push((b, j, pt));
             }

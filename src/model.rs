@@ -128,6 +128,19 @@ pub enum JointKind {
     },
 }
 
+impl JointKind {
+    /// The points the joint holds, first point first: a pivot's, slider's or curve's body
+    /// point; a pin's or link's two points (a link's may be ground points).
+    pub fn points(&self) -> Vec<PointId> {
+        match self {
+            JointKind::Pivot { point, .. }
+            | JointKind::Slider { point, .. }
+            | JointKind::Curve { point, .. } => vec![*point],
+            JointKind::Pin { a, b } | JointKind::Link { a, b, .. } => vec![*a, *b],
+        }
+    }
+}
+
 /// A joint.
 #[derive(Debug, Clone)]
 pub struct JointDef {

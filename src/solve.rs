@@ -46,6 +46,21 @@ pub struct Evaluation {
     pub scales: Vec<f64>,
 }
 
+impl Evaluation {
+    /// The values of the model's unknowns (coordinates and load magnitudes) here, in
+    /// `Model::unknowns` order.
+    pub fn unknown_values(&self, model: &Model) -> Vec<f64> {
+        model
+            .unknowns
+            .iter()
+            .map(|(_, t)| match *t {
+                UnknownTarget::Coordinate(c) => self.q[c],
+                UnknownTarget::Load(l) => self.u[model.loads[l].unknown.unwrap_or(0)],
+            })
+            .collect()
+    }
+}
+
 /// The equilibrium problem at one parameter instance.
 pub struct Equilibrium<'a> {
     /// Kinematics.
@@ -65,8 +80,6 @@ pub struct Equilibrium<'a> {
     /// Warm start for position analysis: p at the last accepted Newton iterate (where the
     /// Jacobian was last taken), never at a rejected trial point.
     p_cache: RefCell<Vec<f64>>,
-    /// Known coordinate values to use instead of `q0` (for [`Equilibrium::evaluate_at`]).
-    q_override: RefCell<Option<Vec<f64>>>,
     /// Continuation (a Newton homotopy): solve Q(z) − (1 − λ) Q(z0) = 0 for λ from 0 (where
     /// the guess z0 is the solution) to 1. Holds (λ, Q(z0)) while ramping, `None` otherwise.
     homotopy: RefCell<Option<(f64, Vec<f64>)>>,
@@ -124,7 +137,6 @@ impl<'a> Equilibrium<'a> {
             used: assembly.used.clone(),
             q0: assembly.q.clone(),
             p_cache: RefCell::new(assembly.p.clone()),
-            q_override: RefCell::new(None),
             homotopy: RefCell::new(None),
             k,
             terms,
@@ -146,11 +158,7 @@ impl<'a> Equilibrium<'a> {
     }
 
     fn split(&self, z: &[f64]) -> (Vec<f64>, Vec<f64>) {
-        let mut q = self
-            .q_override
-            .borrow()
-            .clone()
-            .unwrap_or_else(|| self.q0.clone());
+        let mut q = self.q0.clone();
         let mut u = vec![0.0; self.nu()];
         for &(zi, c) in &self.z_coords {
             q[c] = z[zi];
@@ -185,6 +193,16 @@ impl<'a> Equilibrium<'a> {
     /// When the mechanism cannot be assembled at these coordinates or they stop parametrizing it.
     pub fn evaluate(&self, z: &[f64]) -> Result<Evaluation, Error> {
         let (q, u) = self.split(z);
+        self.evaluate_at(&q, &u)
+    }
+
+    /// Evaluates everything at the coordinate values `q` and magnitudes `u` (for checks away
+    /// from equilibrium, and behind [`Equilibrium::evaluate`]).
+    ///
+    /// # Errors
+    /// As [`Equilibrium::evaluate`].
+    pub fn evaluate_at(&self, q: &[f64], u: &[f64]) -> Result<Evaluation, Error> {
+        let (q, u) = (q.to_vec(), u.to_vec());
         let p = {
             let start = self.p_cache.borrow().clone();
             // from a warm start Newton closes the loops in a few iterations; a trial point that
@@ -340,24 +358,6 @@ impl<'a> Equilibrium<'a> {
             .sum()
     }
 
-    /// Evaluates at given coordinate values and magnitudes (for checks away from equilibrium).
-    ///
-    /// # Errors
-    /// As [`Equilibrium::evaluate`].
-    pub fn evaluate_at(&self, q: &[f64], u: &[f64]) -> Result<Evaluation, Error> {
-        let mut z = vec![0.0; self.nz()];
-        for &(zi, c) in &self.z_coords {
-            z[zi] = q[c];
-        }
-        for &(zi, m) in &self.z_mags {
-            z[zi] = u[m];
-        }
-        let saved = self.q_override.borrow_mut().replace(q.to_vec());
-        let r = self.evaluate(&z);
-        *self.q_override.borrow_mut() = saved;
-        r
-    }
-
     /// The Jacobian of the weighted residual with respect to z.
     fn z_jacobian(&self, ev: &Evaluation) -> Result<DMatrix<f64>, Error> {
         let d = self.derivatives(ev)?;
@@ -418,7 +418,7 @@ fn to_argmin(e: Error) -> argmin::core::Error {
     argmin::core::Error::new(e)
 }
 
-impl Operator for Equilibrium<'_> {
+impl Operator for &Equilibrium<'_> {
     type Param = DVector<f64>;
     type Output = DVector<f64>;
     fn apply(&self, z: &Self::Param) -> Result<Self::Output, argmin::core::Error> {
@@ -433,7 +433,7 @@ impl Operator for Equilibrium<'_> {
     }
 }
 
-impl Jacobian for Equilibrium<'_> {
+impl Jacobian for &Equilibrium<'_> {
     type Param = DVector<f64>;
     type Jacobian = DMatrix<f64>;
     fn jacobian(&self, z: &Self::Param) -> Result<Self::Jacobian, argmin::core::Error> {
@@ -445,7 +445,7 @@ impl Jacobian for Equilibrium<'_> {
     }
 }
 
-impl CostFunction for Equilibrium<'_> {
+impl CostFunction for &Equilibrium<'_> {
     type Param = DVector<f64>;
     type Output = f64;
     fn cost(&self, z: &Self::Param) -> Result<f64, argmin::core::Error> {
@@ -454,7 +454,7 @@ impl CostFunction for Equilibrium<'_> {
     }
 }
 
-impl ScaledResidual for Equilibrium<'_> {
+impl ScaledResidual for &Equilibrium<'_> {
     fn step_limits(&self) -> DVector<f64> {
         let mut lim = DVector::from_element(self.nz(), f64::INFINITY);
         for &(zi, c) in &self.z_coords {
@@ -693,7 +693,7 @@ fn singular_linear(
     e.hint("move the mechanism away from this position (change the coordinates), or choose another unknown")
 }
 
-/// One run of Newton's method through argmin's Executor.
+/// One run of Newton's method, in minimal or maximal coordinates.
 struct Run {
     z: DVector<f64>,
     iters: u64,
@@ -702,6 +702,71 @@ struct Run {
     converged: bool,
 }
 
+/// What a run of the damped Newton solver through argmin's Executor ends with.
+struct Outcome<O> {
+    /// The problem, handed back by the Executor.
+    problem: Option<O>,
+    /// The best iterate.
+    x: DVector<f64>,
+    iters: u64,
+    reason: Option<TerminationReason>,
+    history: Vec<f64>,
+}
+
+/// Runs [`DampedNewton`] on `problem` from `x0` through argmin's Executor, with the relative
+/// residual history observed, stopping at `tol`, `max_iters` or the deadline.
+fn run_damped<O>(
+    problem: O,
+    x0: DVector<f64>,
+    (tol, max_iters, stall_window): (f64, u64, usize),
+    model: &Model,
+    deadline: std::time::Instant,
+) -> Result<Outcome<O>, Error>
+where
+    O: Operator<Param = DVector<f64>, Output = DVector<f64>>
+        + Jacobian<Param = DVector<f64>, Jacobian = DMatrix<f64>>
+        + CostFunction<Param = DVector<f64>, Output = f64>
+        + ScaledResidual,
+{
+    let history = std::rc::Rc::new(RefCell::new(Vec::new()));
+    let solver = DampedNewton::new()
+        .with_stall_accept((model.tolerance * 1e3).min(1e-9))
+        .map_err(|e| Error::new(ErrorKind::NoConvergence, "settings", e.to_string()))?
+        .with_stall_window(stall_window);
+    let left = deadline.saturating_duration_since(std::time::Instant::now());
+    let mut res = Executor::new(problem, solver)
+        .configure(|s| s.param(x0.clone()).max_iters(max_iters).target_cost(tol))
+        .add_observer(
+            HistoryObserver(history.clone()),
+            argmin::core::observers::ObserverMode::Always,
+        )
+        .timeout(left.max(std::time::Duration::from_millis(1)))
+        .run()
+        .map_err(|e| match e.downcast_ref::<Error>() {
+            Some(inner) => inner.clone(),
+            None => Error::new(
+                ErrorKind::NoConvergence,
+                "",
+                format!("Newton's method failed: {e}"),
+            ),
+        })?;
+    let x = res
+        .state
+        .get_best_param()
+        .or_else(|| res.state.get_param())
+        .cloned()
+        .unwrap_or(x0);
+    let history = history.borrow().clone();
+    Ok(Outcome {
+        problem: res.problem.take_problem(),
+        x,
+        iters: res.state.get_iter(),
+        reason: res.state.get_termination_reason().cloned(),
+        history,
+    })
+}
+
+/// Newton's method on Q(z) = 0 in minimal coordinates.
 fn newton_run(
     eq: &Equilibrium,
     z0: DVector<f64>,
@@ -711,49 +776,17 @@ fn newton_run(
     deadline: std::time::Instant,
 ) -> Result<Run, Error> {
     let model = eq.k.model;
-    let history = std::rc::Rc::new(RefCell::new(Vec::new()));
-    let observer = HistoryObserver(history.clone());
-    let solver = DampedNewton::new()
-        .with_stall_accept((model.tolerance * 1e3).min(1e-9))
-        .map_err(|e| Error::new(ErrorKind::NoConvergence, "settings", e.to_string()))?
-        .with_stall_window(stall_window);
-    let left = deadline.saturating_duration_since(std::time::Instant::now());
-    let run = Executor::new(EqRef(eq), solver)
-        .configure(|s| s.param(z0.clone()).max_iters(max_iters).target_cost(tol))
-        .add_observer(observer, argmin::core::observers::ObserverMode::Always)
-        .timeout(left.max(std::time::Duration::from_millis(1)))
-        .run();
-    let res = match run {
-        Ok(r) => r,
-        Err(e) => {
-            if let Some(inner) = e.downcast_ref::<Error>() {
-                return Err(inner.clone());
-            }
-            return Err(Error::new(
-                ErrorKind::NoConvergence,
-                "",
-                format!("Newton's method failed: {e}"),
-            ));
-        }
-    };
-    let state = res.state();
-    let z = state
-        .get_best_param()
-        .or_else(|| state.get_param())
-        .cloned()
-        .unwrap_or(z0);
-    let reason = state.get_termination_reason().cloned();
-    let rel = eq.relative(&eq.evaluate(z.as_slice())?);
+    let out = run_damped(eq, z0, (tol, max_iters, stall_window), model, deadline)?;
+    let rel = eq.relative(&eq.evaluate(out.x.as_slice())?);
     let converged = matches!(
-        reason,
+        out.reason,
         Some(TerminationReason::TargetCostReached) | Some(TerminationReason::SolverConverged)
     ) && rel <= (tol * 1e3).max(model.tolerance * 1e3);
-    let history = history.borrow().clone();
     Ok(Run {
-        z,
-        iters: state.get_iter(),
-        reason,
-        history,
+        z: out.x,
+        iters: out.iters,
+        reason: out.reason,
+        history: out.history,
         converged,
     })
 }
@@ -783,52 +816,21 @@ fn maximal_run(
         .fold(0.0f64, f64::max);
     let sys = MaximalSystem::new(eq, &ev0.q, &known, force_scale);
     let x0 = sys.start(&ev0.p);
-    let history = std::rc::Rc::new(RefCell::new(Vec::new()));
-    let solver = DampedNewton::new()
-        .with_stall_accept((model.tolerance * 1e3).min(1e-9))
-        .map_err(|e| Error::new(ErrorKind::NoConvergence, "settings", e.to_string()))?;
-    let left = deadline.saturating_duration_since(std::time::Instant::now());
-    let res = Executor::new(sys, solver)
-        .configure(|s| {
-            s.param(x0)
-                .max_iters(model.max_iterations)
-                .target_cost(model.tolerance)
-        })
-        .add_observer(
-            HistoryObserver(history.clone()),
-            argmin::core::observers::ObserverMode::Always,
-        )
-        .timeout(left.max(std::time::Duration::from_millis(1)))
-        .run()
-        .map_err(|e| {
-            Error::new(
-                ErrorKind::NoConvergence,
-                "",
-                format!("Newton's method in maximal coordinates failed: {e}"),
-            )
-        })?;
-    let state = res.state();
-    let iters = state.get_iter();
-    let reason = state.get_termination_reason().cloned();
-    let x = state
-        .get_best_param()
-        .or_else(|| state.get_param())
-        .cloned()
-        .ok_or_else(|| {
-            Error::new(
-                ErrorKind::NoConvergence,
-                "",
-                "Newton's method in maximal coordinates gave no iterate",
-            )
-        })?;
-    let Some(sys) = res.problem().problem.as_ref() else {
+    let out = run_damped(
+        sys,
+        x0,
+        (model.tolerance, model.max_iterations, 0),
+        model,
+        deadline,
+    )?;
+    let Some(sys) = out.problem else {
         return Err(Error::new(
             ErrorKind::NoConvergence,
             "",
             "the maximal-coordinate system was lost",
         ));
     };
-    let (p, u) = sys.split(&x);
+    let (p, u) = sys.split(&out.x);
     // back to minimal coordinates: read the unknown coordinates off p, then re-evaluate Q
     let mut z = z0.clone();
     for &(zi, c) in &eq.z_coords {
@@ -840,12 +842,11 @@ fn maximal_run(
     *eq.p_cache.borrow_mut() = p;
     let ev = eq.evaluate(z.as_slice())?;
     let converged = eq.relative(&ev) <= (model.tolerance * 1e3).max(model.tolerance);
-    let history = history.borrow().clone();
     Ok(Run {
         z,
-        iters,
-        reason,
-        history,
+        iters: out.iters,
+        reason: out.reason,
+        history: out.history,
         converged,
     })
 }
@@ -1007,36 +1008,6 @@ fn solve_newton(eq: &Equilibrium) -> Result<(Evaluation, SolverReport), Error> {
     Ok((ev, report))
 }
 
-/// A borrowed equilibrium, so the Executor can own its problem.
-struct EqRef<'a, 'b>(&'b Equilibrium<'a>);
-
-impl Operator for EqRef<'_, '_> {
-    type Param = DVector<f64>;
-    type Output = DVector<f64>;
-    fn apply(&self, z: &Self::Param) -> Result<Self::Output, argmin::core::Error> {
-        self.0.apply(z)
-    }
-}
-impl Jacobian for EqRef<'_, '_> {
-    type Param = DVector<f64>;
-    type Jacobian = DMatrix<f64>;
-    fn jacobian(&self, z: &Self::Param) -> Result<Self::Jacobian, argmin::core::Error> {
-        self.0.jacobian(z)
-    }
-}
-impl CostFunction for EqRef<'_, '_> {
-    type Param = DVector<f64>;
-    type Output = f64;
-    fn cost(&self, z: &Self::Param) -> Result<f64, argmin::core::Error> {
-        self.0.cost(z)
-    }
-}
-impl ScaledResidual for EqRef<'_, '_> {
-    fn step_limits(&self) -> DVector<f64> {
-        self.0.step_limits()
-    }
-}
-
 /// Records the relative residual after every iteration.
 struct HistoryObserver(std::rc::Rc<RefCell<Vec<f64>>>);
 
@@ -1118,14 +1089,12 @@ fn finish(
 ) -> Result<Solution, Error> {
     let k = &eq.k;
     let coord_names: Vec<&str> = model.coords.iter().map(|c| c.name.as_str()).collect();
-    let mut unknowns = IndexMap::new();
-    for (name, t) in &model.unknowns {
-        let v = match *t {
-            UnknownTarget::Coordinate(c) => ev.q[c],
-            UnknownTarget::Load(l) => ev.u[model.loads[l].unknown.unwrap_or(0)],
-        };
-        unknowns.insert(name.clone(), v);
-    }
+    let unknowns: IndexMap<String, f64> = model
+        .unknowns
+        .iter()
+        .map(|(n, _)| n.clone())
+        .zip(ev.unknown_values(model))
+        .collect();
     let mut slack_tethers = Vec::new();
     for (name, t) in &model.unknowns {
         if let UnknownTarget::Load(l) = *t {

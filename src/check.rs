@@ -23,12 +23,14 @@
 //! reciprocal, a missing or extra parameter, tan↔cot, sin↔cos in the student's formula, degrees
 //! for radians), and (c) how the answer scales with each parameter (∂ln R/∂ln p).
 
+use crate::equilibrium::Equilibrium;
 use crate::error::{quoted_list, Error, ErrorKind};
 use crate::expr::{Expr, Func};
+use crate::fmt::fmt_num;
 use crate::format::{Exercise, Tolerance};
 use crate::model::{LoadKind, Model, PointId, UnknownTarget};
 use crate::sample::Rng;
-use crate::solve::{equilibrium, fmt_num, Equilibrium, NEAR_SINGULAR};
+use crate::solve::{equilibrium, NEAR_SINGULAR};
 use crate::virtual_work;
 use indexmap::IndexMap;
 use num_dual::Dual64;
@@ -1387,7 +1389,7 @@ fn truth(model: &Model, params: &[f64], is_base: bool) -> Result<Truth, Error> {
 fn wrong_variants(
     model: &Model,
     eq: &Equilibrium,
-    ev: &crate::solve::Evaluation,
+    ev: &crate::equilibrium::Evaluation,
 ) -> Vec<(String, Vec<f64>)> {
     let n = eq.k.coords.len();
     let nu = eq.nu();
@@ -1480,7 +1482,7 @@ fn wrong_variants(
 fn wrong_variants_nonlinear(
     model: &Model,
     eq: &Equilibrium,
-    ev: &crate::solve::Evaluation,
+    ev: &crate::equilibrium::Evaluation,
 ) -> Vec<(String, Vec<f64>)> {
     #[derive(Clone, Copy)]
     enum Change {

@@ -30,8 +30,10 @@
 #![warn(missing_docs)]
 
 pub mod check;
+pub mod equilibrium;
 pub mod error;
 pub mod expr;
+pub mod fmt;
 pub mod format;
 pub mod kinematics;
 pub mod maximal;

@@ -92,6 +92,20 @@ fn main() -> ExitCode {
     }
 }
 
+/// Writes to standard output. A closed pipe (`virtwork … | head`) ends the program quietly with
+/// status 0, as ripgrep does: the reader has what it wanted.
+fn emit(text: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: cannot write to standard output: {e}");
+        std::process::exit(74);
+    }
+}
+
 fn read_input(file: &str) -> Result<String, Error> {
     let limit = virtwork::MAX_FILE_SIZE as u64 + 1;
     let mut text = String::new();
@@ -156,7 +170,7 @@ fn run(cli: Cli) -> Result<u8, Error> {
             })
         }
         Command::Schema => {
-            println!("{}", virtwork::format::schema_json());
+            emit(&format!("{}\n", virtwork::format::schema_json()));
             Ok(0)
         }
         Command::Solve {
@@ -208,7 +222,7 @@ fn run(cli: Cli) -> Result<u8, Error> {
                 let s = serde_json::to_string_pretty(&solution).map_err(|e| {
                     Error::new(ErrorKind::Invalid, "", format!("cannot write JSON: {e}"))
                 })?;
-                println!("{s}");
+                emit(&format!("{s}\n"));
             } else {
                 let angles: Vec<String> = problem
                     .model()
@@ -226,7 +240,7 @@ fn run(cli: Cli) -> Result<u8, Error> {
                         out.push_str(&tail[..end]);
                     }
                 }
-                print!("{out}");
+                emit(&out);
             }
             if !solution.slack_tethers.is_empty() {
                 eprintln!(
@@ -436,7 +450,7 @@ fn check(a: CheckArgs) -> Result<u8, Error> {
                 format!("cannot write: {e}"),
             )
         })?,
-        None => print!("{out}"),
+        None => emit(&out),
     }
     Ok(0)
 }

@@ -12,124 +12,18 @@
 //! constraint component, give it a virtual displacement, and require the virtual work of the
 //! loads plus the reaction to vanish.
 
+use crate::equilibrium::Evaluation;
 use crate::error::Error;
-use crate::kinematics::{Kinematics, Row};
+use crate::kinematics::Kinematics;
 use crate::model::{BodyId, BodyKind, JointNum, LoadNum, Model, PointId};
-use crate::solve::Evaluation;
+use crate::solution::{Applied, BodyResidual, CrossCheck, Reaction, UnknownCheck};
 use crate::virtual_work;
 use indexmap::IndexMap;
 use nalgebra::{DMatrix, DVector};
 use num_dual::Dual64;
-use serde::Serialize;
 
 /// Relative size of a singular value below which a free-body unknown is not determined.
 pub const RANK_TOL: f64 = 1e-10;
-
-/// The whole cross-check.
-#[derive(Debug, Clone, Serialize)]
-pub struct CrossCheck {
-    /// Whether every unknown agrees and every body balances, to `tolerance`.
-    pub agrees: bool,
-    /// The relative tolerance: the file's (default 1e-8), or 1000·ε·condition number near a
-    /// singular position, whichever is larger.
-    pub tolerance: f64,
-    /// Largest relative discrepancy over unknowns, body residuals and reactions.
-    pub max_relative_discrepancy: f64,
-    /// Each unknown load magnitude by both methods.
-    pub unknowns: IndexMap<String, UnknownCheck>,
-    /// The reaction at every joint, by name.
-    pub reactions: IndexMap<String, Reaction>,
-    /// The free-body residual of every body.
-    pub bodies: IndexMap<String, BodyResidual>,
-    /// Reaction components not determined by statics (redundant constraints), as
-    /// `joint.component`; the values shown for them are one choice among many (minimum norm).
-    pub indeterminate: Vec<String>,
-    /// Two-force members: massless bodies loaded only at two joints; they carry axial force only.
-    pub two_force_members: IndexMap<String, f64>,
-    /// Force scale of the problem (largest load).
-    pub force_scale: f64,
-    /// Every applied load at equilibrium (unknown magnitudes at their values), body by body:
-    /// with `reactions`, enough to recompute each body's Σ F and Σ M independently.
-    pub applied: Vec<Applied>,
-}
-
-/// A load applied to a body: a force at a point, or a couple.
-#[derive(Debug, Clone, Serialize)]
-pub struct Applied {
-    /// The load's name (gravity: `gravity on BODY`).
-    pub load: String,
-    /// The body it acts on.
-    pub body: String,
-    /// Where the force acts (absent for a couple).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub point: Option<[f64; 2]>,
-    /// The force (zero for a couple).
-    pub force: [f64; 2],
-    /// The couple (zero for a force).
-    pub moment: f64,
-}
-
-/// One unknown by both methods.
-#[derive(Debug, Clone, Serialize)]
-pub struct UnknownCheck {
-    /// Virtual work's value.
-    pub virtual_work: f64,
-    /// Newton–Euler's value (`None` when the free-body equations do not determine it).
-    pub newton_euler: Option<f64>,
-    /// |difference| / max(|values|, force scale).
-    pub relative_discrepancy: f64,
-}
-
-/// A joint's reaction: the force (and moment) the joint exerts on its first body, in components.
-#[derive(Debug, Clone, Serialize)]
-pub struct Reaction {
-    /// Joint kind.
-    pub kind: String,
-    /// The body the reaction acts on (the second body gets the opposite).
-    pub on: String,
-    /// x component.
-    pub fx: f64,
-    /// y component.
-    pub fy: f64,
-    /// |F|.
-    pub magnitude: f64,
-    /// Moment (a slider that locks rotation).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub moment: Option<f64>,
-    /// Normal force (sliders, curves), along the line's normal.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub normal: Option<f64>,
-    /// Axial force of a link, tension positive.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub axial: Option<f64>,
-    /// Where it acts on the first body.
-    pub point: [f64; 2],
-    /// The second body, which gets the opposite force (pins, links between bodies).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub second: Option<String>,
-    /// Where the opposite force acts on the second body (a link's other end).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub second_point: Option<[f64; 2]>,
-    /// Whether statics determines it.
-    pub determined: bool,
-    /// The same components by virtual work (released constraint), by component name.
-    pub by_virtual_work: IndexMap<String, f64>,
-    /// Largest relative difference between the two.
-    pub relative_discrepancy: f64,
-}
-
-/// A body's free-body residual.
-#[derive(Debug, Clone, Serialize)]
-pub struct BodyResidual {
-    /// Σ Fx.
-    pub fx: f64,
-    /// Σ Fy.
-    pub fy: f64,
-    /// Σ M about the body's origin (0 for a particle).
-    pub moment: f64,
-    /// max(|ΣF|, |ΣM|/L) / force scale.
-    pub relative: f64,
-}
 
 /// A column of the free-body system: what it is.
 #[derive(Debug, Clone)]
@@ -255,7 +149,7 @@ pub fn cross_check(
     k: &Kinematics,
     ev: &Evaluation,
     unknowns: &IndexMap<String, f64>,
-    used: &[usize],
+    by_virtual_work: &[(usize, &'static str, f64)],
     condition: f64,
 ) -> Result<CrossCheck, Error> {
     let p = &ev.p;
@@ -485,7 +379,7 @@ pub fn cross_check(
         }
     }
     // reactions by virtual work: μ_c = −g · J⁻¹ e_c for each independent constraint row
-    let vw = released_reactions(k, ev, &terms, used);
+    let vw = by_virtual_work;
     let mut reactions = IndexMap::new();
     let mut indeterminate = Vec::new();
     for (j, jd) in model.joints.iter().enumerate() {
@@ -682,53 +576,6 @@ fn joint_point(model: &Model, j: &JointNum) -> (PointId, Option<BodyId>) {
         }
     };
     (pt, model.points[pt.0].body)
-}
-
-/// Reactions by virtual work: for each independent constraint row c, release it, give it a
-/// unit virtual displacement with every coordinate held (δp = J⁻¹ e_c), and solve
-/// R_c + δW_loads = 0. Returns (joint, component, value in the free-body convention).
-pub fn released_reactions(
-    k: &Kinematics,
-    ev: &Evaluation,
-    terms: &[virtual_work::Term],
-    used: &[usize],
-) -> Vec<(usize, &'static str, f64)> {
-    let n = k.dim();
-    let mut g = vec![0.0; n];
-    for t in terms {
-        for (a, b) in g
-            .iter_mut()
-            .zip(virtual_work::term_force(k, t, &ev.p, &ev.u))
-        {
-            *a += b;
-        }
-    }
-    let Some(lu) = crate::scalar::DenseLu::new(n, k.square_jacobian(&ev.p, used), 1e-13) else {
-        return Vec::new();
-    };
-    let mut out = Vec::new();
-    for (i, &c) in used.iter().enumerate() {
-        let mut e = vec![0.0; n];
-        e[i] = 1.0;
-        let dp = lu.solve(&e);
-        let work: f64 = g.iter().zip(&dp).map(|(a, b)| a * b).sum();
-        let mu = -work;
-        let cr = &k.constraints[c];
-        let v = match &cr.row {
-            Row::Distance { .. } => -mu, // tension
-            Row::Curve { pt, joint } => {
-                let r = k.pos(*pt, &ev.p);
-                let fp = k
-                    .model
-                    .curve_f(*joint, &k.inst.params, Dual64::new(r[0], 1.0))
-                    .eps;
-                mu * (1.0 + fp * fp).sqrt()
-            }
-            _ => mu,
-        };
-        out.push((cr.joint, cr.component, v));
-    }
-    out
 }
 
 /// Bodies without mass or loads of their own, held by exactly two joints at two distinct points,

@@ -1,7 +1,7 @@
 //! The readable text report of a [`Solution`].
 
+use crate::fmt::fmt_num;
 use crate::solution::Solution;
-use crate::solve::fmt_num;
 use std::fmt::Write;
 
 fn deg_note(name: &str, v: f64, angles: &[String]) -> String {

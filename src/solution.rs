@@ -35,7 +35,7 @@ pub struct Solution {
     /// as posed does not exist (a tether goes slack). The CLI exits 1 when this is not empty.
     pub slack_tethers: Vec<String>,
     /// The Newton–Euler cross-check.
-    pub cross_check: crate::newton_euler::CrossCheck,
+    pub cross_check: CrossCheck,
 }
 
 /// One generalized force.
@@ -119,4 +119,110 @@ pub struct Pose {
     pub y: f64,
     /// Angle of the local x axis from +x (0 for particles).
     pub angle: f64,
+}
+
+/// The whole cross-check.
+#[derive(Debug, Clone, Serialize)]
+pub struct CrossCheck {
+    /// Whether every unknown agrees and every body balances, to `tolerance`.
+    pub agrees: bool,
+    /// The relative tolerance: the file's (default 1e-8), or 1000·ε·condition number near a
+    /// singular position, whichever is larger.
+    pub tolerance: f64,
+    /// Largest relative discrepancy over unknowns, body residuals and reactions.
+    pub max_relative_discrepancy: f64,
+    /// Each unknown load magnitude by both methods.
+    pub unknowns: IndexMap<String, UnknownCheck>,
+    /// The reaction at every joint, by name.
+    pub reactions: IndexMap<String, Reaction>,
+    /// The free-body residual of every body.
+    pub bodies: IndexMap<String, BodyResidual>,
+    /// Reaction components not determined by statics (redundant constraints), as
+    /// `joint.component`; the values shown for them are one choice among many (minimum norm).
+    pub indeterminate: Vec<String>,
+    /// Two-force members: massless bodies loaded only at two joints; they carry axial force only.
+    pub two_force_members: IndexMap<String, f64>,
+    /// Force scale of the problem (largest load).
+    pub force_scale: f64,
+    /// Every applied load at equilibrium (unknown magnitudes at their values), body by body:
+    /// with `reactions`, enough to recompute each body's Σ F and Σ M independently.
+    pub applied: Vec<Applied>,
+}
+
+/// A load applied to a body: a force at a point, or a couple.
+#[derive(Debug, Clone, Serialize)]
+pub struct Applied {
+    /// The load's name (gravity: `gravity on BODY`).
+    pub load: String,
+    /// The body it acts on.
+    pub body: String,
+    /// Where the force acts (absent for a couple).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub point: Option<[f64; 2]>,
+    /// The force (zero for a couple).
+    pub force: [f64; 2],
+    /// The couple (zero for a force).
+    pub moment: f64,
+}
+
+/// One unknown by both methods.
+#[derive(Debug, Clone, Serialize)]
+pub struct UnknownCheck {
+    /// Virtual work's value.
+    pub virtual_work: f64,
+    /// Newton–Euler's value (`None` when the free-body equations do not determine it).
+    pub newton_euler: Option<f64>,
+    /// |difference| / max(|values|, force scale).
+    pub relative_discrepancy: f64,
+}
+
+/// A joint's reaction: the force (and moment) the joint exerts on its first body, in components.
+#[derive(Debug, Clone, Serialize)]
+pub struct Reaction {
+    /// Joint kind.
+    pub kind: String,
+    /// The body the reaction acts on (the second body gets the opposite).
+    pub on: String,
+    /// x component.
+    pub fx: f64,
+    /// y component.
+    pub fy: f64,
+    /// |F|.
+    pub magnitude: f64,
+    /// Moment (a slider that locks rotation).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub moment: Option<f64>,
+    /// Normal force (sliders, curves), along the line's normal.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub normal: Option<f64>,
+    /// Axial force of a link, tension positive.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub axial: Option<f64>,
+    /// Where it acts on the first body.
+    pub point: [f64; 2],
+    /// The second body, which gets the opposite force (pins, links between bodies).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub second: Option<String>,
+    /// Where the opposite force acts on the second body (a link's other end).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub second_point: Option<[f64; 2]>,
+    /// Whether statics determines it.
+    pub determined: bool,
+    /// The same components by virtual work (released constraint), by component name.
+    pub by_virtual_work: IndexMap<String, f64>,
+    /// Largest relative difference between the two.
+    pub relative_discrepancy: f64,
+}
+
+/// A body's free-body residual.
+#[derive(Debug, Clone, Serialize)]
+pub struct BodyResidual {
+    /// Σ Fx.
+    pub fx: f64,
+    /// Σ Fy.
+    pub fy: f64,
+    /// Σ M about the body's origin (0 for a particle).
+    pub moment: f64,
+    /// max(|ΣF|, |ΣM|/L) / force scale.
+    pub relative: f64,
 }

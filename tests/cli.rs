@@ -461,3 +461,32 @@ fn bad_command_line_values() {
     assert_eq!(o.code, 2);
     assert!(o.stderr.contains("cannot read the file"), "{}", o.stderr);
 }
+
+// Regression: `virtwork solve … --json | head -c 10` panicked with exit 101 ("failed printing
+// to stdout: Broken pipe"). A reader that closes the pipe early has what it wanted: exit 0.
+#[test]
+fn a_closed_stdout_ends_quietly() {
+    for args in [vec!["solve", "--json"], vec!["solve"], vec!["schema"]] {
+        let mut cmd = Command::new(BIN);
+        let mut args = args.clone();
+        if args[0] == "solve" {
+            args.insert(1, "");
+        }
+        let file = problems("tethered_cart.json");
+        let args: Vec<&str> = args
+            .iter()
+            .map(|a| if a.is_empty() { file.as_str() } else { a })
+            .collect();
+        cmd.args(&args)
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped());
+        let mut child = cmd.spawn().expect("run virtwork");
+        // close the reading end before the program writes anything
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    }
+}

@@ -4,8 +4,8 @@
 
 mod common;
 use common::{parameter_sets, problem};
+use virtwork::equilibrium::Equilibrium;
 use virtwork::sample::Rng;
-use virtwork::solve::Equilibrium;
 
 #[test]
 fn forces_equal_minus_gradient_of_potential() {

@@ -1,0 +1,497 @@
+//! The equilibrium problem at one parameter instance, as argmin sees it: the unknowns z
+//! (coordinates and load magnitudes), the weighted generalized forces Q(z) as the residual, and
+//! their exact Jacobian ∂Q/∂z.
+
+use crate::error::{quoted_list, Error, ErrorKind};
+use crate::kinematics::{assemble_checked, Assembly, Kinematics, Row};
+use crate::model::{Instance, Model, UnknownTarget};
+use crate::newton::ScaledResidual;
+use crate::virtual_work::{self, Term};
+use argmin::core::{CostFunction, Jacobian, Operator};
+use nalgebra::{DMatrix, DVector};
+use num_dual::Dual64;
+use std::cell::RefCell;
+
+/// Everything evaluated at one configuration.
+#[derive(Debug, Clone)]
+pub struct Evaluation {
+    /// Maximal coordinates.
+    pub p: Vec<f64>,
+    /// All coordinate values.
+    pub q: Vec<f64>,
+    /// Unknown magnitudes.
+    pub u: Vec<f64>,
+    /// ∂p/∂q_j.
+    pub dpdq: Vec<Vec<f64>>,
+    /// Term × coordinate contributions.
+    pub table: Vec<Vec<f64>>,
+    /// Q_j.
+    pub forces: Vec<f64>,
+    /// Scale of each Q_j.
+    pub scales: Vec<f64>,
+}
+
+impl Evaluation {
+    /// The values of the model's unknowns (coordinates and load magnitudes) here, in
+    /// `Model::unknowns` order.
+    pub fn unknown_values(&self, model: &Model) -> Vec<f64> {
+        model
+            .unknowns
+            .iter()
+            .map(|(_, t)| match *t {
+                UnknownTarget::Coordinate(c) => self.q[c],
+                UnknownTarget::Load(l) => self.u[model.loads[l].unknown.unwrap_or(0)],
+            })
+            .collect()
+    }
+}
+
+/// The equilibrium problem at one parameter instance.
+pub struct Equilibrium<'a> {
+    /// Kinematics.
+    pub k: Kinematics<'a>,
+    /// The virtual-work terms.
+    pub terms: Vec<Term>,
+    /// Independent constraint rows.
+    pub used: Vec<usize>,
+    /// The assembly at the starting point.
+    pub assembly: Assembly,
+    /// Coordinate values (guesses for the unknown ones).
+    pub q0: Vec<f64>,
+    /// The unknown coordinates, in `Model::unknowns` order, as (position in z, coordinate).
+    pub(crate) z_coords: Vec<(usize, usize)>,
+    /// The unknown magnitudes, as (position in z, magnitude index).
+    pub(crate) z_mags: Vec<(usize, usize)>,
+    /// Warm start for position analysis: p at the last accepted Newton iterate (where the
+    /// Jacobian was last taken), never at a rejected trial point.
+    pub(crate) p_cache: RefCell<Vec<f64>>,
+    /// Continuation (a Newton homotopy): solve Q(z) − (1 − λ) Q(z0) = 0 for λ from 0 (where
+    /// the guess z0 is the solution) to 1. Holds (λ, Q(z0)) while ramping, `None` otherwise.
+    pub(crate) homotopy: RefCell<Option<(f64, Vec<f64>)>>,
+}
+
+impl<'a> Equilibrium<'a> {
+    /// Sets up the problem and assembles the mechanism at the starting coordinates.
+    ///
+    /// # Errors
+    /// Counting errors, an assembly that does not close, a singular parametrization.
+    pub fn new(model: &'a Model, inst: &'a Instance) -> Result<Self, Error> {
+        let k = Kinematics::new(model, inst);
+        let p0 = k.initial_guess();
+        let assembly = assemble_checked(&k, &inst.coords, &p0)?;
+        let terms = virtual_work::terms(&k);
+        let mut z_coords = Vec::new();
+        let mut z_mags = Vec::new();
+        for (z, (_, t)) in model.unknowns.iter().enumerate() {
+            match *t {
+                UnknownTarget::Coordinate(c) => z_coords.push((z, c)),
+                UnknownTarget::Load(l) => {
+                    z_mags.push((z, model.loads[l].unknown.unwrap_or(0)));
+                }
+            }
+        }
+        let n = assembly.dof;
+        let nz = model.unknowns.len();
+        // no unknowns at all: evaluate whether the given configuration is in equilibrium
+        if nz != n && nz != 0 {
+            let names = quoted_list(model.unknowns.iter().map(|(n, _)| n.as_str()));
+            let plural = crate::error::plural;
+            let mut e = Error::new(
+                ErrorKind::IllPosed,
+                "unknowns",
+                format!(
+                    "{} but {} ({names})",
+                    plural(n, "degree of freedom"),
+                    plural(nz, "unknown")
+                ),
+            );
+            e = if nz > n {
+                e.hint(format!("virtual work gives one equation per degree of freedom: remove {} unknown{}, or release a joint to add a degree of freedom", nz - n, if nz - n == 1 { "" } else { "s" }))
+            } else if nz == 0 {
+                e.hint("list what to find in \"unknowns\": a load magnitude (a reaction, a tension) or a coordinate")
+            } else {
+                e.hint(format!(
+                    "add {} unknown{}: a load magnitude or a coordinate",
+                    n - nz,
+                    if n - nz == 1 { "" } else { "s" }
+                ))
+            };
+            return Err(e);
+        }
+        Ok(Equilibrium {
+            used: assembly.used.clone(),
+            q0: assembly.q.clone(),
+            p_cache: RefCell::new(assembly.p.clone()),
+            homotopy: RefCell::new(None),
+            k,
+            terms,
+            assembly,
+
+            z_coords,
+            z_mags,
+        })
+    }
+
+    /// Number of unknowns.
+    pub fn nz(&self) -> usize {
+        self.z_coords.len() + self.z_mags.len()
+    }
+
+    /// Number of magnitude unknowns.
+    pub fn nu(&self) -> usize {
+        self.k.model.magnitude_loads.len()
+    }
+
+    fn split(&self, z: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let mut q = self.q0.clone();
+        let mut u = vec![0.0; self.nu()];
+        for &(zi, c) in &self.z_coords {
+            q[c] = z[zi];
+        }
+        for &(zi, m) in &self.z_mags {
+            u[m] = z[zi];
+        }
+        (q, u)
+    }
+
+    /// The starting point z0.
+    pub fn z0(&self) -> Vec<f64> {
+        let mut z = vec![0.0; self.nz()];
+        for &(zi, c) in &self.z_coords {
+            z[zi] = self.q0[c];
+        }
+        z
+    }
+
+    /// Weight that makes Q_j a moment: L for length coordinates, 1 for angles.
+    pub fn weight(&self, j: usize) -> f64 {
+        if self.k.model.coords[j].is_angle() {
+            1.0
+        } else {
+            self.k.inst.length_scale
+        }
+    }
+
+    /// Evaluates everything at z.
+    ///
+    /// # Errors
+    /// When the mechanism cannot be assembled at these coordinates or they stop parametrizing it.
+    pub fn evaluate(&self, z: &[f64]) -> Result<Evaluation, Error> {
+        let (q, u) = self.split(z);
+        self.evaluate_at(&q, &u)
+    }
+
+    /// Evaluates everything at the coordinate values `q` and magnitudes `u` (for checks away
+    /// from equilibrium, and behind [`Equilibrium::evaluate`]).
+    ///
+    /// # Errors
+    /// As [`Equilibrium::evaluate`].
+    pub fn evaluate_at(&self, q: &[f64], u: &[f64]) -> Result<Evaluation, Error> {
+        let (q, u) = (q.to_vec(), u.to_vec());
+        let p = {
+            let start = self.p_cache.borrow().clone();
+            // from a warm start Newton closes the loops in a few iterations; a trial point that
+            // needs more than 30 is a step too far, and the line search shortens it
+            let (p, ok) = self.k.assemble(&q, &start, 30);
+            if !ok {
+                return Err(Error::new(
+                    ErrorKind::Assembly,
+                    "coordinates",
+                    format!(
+                        "the mechanism cannot be assembled at {}",
+                        self.k
+                            .model
+                            .coords
+                            .iter()
+                            .zip(&q)
+                            .map(|(c, v)| format!("{} = {v}", c.name))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                ));
+            }
+            p
+        };
+        let dpdq = self.k.dp_dq(&p, &self.used).ok_or_else(|| {
+            Error::new(
+                ErrorKind::Singular,
+                "coordinates",
+                "the coordinates stop parametrizing the mechanism here (a singular position)",
+            )
+        })?;
+        let table = virtual_work::term_table(&self.k, &self.terms, &p, &u, &dpdq);
+        let n = self.k.coords.len();
+        let mut forces = virtual_work::generalized_forces(&table, n);
+        if let Some((lam, q0)) = &*self.homotopy.borrow() {
+            for (f, q) in forces.iter_mut().zip(q0) {
+                *f -= (1.0 - lam) * q;
+            }
+        }
+        let scales = virtual_work::term_scales(&self.k, &self.terms, &p, &u, &dpdq);
+        Ok(Evaluation {
+            p,
+            q,
+            u,
+            dpdq,
+            table,
+            forces,
+            scales,
+        })
+    }
+
+    /// ∂Q/∂(q_a, u_b) at an evaluated configuration, in dual numbers: returns the n×(nq + nu)
+    /// matrix whose columns are ∂Q/∂q_j for every coordinate j, then ∂Q/∂u_i.
+    pub fn derivatives(&self, ev: &Evaluation) -> Result<DMatrix<f64>, Error> {
+        let n = self.k.coords.len();
+        let nu = self.nu();
+        let mut out = DMatrix::zeros(n, n + nu);
+        // Q_j = G·(∂p/∂q_j) with G = Σ f·∂r/∂p. Along a direction with ṗ (= ∂p/∂q_c, or 0 for a
+        // magnitude), dQ_j = Ġ·∂p/∂q_j + G·d(∂p/∂q_j), and d(∂p/∂q_j) = −J⁻¹ J̇ ∂p/∂q_j, so
+        // G·d(∂p/∂q_j) = −(J⁻ᵀG)·J̇ ∂p/∂q_j. One adjoint solve μ = J⁻ᵀG serves every direction,
+        // and J̇, Ġ come from dual numbers at p + ε ṗ: O(dim²) per direction, no solves.
+        let dim = self.k.dim();
+        let jac = self.k.square_jacobian(&ev.p, &self.used);
+        let mut jt = vec![0.0; dim * dim];
+        for r in 0..dim {
+            for c in 0..dim {
+                jt[c * dim + r] = jac[r * dim + c];
+            }
+        }
+        let lu_t = crate::scalar::DenseLu::new(dim, jt, 1e-13).ok_or_else(singular_here)?;
+        let mut g = vec![0.0; dim];
+        for t in &self.terms {
+            for (a, b) in g
+                .iter_mut()
+                .zip(virtual_work::term_force(&self.k, t, &ev.p, &ev.u))
+            {
+                *a += b;
+            }
+        }
+        // the homotopy's offset is constant: it does not change the derivatives
+        let mu = lu_t.solve(&g);
+        let zero = vec![0.0; dim];
+        for col in 0..n + nu {
+            let pdot = if col < n { &ev.dpdq[col] } else { &zero };
+            let ps: Vec<Dual64> =
+                ev.p.iter()
+                    .zip(pdot)
+                    .map(|(&v, &d)| Dual64::new(v, d))
+                    .collect();
+            let u: Vec<Dual64> =
+                ev.u.iter()
+                    .enumerate()
+                    .map(|(i, &v)| Dual64::new(v, if n + i == col { 1.0 } else { 0.0 }))
+                    .collect();
+            // Ġ
+            let mut gdot = vec![0.0; dim];
+            for t in &self.terms {
+                for (a, b) in gdot
+                    .iter_mut()
+                    .zip(virtual_work::term_force(&self.k, t, &ps, &u))
+                {
+                    *a += b.eps;
+                }
+            }
+            // − μᵀ J̇ (only where p moves)
+            if col < n {
+                let jd = self.k.square_jacobian(&ps, &self.used);
+                for (r, m) in mu.iter().enumerate() {
+                    if *m != 0.0 {
+                        for (k, gd) in gdot.iter_mut().enumerate() {
+                            *gd -= m * jd[r * dim + k].eps;
+                        }
+                    }
+                }
+            }
+            for (j, c) in ev.dpdq.iter().enumerate() {
+                out[(j, col)] = gdot.iter().zip(c).map(|(a, b)| a * b).sum();
+            }
+        }
+        Ok(out)
+    }
+
+    /// −∂V/∂q_j for every coordinate: the conservative generalized forces taken through the
+    /// potential (differentiated exactly through the position analysis). Every load virtwork
+    /// knows is conservative, so this must equal [`Evaluation::forces`].
+    pub fn potential_forces(&self, ev: &Evaluation) -> Result<Vec<f64>, Error> {
+        let n = self.k.coords.len();
+        let u: Vec<Dual64> = ev.u.iter().map(|&v| Dual64::from(v)).collect();
+        let mut out = Vec::with_capacity(n);
+        for j in 0..n {
+            let q: Vec<Dual64> =
+                ev.q.iter()
+                    .enumerate()
+                    .map(|(i, &v)| Dual64::new(v, if i == j { 1.0 } else { 0.0 }))
+                    .collect();
+            let ps = self
+                .k
+                .lift(&ev.p, &q, &self.used)
+                .ok_or_else(singular_here)?;
+            let v = self.terms.iter().fold(Dual64::from(0.0), |a, t| {
+                a + virtual_work::term_potential(&self.k, t, &ps, &u)
+            });
+            out.push(-v.eps);
+        }
+        Ok(out)
+    }
+
+    /// The potential energy V at an evaluated configuration.
+    pub fn potential(&self, ev: &Evaluation) -> f64 {
+        self.terms
+            .iter()
+            .map(|t| virtual_work::term_potential(&self.k, t, &ev.p, &ev.u))
+            .sum()
+    }
+
+    /// The Jacobian of the weighted residual with respect to z.
+    pub(crate) fn z_jacobian(&self, ev: &Evaluation) -> Result<DMatrix<f64>, Error> {
+        let d = self.derivatives(ev)?;
+        let n = self.k.coords.len();
+        let mut j = DMatrix::zeros(n, self.nz());
+        for r in 0..n {
+            let w = self.weight(r);
+            for &(zi, c) in &self.z_coords {
+                j[(r, zi)] = d[(r, c)] * w;
+            }
+            for &(zi, m) in &self.z_mags {
+                j[(r, zi)] = d[(r, n + m)] * w;
+            }
+        }
+        Ok(j)
+    }
+
+    /// The overall scale: max_j w_j·scale_j (a moment).
+    pub fn scale(&self, ev: &Evaluation) -> f64 {
+        ev.scales
+            .iter()
+            .enumerate()
+            .map(|(j, s)| s * self.weight(j))
+            .fold(0.0, f64::max)
+    }
+
+    /// max_j w_j |Q_j|.
+    pub fn residual_norm(&self, ev: &Evaluation) -> f64 {
+        ev.forces
+            .iter()
+            .enumerate()
+            .map(|(j, q)| (q * self.weight(j)).abs())
+            .fold(0.0, f64::max)
+    }
+
+    pub(crate) fn relative(&self, ev: &Evaluation) -> f64 {
+        let r = self.residual_norm(ev);
+        let s = self.scale(ev);
+        if r == 0.0 {
+            0.0
+        } else if s > 0.0 {
+            r / s
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Reactions by virtual work: for each independent constraint row c, release it, give it a
+    /// unit virtual displacement with every coordinate held (δp = J⁻¹ e_c), and solve
+    /// R_c + δW_loads = 0. Returns (joint, component, value in the free-body convention).
+    pub fn released_reactions(&self, ev: &Evaluation) -> Vec<(usize, &'static str, f64)> {
+        let (k, terms, used) = (&self.k, &self.terms, &self.used);
+        let n = k.dim();
+        let mut g = vec![0.0; n];
+        for t in terms {
+            for (a, b) in g
+                .iter_mut()
+                .zip(virtual_work::term_force(k, t, &ev.p, &ev.u))
+            {
+                *a += b;
+            }
+        }
+        let Some(lu) = crate::scalar::DenseLu::new(n, k.square_jacobian(&ev.p, used), 1e-13) else {
+            return Vec::new();
+        };
+        let mut out = Vec::new();
+        for (i, &c) in used.iter().enumerate() {
+            let mut e = vec![0.0; n];
+            e[i] = 1.0;
+            let dp = lu.solve(&e);
+            let work: f64 = g.iter().zip(&dp).map(|(a, b)| a * b).sum();
+            let mu = -work;
+            let cr = &k.constraints[c];
+            let v = match &cr.row {
+                Row::Distance { .. } => -mu, // tension
+                Row::Curve { pt, joint } => {
+                    let r = k.pos(*pt, &ev.p);
+                    let fp = k
+                        .model
+                        .curve_f(*joint, &k.inst.params, Dual64::new(r[0], 1.0))
+                        .eps;
+                    mu * (1.0 + fp * fp).sqrt()
+                }
+                _ => mu,
+            };
+            out.push((cr.joint, cr.component, v));
+        }
+        out
+    }
+}
+
+fn singular_here() -> Error {
+    Error::new(
+        ErrorKind::Singular,
+        "coordinates",
+        "the coordinates stop parametrizing the mechanism here (a singular position)",
+    )
+}
+
+fn to_argmin(e: Error) -> argmin::core::Error {
+    argmin::core::Error::new(e)
+}
+
+impl Operator for &Equilibrium<'_> {
+    type Param = DVector<f64>;
+    type Output = DVector<f64>;
+    fn apply(&self, z: &Self::Param) -> Result<Self::Output, argmin::core::Error> {
+        let ev = self.evaluate(z.as_slice()).map_err(to_argmin)?;
+        Ok(DVector::from_iterator(
+            ev.forces.len(),
+            ev.forces
+                .iter()
+                .enumerate()
+                .map(|(j, q)| q * self.weight(j)),
+        ))
+    }
+}
+
+impl Jacobian for &Equilibrium<'_> {
+    type Param = DVector<f64>;
+    type Jacobian = DMatrix<f64>;
+    fn jacobian(&self, z: &Self::Param) -> Result<Self::Jacobian, argmin::core::Error> {
+        let ev = self.evaluate(z.as_slice()).map_err(to_argmin)?;
+        // an accepted iterate: later trial points start their position analysis from here, so
+        // a rejected trial on another assembly branch cannot drag the iteration onto it
+        *self.p_cache.borrow_mut() = ev.p.clone();
+        self.z_jacobian(&ev).map_err(to_argmin)
+    }
+}
+
+impl CostFunction for &Equilibrium<'_> {
+    type Param = DVector<f64>;
+    type Output = f64;
+    fn cost(&self, z: &Self::Param) -> Result<f64, argmin::core::Error> {
+        let ev = self.evaluate(z.as_slice()).map_err(to_argmin)?;
+        Ok(self.relative(&ev))
+    }
+}
+
+impl ScaledResidual for &Equilibrium<'_> {
+    fn step_limits(&self) -> DVector<f64> {
+        let mut lim = DVector::from_element(self.nz(), f64::INFINITY);
+        for &(zi, c) in &self.z_coords {
+            lim[zi] = if self.k.model.coords[c].is_angle() {
+                0.5
+            } else {
+                0.5 * self.k.inst.length_scale
+            };
+        }
+        lim
+    }
+}

@@ -107,9 +107,8 @@ fn main() {
         );
     }
     let p = load("tethered_cart.json");
-    let params = p.parameter_values().expect("params");
     let t0 = Instant::now();
-    let checker = Checker::new(p.model(), &params, None).expect("checker");
+    let checker = Checker::new(&p, None).expect("checker");
     println!(
         "{:<58} {:>12.3} ms (once per exercise)",
         "checker set-up: 20 draws solved, wrong-answer library",

@@ -185,7 +185,7 @@ impl Checker {
     /// use indexmap::IndexMap;
     /// let text = std::fs::read_to_string("problems/tethered_cart.json").unwrap();
     /// let p = virtwork::Problem::from_json(&text).unwrap();
-    /// let c = virtwork::check::Checker::new(p.model(), &p.parameter_values().unwrap(), None).unwrap();
+    /// let c = virtwork::check::Checker::new(&p, None).unwrap();
     /// let mut answers = IndexMap::new();
     /// answers.insert("R".to_string(), "F*cot(theta)/2".to_string());
     /// let report = c.check(&answers);
@@ -198,11 +198,9 @@ impl Checker {
     /// # Errors
     /// When the problem cannot be solved at its own parameters, when too few draws can be
     /// solved, or when the exercise names a quantity the problem does not have.
-    pub fn new(
-        model: &Model,
-        params: &[f64],
-        exercise: Option<&Exercise>,
-    ) -> Result<Checker, Error> {
+    pub fn new(problem: &crate::Problem, exercise: Option<&Exercise>) -> Result<Checker, Error> {
+        let params = &problem.parameter_values()?;
+        let model = problem.model();
         let ex = exercise.cloned().unwrap_or_default();
         let n_draws = ex.draws.unwrap_or(MIN_DRAWS).max(MIN_DRAWS);
         let seed = ex.seed.unwrap_or(1);

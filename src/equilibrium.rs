@@ -2,8 +2,10 @@
 //! (coordinates and load magnitudes), the weighted generalized forces Q(z) as the residual, and
 //! their exact Jacobian ∂Q/∂z.
 
+use crate::elements::joint::Component;
 use crate::error::{quoted_list, Error, ErrorKind};
-use crate::kinematics::{assemble_checked, Assembly, Kinematics, Row};
+use crate::ids::JointId;
+use crate::kinematics::{assemble_checked, Assembly, Kinematics};
 use crate::model::{Instance, Model, UnknownTarget};
 use crate::newton::ScaledResidual;
 use crate::virtual_work::{self, Term};
@@ -14,27 +16,27 @@ use std::cell::RefCell;
 
 /// Everything evaluated at one configuration.
 #[derive(Debug, Clone)]
-pub struct Evaluation {
+pub(crate) struct Evaluation {
     /// Maximal coordinates.
-    pub p: Vec<f64>,
+    pub(crate) p: Vec<f64>,
     /// All coordinate values.
-    pub q: Vec<f64>,
+    pub(crate) q: Vec<f64>,
     /// Unknown magnitudes.
-    pub u: Vec<f64>,
+    pub(crate) u: Vec<f64>,
     /// ∂p/∂q_j.
-    pub dpdq: Vec<Vec<f64>>,
+    pub(crate) dpdq: Vec<Vec<f64>>,
     /// Term × coordinate contributions.
-    pub table: Vec<Vec<f64>>,
+    pub(crate) table: Vec<Vec<f64>>,
     /// Q_j.
-    pub forces: Vec<f64>,
+    pub(crate) forces: Vec<f64>,
     /// Scale of each Q_j.
-    pub scales: Vec<f64>,
+    pub(crate) scales: Vec<f64>,
 }
 
 impl Evaluation {
     /// The values of the model's unknowns (coordinates and load magnitudes) here, in
     /// `Model::unknowns` order.
-    pub fn unknown_values(&self, model: &Model) -> Vec<f64> {
+    pub(crate) fn unknown_values(&self, model: &Model) -> Vec<f64> {
         model
             .unknowns
             .iter()
@@ -47,17 +49,17 @@ impl Evaluation {
 }
 
 /// The equilibrium problem at one parameter instance.
-pub struct Equilibrium<'a> {
+pub(crate) struct Equilibrium<'a> {
     /// Kinematics.
-    pub k: Kinematics<'a>,
+    pub(crate) k: Kinematics<'a>,
     /// The virtual-work terms.
-    pub terms: Vec<Term>,
+    pub(crate) terms: Vec<Term>,
     /// Independent constraint rows.
-    pub used: Vec<usize>,
+    pub(crate) used: Vec<usize>,
     /// The assembly at the starting point.
-    pub assembly: Assembly,
+    pub(crate) assembly: Assembly,
     /// Coordinate values (guesses for the unknown ones).
-    pub q0: Vec<f64>,
+    pub(crate) q0: Vec<f64>,
     /// The unknown coordinates, in `Model::unknowns` order, as (position in z, coordinate).
     pub(crate) z_coords: Vec<(usize, usize)>,
     /// The unknown magnitudes, as (position in z, magnitude index).
@@ -75,7 +77,7 @@ impl<'a> Equilibrium<'a> {
     ///
     /// # Errors
     /// Counting errors, an assembly that does not close, a singular parametrization.
-    pub fn new(model: &'a Model, inst: &'a Instance) -> Result<Self, Error> {
+    pub(crate) fn new(model: &'a Model, inst: &'a Instance) -> Result<Self, Error> {
         let k = Kinematics::new(model, inst);
         let p0 = k.initial_guess();
         let assembly = assemble_checked(&k, &inst.coords, &p0)?;
@@ -133,12 +135,12 @@ impl<'a> Equilibrium<'a> {
     }
 
     /// Number of unknowns.
-    pub fn nz(&self) -> usize {
+    pub(crate) fn nz(&self) -> usize {
         self.z_coords.len() + self.z_mags.len()
     }
 
     /// Number of magnitude unknowns.
-    pub fn nu(&self) -> usize {
+    pub(crate) fn nu(&self) -> usize {
         self.k.model.magnitude_loads.len()
     }
 
@@ -155,7 +157,7 @@ impl<'a> Equilibrium<'a> {
     }
 
     /// The starting point z0.
-    pub fn z0(&self) -> Vec<f64> {
+    pub(crate) fn z0(&self) -> Vec<f64> {
         let mut z = vec![0.0; self.nz()];
         for &(zi, c) in &self.z_coords {
             z[zi] = self.q0[c];
@@ -164,7 +166,7 @@ impl<'a> Equilibrium<'a> {
     }
 
     /// Weight that makes Q_j a moment: L for length coordinates, 1 for angles.
-    pub fn weight(&self, j: usize) -> f64 {
+    pub(crate) fn weight(&self, j: usize) -> f64 {
         if self.k.model.coords[j].is_angle() {
             1.0
         } else {
@@ -176,7 +178,7 @@ impl<'a> Equilibrium<'a> {
     ///
     /// # Errors
     /// When the mechanism cannot be assembled at these coordinates or they stop parametrizing it.
-    pub fn evaluate(&self, z: &[f64]) -> Result<Evaluation, Error> {
+    pub(crate) fn evaluate(&self, z: &[f64]) -> Result<Evaluation, Error> {
         let (q, u) = self.split(z);
         self.evaluate_at(&q, &u)
     }
@@ -186,7 +188,7 @@ impl<'a> Equilibrium<'a> {
     ///
     /// # Errors
     /// As [`Equilibrium::evaluate`].
-    pub fn evaluate_at(&self, q: &[f64], u: &[f64]) -> Result<Evaluation, Error> {
+    pub(crate) fn evaluate_at(&self, q: &[f64], u: &[f64]) -> Result<Evaluation, Error> {
         let (q, u) = (q.to_vec(), u.to_vec());
         let p = {
             let start = self.p_cache.borrow().clone();
@@ -241,7 +243,7 @@ impl<'a> Equilibrium<'a> {
 
     /// ∂Q/∂(q_a, u_b) at an evaluated configuration, in dual numbers: returns the n×(nq + nu)
     /// matrix whose columns are ∂Q/∂q_j for every coordinate j, then ∂Q/∂u_i.
-    pub fn derivatives(&self, ev: &Evaluation) -> Result<DMatrix<f64>, Error> {
+    pub(crate) fn derivatives(&self, ev: &Evaluation) -> Result<DMatrix<f64>, Error> {
         let n = self.k.coords.len();
         let nu = self.nu();
         let mut out = DMatrix::zeros(n, n + nu);
@@ -313,7 +315,8 @@ impl<'a> Equilibrium<'a> {
     /// −∂V/∂q_j for every coordinate: the conservative generalized forces taken through the
     /// potential (differentiated exactly through the position analysis). Every load virtwork
     /// knows is conservative, so this must equal [`Evaluation::forces`].
-    pub fn potential_forces(&self, ev: &Evaluation) -> Result<Vec<f64>, Error> {
+    #[cfg(test)]
+    pub(crate) fn potential_forces(&self, ev: &Evaluation) -> Result<Vec<f64>, Error> {
         let n = self.k.coords.len();
         let u: Vec<Dual64> = ev.u.iter().map(|&v| Dual64::from(v)).collect();
         let mut out = Vec::with_capacity(n);
@@ -335,14 +338,6 @@ impl<'a> Equilibrium<'a> {
         Ok(out)
     }
 
-    /// The potential energy V at an evaluated configuration.
-    pub fn potential(&self, ev: &Evaluation) -> f64 {
-        self.terms
-            .iter()
-            .map(|t| virtual_work::term_potential(&self.k, t, &ev.p, &ev.u))
-            .sum()
-    }
-
     /// The Jacobian of the weighted residual with respect to z.
     pub(crate) fn z_jacobian(&self, ev: &Evaluation) -> Result<DMatrix<f64>, Error> {
         let d = self.derivatives(ev)?;
@@ -361,7 +356,7 @@ impl<'a> Equilibrium<'a> {
     }
 
     /// The overall scale: max_j w_j·scale_j (a moment).
-    pub fn scale(&self, ev: &Evaluation) -> f64 {
+    pub(crate) fn scale(&self, ev: &Evaluation) -> f64 {
         ev.scales
             .iter()
             .enumerate()
@@ -370,7 +365,7 @@ impl<'a> Equilibrium<'a> {
     }
 
     /// max_j w_j |Q_j|.
-    pub fn residual_norm(&self, ev: &Evaluation) -> f64 {
+    pub(crate) fn residual_norm(&self, ev: &Evaluation) -> f64 {
         ev.forces
             .iter()
             .enumerate()
@@ -393,7 +388,7 @@ impl<'a> Equilibrium<'a> {
     /// Reactions by virtual work: for each independent constraint row c, release it, give it a
     /// unit virtual displacement with every coordinate held (δp = J⁻¹ e_c), and solve
     /// R_c + δW_loads = 0. Returns (joint, component, value in the free-body convention).
-    pub fn released_reactions(&self, ev: &Evaluation) -> Vec<(usize, &'static str, f64)> {
+    pub(crate) fn released_reactions(&self, ev: &Evaluation) -> Vec<(JointId, Component, f64)> {
         let (k, terms, used) = (&self.k, &self.terms, &self.used);
         let n = k.dim();
         let mut g = vec![0.0; n];
@@ -416,18 +411,7 @@ impl<'a> Equilibrium<'a> {
             let work: f64 = g.iter().zip(&dp).map(|(a, b)| a * b).sum();
             let mu = -work;
             let cr = &k.constraints[c];
-            let v = match &cr.row {
-                Row::Distance { .. } => -mu, // tension
-                Row::Curve { pt, joint } => {
-                    let r = k.pos(*pt, &ev.p);
-                    let fp = k
-                        .model
-                        .curve_f(*joint, &k.inst.params, Dual64::new(r[0], 1.0))
-                        .eps;
-                    mu * (1.0 + fp * fp).sqrt()
-                }
-                _ => mu,
-            };
+            let v = k.inst.joints[cr.joint.0].released(cr.component, mu, k.layout(), &ev.p);
             out.push((cr.joint, cr.component, v));
         }
         out
@@ -493,5 +477,146 @@ impl ScaledResidual for &Equilibrium<'_> {
             };
         }
         lim
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Equilibrium;
+    use crate::sample::Rng;
+    use crate::Problem;
+
+    const BUNDLED: &[&str] = &[
+        "hanging_bar.json",
+        "tethered_cart.json",
+        "cart_pendulum.json",
+        "bead_on_wire.json",
+        "rod_pivot.json",
+        "two_bar_pendulum.json",
+        "slider_crank.json",
+        "welded_bracket.json",
+    ];
+
+    fn bundled(name: &str) -> Problem {
+        let path = format!("{}/problems/{name}", env!("CARGO_MANIFEST_DIR"));
+        Problem::from_json(&std::fs::read_to_string(path).unwrap()).unwrap()
+    }
+
+    fn parameter_sets(p: &Problem, n: usize, seed: u64) -> Vec<Vec<f64>> {
+        let mut out = vec![p.parameter_values().unwrap()];
+        out.extend(p.parameter_draws(seed, n).unwrap());
+        out
+    }
+
+    #[test]
+    fn forces_equal_minus_gradient_of_potential() {
+        for &name in BUNDLED {
+            let p = bundled(name);
+            let model = p.model();
+            let mut rng = Rng::new(42);
+            for params in parameter_sets(&p, 10, 7) {
+                let inst = model.instantiate(&params).unwrap();
+                let eq = Equilibrium::new(model, &inst).unwrap();
+                // perturb every coordinate from its starting value; unknown magnitudes random
+                let q: Vec<f64> = inst
+                    .coords
+                    .iter()
+                    .zip(&model.coords)
+                    .map(|(v, c)| {
+                        if c.is_angle() {
+                            v + rng.uniform(-0.3, 0.3)
+                        } else {
+                            v + rng.uniform(-0.2, 0.2) * inst.length_scale
+                        }
+                    })
+                    .collect();
+                let u: Vec<f64> = (0..eq.nu()).map(|_| rng.uniform(-50.0, 50.0)).collect();
+                let ev = eq.evaluate_at(&q, &u).unwrap();
+                let from_v = eq.potential_forces(&ev).unwrap();
+                for (j, (a, b)) in ev.forces.iter().zip(&from_v).enumerate() {
+                    let scale = ev.scales[j].max(1e-300);
+                    assert!(
+                        (a - b).abs() <= 1e-11 * scale,
+                        "{name} Q_{j}: f·∂r/∂q = {a:.17e}, −∂V/∂q = {b:.17e} (scale {scale:.3e}) at {params:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn exact_jacobian_of_q_matches_central_differences() {
+        // ∂Q/∂q by dual numbers through the position analysis, against central differences, for
+        // open chains, a closed loop and a mechanism with springs
+        let fourbar = r#"{
+          "bodies": [
+            { "name": "crank", "type": "bar", "length": 1, "mass": 1 },
+            { "name": "coupler", "type": "bar", "length": 2.5, "mass": 2, "guess": { "angle": 0.3 } },
+            { "name": "rocker", "type": "bar", "length": 2, "mass": 1.5, "guess": { "angle": 1.9 } }
+          ],
+          "joints": [
+            { "name": "O", "type": "pivot", "point": "crank.start", "at": [0, 0] },
+            { "name": "A", "type": "pin", "points": ["crank.end", "coupler.start"] },
+            { "name": "B", "type": "pin", "points": ["coupler.end", "rocker.end"] },
+            { "name": "D", "type": "pivot", "point": "rocker.start", "at": [3, 0] }
+          ],
+          "loads": [ { "type": "gravity", "g": 9.81 }, { "name": "F", "type": "force", "point": "coupler.center", "vector": [5, -3] },
+                     { "type": "spring", "points": ["rocker.end", [4, 3]], "stiffness": 20, "rest_length": 1 } ],
+          "coordinates": [ { "name": "phi", "type": "angle", "body": "crank", "guess": 1.0 } ],
+          "unknowns": ["phi"]
+        }"#;
+        let mut texts = vec![fourbar.to_string()];
+        for name in [
+            "cart_pendulum.json",
+            "two_bar_pendulum.json",
+            "bead_on_wire.json",
+            "slider_crank.json",
+        ] {
+            texts.push(
+                std::fs::read_to_string(format!("{}/problems/{name}", env!("CARGO_MANIFEST_DIR")))
+                    .unwrap(),
+            );
+        }
+        for text in texts {
+            let p = crate::Problem::from_json(&text).unwrap();
+            let model = p.model();
+            let inst = model.instantiate(&p.parameter_values().unwrap()).unwrap();
+            let eq = Equilibrium::new(model, &inst).unwrap();
+            let q0: Vec<f64> = inst.coords.iter().map(|v| v + 0.05).collect();
+            let u: Vec<f64> = (0..eq.nu()).map(|i| 10.0 + i as f64).collect();
+            let ev = eq.evaluate_at(&q0, &u).unwrap();
+            let d = eq.derivatives(&ev).unwrap();
+            let n = ev.q.len();
+            for c in 0..n {
+                let h = 1e-6
+                    * if model.coords[c].is_angle() {
+                        1.0
+                    } else {
+                        inst.length_scale
+                    };
+                let mut qp = ev.q.clone();
+                qp[c] += h;
+                let mut qm = ev.q.clone();
+                qm[c] -= h;
+                let (fp, fm) = (
+                    eq.evaluate_at(&qp, &u).unwrap(),
+                    eq.evaluate_at(&qm, &u).unwrap(),
+                );
+                for r in 0..n {
+                    let fd = (fp.forces[r] - fm.forces[r]) / (2.0 * h);
+                    let scale = ev.scales[r].max(1e-300)
+                        / if model.coords[c].is_angle() {
+                            1.0
+                        } else {
+                            inst.length_scale
+                        };
+                    assert!(
+                        (fd - d[(r, c)]).abs() <= 1e-6 * scale,
+                        "∂Q_{r}/∂q_{c}: exact {} vs differences {fd}",
+                        d[(r, c)]
+                    );
+                }
+            }
+        }
     }
 }

@@ -317,6 +317,18 @@ pub enum Joint {
         /// f(x): an expression in `x` and the parameters, e.g. `"c*x^2"`.
         y: String,
     },
+    /// Two bodies' points held together at a fixed relative angle (a rigid connection, a
+    /// bracket's corner). Its reaction is a force and a moment.
+    Weld {
+        /// Name.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// The two body points.
+        points: [String; 2],
+        /// The second body's angle minus the first's (default 0), e.g. `"-90 deg"`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        angle: Option<Value>,
+    },
 }
 
 /// An applied load.

@@ -6,163 +6,50 @@
 //! r = (x, y) + R(φ) ρ. Every function here is generic over [`Scalar`] so that dual numbers
 //! give the derivatives of the Jacobians (the geometric stiffness) exactly.
 
+use crate::elements::joint::{Component, Hinge, Placement};
+pub(crate) use crate::elements::row::Row;
 use crate::error::{Error, ErrorKind};
-use crate::model::{BodyId, BodyKind, CoordKind, Instance, JointNum, Model, PointId};
+use crate::model::{BodyId, BodyKind, CoordKind, Instance, JointId, Model, PointId};
 use crate::scalar::{DenseLu, Scalar};
 use nalgebra::DMatrix;
 
 /// Relative size below which a pivot or singular value counts as zero.
-pub const RANK_TOL: f64 = 1e-9;
+pub(crate) const RANK_TOL: f64 = 1e-9;
 /// Position analysis converges when every weighted residual is below this.
-pub const ASSEMBLY_TOL: f64 = 1e-13;
-
-/// One scalar equation in p: a constraint row or a coordinate.
-#[derive(Debug, Clone)]
-pub enum Row {
-    /// `r_a[axis] − r_b[axis]` (r_b constant when `b` is a ground point).
-    Axis {
-        /// First point.
-        a: PointId,
-        /// Second point.
-        b: PointId,
-        /// 0 for x, 1 for y.
-        axis: usize,
-    },
-    /// n · (r − t).
-    Normal {
-        /// The point.
-        pt: PointId,
-        /// Unit normal of the line.
-        n: [f64; 2],
-        /// A point on the line.
-        t: [f64; 2],
-    },
-    /// φ_b − φ_a − offset (φ_a = 0 for ground).
-    Angle {
-        /// First body.
-        a: Option<BodyId>,
-        /// Second body.
-        b: BodyId,
-        /// Subtracted constant.
-        offset: f64,
-    },
-    /// |r_b − r_a| − len.
-    Distance {
-        /// First point.
-        a: PointId,
-        /// Second point.
-        b: PointId,
-        /// Subtracted length.
-        len: f64,
-    },
-    /// y − f(x) of a point on a curve joint.
-    Curve {
-        /// The point.
-        pt: PointId,
-        /// Index of the curve joint.
-        joint: usize,
-    },
-    /// The point's x (axis 0) or y (axis 1): a coordinate.
-    Position {
-        /// The point.
-        pt: PointId,
-        /// 0 or 1.
-        axis: usize,
-    },
-}
-
-impl Row {
-    /// Whether the row measures a length (true) or an angle (false).
-    pub fn is_length(&self) -> bool {
-        !matches!(self, Row::Angle { .. })
-    }
-}
+pub(crate) const ASSEMBLY_TOL: f64 = 1e-13;
 
 /// A constraint row and where it comes from.
 #[derive(Debug, Clone)]
-pub struct ConstraintRow {
-    /// The equation.
-    pub row: Row,
-    /// The joint (index into `Model::joints`).
-    pub joint: usize,
-    /// The reaction component it carries: `x`, `y`, `normal`, `moment`, `axial`.
-    pub component: &'static str,
+pub(crate) struct ConstraintRow {
+    pub(crate) row: Row,
+    /// The joint it belongs to.
+    pub(crate) joint: JointId,
+    /// The reaction component it carries.
+    pub(crate) component: Component,
 }
 
 /// The mechanism's equations at one instance.
-pub struct Kinematics<'a> {
-    /// The model.
-    pub model: &'a Model,
-    /// The numbers.
-    pub inst: &'a Instance,
+pub(crate) struct Kinematics<'a> {
+    pub(crate) model: &'a Model,
+    pub(crate) inst: &'a Instance,
     /// Constraint rows, joint by joint.
-    pub constraints: Vec<ConstraintRow>,
+    pub(crate) constraints: Vec<ConstraintRow>,
     /// One row per coordinate (its value is not subtracted).
-    pub coords: Vec<Row>,
+    pub(crate) coords: Vec<Row>,
 }
 
 /// Pose and point helpers.
 impl<'a> Kinematics<'a> {
     /// Builds the equations.
-    pub fn new(model: &'a Model, inst: &'a Instance) -> Self {
+    pub(crate) fn new(model: &'a Model, inst: &'a Instance) -> Self {
         let mut constraints = Vec::new();
-        for (j, jn) in inst.joints.iter().enumerate() {
-            let mut push = |row: Row, component: &'static str| {
+        for (j, joint) in inst.joints.iter().enumerate() {
+            for (row, component) in joint.rows(&inst.layout) {
                 constraints.push(ConstraintRow {
                     row,
-                    joint: j,
+                    joint: JointId(j),
                     component,
-                })
-            };
-            match *jn {
-                JointNum::Pivot(pt, _) => {
-                    let at = match &model.joints[j].kind {
-                        crate::model::JointKind::Pivot { at, .. } => *at,
-                        _ => pt,
-                    };
-                    push(
-                        Row::Axis {
-                            a: pt,
-                            b: at,
-                            axis: 0,
-                        },
-                        "x",
-                    );
-                    push(
-                        Row::Axis {
-                            a: pt,
-                            b: at,
-                            axis: 1,
-                        },
-                        "y",
-                    );
-                }
-                JointNum::Pin(a, b) => {
-                    push(Row::Axis { a, b, axis: 0 }, "x");
-                    push(Row::Axis { a, b, axis: 1 }, "y");
-                }
-                JointNum::Slider(pt, t, d, lock) => {
-                    push(
-                        Row::Normal {
-                            pt,
-                            n: [-d[1], d[0]],
-                            t,
-                        },
-                        "normal",
-                    );
-                    if let (Some(l), Some(b)) = (lock, model.points[pt.0].body) {
-                        push(
-                            Row::Angle {
-                                a: None,
-                                b,
-                                offset: l,
-                            },
-                            "moment",
-                        );
-                    }
-                }
-                JointNum::Link(a, b, len) => push(Row::Distance { a, b, len }, "axial"),
-                JointNum::Curve(pt) => push(Row::Curve { pt, joint: j }, "normal"),
+                });
             }
         }
         let coords = model
@@ -193,142 +80,48 @@ impl<'a> Kinematics<'a> {
         }
     }
 
+    /// Where bodies and points sit in p.
+    pub(crate) fn layout(&self) -> &crate::pose::Layout {
+        &self.inst.layout
+    }
+
     /// Size of p.
-    pub fn dim(&self) -> usize {
+    pub(crate) fn dim(&self) -> usize {
         self.model.dim
     }
 
     /// The body's angle (0 for a particle).
-    pub fn angle<S: Scalar>(&self, b: BodyId, p: &[S]) -> S {
-        let body = &self.model.bodies[b.0];
-        if body.kind == BodyKind::Particle {
-            S::from(0.0)
-        } else {
-            p[body.offset + 2]
-        }
+    pub(crate) fn angle<S: Scalar>(&self, b: BodyId, p: &[S]) -> S {
+        self.inst.layout.angle(b, p)
     }
 
     /// Column of the body's angle in p, if it has one.
-    pub fn angle_col(&self, b: BodyId) -> Option<usize> {
-        let body = &self.model.bodies[b.0];
-        (body.kind != BodyKind::Particle).then_some(body.offset + 2)
+    pub(crate) fn angle_col(&self, b: BodyId) -> Option<usize> {
+        self.inst.layout.angle_col(b)
     }
 
     /// Global position of a point.
-    pub fn pos<S: Scalar>(&self, pt: PointId, p: &[S]) -> [S; 2] {
-        let rho = self.inst.points[pt.0];
-        match self.model.points[pt.0].body {
-            None => [S::from(rho[0]), S::from(rho[1])],
-            Some(b) => {
-                let body = &self.model.bodies[b.0];
-                let o = body.offset;
-                if body.kind == BodyKind::Particle {
-                    return [p[o], p[o + 1]];
-                }
-                let (s, c) = p[o + 2].sin_cos();
-                [
-                    p[o] + c * rho[0] - s * rho[1],
-                    p[o + 1] + s * rho[0] + c * rho[1],
-                ]
-            }
-        }
+    pub(crate) fn pos<S: Scalar>(&self, pt: PointId, p: &[S]) -> [S; 2] {
+        self.inst.layout.pos(pt, p)
     }
 
     /// ∂r/∂p of a point as sparse entries: (column, [∂x/∂p_col, ∂y/∂p_col]).
-    pub fn pos_grad<S: Scalar>(&self, pt: PointId, p: &[S]) -> Vec<(usize, [S; 2])> {
-        let rho = self.inst.points[pt.0];
-        let Some(b) = self.model.points[pt.0].body else {
-            return Vec::new();
-        };
-        let body = &self.model.bodies[b.0];
-        let o = body.offset;
-        let one = S::from(1.0);
-        let zero = S::from(0.0);
-        let mut g = vec![(o, [one, zero]), (o + 1, [zero, one])];
-        if body.kind != BodyKind::Particle {
-            let (s, c) = p[o + 2].sin_cos();
-            // ∂(R ρ)/∂φ = k × (R ρ)
-            g.push((o + 2, [-(s * rho[0] + c * rho[1]), c * rho[0] - s * rho[1]]));
-        }
-        g
+    pub(crate) fn pos_grad<S: Scalar>(&self, pt: PointId, p: &[S]) -> Vec<(usize, [S; 2])> {
+        self.inst.layout.pos_grad(pt, p)
     }
 
     /// Value of a row.
-    pub fn row_value<S: Scalar>(&self, row: &Row, p: &[S]) -> S {
-        match *row {
-            Row::Axis { a, b, axis } => self.pos(a, p)[axis] - self.pos(b, p)[axis],
-            Row::Normal { pt, n, t } => {
-                let r = self.pos(pt, p);
-                (r[0] - t[0]) * n[0] + (r[1] - t[1]) * n[1]
-            }
-            Row::Angle { a, b, offset } => {
-                let pa = a.map_or(S::from(0.0), |a| self.angle(a, p));
-                self.angle(b, p) - pa - offset
-            }
-            Row::Distance { a, b, len } => {
-                let (ra, rb) = (self.pos(a, p), self.pos(b, p));
-                let d = [rb[0] - ra[0], rb[1] - ra[1]];
-                (d[0] * d[0] + d[1] * d[1]).sqrt() - len
-            }
-            Row::Curve { pt, joint } => {
-                let r = self.pos(pt, p);
-                r[1] - self.model.curve_f(joint, &self.inst.params, r[0])
-            }
-            Row::Position { pt, axis } => self.pos(pt, p)[axis],
-        }
+    pub(crate) fn row_value<S: Scalar>(&self, row: &Row, p: &[S]) -> S {
+        row.value(&self.inst.layout, p)
     }
 
     /// Gradient of a row (dense, length `dim`).
-    pub fn row_grad<S: Scalar>(&self, row: &Row, p: &[S]) -> Vec<S> {
-        let mut g = vec![S::from(0.0); self.dim()];
-        let add_point = |g: &mut Vec<S>, pt: PointId, w: [S; 2]| {
-            for (col, d) in self.pos_grad(pt, p) {
-                g[col] += w[0] * d[0] + w[1] * d[1];
-            }
-        };
-        let one = S::from(1.0);
-        let zero = S::from(0.0);
-        match *row {
-            Row::Axis { a, b, axis } => {
-                let w = if axis == 0 { [one, zero] } else { [zero, one] };
-                add_point(&mut g, a, w);
-                add_point(&mut g, b, [-w[0], -w[1]]);
-            }
-            Row::Normal { pt, n, .. } => add_point(&mut g, pt, [S::from(n[0]), S::from(n[1])]),
-            Row::Angle { a, b, .. } => {
-                if let Some(c) = self.angle_col(b) {
-                    g[c] += one;
-                }
-                if let Some(c) = a.and_then(|a| self.angle_col(a)) {
-                    g[c] -= one;
-                }
-            }
-            Row::Distance { a, b, .. } => {
-                let (ra, rb) = (self.pos(a, p), self.pos(b, p));
-                let d = [rb[0] - ra[0], rb[1] - ra[1]];
-                let n = (d[0] * d[0] + d[1] * d[1]).sqrt();
-                if n.re() > 0.0 {
-                    let e = [d[0] / n, d[1] / n];
-                    add_point(&mut g, b, e);
-                    add_point(&mut g, a, [-e[0], -e[1]]);
-                }
-            }
-            Row::Curve { pt, joint } => {
-                let r = self.pos(pt, p);
-                let x = num_dual::Dual::new(r[0], one);
-                let fp = self.model.curve_f(joint, &self.inst.params, x).eps;
-                add_point(&mut g, pt, [-fp, one]);
-            }
-            Row::Position { pt, axis } => {
-                let w = if axis == 0 { [one, zero] } else { [zero, one] };
-                add_point(&mut g, pt, w);
-            }
-        }
-        g
+    pub(crate) fn row_grad<S: Scalar>(&self, row: &Row, p: &[S]) -> Vec<S> {
+        row.grad(&self.inst.layout, p)
     }
 
     /// The rows of the square system: the constraint rows in `used`, then the coordinates.
-    pub fn system_rows(&self, used: &[usize]) -> Vec<&Row> {
+    pub(crate) fn system_rows(&self, used: &[usize]) -> Vec<&Row> {
         used.iter()
             .map(|&i| &self.constraints[i].row)
             .chain(self.coords.iter())
@@ -336,7 +129,7 @@ impl<'a> Kinematics<'a> {
     }
 
     /// Residual weight of a row: 1/L for lengths, 1 for angles.
-    pub fn weight(&self, row: &Row) -> f64 {
+    pub(crate) fn weight(&self, row: &Row) -> f64 {
         if row.is_length() {
             1.0 / self.inst.length_scale
         } else {
@@ -345,12 +138,12 @@ impl<'a> Kinematics<'a> {
     }
 
     /// The initial guess for p: each body's `guess`, completed by walking the joints from the
-    /// ground (a pivot places its body, a pin places the body on its far side, a slider or a
-    /// curve puts the point on its line), with angles taken from angle coordinates.
-    pub fn initial_guess(&self) -> Vec<f64> {
+    /// ground (each joint places a body it fixes relative to one already placed: a pivot its
+    /// body, a pin the body on its far side, a slider or a curve puts the point on its line),
+    /// with angles taken from angle coordinates.
+    pub(crate) fn initial_guess(&self) -> Vec<f64> {
         let model = self.model;
         let inst = self.inst;
-        let nb = model.bodies.len();
         let mut p = vec![0.0; self.dim()];
         let mut angle: Vec<Option<f64>> = inst.guesses.iter().map(|g| g[2]).collect();
         for (i, c) in model.coords.iter().enumerate() {
@@ -372,21 +165,7 @@ impl<'a> Kinematics<'a> {
                     _ => None,
                 })
         };
-        let mut placed = vec![false; nb];
-        let place = |p: &mut Vec<f64>, b: BodyId, ang: f64, pt: PointId, at: [f64; 2]| {
-            let body = &model.bodies[b.0];
-            let o = body.offset;
-            let rho = inst.points[pt.0];
-            if body.kind == BodyKind::Particle {
-                p[o] = at[0];
-                p[o + 1] = at[1];
-            } else {
-                let (s, c) = ang.sin_cos();
-                p[o] = at[0] - (c * rho[0] - s * rho[1]);
-                p[o + 1] = at[1] - (s * rho[0] + c * rho[1]);
-                p[o + 2] = ang;
-            }
-        };
+        let mut placed = vec![false; model.bodies.len()];
         // explicit position guesses place a body first
         for (b, g) in inst.guesses.iter().enumerate() {
             if let (Some(x), Some(y)) = (g[0], g[1]) {
@@ -399,70 +178,22 @@ impl<'a> Kinematics<'a> {
                 placed[b] = true;
             }
         }
-        loop {
-            let mut progress = false;
-            for (j, jn) in inst.joints.iter().enumerate() {
-                match *jn {
-                    JointNum::Pivot(pt, at) => {
-                        if let Some(b) = model.points[pt.0].body {
-                            if !placed[b.0] {
-                                place(&mut p, b, angle[b.0].unwrap_or(0.0), pt, at);
-                                placed[b.0] = true;
-                                progress = true;
-                            }
-                        }
-                    }
-                    JointNum::Pin(a, c) => {
-                        let (ba, bc) = (model.points[a.0].body, model.points[c.0].body);
-                        if let (Some(ba), Some(bc)) = (ba, bc) {
-                            let (to, fp, tp) = if placed[ba.0] && !placed[bc.0] {
-                                (bc, a, c)
-                            } else if placed[bc.0] && !placed[ba.0] {
-                                (ba, c, a)
-                            } else {
-                                continue;
-                            };
-                            let at = self.pos(fp, &p);
-                            place(&mut p, to, angle[to.0].unwrap_or(0.0), tp, at);
-                            placed[to.0] = true;
-                            progress = true;
-                        }
-                    }
-                    JointNum::Slider(pt, t, d, lock) => {
-                        if let Some(b) = model.points[pt.0].body {
-                            if !placed[b.0] {
-                                // along the line by the x (or y) coordinate if one is given
-                                let s = if d[0].abs() >= d[1].abs() {
-                                    coord_of(pt, 0).map(|x| (x - t[0]) / d[0])
-                                } else {
-                                    coord_of(pt, 1).map(|y| (y - t[1]) / d[1])
-                                }
-                                .unwrap_or(0.0);
-                                let at = [t[0] + s * d[0], t[1] + s * d[1]];
-                                let ang = lock.or(angle[b.0]).unwrap_or(0.0);
-                                place(&mut p, b, ang, pt, at);
-                                placed[b.0] = true;
-                                progress = true;
-                            }
-                        }
-                    }
-                    JointNum::Curve(pt) => {
-                        if let Some(b) = model.points[pt.0].body {
-                            if !placed[b.0] {
-                                let x = coord_of(pt, 0).unwrap_or(0.0);
-                                let y = model.curve_f(j, &inst.params, x);
-                                let y = if y.is_finite() { y } else { 0.0 };
-                                place(&mut p, b, angle[b.0].unwrap_or(0.0), pt, [x, y]);
-                                placed[b.0] = true;
-                                progress = true;
-                            }
-                        }
-                    }
-                    JointNum::Link(..) => {}
+        {
+            let mut s = Placement {
+                layout: &inst.layout,
+                p: &mut p,
+                placed: &mut placed,
+                angles: &angle,
+                coordinate: &coord_of,
+            };
+            loop {
+                let mut progress = false;
+                for joint in &inst.joints {
+                    progress |= joint.place(&mut s);
                 }
-            }
-            if !progress {
-                break;
+                if !progress {
+                    break;
+                }
             }
         }
         for (b, body) in model.bodies.iter().enumerate() {
@@ -479,7 +210,7 @@ impl<'a> Kinematics<'a> {
     }
 
     /// Largest weighted residual of [Φ(p); s(p) − q] and the row where it is.
-    pub fn residual(&self, p: &[f64], q: &[f64]) -> (f64, Option<usize>) {
+    pub(crate) fn residual(&self, p: &[f64], q: &[f64]) -> (f64, Option<usize>) {
         let mut worst = (0.0, None);
         for (i, c) in self.constraints.iter().enumerate() {
             let v = (self.row_value(&c.row, p) * self.weight(&c.row)).abs();
@@ -498,7 +229,7 @@ impl<'a> Kinematics<'a> {
 
     /// Dense weighted Jacobian of all constraint rows and coordinates, angle columns times L:
     /// dimensionless, so that ranks and condition numbers do not depend on units.
-    pub fn scaled_jacobian(&self, p: &[f64], with_coords: bool) -> DMatrix<f64> {
+    pub(crate) fn scaled_jacobian(&self, p: &[f64], with_coords: bool) -> DMatrix<f64> {
         let rows: Vec<&Row> = self
             .constraints
             .iter()
@@ -520,12 +251,7 @@ impl<'a> Kinematics<'a> {
 
     fn col_scale(&self, col: usize, l: f64) -> f64 {
         // angle columns: multiply by L so that every entry is dimensionless
-        let is_angle = self
-            .model
-            .bodies
-            .iter()
-            .any(|b| b.kind != BodyKind::Particle && b.offset + 2 == col);
-        if is_angle {
+        if self.inst.layout.is_angle_col(col) {
             l
         } else {
             1.0
@@ -534,13 +260,13 @@ impl<'a> Kinematics<'a> {
 
     /// Position analysis: solves [Φ(p); s(p) − q] = 0 by damped Newton (least squares where the
     /// system is not square) from `p0`. Returns p and whether it converged.
-    pub fn assemble(&self, q: &[f64], p0: &[f64], max_iter: usize) -> (Vec<f64>, bool) {
+    pub(crate) fn assemble(&self, q: &[f64], p0: &[f64], max_iter: usize) -> (Vec<f64>, bool) {
         self.assemble_masked(q, p0, max_iter, &vec![false; q.len()])
     }
 
     /// Position analysis with the coordinates marked in `skip` left free: the joints and the
     /// other coordinates are met, by minimum-norm Gauss–Newton steps from `p0`.
-    pub fn assemble_masked(
+    pub(crate) fn assemble_masked(
         &self,
         q: &[f64],
         p0: &[f64],
@@ -665,7 +391,7 @@ impl<'a> Kinematics<'a> {
 
     /// Indices of a maximal independent set of constraint rows at p (Gram–Schmidt on the
     /// dimensionless rows, in joint order).
-    pub fn independent_rows(&self, p: &[f64]) -> Vec<usize> {
+    pub(crate) fn independent_rows(&self, p: &[f64]) -> Vec<usize> {
         let jm = self.scaled_jacobian(p, false);
         let mut basis: Vec<Vec<f64>> = Vec::new();
         let mut used = Vec::new();
@@ -694,7 +420,7 @@ impl<'a> Kinematics<'a> {
     }
 
     /// The square Jacobian J = [Φ_p(used); s_p] at p, row-major.
-    pub fn square_jacobian<S: Scalar>(&self, p: &[S], used: &[usize]) -> Vec<S> {
+    pub(crate) fn square_jacobian<S: Scalar>(&self, p: &[S], used: &[usize]) -> Vec<S> {
         let rows = self.system_rows(used);
         let mut out = Vec::with_capacity(rows.len() * self.dim());
         for r in rows {
@@ -707,7 +433,7 @@ impl<'a> Kinematics<'a> {
     ///
     /// # Errors
     /// `None` when J is singular at p.
-    pub fn dp_dq<S: Scalar>(&self, p: &[S], used: &[usize]) -> Option<Vec<Vec<S>>> {
+    pub(crate) fn dp_dq<S: Scalar>(&self, p: &[S], used: &[usize]) -> Option<Vec<Vec<S>>> {
         let n = self.dim();
         if used.len() + self.coords.len() != n {
             return None;
@@ -724,7 +450,8 @@ impl<'a> Kinematics<'a> {
 
     /// One Newton step of position analysis in the scalar type S, from a converged `p`: its
     /// derivative parts are exactly ∂p/∂(whatever q carries derivatives in).
-    pub fn lift<S: Scalar>(&self, p: &[f64], q: &[S], used: &[usize]) -> Option<Vec<S>> {
+    #[cfg(test)]
+    pub(crate) fn lift<S: Scalar>(&self, p: &[f64], q: &[S], used: &[usize]) -> Option<Vec<S>> {
         let n = self.dim();
         let ps: Vec<S> = p.iter().map(|&v| S::from(v)).collect();
         let rows = self.system_rows(used);
@@ -751,16 +478,14 @@ impl<'a> Kinematics<'a> {
 
     /// The name of the joint at a point, if one sits there.
     fn site_name(&self, pt: PointId) -> Option<String> {
-        use crate::model::JointKind;
         self.model.joints.iter().find_map(|j| {
-            let hinge = matches!(j.kind, JointKind::Pivot { .. } | JointKind::Pin { .. });
-            (hinge && j.kind.points().contains(&pt)).then(|| j.name.clone())
+            (j.kind.hinge().is_some() && j.kind.points().contains(&pt)).then(|| j.name.clone())
         })
     }
 
     /// Describes a motion δp (a null vector of the Jacobian) in words: which bodies move and
     /// how ("\"BC\" can still rotate about BC.start").
-    pub fn describe_motion(&self, v: &[f64], p: &[f64]) -> String {
+    pub(crate) fn describe_motion(&self, v: &[f64], p: &[f64]) -> String {
         let l = self.inst.length_scale;
         let vmax = v
             .iter()
@@ -815,8 +540,7 @@ impl<'a> Kinematics<'a> {
 
 /// Triples of joints on two bodies that share a pin, lying on one line at p (a toggle or
 /// dead-centre position): `["O, B and C"]`.
-pub fn collinear_joints(k: &Kinematics, p: &[f64]) -> Vec<String> {
-    use crate::model::JointKind;
+pub(crate) fn collinear_joints(k: &Kinematics, p: &[f64]) -> Vec<String> {
     let model = k.model;
     // sites: (body, joint index, point)
     let mut sites: Vec<(BodyId, usize, PointId)> = Vec::new();
@@ -829,9 +553,10 @@ pub fn collinear_joints(k: &Kinematics, p: &[f64]) -> Vec<String> {
     }
     let mut out = Vec::new();
     for (j, jd) in model.joints.iter().enumerate() {
-        let JointKind::Pin { a, b } = &jd.kind else {
+        let Some(Hinge::Bodies(a, b)) = jd.kind.hinge() else {
             continue;
         };
+        let (a, b) = (&a, &b);
         let (Some(b1), Some(b2)) = (model.points[a.0].body, model.points[b.0].body) else {
             continue;
         };
@@ -865,19 +590,19 @@ pub fn collinear_joints(k: &Kinematics, p: &[f64]) -> Vec<String> {
 
 /// The outcome of assembly: p, the independent constraint rows, and the degree-of-freedom count.
 #[derive(Debug, Clone)]
-pub struct Assembly {
+pub(crate) struct Assembly {
     /// The coordinates (unknown ones moved off their guesses where those did not assemble).
-    pub q: Vec<f64>,
+    pub(crate) q: Vec<f64>,
     /// Maximal coordinates.
-    pub p: Vec<f64>,
+    pub(crate) p: Vec<f64>,
     /// Independent constraint rows used in the square system.
-    pub used: Vec<usize>,
+    pub(crate) used: Vec<usize>,
     /// Degrees of freedom (dim − rank Φ_p).
-    pub dof: usize,
+    pub(crate) dof: usize,
     /// The Grübler–Kutzbach count (dim − number of constraint rows).
-    pub grubler: i64,
+    pub(crate) grubler: i64,
     /// Constraint rows that are redundant here.
-    pub redundant: Vec<usize>,
+    pub(crate) redundant: Vec<usize>,
 }
 
 /// Position analysis with every check: counts, closure, and the parametrization.
@@ -886,7 +611,7 @@ pub struct Assembly {
 /// [`ErrorKind::IllPosed`] when the coordinates do not match the degrees of freedom,
 /// [`ErrorKind::Assembly`] when the loops cannot be closed, [`ErrorKind::Singular`] when the
 /// coordinates do not parametrize the mechanism at this configuration.
-pub fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<Assembly, Error> {
+pub(crate) fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<Assembly, Error> {
     // the unknown coordinates' values are only guesses: where they do not let the loops close,
     // close them with the known coordinates alone and start from the configuration found
     let free: Vec<bool> = k.model.coords.iter().map(|c| c.unknown).collect();
@@ -921,7 +646,7 @@ pub fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<Assembl
     if !ok {
         let (worst, row) = k.residual(&p, q);
         // every joint whose equations are not met, worst first
-        let mut open: Vec<(f64, usize)> = Vec::new();
+        let mut open: Vec<(f64, JointId)> = Vec::new();
         for c in &k.constraints {
             let v = (k.row_value(&c.row, &p) * k.weight(&c.row)).abs();
             if v > 1e-3 * worst && v > ASSEMBLY_TOL {
@@ -955,7 +680,7 @@ pub fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<Assembl
                 .map(|(_, j)| {
                     format!(
                         "\"{}\" ({})",
-                        k.model.joints[*j].name, k.model.joints[*j].path
+                        k.model.joints[j.0].name, k.model.joints[j.0].path
                     )
                 })
                 .collect();
@@ -968,7 +693,7 @@ pub fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<Assembl
         };
         let mut e = Error::new(
             ErrorKind::Assembly,
-            row.map(|r| k.model.joints[k.constraints[r].joint].path.clone())
+            row.map(|r| k.model.joints[k.constraints[r].joint.0].path.clone())
                 .unwrap_or_else(|| "coordinates".to_string()),
             format!(
                 "the mechanism cannot be assembled at the given coordinates: {place} (gap {worst:.3e} of the length scale)"
@@ -1029,7 +754,7 @@ pub fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<Assembl
 }
 
 /// The index and value of the smallest singular value.
-pub fn smallest_singular(values: &nalgebra::DVector<f64>) -> (usize, f64) {
+pub(crate) fn smallest_singular(values: &nalgebra::DVector<f64>) -> (usize, f64) {
     values.iter().enumerate().fold(
         (0, f64::INFINITY),
         |acc, (i, &s)| if s < acc.1 { (i, s) } else { acc },

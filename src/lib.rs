@@ -29,27 +29,32 @@
 
 #![warn(missing_docs)]
 
+mod body;
 pub mod check;
-pub mod equilibrium;
+mod elements;
+mod equilibrium;
 pub mod error;
 pub mod expr;
-pub mod fmt;
+mod fmt;
 pub mod format;
-pub mod kinematics;
-pub mod maximal;
-pub mod model;
-pub mod newton;
-pub mod newton_euler;
+mod ids;
+mod kinematics;
+mod maximal;
+mod model;
+mod newton;
+mod newton_euler;
+mod pose;
 pub mod report;
-pub mod sample;
+mod resolve;
+mod sample;
 pub mod scalar;
 pub mod solution;
-pub mod solve;
-pub mod virtual_work;
+mod solve;
+mod virtual_work;
 
 pub use error::{Error, ErrorKind};
 pub use format::ProblemFile;
-pub use model::Model;
+use model::Model;
 pub use solution::Solution;
 
 /// Largest problem file accepted, in bytes.
@@ -145,13 +150,82 @@ impl Problem {
     }
 
     /// The validated model.
-    pub fn model(&self) -> &Model {
+    pub(crate) fn model(&self) -> &Model {
         &self.model
+    }
+
+    /// The parameters' names, in file order (the order of [`Problem::parameter_values`]).
+    pub fn parameter_names(&self) -> Vec<&str> {
+        self.model.params.iter().map(|p| p.name.as_str()).collect()
+    }
+
+    /// The position of a parameter in [`Problem::parameter_values`].
+    pub fn parameter_index(&self, name: &str) -> Option<usize> {
+        self.model.param_index(name)
+    }
+
+    /// `n` random parameter sets, each parameter drawn uniformly from its `range` (ranges may
+    /// use earlier parameters; a parameter without a range keeps its value), reproducible from
+    /// `seed`. The checker grades formulas at such draws.
+    ///
+    /// ```
+    /// let text = std::fs::read_to_string("problems/hanging_bar.json").unwrap();
+    /// let p = virtwork::Problem::from_json(&text).unwrap();
+    /// let draws = p.parameter_draws(7, 3).unwrap();
+    /// let (l, a) = (p.parameter_index("l").unwrap(), p.parameter_index("a").unwrap());
+    /// assert_eq!(draws.len(), 3);
+    /// assert!(draws.iter().all(|d| d[a] >= 0.1 && d[a] <= d[l])); // a in [0.1, l]
+    /// assert_eq!(draws, p.parameter_draws(7, 3).unwrap());
+    /// ```
+    ///
+    /// # Errors
+    /// A range that is empty or undefined at the values drawn before it.
+    pub fn parameter_draws(&self, seed: u64, n: usize) -> Result<Vec<Vec<f64>>, Error> {
+        let mut rng = sample::Rng::new(seed);
+        (0..n)
+            .map(|_| sample::draw(&self.model, &mut rng))
+            .collect()
     }
 
     /// The problem file it came from.
     pub fn file(&self) -> &ProblemFile {
         &self.file
+    }
+
+    /// What the text report shows: the angle coordinates (in degrees too), and the joints whose
+    /// released-constraint reaction it shows: `extra`, then those of `settings.reactions`.
+    ///
+    /// # Errors
+    /// [`ErrorKind::Invalid`] for a name in `extra` that is not a joint (the error's `path` is
+    /// empty: the caller knows where the name came from).
+    pub fn report_options(&self, extra: &[String]) -> Result<report::ReportOptions, Error> {
+        let joints = &self.model.joints;
+        let mut reactions: Vec<String> = Vec::new();
+        for r in extra.iter().chain(&self.model.reactions) {
+            if !joints.iter().any(|j| &j.name == r) {
+                return Err(
+                    Error::new(ErrorKind::Invalid, "", format!("unknown joint \"{r}\"")).hint(
+                        format!(
+                            "joints are {}",
+                            error::quoted_list(joints.iter().map(|j| j.name.as_str()))
+                        ),
+                    ),
+                );
+            }
+            if !reactions.contains(r) {
+                reactions.push(r.clone());
+            }
+        }
+        Ok(report::ReportOptions {
+            angles: self
+                .model
+                .coords
+                .iter()
+                .filter(|c| c.is_angle())
+                .map(|c| c.name.clone())
+                .collect(),
+            reactions,
+        })
     }
 
     /// Finds the equilibrium and cross-checks it.

@@ -185,38 +185,10 @@ fn run(cli: Cli) -> Result<u8, Error> {
                 let (name, v) = parse_set(s)?;
                 problem.set_parameter(&name, v)?;
             }
-            let n_cli = reaction.len();
-            let mut reaction = reaction;
-            let from_file = problem
-                .file()
-                .settings
-                .as_ref()
-                .map(|s| s.reactions.clone())
-                .unwrap_or_default();
-            for r in from_file {
-                if !reaction.contains(&r) {
-                    reaction.push(r);
-                }
-            }
-            for (i, r) in reaction.iter().enumerate() {
-                if !problem.model().joints.iter().any(|j| &j.name == r) {
-                    return Err(Error::new(
-                        ErrorKind::Invalid,
-                        if i < n_cli {
-                            "--reaction".to_string()
-                        } else {
-                            format!("settings.reactions[{}]", i - n_cli)
-                        },
-                        format!("unknown joint \"{r}\""),
-                    )
-                    .hint(format!(
-                        "joints are {}",
-                        virtwork::error::quoted_list(
-                            problem.model().joints.iter().map(|j| j.name.as_str())
-                        )
-                    )));
-                }
-            }
+            let options = problem.report_options(&reaction).map_err(|mut e| {
+                e.path = "--reaction".to_string();
+                e
+            })?;
             let solution = problem.solve()?;
             if json {
                 let s = serde_json::to_string_pretty(&solution).map_err(|e| {
@@ -224,23 +196,7 @@ fn run(cli: Cli) -> Result<u8, Error> {
                 })?;
                 emit(&format!("{s}\n"));
             } else {
-                let angles: Vec<String> = problem
-                    .model()
-                    .coords
-                    .iter()
-                    .filter(|c| c.is_angle())
-                    .map(|c| c.name.clone())
-                    .collect();
-                let mut out = virtwork::report::text(&solution, &angles, None);
-                for r in &reaction {
-                    let part = virtwork::report::text(&solution, &angles, Some(r));
-                    if let Some(i) = part.find(&format!("\nReaction at {r} ")) {
-                        let tail = &part[i..];
-                        let end = tail.find("\nwarning:").unwrap_or(tail.len());
-                        out.push_str(&tail[..end]);
-                    }
-                }
-                emit(&out);
+                emit(&virtwork::report::text(&solution, &options));
             }
             if !solution.slack_tethers.is_empty() {
                 eprintln!(
@@ -352,8 +308,7 @@ fn check(a: CheckArgs) -> Result<u8, Error> {
         }
         None => problem.file().exercise.clone(),
     };
-    let params = problem.parameter_values()?;
-    let checker = Checker::new(problem.model(), &params, exercise.as_ref())?;
+    let checker = Checker::new(&problem, exercise.as_ref())?;
     let mut out = String::new();
     if let Some(path) = &a.submissions {
         let f = std::fs::File::open(path).map_err(|e| {

@@ -24,7 +24,7 @@ use nalgebra::{DMatrix, DVector};
 use num_dual::Dual64;
 
 /// The saddle-point system of one equilibrium problem.
-pub struct MaximalSystem<'e, 'a> {
+pub(crate) struct MaximalSystem<'e, 'a> {
     eq: &'e Equilibrium<'a>,
     /// Known coordinates (indices into the model's coordinates) and their values.
     known: Vec<(usize, f64)>,
@@ -37,7 +37,12 @@ pub struct MaximalSystem<'e, 'a> {
 
 impl<'e, 'a> MaximalSystem<'e, 'a> {
     /// Sets up the system; `force_scale` is a typical load (forces), `q` the coordinate values.
-    pub fn new(eq: &'e Equilibrium<'a>, q: &[f64], known: &[usize], force_scale: f64) -> Self {
+    pub(crate) fn new(
+        eq: &'e Equilibrium<'a>,
+        q: &[f64],
+        known: &[usize],
+        force_scale: f64,
+    ) -> Self {
         let k = &eq.k;
         let dim = k.dim();
         let l = k.inst.length_scale;
@@ -67,13 +72,8 @@ impl<'e, 'a> MaximalSystem<'e, 'a> {
     }
 
     /// Size of x = (p, λ, u).
-    pub fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.dim + self.m + self.nu
-    }
-
-    /// Whether the system is empty.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
     }
 
     /// The weighted residual at x, in any scalar type.
@@ -111,7 +111,7 @@ impl<'e, 'a> MaximalSystem<'e, 'a> {
     }
 
     /// A starting point: p, then λ and u by least squares on the force balance at p.
-    pub fn start(&self, p: &[f64]) -> DVector<f64> {
+    pub(crate) fn start(&self, p: &[f64]) -> DVector<f64> {
         let k = &self.eq.k;
         let n = self.m + self.nu;
         let mut a = DMatrix::zeros(self.dim, n);
@@ -144,7 +144,7 @@ impl<'e, 'a> MaximalSystem<'e, 'a> {
     }
 
     /// Splits a solution into p and u.
-    pub fn split(&self, x: &DVector<f64>) -> (Vec<f64>, Vec<f64>) {
+    pub(crate) fn split(&self, x: &DVector<f64>) -> (Vec<f64>, Vec<f64>) {
         let p = x.rows(0, self.dim).iter().copied().collect();
         let u = x.rows(self.dim + self.m, self.nu).iter().copied().collect();
         (p, u)

@@ -6,166 +6,31 @@
 
 use crate::error::{quoted_list, Error, ErrorKind};
 use crate::expr::Expr;
-use crate::format::{self, LocalPoint, PointRef, ProblemFile, Value};
+use crate::format::{self, LocalPoint, ProblemFile, Value};
+use crate::resolve::{check_name, item_name, unit, Resolver};
 
 /// Most bodies a problem may have (the dense minimal-coordinate solver is O(bodies³)).
-pub const MAX_BODIES: usize = 200;
+pub(crate) const MAX_BODIES: usize = 200;
 /// Most joints, loads or coordinates a problem may have (each).
-pub const MAX_ITEMS: usize = 1000;
+pub(crate) const MAX_ITEMS: usize = 1000;
 /// Most parameters.
-pub const MAX_PARAMETERS: usize = 1000;
+pub(crate) const MAX_PARAMETERS: usize = 1000;
 
-/// Index of a body in [`Model::bodies`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct BodyId(pub usize);
+pub(crate) use crate::body::{BodyDef, BodyKind, PointDef};
+pub(crate) use crate::elements::joint::{Hinge, Joint, Kind as JointKind};
+pub(crate) use crate::ids::{BodyId, JointId, PointId};
 
-/// Index of a point in [`Model::points`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct PointId(pub usize);
-
-/// Index of a joint in [`Model::joints`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct JointId(pub usize);
-
-/// What sort of body.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum BodyKind {
-    /// A straight bar.
-    Bar,
-    /// A block.
-    Block,
-    /// A point mass (no rotation).
-    Particle,
-}
-
-/// A body of the model.
+/// A joint: its name (given or made, as `pin2`), its kind, and its JSON path.
 #[derive(Debug, Clone)]
-pub struct BodyDef {
-    /// Name.
-    pub name: String,
-    /// Kind.
-    pub kind: BodyKind,
-    /// Offset of its pose in the maximal coordinates p.
-    pub offset: usize,
-    /// Its length, for a bar.
-    pub length: Option<Expr>,
-    /// Mass and the point where it sits.
-    pub mass: Option<(Expr, PointId)>,
-    /// Guesses for x, y, angle.
-    pub guess: [Option<Expr>; 3],
-    /// JSON path.
-    pub path: String,
-}
-
-impl BodyDef {
-    /// 2 for a particle, 3 otherwise.
-    pub fn dim(&self) -> usize {
-        if self.kind == BodyKind::Particle {
-            2
-        } else {
-            3
-        }
-    }
-}
-
-/// A point: fixed in a body (local coordinates) or in ground (global coordinates).
-#[derive(Debug, Clone)]
-pub struct PointDef {
-    /// The body, or `None` for ground.
-    pub body: Option<BodyId>,
-    /// Local coordinates (global for ground).
-    pub at: [Expr; 2],
-    /// How to name it: `OB.end`, `(0, 0)`.
-    pub label: String,
-}
-
-/// A joint's kind, with resolved points.
-#[derive(Debug, Clone)]
-pub enum JointKind {
-    /// A body point pinned to ground.
-    Pivot {
-        /// The body point.
-        point: PointId,
-        /// The ground point.
-        at: PointId,
-    },
-    /// Two body points pinned together.
-    Pin {
-        /// First.
-        a: PointId,
-        /// Second.
-        b: PointId,
-    },
-    /// A point on a ground line.
-    Slider {
-        /// The body point.
-        point: PointId,
-        /// A ground point on the line.
-        through: [Expr; 2],
-        /// Direction of the line.
-        direction: [Expr; 2],
-        /// The locked angle, when the body may not rotate.
-        lock: Option<Expr>,
-    },
-    /// A rigid link of fixed length.
-    Link {
-        /// First end.
-        a: PointId,
-        /// Second end.
-        b: PointId,
-        /// Length.
-        length: Expr,
-    },
-    /// A point on y = f(x); `f` has the parameters in slots `0..n` and `x` in slot `n`.
-    Curve {
-        /// The body point.
-        point: PointId,
-        /// f(x).
-        f: Expr,
-        /// The text of f (for the report).
-        text: String,
-    },
-}
-
-impl JointKind {
-    /// The points the joint holds, first point first: a pivot's, slider's or curve's body
-    /// point; a pin's or link's two points (a link's may be ground points).
-    pub fn points(&self) -> Vec<PointId> {
-        match self {
-            JointKind::Pivot { point, .. }
-            | JointKind::Slider { point, .. }
-            | JointKind::Curve { point, .. } => vec![*point],
-            JointKind::Pin { a, b } | JointKind::Link { a, b, .. } => vec![*a, *b],
-        }
-    }
-}
-
-/// A joint.
-#[derive(Debug, Clone)]
-pub struct JointDef {
-    /// Its name (given or made: `pin2`).
-    pub name: String,
-    /// Kind and points.
-    pub kind: JointKind,
-    /// JSON path.
-    pub path: String,
-}
-
-impl JointDef {
-    /// The number of constraint equations (locked directions, reaction components).
-    pub fn rows(&self) -> usize {
-        match &self.kind {
-            JointKind::Pivot { .. } | JointKind::Pin { .. } => 2,
-            JointKind::Slider { lock, .. } => 1 + usize::from(lock.is_some()),
-            JointKind::Link { .. } | JointKind::Curve { .. } => 1,
-        }
-    }
+pub(crate) struct JointDef {
+    pub(crate) name: String,
+    pub(crate) kind: JointKind,
+    pub(crate) path: String,
 }
 
 /// How a force is given.
 #[derive(Debug, Clone)]
-pub enum ForceSpec {
+pub(crate) enum ForceSpec {
     /// A vector.
     Vector([Expr; 2]),
     /// A magnitude along a direction; `None` when it is an unknown.
@@ -179,7 +44,7 @@ pub enum ForceSpec {
 
 /// A load's kind.
 #[derive(Debug, Clone)]
-pub enum LoadKind {
+pub(crate) enum LoadKind {
     /// A force at a point.
     Force {
         /// Where.
@@ -220,8 +85,6 @@ pub enum LoadKind {
         k: Expr,
         /// Rest angle.
         rest: Expr,
-        /// The joint it sits at.
-        joint: JointId,
     },
     /// A tether toward a ground anchor.
     Tether {
@@ -236,20 +99,20 @@ pub enum LoadKind {
 
 /// A load.
 #[derive(Debug, Clone)]
-pub struct LoadDef {
+pub(crate) struct LoadDef {
     /// Name (given or made).
-    pub name: String,
+    pub(crate) name: String,
     /// Kind.
-    pub kind: LoadKind,
+    pub(crate) kind: LoadKind,
     /// Index into the unknown magnitudes, when its magnitude is an unknown.
-    pub unknown: Option<usize>,
+    pub(crate) unknown: Option<usize>,
     /// JSON path.
-    pub path: String,
+    pub(crate) path: String,
 }
 
 /// A coordinate's kind.
 #[derive(Debug, Clone)]
-pub enum CoordKind {
+pub(crate) enum CoordKind {
     /// A body's angle minus a reference angle.
     Angle {
         /// The body.
@@ -269,44 +132,42 @@ pub enum CoordKind {
 
 /// A generalized coordinate.
 #[derive(Debug, Clone)]
-pub struct CoordDef {
+pub(crate) struct CoordDef {
     /// Name.
-    pub name: String,
+    pub(crate) name: String,
     /// Kind.
-    pub kind: CoordKind,
+    pub(crate) kind: CoordKind,
     /// Value (known coordinate).
-    pub value: Option<Expr>,
+    pub(crate) value: Option<Expr>,
     /// Guess (unknown coordinate).
-    pub guess: Option<Expr>,
+    pub(crate) guess: Option<Expr>,
     /// Whether it is an unknown.
-    pub unknown: bool,
+    pub(crate) unknown: bool,
     /// JSON path.
-    pub path: String,
+    pub(crate) path: String,
 }
 
 impl CoordDef {
     /// True for angles (radians), false for lengths.
-    pub fn is_angle(&self) -> bool {
+    pub(crate) fn is_angle(&self) -> bool {
         matches!(self.kind, CoordKind::Angle { .. } | CoordKind::Relative(..))
     }
 }
 
 /// A parameter.
 #[derive(Debug, Clone)]
-pub struct ParamDef {
+pub(crate) struct ParamDef {
     /// Name.
-    pub name: String,
+    pub(crate) name: String,
     /// Value, over earlier parameters.
-    pub value: Expr,
+    pub(crate) value: Expr,
     /// Range [lo, hi], over earlier parameters.
-    pub range: Option<[Expr; 2]>,
-    /// Description.
-    pub description: Option<String>,
+    pub(crate) range: Option<[Expr; 2]>,
 }
 
 /// What an unknown is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum UnknownTarget {
+pub(crate) enum UnknownTarget {
     /// A coordinate (index into coordinates).
     Coordinate(usize),
     /// A load magnitude (index into loads).
@@ -315,76 +176,63 @@ pub enum UnknownTarget {
 
 /// The validated problem.
 #[derive(Debug, Clone)]
-pub struct Model {
+pub(crate) struct Model {
     /// Title.
-    pub title: Option<String>,
+    pub(crate) title: Option<String>,
     /// Parameters, in file order.
-    pub params: Vec<ParamDef>,
+    pub(crate) params: Vec<ParamDef>,
     /// Bodies.
-    pub bodies: Vec<BodyDef>,
+    pub(crate) bodies: Vec<BodyDef>,
     /// Every point referred to.
-    pub points: Vec<PointDef>,
+    pub(crate) points: Vec<PointDef>,
     /// Joints.
-    pub joints: Vec<JointDef>,
+    pub(crate) joints: Vec<JointDef>,
     /// Loads.
-    pub loads: Vec<LoadDef>,
+    pub(crate) loads: Vec<LoadDef>,
     /// Coordinates.
-    pub coords: Vec<CoordDef>,
+    pub(crate) coords: Vec<CoordDef>,
     /// Unknowns in file order.
-    pub unknowns: Vec<(String, UnknownTarget)>,
+    pub(crate) unknowns: Vec<(String, UnknownTarget)>,
     /// Loads whose magnitude is unknown, in the order of their magnitude index.
-    pub magnitude_loads: Vec<usize>,
+    pub(crate) magnitude_loads: Vec<usize>,
     /// Size of the maximal coordinates p.
-    pub dim: usize,
+    pub(crate) dim: usize,
     /// Relative tolerance on Q.
-    pub tolerance: f64,
+    pub(crate) tolerance: f64,
     /// Iteration cap.
-    pub max_iterations: u64,
+    pub(crate) max_iterations: u64,
     /// Relative tolerance of the cross-check.
-    pub cross_check_tolerance: f64,
+    pub(crate) cross_check_tolerance: f64,
+    /// Joints whose released-constraint reaction the report shows (`settings.reactions`).
+    pub(crate) reactions: Vec<String>,
 }
 
 /// The model evaluated at one set of parameter values.
 #[derive(Debug, Clone)]
-pub struct Instance {
+pub(crate) struct Instance {
     /// Parameter values.
-    pub params: Vec<f64>,
-    /// Each point's coordinates (local to its body, global for ground).
-    pub points: Vec<[f64; 2]>,
+    pub(crate) params: Vec<f64>,
     /// Each joint's numbers.
-    pub joints: Vec<JointNum>,
+    pub(crate) joints: Vec<Joint>,
     /// Each load's numbers (unknown magnitudes are 1 here: the unit load).
-    pub loads: Vec<LoadNum>,
+    pub(crate) loads: Vec<LoadNum>,
     /// Each body's mass and mass point.
-    pub masses: Vec<Option<(f64, PointId)>>,
+    pub(crate) masses: Vec<Option<(f64, PointId)>>,
     /// Each coordinate's value, or its guess when it is an unknown.
-    pub coords: Vec<f64>,
+    pub(crate) coords: Vec<f64>,
     /// Each angle coordinate's reference angle (0 for others).
-    pub references: Vec<f64>,
+    pub(crate) references: Vec<f64>,
     /// Each body's guess (x, y, angle).
-    pub guesses: Vec<[Option<f64>; 3]>,
+    pub(crate) guesses: Vec<[Option<f64>; 3]>,
     /// Characteristic length: the largest length or coordinate in the problem.
-    pub length_scale: f64,
-}
-
-/// A joint's numbers.
-#[derive(Debug, Clone)]
-pub enum JointNum {
-    /// Point pinned to a ground point.
-    Pivot(PointId, [f64; 2]),
-    /// Two points pinned together.
-    Pin(PointId, PointId),
-    /// Point on a line: through, unit direction, lock angle.
-    Slider(PointId, [f64; 2], [f64; 2], Option<f64>),
-    /// Link of a length.
-    Link(PointId, PointId, f64),
-    /// Point on a curve.
-    Curve(PointId),
+    pub(crate) length_scale: f64,
+    /// Where bodies and points sit in p.
+    pub(crate) layout: crate::pose::Layout,
 }
 
 /// A load's numbers.
 #[derive(Debug, Clone)]
-pub enum LoadNum {
+pub(crate) enum LoadNum {
     /// Force vector at a point (for an unknown magnitude: the unit direction).
     Force(PointId, [f64; 2]),
     /// Couple on a body (unknown: 1).
@@ -399,183 +247,6 @@ pub enum LoadNum {
     Tether(PointId, [f64; 2], f64),
 }
 
-struct Builder<'a> {
-    errors: Vec<Error>,
-    param_names: Vec<String>,
-    file: &'a ProblemFile,
-    points: Vec<PointDef>,
-    bodies: Vec<BodyDef>,
-    /// per body: named local points
-    body_points: Vec<Vec<(String, PointId)>>,
-}
-
-fn item_name(name: &Option<String>, kind: &str, i: usize) -> String {
-    name.clone().unwrap_or_else(|| format!("{kind}{}", i + 1))
-}
-
-impl Builder<'_> {
-    fn err(&mut self, kind: ErrorKind, path: &str, msg: impl Into<String>) -> &mut Error {
-        self.errors.push(Error::new(kind, path, msg));
-        let n = self.errors.len() - 1;
-        &mut self.errors[n]
-    }
-
-    /// Parses an expression over the parameters.
-    fn expr(&mut self, v: &Value, path: &str) -> Expr {
-        self.expr_with(v, path, self.param_names.len(), None)
-    }
-
-    /// Parses an expression over the first `visible` parameters (and `x` in slot `x_slot`).
-    fn expr_with(&mut self, v: &Value, path: &str, visible: usize, x_slot: Option<usize>) -> Expr {
-        match v {
-            Value::Number(n) => {
-                if !n.is_finite() {
-                    self.err(ErrorKind::Invalid, path, "the value is not a finite number");
-                }
-                Expr::Num(*n)
-            }
-            Value::Expr(s) => {
-                let names = &self.param_names[..visible];
-                let resolve = |n: &str| {
-                    if x_slot.is_some() && n == "x" {
-                        return x_slot;
-                    }
-                    names.iter().position(|m| m == n)
-                };
-                match Expr::parse(s, &resolve) {
-                    Ok(e) => e,
-                    Err(e) => {
-                        let msg = format!("expression \"{s}\" {e}");
-                        let hint = if e.message.starts_with("unknown name") {
-                            Some(if visible < self.param_names.len() {
-                                format!(
-                                    "a parameter may use only the parameters before it: {}",
-                                    quoted_list(names.iter().map(String::as_str))
-                                )
-                            } else {
-                                format!(
-                                    "the parameters are {}",
-                                    quoted_list(names.iter().map(String::as_str))
-                                )
-                            })
-                        } else {
-                            None
-                        };
-                        let er = self.err(ErrorKind::Expression, path, msg);
-                        if let Some(h) = hint {
-                            er.hints.push(h);
-                        }
-                        Expr::Num(f64::NAN)
-                    }
-                }
-            }
-        }
-    }
-
-    fn vec2(&mut self, v: &format::Vec2, path: &str) -> [Expr; 2] {
-        [
-            self.expr(&v[0], &format!("{path}[0]")),
-            self.expr(&v[1], &format!("{path}[1]")),
-        ]
-    }
-
-    fn body_index(&self, name: &str) -> Option<usize> {
-        self.bodies.iter().position(|b| b.name == name)
-    }
-
-    fn body_names_hint(&self) -> String {
-        format!(
-            "bodies are {}",
-            quoted_list(self.bodies.iter().map(|b| b.name.as_str()))
-        )
-    }
-
-    /// Resolves a body by name.
-    fn body(&mut self, name: &str, path: &str) -> Option<BodyId> {
-        match self.body_index(name) {
-            Some(i) => Some(BodyId(i)),
-            None => {
-                let hint = self.body_names_hint();
-                let e = self.err(ErrorKind::Invalid, path, format!("unknown body \"{name}\""));
-                e.hints.push(hint);
-                None
-            }
-        }
-    }
-
-    /// Resolves `"body.point"` or `"body"`.
-    fn body_point(&mut self, s: &str, path: &str) -> Option<PointId> {
-        let (bname, pname) = match s.split_once('.') {
-            Some((b, p)) => (b, Some(p)),
-            None => (s, None),
-        };
-        if bname == "ground" {
-            self.err(
-                ErrorKind::Invalid,
-                path,
-                "a ground point is written as coordinates [x, y], not by name",
-            );
-            return None;
-        }
-        let b = self.body(bname, path)?;
-        let list = &self.body_points[b.0];
-        let pname = pname.unwrap_or(if self.bodies[b.0].kind == BodyKind::Bar {
-            "start"
-        } else {
-            "origin"
-        });
-        if let Some((_, id)) = list.iter().find(|(n, _)| n == pname) {
-            return Some(*id);
-        }
-        let names: Vec<&str> = list.iter().map(|(n, _)| n.as_str()).collect();
-        let hint = format!("the points of \"{bname}\" are {}", quoted_list(names));
-        let e = self.err(
-            ErrorKind::Invalid,
-            path,
-            format!("body \"{bname}\" has no point \"{pname}\""),
-        );
-        e.hints.push(hint);
-        None
-    }
-
-    fn ground_point(&mut self, v: &format::Vec2, path: &str) -> PointId {
-        let at = self.vec2(v, path);
-        let label = format!("({}, {})", show_value(&v[0]), show_value(&v[1]));
-        self.points.push(PointDef {
-            body: None,
-            at,
-            label,
-        });
-        PointId(self.points.len() - 1)
-    }
-
-    fn point_ref(&mut self, r: &PointRef, path: &str) -> Option<PointId> {
-        match r {
-            PointRef::Named(s) => self.body_point(s, path),
-            PointRef::Ground(v) => Some(self.ground_point(v, path)),
-        }
-    }
-
-    fn add_local(&mut self, body: usize, name: &str, at: [Expr; 2]) -> PointId {
-        let label = format!("{}.{}", self.bodies[body].name, name);
-        self.points.push(PointDef {
-            body: Some(BodyId(body)),
-            at,
-            label,
-        });
-        let id = PointId(self.points.len() - 1);
-        self.body_points[body].push((name.to_string(), id));
-        id
-    }
-}
-
-fn show_value(v: &Value) -> String {
-    match v {
-        Value::Number(n) => format!("{n}"),
-        Value::Expr(s) => s.clone(),
-    }
-}
-
 impl Model {
     /// Validates a problem file into a model.
     ///
@@ -583,7 +254,7 @@ impl Model {
     /// Every trouble found, bundled into one [`Error`] (see [`Error::more`]): unknown or
     /// duplicate names, expressions that do not parse, non-finite numbers, unknowns that name
     /// nothing, a coordinate without a value, limits exceeded.
-    pub fn new(file: &ProblemFile) -> Result<Model, Error> {
+    pub(crate) fn new(file: &ProblemFile) -> Result<Model, Error> {
         if file.bodies.len() > MAX_BODIES {
             return Err(Error::new(
                 ErrorKind::Limit,
@@ -614,7 +285,7 @@ impl Model {
                 format!("at most {MAX_PARAMETERS} parameters are allowed"),
             ));
         }
-        let mut b = Builder {
+        let mut b = Resolver {
             errors: Vec::new(),
             param_names: file.parameters.keys().cloned().collect(),
             file,
@@ -659,6 +330,21 @@ impl Model {
             }
         }
         let settings = file.settings.clone().unwrap_or_default();
+        for (i, r) in settings.reactions.iter().enumerate() {
+            if !joints.iter().any(|j| &j.name == r) {
+                let hint = format!(
+                    "joints are {}",
+                    quoted_list(joints.iter().map(|j| j.name.as_str()))
+                );
+                b.err(
+                    ErrorKind::Invalid,
+                    &format!("settings.reactions[{i}]"),
+                    format!("unknown joint \"{r}\""),
+                )
+                .hints
+                .push(hint);
+            }
+        }
         let tolerance = settings.tolerance.unwrap_or(1e-12);
         if !(tolerance > 0.0 && tolerance < 1e-2) {
             b.err(
@@ -701,6 +387,7 @@ impl Model {
             tolerance,
             max_iterations,
             cross_check_tolerance,
+            reactions: settings.reactions.clone(),
         })
     }
 
@@ -708,7 +395,7 @@ impl Model {
     ///
     /// # Errors
     /// An unknown name in `overrides`, or a parameter expression undefined at these values.
-    pub fn parameter_values(&self, overrides: &[(String, f64)]) -> Result<Vec<f64>, Error> {
+    pub(crate) fn parameter_values(&self, overrides: &[(String, f64)]) -> Result<Vec<f64>, Error> {
         for (name, _) in overrides {
             if !self.params.iter().any(|p| &p.name == name) {
                 return Err(Error::new(
@@ -747,27 +434,12 @@ impl Model {
         Ok(values)
     }
 
-    /// The range [lo, hi] of each parameter at the values `params` (ranges may use earlier
-    /// parameters); `None` where no range is declared.
-    pub fn parameter_ranges(&self, params: &[f64]) -> Vec<Option<[f64; 2]>> {
-        self.params
-            .iter()
-            .enumerate()
-            .map(|(i, p)| {
-                let r = p.range.as_ref()?;
-                let lo = r[0].eval(&params[..i]).ok()?;
-                let hi = r[1].eval(&params[..i]).ok()?;
-                Some([lo.min(hi), lo.max(hi)])
-            })
-            .collect()
-    }
-
     /// Evaluates every expression at the parameter values `params`.
     ///
     /// # Errors
     /// An expression undefined at these values (division by zero…), a length that is not
     /// positive, a zero direction, a negative mass.
-    pub fn instantiate(&self, params: &[f64]) -> Result<Instance, Error> {
+    pub(crate) fn instantiate(&self, params: &[f64]) -> Result<Instance, Error> {
         let ev = |e: &Expr, path: &str| -> Result<f64, Error> {
             e.eval(params).map_err(|err| {
                 Error::new(
@@ -828,45 +500,12 @@ impl Model {
             }
             guesses.push(g);
         }
+        let values = crate::resolve::Values { params };
         let mut joints = Vec::with_capacity(self.joints.len());
         for j in &self.joints {
-            joints.push(match &j.kind {
-                JointKind::Pivot { point, at } => JointNum::Pivot(*point, points[at.0]),
-                JointKind::Pin { a, b } => JointNum::Pin(*a, *b),
-                JointKind::Slider {
-                    point,
-                    through,
-                    direction,
-                    lock,
-                } => {
-                    let t = ev2(through, &format!("{}.through", j.path))?;
-                    let d = unit(
-                        ev2(direction, &format!("{}.direction", j.path))?,
-                        &format!("{}.direction", j.path),
-                    )?;
-                    let l = match lock {
-                        Some(e) => Some(ev(e, &format!("{}.angle", j.path))?),
-                        None => None,
-                    };
-                    JointNum::Slider(*point, t, d, l)
-                }
-                JointKind::Link { a, b, length } => {
-                    let v = ev(length, &format!("{}.length", j.path))?;
-                    if v <= 0.0 {
-                        return Err(Error::new(
-                            ErrorKind::Invalid,
-                            format!("{}.length", j.path),
-                            format!(
-                                "the length of link \"{}\" is {v}; it must be positive",
-                                j.name
-                            ),
-                        ));
-                    }
-                    scale = scale.max(v);
-                    JointNum::Link(*a, *b, v)
-                }
-                JointKind::Curve { point, .. } => JointNum::Curve(*point),
-            });
+            let joint = j.kind.instantiate(&values, &j.path, &j.name)?;
+            scale = scale.max(joint.length_scale());
+            joints.push(joint);
         }
         let mut loads = Vec::with_capacity(self.loads.len());
         for l in &self.loads {
@@ -956,9 +595,21 @@ impl Model {
         } else {
             1.0
         };
+        let layout = crate::pose::Layout::new(
+            self.bodies
+                .iter()
+                .map(|b| (b.offset, b.kind != BodyKind::Particle))
+                .collect(),
+            self.points
+                .iter()
+                .zip(&points)
+                .map(|(d, at)| (d.body, *at))
+                .collect(),
+            params.to_vec(),
+        );
         Ok(Instance {
             params: params.to_vec(),
-            points,
+            layout,
             joints,
             loads,
             masses,
@@ -970,43 +621,19 @@ impl Model {
     }
 
     /// The index of the coordinate named `name`.
-    pub fn coord_index(&self, name: &str) -> Option<usize> {
+    pub(crate) fn coord_index(&self, name: &str) -> Option<usize> {
         self.coords.iter().position(|c| c.name == name)
     }
 
     /// The index of the load named `name`.
-    pub fn load_index(&self, name: &str) -> Option<usize> {
+    pub(crate) fn load_index(&self, name: &str) -> Option<usize> {
         self.loads.iter().position(|l| l.name == name)
     }
 
     /// The index of the parameter named `name`.
-    pub fn param_index(&self, name: &str) -> Option<usize> {
+    pub(crate) fn param_index(&self, name: &str) -> Option<usize> {
         self.params.iter().position(|p| p.name == name)
     }
-
-    /// Evaluates a curve joint's f and f' at x (for the Newton–Euler normal).
-    pub fn curve_f<S: crate::scalar::Scalar>(&self, joint: usize, params: &[f64], x: S) -> S {
-        if let JointKind::Curve { f, .. } = &self.joints[joint].kind {
-            let mut vars: Vec<S> = params.iter().map(|&v| S::from(v)).collect();
-            vars.push(x);
-            // Undefined values become NaN and are caught by the callers' finiteness checks.
-            f.eval(&vars).unwrap_or_else(|_| S::from(f64::NAN))
-        } else {
-            S::from(f64::NAN)
-        }
-    }
-}
-
-fn unit(v: [f64; 2], path: &str) -> Result<[f64; 2], Error> {
-    let n = v[0].hypot(v[1]);
-    if n == 0.0 || !n.is_finite() {
-        return Err(Error::new(
-            ErrorKind::Invalid,
-            path,
-            "the direction is the zero vector; give a nonzero [x, y]",
-        ));
-    }
-    Ok([v[0] / n, v[1] / n])
 }
 
 fn load_magnitude_missing(k: &LoadKind) -> bool {
@@ -1024,22 +651,7 @@ fn load_magnitude_missing(k: &LoadKind) -> bool {
     }
 }
 
-fn check_name(b: &mut Builder, name: &str, path: &str, what: &str) {
-    let ok = !name.is_empty()
-        && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
-        && !name.starts_with(|c: char| c.is_ascii_digit());
-    if !ok {
-        b.err(
-            ErrorKind::Invalid,
-            path,
-            format!(
-                "{what} name \"{name}\" must be letters, digits and '_', not starting with a digit"
-            ),
-        );
-    }
-}
-
-fn build_params(b: &mut Builder) -> Vec<ParamDef> {
+fn build_params(b: &mut Resolver) -> Vec<ParamDef> {
     let mut out = Vec::new();
     let file = b.file;
     for (i, (name, p)) in file.parameters.iter().enumerate() {
@@ -1053,23 +665,19 @@ fn build_params(b: &mut Builder) -> Vec<ParamDef> {
             );
         }
         let value = b.expr_with(p.value(), &path, i, None);
-        let (range, description) = match p {
-            format::Parameter::Full(s) => (
-                s.range.as_ref().map(|r| {
-                    [
-                        b.expr_with(&r[0], &format!("{path}.range[0]"), i, None),
-                        b.expr_with(&r[1], &format!("{path}.range[1]"), i, None),
-                    ]
-                }),
-                s.description.clone(),
-            ),
-            _ => (None, None),
+        let range = match p {
+            format::Parameter::Full(s) => s.range.as_ref().map(|r| {
+                [
+                    b.expr_with(&r[0], &format!("{path}.range[0]"), i, None),
+                    b.expr_with(&r[1], &format!("{path}.range[1]"), i, None),
+                ]
+            }),
+            _ => None,
         };
         out.push(ParamDef {
             name: name.clone(),
             value,
             range,
-            description,
         });
     }
     out
@@ -1095,7 +703,7 @@ fn is_function(name: &str) -> bool {
     )
 }
 
-fn build_bodies(b: &mut Builder) {
+fn build_bodies(b: &mut Resolver) {
     let file = b.file;
     if file.bodies.is_empty() {
         b.err(ErrorKind::Invalid, "bodies", "the problem has no bodies");
@@ -1252,134 +860,12 @@ fn build_bodies(b: &mut Builder) {
     }
 }
 
-fn build_joints(b: &mut Builder) -> Vec<JointDef> {
+fn build_joints(b: &mut Resolver) -> Vec<JointDef> {
     let file = b.file;
     let mut out: Vec<JointDef> = Vec::new();
     for (i, j) in file.joints.iter().enumerate() {
         let path = format!("joints[{i}]");
-        let (name, kind) = match j {
-            format::Joint::Pivot { name, point, at } => {
-                let p = b.body_point(point, &format!("{path}.point"));
-                let g = b.ground_point(at, &format!("{path}.at"));
-                (
-                    item_name(name, "pivot", i),
-                    p.map(|point| JointKind::Pivot { point, at: g }),
-                )
-            }
-            format::Joint::Pin { name, points } => {
-                let a = b.body_point(&points[0], &format!("{path}.points[0]"));
-                let c = b.body_point(&points[1], &format!("{path}.points[1]"));
-                let kind = match (a, c) {
-                    (Some(a), Some(c)) => {
-                        if b.points[a.0].body == b.points[c.0].body {
-                            b.err(
-                                ErrorKind::Invalid,
-                                &format!("{path}.points"),
-                                "a pin must join two different bodies",
-                            );
-                            None
-                        } else {
-                            Some(JointKind::Pin { a, b: c })
-                        }
-                    }
-                    _ => None,
-                };
-                (item_name(name, "pin", i), kind)
-            }
-            format::Joint::Slider {
-                name,
-                point,
-                through,
-                direction,
-                rotation,
-                angle,
-            } => {
-                let p = b.body_point(point, &format!("{path}.point"));
-                let zero = [Value::Number(0.0), Value::Number(0.0)];
-                let xdir = [Value::Number(1.0), Value::Number(0.0)];
-                let t = b.vec2(
-                    through.as_ref().unwrap_or(&zero),
-                    &format!("{path}.through"),
-                );
-                let d = b.vec2(
-                    direction.as_ref().unwrap_or(&xdir),
-                    &format!("{path}.direction"),
-                );
-                let lock = if rotation == &Some(false) {
-                    Some(match angle {
-                        Some(a) => b.expr(a, &format!("{path}.angle")),
-                        None => Expr::Num(0.0),
-                    })
-                } else {
-                    if angle.is_some() {
-                        b.err(
-                            ErrorKind::Invalid,
-                            &format!("{path}.angle"),
-                            "\"angle\" locks the body's angle and needs \"rotation\": false",
-                        );
-                    }
-                    None
-                };
-                if let (Some(pt), Some(_)) = (p, &lock) {
-                    if let Some(body) = b.points[pt.0].body {
-                        if b.bodies[body.0].kind == BodyKind::Particle {
-                            b.err(
-                                ErrorKind::Invalid,
-                                &format!("{path}.rotation"),
-                                "a particle has no angle to lock",
-                            );
-                        }
-                    }
-                }
-                (
-                    item_name(name, "slider", i),
-                    p.map(|point| JointKind::Slider {
-                        point,
-                        through: t,
-                        direction: d,
-                        lock,
-                    }),
-                )
-            }
-            format::Joint::Link {
-                name,
-                points,
-                length,
-            } => {
-                let a = b.point_ref(&points[0], &format!("{path}.points[0]"));
-                let c = b.point_ref(&points[1], &format!("{path}.points[1]"));
-                let l = b.expr(length, &format!("{path}.length"));
-                let kind = match (a, c) {
-                    (Some(a), Some(c)) => {
-                        if b.points[a.0].body.is_none() && b.points[c.0].body.is_none() {
-                            b.err(
-                                ErrorKind::Invalid,
-                                &format!("{path}.points"),
-                                "a link between two ground points constrains nothing",
-                            );
-                            None
-                        } else {
-                            Some(JointKind::Link { a, b: c, length: l })
-                        }
-                    }
-                    _ => None,
-                };
-                (item_name(name, "link", i), kind)
-            }
-            format::Joint::Curve { name, point, y } => {
-                let p = b.body_point(point, &format!("{path}.point"));
-                let n = b.param_names.len();
-                let f = b.expr_with(&Value::Expr(y.clone()), &format!("{path}.y"), n, Some(n));
-                (
-                    item_name(name, "curve", i),
-                    p.map(|point| JointKind::Curve {
-                        point,
-                        f,
-                        text: y.clone(),
-                    }),
-                )
-            }
-        };
+        let (name, kind) = JointKind::from_file(b, j, i);
         check_name(b, &name, &format!("{path}.name"), "joint");
         if out.iter().any(|o| o.name == name) {
             b.err(
@@ -1396,7 +882,7 @@ fn build_joints(b: &mut Builder) -> Vec<JointDef> {
     out
 }
 
-fn build_loads(b: &mut Builder, joints: &[JointDef]) -> Vec<LoadDef> {
+fn build_loads(b: &mut Resolver, joints: &[JointDef]) -> Vec<LoadDef> {
     let file = b.file;
     let mut out: Vec<LoadDef> = Vec::new();
     let mut gravity_seen = false;
@@ -1502,28 +988,20 @@ fn build_loads(b: &mut Builder, joints: &[JointDef]) -> Vec<LoadDef> {
                     None => Expr::Num(0.0),
                 };
                 let kind = match joints.iter().position(|j| &j.name == joint) {
-                    Some(ji) => match &joints[ji].kind {
-                        JointKind::Pivot { point, .. } => {
-                            let body = b.points[point.0].body;
-                            body.map(|bb| LoadKind::Torsion {
-                                a: None,
-                                b: bb,
-                                k,
-                                rest: r,
-                                joint: JointId(ji),
-                            })
-                        }
-                        JointKind::Pin { a, b: c } => {
-                            let (ba, bb) = (b.points[a.0].body, b.points[c.0].body);
+                    Some(ji) => match joints[ji].kind.hinge() {
+                        Some(hinge) => {
+                            let (ba, bb) = match hinge {
+                                Hinge::Ground(point) => (None, b.points[point.0].body),
+                                Hinge::Bodies(a, c) => (b.points[a.0].body, b.points[c.0].body),
+                            };
                             bb.map(|bb| LoadKind::Torsion {
                                 a: ba,
                                 b: bb,
                                 k,
                                 rest: r,
-                                joint: JointId(ji),
                             })
                         }
-                        _ => {
+                        None => {
                             b.err(
                                 ErrorKind::Invalid,
                                 &format!("{path}.joint"),
@@ -1603,7 +1081,7 @@ fn build_loads(b: &mut Builder, joints: &[JointDef]) -> Vec<LoadDef> {
     out
 }
 
-fn build_coords(b: &mut Builder) -> Vec<CoordDef> {
+fn build_coords(b: &mut Resolver) -> Vec<CoordDef> {
     let file = b.file;
     let mut out: Vec<CoordDef> = Vec::new();
     for (i, c) in file.coordinates.iter().enumerate() {
@@ -1685,7 +1163,7 @@ fn build_coords(b: &mut Builder) -> Vec<CoordDef> {
 }
 
 fn build_unknowns(
-    b: &mut Builder,
+    b: &mut Resolver,
     loads: &mut [LoadDef],
     coords: &mut [CoordDef],
 ) -> (Vec<(String, UnknownTarget)>, Vec<usize>) {

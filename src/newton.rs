@@ -17,17 +17,17 @@ use nalgebra::{DMatrix, DVector};
 
 /// A residual that limits its Newton steps (its cost, from [`CostFunction`], is the residual
 /// relative to the scale of the terms that make it up).
-pub trait ScaledResidual {
+pub(crate) trait ScaledResidual {
     /// The largest change allowed in one step, component by component.
     fn step_limits(&self) -> DVector<f64>;
 }
 
 /// The state the Executor carries.
-pub type NewtonState = IterState<DVector<f64>, (), DMatrix<f64>, (), DVector<f64>, f64>;
+pub(crate) type NewtonState = IterState<DVector<f64>, (), DMatrix<f64>, (), DVector<f64>, f64>;
 
 /// Settings of the damped Newton method (the iterate lives in the state).
 #[derive(Debug, Clone)]
-pub struct DampedNewton {
+pub(crate) struct DampedNewton {
     armijo: f64,
     max_backtracks: usize,
     /// Accept a stalled iterate whose relative residual is below this.
@@ -40,7 +40,7 @@ pub struct DampedNewton {
 
 impl DampedNewton {
     /// Default settings: Armijo constant 1e-4, 40 halvings.
-    pub fn new() -> Self {
+    pub(crate) fn new() -> Self {
         DampedNewton {
             armijo: 1e-4,
             max_backtracks: 40,
@@ -55,7 +55,7 @@ impl DampedNewton {
     ///
     /// # Errors
     /// When `tol` is not in (0, 1).
-    pub fn with_stall_accept(mut self, tol: f64) -> Result<Self, Error> {
+    pub(crate) fn with_stall_accept(mut self, tol: f64) -> Result<Self, Error> {
         if !(tol > 0.0 && tol < 1.0) {
             return Err(argmin::core::ArgminError::InvalidParameter {
                 text: "DampedNewton: stall_accept must be in (0, 1)".to_string(),
@@ -70,7 +70,7 @@ impl DampedNewton {
 impl DampedNewton {
     /// Stops (with a `SolverExit` reason) when the residual has not halved over `window`
     /// iterations, so that a fallback can take over early; 0 never stops.
-    pub fn with_stall_window(mut self, window: usize) -> Self {
+    pub(crate) fn with_stall_window(mut self, window: usize) -> Self {
         self.stall_window = window;
         self
     }

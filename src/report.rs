@@ -1,7 +1,8 @@
-//! The readable text report of a [`Solution`].
+//! The readable text report of a [`Solution`]: one function per section, each taking the
+//! solution and the [`ReportOptions`].
 
 use crate::fmt::fmt_num;
-use crate::solution::Solution;
+use crate::solution::{Method, Solution};
 use std::fmt::Write;
 
 fn deg_note(name: &str, v: f64, angles: &[String]) -> String {
@@ -41,10 +42,44 @@ fn table(out: &mut String, header: &[String], rows: &[Vec<String>]) {
     }
 }
 
-/// Renders the report. `angle_coords` names the coordinates that are angles (shown in degrees
-/// too); `reaction` highlights one joint's reaction by both methods.
-pub fn text(sol: &Solution, angle_coords: &[String], reaction: Option<&str>) -> String {
+/// What the report shows beyond the solution itself.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ReportOptions {
+    /// The coordinates (and parameters) that are angles: shown in degrees too.
+    pub angles: Vec<String>,
+    /// Joints whose reaction by virtual work (a released constraint) is shown beside the
+    /// Newton–Euler value.
+    pub reactions: Vec<String>,
+}
+
+/// Renders the report.
+///
+/// ```
+/// let text = std::fs::read_to_string("problems/tethered_cart.json").unwrap();
+/// let problem = virtwork::Problem::from_json(&text).unwrap();
+/// let solution = problem.solve().unwrap();
+/// let opts = problem.report_options(&["O".to_string()]).unwrap();
+/// let report = virtwork::report::text(&solution, &opts);
+/// assert!(report.contains("R = 86.60254038"));
+/// assert!(report.contains("Reaction at O (released constraint"));
+/// ```
+pub fn text(sol: &Solution, opts: &ReportOptions) -> String {
     let mut o = String::new();
+    header(&mut o, sol, opts);
+    unknowns(&mut o, sol, opts);
+    displacements(&mut o, sol);
+    virtual_work(&mut o, sol);
+    solver(&mut o, sol);
+    cross_check(&mut o, sol);
+    for j in &opts.reactions {
+        released_reaction(&mut o, sol, j);
+    }
+    warnings(&mut o, sol);
+    o
+}
+
+/// The title, the parameters, and a banner when the cross-check failed.
+fn header(o: &mut String, sol: &Solution, opts: &ReportOptions) {
     if let Some(t) = &sol.title {
         let _ = writeln!(o, "{t}");
         let _ = writeln!(o, "{}", "=".repeat(t.chars().count()));
@@ -55,7 +90,7 @@ pub fn text(sol: &Solution, angle_coords: &[String], reaction: Option<&str>) -> 
             .parameters
             .iter()
             .map(|(k, v)| {
-                if angle_coords.iter().any(|a| a == k) {
+                if opts.angles.iter().any(|a| a == k) {
                     format!("{k} = {} ({}°)", fmt_num(*v), fmt_num(v.to_degrees()))
                 } else {
                     format!("{k} = {}", fmt_num(*v))
@@ -72,13 +107,17 @@ pub fn text(sol: &Solution, angle_coords: &[String], reaction: Option<&str>) -> 
             cc.max_relative_discrepancy, cc.tolerance
         );
     }
+}
+
+/// The unknowns and every coordinate.
+fn unknowns(o: &mut String, sol: &Solution, opts: &ReportOptions) {
     let _ = writeln!(o, "\nUnknowns");
     for (k, v) in &sol.unknowns {
         let _ = writeln!(
             o,
             "  {k} = {}{}",
             fmt_num(*v),
-            deg_note(k, *v, angle_coords)
+            deg_note(k, *v, &opts.angles)
         );
     }
     let _ = writeln!(o, "\nCoordinates");
@@ -87,9 +126,13 @@ pub fn text(sol: &Solution, angle_coords: &[String], reaction: Option<&str>) -> 
             o,
             "  {k} = {}{}",
             fmt_num(*v),
-            deg_note(k, *v, angle_coords)
+            deg_note(k, *v, &opts.angles)
         );
     }
+}
+
+/// The virtual displacements of the loads' points, per unit δq.
+fn displacements(o: &mut String, sol: &Solution) {
     let coords: Vec<&String> = sol.coordinates.keys().collect();
     // virtual displacements
     if !sol.virtual_displacements.is_empty() {
@@ -118,7 +161,7 @@ pub fn text(sol: &Solution, angle_coords: &[String], reaction: Option<&str>) -> 
             }
         }
         if !rows.is_empty() {
-            table(&mut o, &header, &rows);
+            table(o, &header, &rows);
         }
         if !rot_rows.is_empty() {
             let mut h = vec!["load".to_string(), "body".to_string()];
@@ -128,9 +171,14 @@ pub fn text(sol: &Solution, angle_coords: &[String], reaction: Option<&str>) -> 
             if !rows.is_empty() {
                 let _ = writeln!(o);
             }
-            table(&mut o, &h, &rot_rows);
+            table(o, &h, &rot_rows);
         }
     }
+}
+
+/// Each load's term in each Q_j, their sums and scales.
+fn virtual_work(o: &mut String, sol: &Solution) {
+    let coords: Vec<&String> = sol.coordinates.keys().collect();
     // virtual work table
     let _ = writeln!(
         o,
@@ -173,12 +221,16 @@ pub fn text(sol: &Solution, angle_coords: &[String], reaction: Option<&str>) -> 
     }
     rows.push(sum);
     rows.push(scale);
-    table(&mut o, &header, &rows);
+    table(o, &header, &rows);
+}
+
+/// How the equilibrium was found, the degrees of freedom, and its stability.
+fn solver(o: &mut String, sol: &Solution) {
     // solver
     let s = &sol.solver;
     let _ = writeln!(o, "\nSolver");
-    match s.method.as_str() {
-        "newton" => {
+    match s.method {
+        Method::Newton => {
             let _ = writeln!(
                 o,
                 "  Newton's method (argmin), {} iteration{}: {}",
@@ -223,12 +275,17 @@ pub fn text(sol: &Solution, angle_coords: &[String], reaction: Option<&str>) -> 
         sol.stability.kind,
         ev.join(", ")
     );
-    if s.method == "newton" {
+    if s.method == Method::Newton {
         let _ = writeln!(
             o,
             "  Newton finds the equilibrium the guess leads to; to look for another, change the coordinates' \"guess\""
         );
     }
+}
+
+/// The Newton–Euler cross-check: unknowns by both methods, reactions, body residuals.
+fn cross_check(o: &mut String, sol: &Solution) {
+    let cc = &sol.cross_check;
     // cross-check
     let _ = writeln!(
         o,
@@ -253,7 +310,7 @@ pub fn text(sol: &Solution, angle_coords: &[String], reaction: Option<&str>) -> 
                 ]
             })
             .collect();
-        table(&mut o, &header, &rows);
+        table(o, &header, &rows);
         let _ = writeln!(o);
     }
     let header: Vec<String> = ["joint", "on", "Fx", "Fy", "|F|", "other", "by virtual work"]
@@ -293,7 +350,7 @@ pub fn text(sol: &Solution, angle_coords: &[String], reaction: Option<&str>) -> 
         })
         .collect();
     if !rows.is_empty() {
-        table(&mut o, &header, &rows);
+        table(o, &header, &rows);
     }
     let _ = writeln!(
         o,
@@ -333,22 +390,19 @@ pub fn text(sol: &Solution, angle_coords: &[String], reaction: Option<&str>) -> 
             ]
         })
         .collect();
-    table(&mut o, &header, &rows);
-    if let Some(j) = reaction {
-        if let Some(r) = cc.reactions.get(j) {
+    table(o, &header, &rows);
+}
+
+/// One joint's reaction by virtual work (released constraint) beside Newton–Euler.
+fn released_reaction(o: &mut String, sol: &Solution, j: &str) {
+    {
+        if let Some(r) = sol.cross_check.reactions.get(j) {
             let _ = writeln!(
                 o,
                 "\nReaction at {j} (released constraint, by virtual work, beside Newton–Euler)"
             );
             for (c, v) in &r.by_virtual_work {
-                let ne = match *c {
-                    ref s if s == "x" => Some(r.fx),
-                    ref s if s == "y" => Some(r.fy),
-                    ref s if s == "normal" => r.normal,
-                    ref s if s == "axial" => r.axial,
-                    ref s if s == "moment" => r.moment,
-                    _ => None,
-                };
+                let ne = r.components.get(c).copied();
                 let _ = writeln!(
                     o,
                     "  {c}: virtual work {}, Newton–Euler {}",
@@ -358,11 +412,14 @@ pub fn text(sol: &Solution, angle_coords: &[String], reaction: Option<&str>) -> 
             }
         }
     }
+}
+
+/// What the user should know.
+fn warnings(o: &mut String, sol: &Solution) {
     if !sol.warnings.is_empty() {
         let _ = writeln!(o);
         for w in &sol.warnings {
             let _ = writeln!(o, "warning: {w}");
         }
     }
-    o
 }

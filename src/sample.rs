@@ -5,16 +5,16 @@ use crate::model::Model;
 /// SplitMix64: a small, fast, well-mixed generator; the same seed gives the same draws on
 /// every machine.
 #[derive(Debug, Clone)]
-pub struct Rng(u64);
+pub(crate) struct Rng(u64);
 
 impl Rng {
     /// A generator from a seed.
-    pub fn new(seed: u64) -> Self {
+    pub(crate) fn new(seed: u64) -> Self {
         Rng(seed)
     }
 
     /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
+    pub(crate) fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
@@ -23,12 +23,12 @@ impl Rng {
     }
 
     /// Uniform in [0, 1).
-    pub fn next_f64(&mut self) -> f64 {
+    pub(crate) fn next_f64(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
 
     /// Uniform in [lo, hi].
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+    pub(crate) fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * self.next_f64()
     }
 }
@@ -39,7 +39,7 @@ impl Rng {
 ///
 /// # Errors
 /// When a value or range expression is undefined at the draws.
-pub fn draw(model: &Model, rng: &mut Rng) -> Result<Vec<f64>, crate::Error> {
+pub(crate) fn draw(model: &Model, rng: &mut Rng) -> Result<Vec<f64>, crate::Error> {
     let mut values: Vec<f64> = Vec::with_capacity(model.params.len());
     for p in &model.params {
         let v = match &p.range {

@@ -10,7 +10,7 @@ impl<T: DualNum<f64> + Copy> Scalar for T {}
 
 /// The SVD of a matrix, or `None` when an entry is not finite (nalgebra's SVD panics while
 /// sorting NaN singular values, and its iterations need not end on them).
-pub fn svd(
+pub(crate) fn svd(
     m: nalgebra::DMatrix<f64>,
     u: bool,
     v: bool,
@@ -25,7 +25,7 @@ pub fn svd(
 /// A dense square system in row-major order, solved by LU with partial pivoting on the real
 /// parts. Generic so that the same factorization differentiates through dual numbers.
 #[derive(Debug, Clone)]
-pub struct DenseLu<S> {
+pub(crate) struct DenseLu<S> {
     n: usize,
     lu: Vec<S>,
     perm: Vec<usize>,
@@ -34,7 +34,7 @@ pub struct DenseLu<S> {
 impl<S: Scalar> DenseLu<S> {
     /// Factorizes the `n`×`n` matrix `a` (row-major). `None` when a pivot is exactly zero or its
     /// size relative to the largest entry of its column falls below `rel_tol`.
-    pub fn new(n: usize, mut a: Vec<S>, rel_tol: f64) -> Option<Self> {
+    pub(crate) fn new(n: usize, mut a: Vec<S>, rel_tol: f64) -> Option<Self> {
         if a.len() != n * n {
             return None;
         }
@@ -75,7 +75,7 @@ impl<S: Scalar> DenseLu<S> {
     }
 
     /// Solves `A x = b`.
-    pub fn solve(&self, b: &[S]) -> Vec<S> {
+    pub(crate) fn solve(&self, b: &[S]) -> Vec<S> {
         let n = self.n;
         let mut x: Vec<S> = self.perm.iter().map(|&p| b[p]).collect();
         for i in 0..n {

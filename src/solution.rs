@@ -3,10 +3,10 @@
 //! Angles are in radians and every other quantity in the problem file's own units.
 
 use indexmap::IndexMap;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The solved problem.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Solution {
     /// The problem's title.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -39,7 +39,7 @@ pub struct Solution {
 }
 
 /// One generalized force.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GeneralizedForce {
     /// Q_j (vanishes at equilibrium). A moment for angle coordinates, a force for lengths.
     pub value: f64,
@@ -52,7 +52,7 @@ pub struct GeneralizedForce {
 }
 
 /// The virtual displacement of a point (or a body's rotation) per unit δq_j.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Displacement {
     /// The load this belongs to.
     pub load: String,
@@ -70,7 +70,7 @@ pub struct Displacement {
 }
 
 /// Degree-of-freedom count.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Dof {
     /// 3·bodies (2 per particle) − rank Φ_p.
     pub count: usize,
@@ -81,10 +81,10 @@ pub struct Dof {
 }
 
 /// How the equilibrium was found.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SolverReport {
-    /// `linear` (unknown magnitudes only), `newton`, or `evaluation` (nothing unknown).
-    pub method: String,
+    /// How: `linear` (unknown magnitudes only), `newton`, or `evaluation` (nothing unknown).
+    pub method: Method,
     /// Newton iterations (0 for linear).
     pub iterations: u64,
     /// max |Q_j| (angles: moment units; lengths: times the length scale).
@@ -102,16 +102,75 @@ pub struct SolverReport {
 }
 
 /// Stability.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Stability {
-    /// `stable`, `unstable`, or `neutral` (a zero eigenvalue to the tolerance).
-    pub kind: String,
+    /// `stable`, `unstable`, `neutral` (a zero eigenvalue to the tolerance), or `unknown`.
+    pub kind: StabilityKind,
     /// Eigenvalues of the (scaled, symmetrized) reduced stiffness.
     pub eigenvalues: Vec<f64>,
 }
 
+/// How the equilibrium was found (serialized in snake case: `"newton"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Only load magnitudes were unknown: one linear solve.
+    Linear,
+    /// Newton's method on the generalized forces (with its fallbacks).
+    Newton,
+    /// Nothing was unknown: the generalized forces were evaluated.
+    Evaluation,
+}
+
+/// The kind of an equilibrium, from the reduced stiffness (serialized in snake case).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StabilityKind {
+    /// Every eigenvalue of the reduced stiffness is positive.
+    Stable,
+    /// Some eigenvalue is negative.
+    Unstable,
+    /// None is negative and some vanishes to the tolerance.
+    Neutral,
+    /// The stiffness could not be evaluated here.
+    Unknown,
+}
+
+macro_rules! as_text {
+    ($t:ty { $($v:ident => $s:literal),* $(,)? }) => {
+        impl $t {
+            /// The name, as the JSON writes it.
+            pub fn as_str(self) -> &'static str {
+                match self {
+                    $(<$t>::$v => $s,)*
+                }
+            }
+        }
+
+        impl std::fmt::Display for $t {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.as_str())
+            }
+        }
+
+        impl PartialEq<&str> for $t {
+            fn eq(&self, other: &&str) -> bool {
+                self.as_str() == *other
+            }
+        }
+    };
+}
+
+as_text!(Method { Linear => "linear", Newton => "newton", Evaluation => "evaluation" });
+as_text!(StabilityKind {
+    Stable => "stable",
+    Unstable => "unstable",
+    Neutral => "neutral",
+    Unknown => "unknown",
+});
+
 /// A body's pose.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Pose {
     /// x of the origin.
     pub x: f64,
@@ -122,7 +181,7 @@ pub struct Pose {
 }
 
 /// The whole cross-check.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CrossCheck {
     /// Whether every unknown agrees and every body balances, to `tolerance`.
     pub agrees: bool,
@@ -150,7 +209,7 @@ pub struct CrossCheck {
 }
 
 /// A load applied to a body: a force at a point, or a couple.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Applied {
     /// The load's name (gravity: `gravity on BODY`).
     pub load: String,
@@ -166,7 +225,7 @@ pub struct Applied {
 }
 
 /// One unknown by both methods.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct UnknownCheck {
     /// Virtual work's value.
     pub virtual_work: f64,
@@ -177,7 +236,7 @@ pub struct UnknownCheck {
 }
 
 /// A joint's reaction: the force (and moment) the joint exerts on its first body, in components.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Reaction {
     /// Joint kind.
     pub kind: String,
@@ -208,6 +267,9 @@ pub struct Reaction {
     pub second_point: Option<[f64; 2]>,
     /// Whether statics determines it.
     pub determined: bool,
+    /// Every component the joint locks, by name (`x`, `y`, `normal`, `moment`, `axial`), as
+    /// Newton–Euler found it.
+    pub components: IndexMap<String, f64>,
     /// The same components by virtual work (released constraint), by component name.
     pub by_virtual_work: IndexMap<String, f64>,
     /// Largest relative difference between the two.
@@ -215,7 +277,7 @@ pub struct Reaction {
 }
 
 /// A body's free-body residual.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BodyResidual {
     /// Σ Fx.
     pub fx: f64,

@@ -14,7 +14,8 @@ use crate::fmt::fmt_num;
 use crate::model::{Model, UnknownTarget};
 use crate::newton::{DampedNewton, ScaledResidual};
 use crate::solution::{
-    Displacement, Dof, GeneralizedForce, Pose, Solution, SolverReport, Stability,
+    Displacement, Dof, GeneralizedForce, Method, Pose, Solution, SolverReport, Stability,
+    StabilityKind,
 };
 use crate::virtual_work;
 use argmin::core::{CostFunction, Executor, Jacobian, Operator, State, TerminationReason};
@@ -23,15 +24,15 @@ use nalgebra::{DMatrix, DVector};
 use std::cell::RefCell;
 
 /// Answers more sensitive than this to the loads are reported with a warning.
-pub const NEAR_SINGULAR: f64 = 1e6;
+pub(crate) const NEAR_SINGULAR: f64 = 1e6;
 /// Sensitivity beyond which no finite answer is reported.
-pub const SINGULAR: f64 = 1e10;
+pub(crate) const SINGULAR: f64 = 1e10;
 
 /// Solves the problem at the parameter values `params`.
 ///
 /// # Errors
 /// Any input, counting, assembly, singularity or convergence failure, typed by [`ErrorKind`].
-pub fn solve(model: &Model, params: &[f64]) -> Result<Solution, Error> {
+pub(crate) fn solve(model: &Model, params: &[f64]) -> Result<Solution, Error> {
     let inst = model.instantiate(params)?;
     let eq = Equilibrium::new(model, &inst)?;
     let (ev, report, warnings) = equilibrium(&eq)?;
@@ -43,7 +44,9 @@ pub fn solve(model: &Model, params: &[f64]) -> Result<Solution, Error> {
 ///
 /// # Errors
 /// As [`solve`].
-pub fn equilibrium(eq: &Equilibrium) -> Result<(Evaluation, SolverReport, Vec<String>), Error> {
+pub(crate) fn equilibrium(
+    eq: &Equilibrium,
+) -> Result<(Evaluation, SolverReport, Vec<String>), Error> {
     let mut warnings = Vec::new();
     let (ev, report) = if eq.z_coords.is_empty() {
         solve_linear(eq, &mut warnings)?
@@ -115,7 +118,7 @@ fn solve_linear(
             .hint("list the load magnitudes or coordinates to find in \"unknowns\""));
         }
         let report = SolverReport {
-            method: "evaluation".to_string(),
+            method: Method::Evaluation,
             iterations: 0,
             residual: eq.residual_norm(&ev),
             relative_residual: rel,
@@ -171,7 +174,7 @@ fn solve_linear(
     let ev = eq.evaluate(&z)?;
     let rel = eq.relative(&ev);
     let report = SolverReport {
-        method: "linear".to_string(),
+        method: Method::Linear,
         iterations: 0,
         residual: eq.residual_norm(&ev),
         relative_residual: rel,
@@ -411,7 +414,7 @@ fn maximal_run(
 }
 
 /// Longest a Newton solve (with continuation) may run.
-pub const TIME_LIMIT: std::time::Duration = std::time::Duration::from_secs(20);
+pub(crate) const TIME_LIMIT: std::time::Duration = std::time::Duration::from_secs(20);
 
 fn solve_newton(eq: &Equilibrium) -> Result<(Evaluation, SolverReport), Error> {
     let model = eq.k.model;
@@ -551,7 +554,7 @@ fn solve_newton(eq: &Equilibrium) -> Result<(Evaluation, SolverReport), Error> {
         );
     }
     let report = SolverReport {
-        method: "newton".to_string(),
+        method: Method::Newton,
         iterations: iters,
         residual: eq.residual_norm(&ev),
         relative_residual: rel,
@@ -585,7 +588,7 @@ fn stability(eq: &Equilibrium, ev: &Evaluation, scale: f64) -> Stability {
     let n = eq.k.coords.len();
     let Ok(d) = eq.derivatives(ev) else {
         return Stability {
-            kind: "unknown".to_string(),
+            kind: StabilityKind::Unknown,
             eigenvalues: vec![],
         };
     };
@@ -598,7 +601,7 @@ fn stability(eq: &Equilibrium, ev: &Evaluation, scale: f64) -> Stability {
     let sym = (&kmat + kmat.transpose()) * 0.5;
     if !sym.iter().all(|v| v.is_finite()) {
         return Stability {
-            kind: "unknown".to_string(),
+            kind: StabilityKind::Unknown,
             eigenvalues: vec![],
         };
     }
@@ -607,14 +610,14 @@ fn stability(eq: &Equilibrium, ev: &Evaluation, scale: f64) -> Stability {
     e.sort_by(f64::total_cmp);
     let tol = 1e-9 * scale.max(f64::MIN_POSITIVE);
     let kind = if e.iter().any(|&v| v < -tol) {
-        "unstable"
+        StabilityKind::Unstable
     } else if e.iter().all(|&v| v > tol) {
-        "stable"
+        StabilityKind::Stable
     } else {
-        "neutral"
+        StabilityKind::Neutral
     };
     Stability {
-        kind: kind.to_string(),
+        kind,
         eigenvalues: e,
     }
 }
@@ -689,7 +692,7 @@ fn finish(
     let virtual_displacements = displacements(eq, &ev, &coord_names);
     let scale = eq.scale(&ev);
     let stab = stability(eq, &ev, scale);
-    if stab.kind == "unstable" && !eq.z_coords.is_empty() {
+    if stab.kind == StabilityKind::Unstable && !eq.z_coords.is_empty() {
         warnings.push("this equilibrium is unstable (the reduced stiffness has a negative eigenvalue); another guess may lead to a stable one".to_string());
     }
     let poses = model
@@ -716,7 +719,7 @@ fn finish(
             .iter()
             .map(|&r| {
                 let c = &k.constraints[r];
-                format!("{}.{}", model.joints[c.joint].name, c.component)
+                format!("{}.{}", model.joints[c.joint.0].name, c.component.name())
             })
             .collect(),
     };

@@ -3,23 +3,24 @@
 //!
 //! A load's term in Q_j is f · ∂r/∂q_j (a force), M ∂φ/∂q_j (a couple), or −∂V/∂q_j (springs).
 
+use crate::elements::Action;
 use crate::kinematics::Kinematics;
 use crate::model::{BodyId, LoadNum, PointId};
 use crate::scalar::Scalar;
 
 /// One row of the virtual-work table: a load, or gravity on one body.
 #[derive(Debug, Clone)]
-pub struct Term {
+pub(crate) struct Term {
     /// How the report names it: `F`, `gravity on OB`.
-    pub label: String,
+    pub(crate) label: String,
     /// The load (index into `Model::loads`).
-    pub load: usize,
+    pub(crate) load: usize,
     /// For gravity: the body it acts on.
-    pub body: Option<BodyId>,
+    pub(crate) body: Option<BodyId>,
 }
 
 /// The terms of a problem, load by load (gravity expanded per body with a mass).
-pub fn terms(k: &Kinematics) -> Vec<Term> {
+pub(crate) fn terms(k: &Kinematics) -> Vec<Term> {
     let mut out = Vec::new();
     for (i, l) in k.model.loads.iter().enumerate() {
         if let LoadNum::Gravity(_) = k.inst.loads[i] {
@@ -59,16 +60,11 @@ fn add_force<S: Scalar>(k: &Kinematics, g: &mut [S], pt: PointId, f: [S; 2], p: 
 
 /// Unit vector from a to b and the distance.
 fn direction<S: Scalar>(ra: [S; 2], rb: [S; 2]) -> ([S; 2], S) {
-    let d = [rb[0] - ra[0], rb[1] - ra[1]];
-    let n = (d[0] * d[0] + d[1] * d[1]).sqrt();
-    if n.re() == 0.0 {
-        return ([S::from(0.0), S::from(0.0)], n);
-    }
-    ([d[0] / n, d[1] / n], n)
+    crate::pose::unit_and_length(crate::pose::sub(rb, ra))
 }
 
 /// The spring's tension k (|d| − L0) and unit vector from its first end to its second.
-pub fn spring_state<S: Scalar>(
+pub(crate) fn spring_state<S: Scalar>(
     k: &Kinematics,
     a: PointId,
     b: PointId,
@@ -89,7 +85,7 @@ thread_local! {
 
 /// A term's generalized force in maximal coordinates, f · ∂r/∂p (dense, length `dim`), with the
 /// unknown magnitudes `u`.
-pub fn term_force<S: Scalar>(k: &Kinematics, term: &Term, p: &[S], u: &[S]) -> Vec<S> {
+pub(crate) fn term_force<S: Scalar>(k: &Kinematics, term: &Term, p: &[S], u: &[S]) -> Vec<S> {
     let mut g = vec![S::from(0.0); k.dim()];
     let s = factor(k, term.load, u);
     match k.inst.loads[term.load] {
@@ -136,9 +132,53 @@ pub fn term_force<S: Scalar>(k: &Kinematics, term: &Term, p: &[S], u: &[S]) -> V
     g
 }
 
+/// What a term applies to the bodies at p, with magnitude factor `s` for an unknown magnitude
+/// (forces at points and couples): the loads as Newton–Euler and the report see them.
+pub(crate) fn applied(k: &Kinematics, term: &Term, p: &[f64], s: f64) -> Vec<Action> {
+    let mut out = Vec::new();
+    match k.inst.loads[term.load] {
+        LoadNum::Force(pt, f) => out.push(Action::Force(pt, [s * f[0], s * f[1]])),
+        LoadNum::Couple(b, m) => out.push(Action::Couple(b, s * m)),
+        LoadNum::Gravity(g) => {
+            if let Some((m, pt)) = term.body.and_then(|b| k.inst.masses[b.0]) {
+                out.push(Action::Force(pt, [0.0, -m * g]));
+            }
+        }
+        LoadNum::Spring(a, b, stiff, rest) => {
+            let (ra, rb) = (k.pos(a, p), k.pos(b, p));
+            let d = [rb[0] - ra[0], rb[1] - ra[1]];
+            let len = d[0].hypot(d[1]);
+            if len > 0.0 {
+                let t = stiff * (len - rest);
+                let e = [d[0] / len, d[1] / len];
+                out.push(Action::Force(a, [t * e[0], t * e[1]]));
+                out.push(Action::Force(b, [-t * e[0], -t * e[1]]));
+            }
+        }
+        LoadNum::Torsion(a, b, stiff, rest) => {
+            let rel = k.angle(b, p) - a.map_or(0.0, |a| k.angle(a, p));
+            let m = -stiff * (rel - rest);
+            out.push(Action::Couple(b, m));
+            if let Some(a) = a {
+                out.push(Action::Couple(a, -m));
+            }
+        }
+        LoadNum::Tether(pt, anchor, t) => {
+            let r = k.pos(pt, p);
+            let d = [anchor[0] - r[0], anchor[1] - r[1]];
+            let len = d[0].hypot(d[1]);
+            if len > 0.0 {
+                out.push(Action::Force(pt, [s * t * d[0] / len, s * t * d[1] / len]));
+            }
+        }
+    }
+    out
+}
+
 /// A term's potential energy V (every load here is conservative): −F·r for a constant force,
 /// −M φ for a couple, m g y for gravity, ½ k s² for springs, T·|anchor − r| for a tether.
-pub fn term_potential<S: Scalar>(k: &Kinematics, term: &Term, p: &[S], u: &[S]) -> S {
+#[cfg(test)]
+pub(crate) fn term_potential<S: Scalar>(k: &Kinematics, term: &Term, p: &[S], u: &[S]) -> S {
     let s = factor(k, term.load, u);
     match k.inst.loads[term.load] {
         LoadNum::Force(pt, f) => {
@@ -167,7 +207,7 @@ pub fn term_potential<S: Scalar>(k: &Kinematics, term: &Term, p: &[S], u: &[S]) 
 }
 
 /// Each term's contribution to each Q_j: `out[term][j]` = G_term · ∂p/∂q_j.
-pub fn term_table<S: Scalar>(
+pub(crate) fn term_table<S: Scalar>(
     k: &Kinematics,
     terms: &[Term],
     p: &[S],
@@ -190,26 +230,21 @@ pub fn term_table<S: Scalar>(
 }
 
 /// Q_j = Σ over terms.
-pub fn generalized_forces<S: Scalar>(table: &[Vec<S>], n: usize) -> Vec<S> {
+pub(crate) fn generalized_forces<S: Scalar>(table: &[Vec<S>], n: usize) -> Vec<S> {
     (0..n)
         .map(|j| table.iter().fold(S::from(0.0), |a, row| a + row[j]))
         .collect()
 }
 
 /// The velocity of a point along ∂p/∂q_j: ∂r/∂q_j.
-pub fn point_velocity(k: &Kinematics, pt: PointId, p: &[f64], col: &[f64]) -> [f64; 2] {
-    let mut v = [0.0, 0.0];
-    for (c, d) in k.pos_grad(pt, p) {
-        v[0] += d[0] * col[c];
-        v[1] += d[1] * col[c];
-    }
-    v
+pub(crate) fn point_velocity(k: &Kinematics, pt: PointId, p: &[f64], col: &[f64]) -> [f64; 2] {
+    k.layout().velocity(pt, p, col)
 }
 
 /// The scale of the terms that make up Q_j: Σ |load| · |∂r/∂q_j| over the loads' points
 /// (a force's magnitude times how far its point moves), never the terms themselves (those can
 /// vanish at equilibrium). Tolerances on Q_j are relative to it.
-pub fn term_scales(
+pub(crate) fn term_scales(
     k: &Kinematics,
     terms: &[Term],
     p: &[f64],

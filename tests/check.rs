@@ -10,7 +10,7 @@ use virtwork::format::{Exercise, Quantity, Tolerance};
 
 fn checker(name: &str) -> Checker {
     let p = common::problem(name);
-    Checker::new(p.model(), &p.parameter_values().unwrap(), None).unwrap()
+    Checker::new(&p, None).unwrap()
 }
 
 fn grade(c: &Checker, name: &str, answer: &str) -> virtwork::check::AnswerResult {
@@ -236,7 +236,6 @@ fn invalid_answers_say_why() {
 #[test]
 fn numeric_tolerance_modes() {
     let p = common::problem("tethered_cart.json");
-    let params = p.parameter_values().unwrap();
     let ex = |t: Tolerance| Exercise {
         quantities: vec![Quantity {
             name: "R".into(),
@@ -246,13 +245,13 @@ fn numeric_tolerance_modes() {
         ..Default::default()
     };
     // R = 86.60254037844388
-    let relative = Checker::new(p.model(), &params, Some(&ex(Tolerance::Relative(1e-3)))).unwrap();
+    let relative = Checker::new(&p, Some(&ex(Tolerance::Relative(1e-3)))).unwrap();
     correct(&relative, "R", "86.55");
     wrong(&relative, "R", "86.5", "to within 0.1%");
-    let absolute = Checker::new(p.model(), &params, Some(&ex(Tolerance::Absolute(0.5)))).unwrap();
+    let absolute = Checker::new(&p, Some(&ex(Tolerance::Absolute(0.5)))).unwrap();
     correct(&absolute, "R", "86.2");
     wrong(&absolute, "R", "86.0", "±0.5");
-    let sig = Checker::new(p.model(), &params, Some(&ex(Tolerance::Sigfigs(3)))).unwrap();
+    let sig = Checker::new(&p, Some(&ex(Tolerance::Sigfigs(3)))).unwrap();
     correct(&sig, "R", "86.6");
     wrong(&sig, "R", "86.5", "3 significant figures");
     wrong(&sig, "R", "86.7", "3 significant figures");
@@ -260,7 +259,7 @@ fn numeric_tolerance_modes() {
     let r = grade(&sig, "R", "86.6");
     assert_eq!(r.max_score, 2.0);
     // a bad tolerance is refused
-    assert!(Checker::new(p.model(), &params, Some(&ex(Tolerance::Relative(0.0)))).is_err());
+    assert!(Checker::new(&p, Some(&ex(Tolerance::Relative(0.0)))).is_err());
 }
 
 #[test]

@@ -154,7 +154,7 @@ fn hostile_answers_get_a_verdict_not_a_panic() {
     ))
     .unwrap();
     let p = Problem::from_json(&text).unwrap();
-    let c = Checker::new(p.model(), &p.parameter_values().unwrap(), None).unwrap();
+    let c = Checker::new(&p, None).unwrap();
     let names = [
         "theta1",
         "theta2",

@@ -164,6 +164,37 @@ fn joints() {
         .unwrap()
         .push(serde_json::json!({ "type": "curve", "point": "bob", "y": "x^" }));
     refused(v, "joints[3].y", "unexpected end of expression");
+    // a weld joins two bodies that rotate
+    let mut v = base();
+    v["joints"][1] = serde_json::json!({ "type": "weld", "points": ["rod.end", "rod.start"] });
+    refused(
+        v,
+        "joints[1].points",
+        "a weld must join two different bodies",
+    );
+    let mut v = base();
+    v["joints"][2] = serde_json::json!({ "type": "weld", "points": ["rod.end", "bob"] });
+    refused(v, "joints[2].points[1]", "a particle has no angle to weld");
+    let mut v = base();
+    v["joints"][1] =
+        serde_json::json!({ "type": "weld", "points": ["cart", "rod.start"], "angle": "90 dg" });
+    refused(v, "joints[1].angle", "expression \"90 dg\"");
+    let mut v = base();
+    v["joints"][1] = serde_json::json!({ "type": "weld", "points": ["cart", "rod.tip"] });
+    refused(
+        v,
+        "joints[1].points[1]",
+        "body \"rod\" has no point \"tip\"",
+    );
+    // a torsion spring needs a hinge, and a weld is none
+    let mut v = base();
+    v["joints"][1] =
+        serde_json::json!({ "name": "hinge", "type": "weld", "points": ["cart", "rod.start"] });
+    v["loads"]
+        .as_array_mut()
+        .unwrap()
+        .push(serde_json::json!({ "type": "torsion_spring", "joint": "hinge", "stiffness": 1 }));
+    refused(v, "loads[3].joint", "is not a pivot or a pin");
 }
 
 #[test]

@@ -62,6 +62,118 @@ fn tethered_cart_tension_is_f_over_2_tan_theta() {
     });
 }
 
+#[test]
+fn welded_bracket_holding_force_is_f_a_over_b() {
+    // an L: bar A pivoted at O along +x, bar B welded to A's end pointing down (−90°); F down at
+    // A's end, R horizontal at B's end. δW = −F a cos θ δθ + R (b cos θ − a sin θ) δθ.
+    let s = problem("welded_bracket.json").solve().unwrap();
+    close("R", s.unknowns["R"], 100.0 * 0.8 / 0.5, LINEAR);
+    assert_eq!(s.degrees_of_freedom.count, 1);
+    assert_eq!(s.degrees_of_freedom.grubler, 1);
+    for_each_draw("welded_bracket.json", DRAWS, |p, s| {
+        let (f, a, b, th) = (p("F"), p("a"), p("b"), p("theta"));
+        let r = f * a * th.cos() / (b * th.cos() - a * th.sin());
+        close("R", s.unknowns["R"], r, LINEAR);
+        let cc = &s.cross_check;
+        // the weld on A: B's free body gives the force (R, 0) and the moment b R cos θ
+        let w = &cc.reactions["W"];
+        assert_eq!(w.kind, "weld");
+        assert_eq!((w.on.as_str(), w.second.as_deref()), ("A", Some("B")));
+        close("W.fx", w.fx, r, LINEAR);
+        assert!(w.fy.abs() <= 1e-9 * f, "W.fy = {}", w.fy);
+        close("W.moment", w.moment.unwrap(), b * r * th.cos(), LINEAR);
+        // the pivot: (−R, F)
+        close("O.fx", cc.reactions["O"].fx, -r, LINEAR);
+        close("O.fy", cc.reactions["O"].fy, f, LINEAR);
+        // the weld's reaction by virtual work (each component released in turn) is the same
+        close("W.x by virtual work", w.by_virtual_work["x"], r, LINEAR);
+        close(
+            "W.moment by virtual work",
+            w.by_virtual_work["moment"],
+            b * r * th.cos(),
+            LINEAR,
+        );
+        assert!(w.by_virtual_work["y"].abs() <= 1e-9 * f);
+        // a welded bar is not a two-force member
+        assert!(cc.two_force_members.is_empty());
+    });
+}
+
+#[test]
+fn a_straight_weld_makes_two_bars_one() {
+    // bars of 1.2 and 0.8 welded end to end at 0°: the hanging bar of length 2, R = F·2/a
+    let json = r#"{
+      "parameters": { "F": 100, "a": 0.5, "theta": "20 deg" },
+      "bodies": [ { "name": "inner", "type": "bar", "length": 1.2, "points": { "A": ["a", 0] } },
+                  { "name": "outer", "type": "bar", "length": 0.8 } ],
+      "joints": [ { "name": "O", "type": "pivot", "point": "inner.start", "at": [0, 0] },
+                  { "name": "W", "type": "weld", "points": ["inner.end", "outer.start"] } ],
+      "loads": [ { "name": "F", "type": "force", "point": "outer.end", "vector": [0, "-F"] },
+                 { "name": "R", "type": "force", "point": "inner.A", "direction": [0, 1] } ],
+      "coordinates": [ { "name": "theta", "type": "angle", "body": "inner", "value": "theta" } ],
+      "unknowns": ["R"]
+    }"#;
+    let s = virtwork::Problem::from_json(json).unwrap().solve().unwrap();
+    close("R", s.unknowns["R"], 100.0 * 2.0 / 0.5, LINEAR);
+    // the outer bar sits on the inner one's line
+    close(
+        "outer angle",
+        s.poses["outer"].angle,
+        20f64.to_radians(),
+        LINEAR,
+    );
+    // the weld carries the outer bar's load: F down and its moment F·0.8·cos θ
+    let w = &s.cross_check.reactions["W"];
+    assert!(w.fx.abs() < 1e-9);
+    close("W.fy", w.fy, -100.0, LINEAR);
+    close(
+        "W.moment",
+        w.moment.unwrap(),
+        -100.0 * 0.8 * 20f64.to_radians().cos(),
+        LINEAR,
+    );
+    assert!(s.cross_check.agrees);
+}
+
+#[test]
+fn a_welded_l_hangs_with_its_mass_centre_below_the_pivot() {
+    // bars A (length a, mass ma) and B (length b, mass mb) welded at −90°, pivoted at A's start:
+    // x of the mass centre vanishes, ma (a/2) cos θ + mb (a cos θ + (b/2) sin θ) = 0, so
+    // tan θ = −(ma a + 2 mb a)/(mb b). Newton through the weld's rows, from a guess of −45°.
+    for (a, b, ma, mb) in [
+        (1.0f64, 1.0f64, 1.0f64, 1.0f64),
+        (0.6, 1.4, 2.0, 0.5),
+        (2.0, 0.3, 0.2, 3.0),
+    ] {
+        let json = format!(
+            r#"{{
+          "bodies": [ {{ "name": "A", "type": "bar", "length": {a}, "mass": {ma} }},
+                      {{ "name": "B", "type": "bar", "length": {b}, "mass": {mb} }} ],
+          "joints": [ {{ "name": "O", "type": "pivot", "point": "A.start", "at": [0, 0] }},
+                      {{ "name": "W", "type": "weld", "points": ["A.end", "B.start"], "angle": "-90 deg" }} ],
+          "loads": [ {{ "type": "gravity", "g": 9.81 }} ],
+          "coordinates": [ {{ "name": "theta", "type": "angle", "body": "A", "guess": "-45 deg" }} ],
+          "unknowns": ["theta"]
+        }}"#
+        );
+        let s = virtwork::Problem::from_json(&json)
+            .unwrap()
+            .solve()
+            .unwrap();
+        let want = (-(ma * a + 2.0 * mb * a) / (mb * b)).atan();
+        close("theta", s.unknowns["theta"], want, ITERATED);
+        assert_eq!(s.stability.kind, "stable");
+        assert!(s.cross_check.agrees);
+        // the pivot carries the whole weight
+        close(
+            "O.fy",
+            s.cross_check.reactions["O"].fy,
+            (ma + mb) * 9.81,
+            ITERATED,
+        );
+    }
+}
+
 /// m g l sin θ + k_t θ − F0 l cos θ, solved by bisection: an independent reference.
 fn pendulum_theta(m: f64, g: f64, l: f64, kt: f64, f0: f64) -> f64 {
     let f = |t: f64| m * g * l * t.sin() + kt * t - f0 * l * t.cos();
@@ -382,7 +494,7 @@ fn mixed_unknowns_a_coordinate_and_a_load_magnitude() {
     let p = virtwork::Problem::from_json(&v.to_string()).unwrap();
     for params in common::parameter_sets(&p, 25, 99) {
         let s = p.solve_at(&params).unwrap();
-        let get = |n: &str| params[p.model().param_index(n).unwrap()];
+        let get = |n: &str| params[p.parameter_index(n).unwrap()];
         let (m, g, l, kt, f0) = (get("m"), get("g"), get("l"), get("k_t"), get("F0"));
         assert_eq!(s.solver.method, "newton");
         close("F", s.unknowns["F"], f0, ITERATED);

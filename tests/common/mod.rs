@@ -1,7 +1,6 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
-use virtwork::sample::{draw, Rng};
 use virtwork::{Problem, Solution};
 
 /// The bundled problem files (every one in problems/; `every_bundled_problem_solves_and_cross_checks`
@@ -14,6 +13,7 @@ pub const BUNDLED: &[&str] = &[
     "rod_pivot.json",
     "two_bar_pendulum.json",
     "slider_crank.json",
+    "welded_bracket.json",
 ];
 
 /// Loads a bundled problem file.
@@ -45,10 +45,7 @@ pub fn close(what: &str, got: f64, want: f64, tol: f64) {
 /// The parameter set given in the file, then `n` seeded random draws inside the ranges.
 pub fn parameter_sets(p: &Problem, n: usize, seed: u64) -> Vec<Vec<f64>> {
     let mut out = vec![p.parameter_values().expect("given values")];
-    let mut rng = Rng::new(seed);
-    for _ in 0..n {
-        out.push(draw(p.model(), &mut rng).expect("draw"));
-    }
+    out.extend(p.parameter_draws(seed, n).expect("draws"));
     out
 }
 
@@ -59,7 +56,7 @@ pub fn for_each_draw(name: &str, n: usize, mut check: impl FnMut(&dyn Fn(&str) -
         let sol = p
             .solve_at(&params)
             .unwrap_or_else(|e| panic!("{name} at {params:?}:\n{e}"));
-        let get = |n: &str| params[p.model().param_index(n).expect("parameter")];
+        let get = |n: &str| params[p.parameter_index(n).expect("parameter")];
         assert!(
             sol.cross_check.agrees,
             "{name} at {params:?}: cross-check failed ({:.2e})",

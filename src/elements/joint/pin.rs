@@ -1,0 +1,109 @@
+//! A pin: two bodies' points pinned together (a revolute joint, a hinge between members).
+//! Locks the relative x and y; its reaction is the force on the first body (the second gets
+//! the opposite).
+
+use super::{opposite, Component, Hinge, JointDefKind, JointKind, Placement, ReactionParts};
+use crate::elements::row::Row;
+use crate::elements::Action;
+use crate::error::{Error, ErrorKind};
+use crate::format;
+use crate::ids::PointId;
+use crate::pose::Layout;
+use crate::resolve::{Resolver, Values};
+
+/// A pin between body points `a` and `b`.
+#[derive(Debug, Clone)]
+pub(crate) struct Pin {
+    a: PointId,
+    b: PointId,
+}
+
+pub(super) fn from_file(
+    r: &mut Resolver,
+    j: &format::Joint,
+    path: &str,
+) -> Option<super::FromFile<Pin>> {
+    let format::Joint::Pin { name, points } = j else {
+        return None;
+    };
+    let a = r.body_point(&points[0], &format!("{path}.points[0]"));
+    let b = r.body_point(&points[1], &format!("{path}.points[1]"));
+    let def = match (a, b) {
+        (Some(a), Some(b)) if r.points[a.0].body == r.points[b.0].body => {
+            r.err(
+                ErrorKind::Invalid,
+                &format!("{path}.points"),
+                "a pin must join two different bodies",
+            );
+            None
+        }
+        (Some(a), Some(b)) => Some(Pin { a, b }),
+        _ => None,
+    };
+    Some((name.clone(), def))
+}
+
+impl JointDefKind for Pin {
+    type Num = Pin;
+    const KIND: &'static str = "pin";
+
+    fn instantiate(&self, _v: &Values, _path: &str, _name: &str) -> Result<Pin, Error> {
+        Ok(self.clone())
+    }
+
+    fn points(&self) -> Vec<PointId> {
+        vec![self.a, self.b]
+    }
+
+    fn hinge(&self) -> Option<Hinge> {
+        Some(Hinge::Bodies(self.a, self.b))
+    }
+}
+
+impl JointKind for Pin {
+    fn rows(&self, _g: &Layout) -> Vec<(Row, Component)> {
+        let (a, b) = (self.a, self.b);
+        vec![
+            (Row::Axis { a, b, axis: 0 }, Component::X),
+            (Row::Axis { a, b, axis: 1 }, Component::Y),
+        ]
+    }
+
+    fn place(&self, s: &mut Placement) -> bool {
+        let (from, to) = match (s.is_placed(self.a), s.is_placed(self.b)) {
+            (true, false) => (self.a, self.b),
+            (false, true) => (self.b, self.a),
+            _ => return false,
+        };
+        let Some(body) = s.unplaced(to) else {
+            return false;
+        };
+        let at = s.pos(from);
+        s.put(body, s.angle(body), to, at);
+        true
+    }
+
+    fn unit_reactions(&self, _g: &Layout, _p: &[f64]) -> Vec<(Component, Vec<Action>)> {
+        vec![
+            (Component::X, opposite(self.a, self.b, [1.0, 0.0])),
+            (Component::Y, opposite(self.a, self.b, [0.0, 1.0])),
+        ]
+    }
+
+    fn reaction(
+        &self,
+        value: &dyn Fn(Component) -> Option<f64>,
+        _g: &Layout,
+        _p: &[f64],
+    ) -> ReactionParts {
+        ReactionParts {
+            fx: value(Component::X).unwrap_or(0.0),
+            fy: value(Component::Y).unwrap_or(0.0),
+            moment: None,
+            normal: None,
+            axial: None,
+            site: self.a,
+            other: Some(self.b),
+        }
+    }
+}

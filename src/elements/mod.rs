@@ -1,0 +1,18 @@
+//! The elements a mechanism is made of: one file per joint kind ([`joint`]) and per load kind
+//! ([`load`]). Each owns everything about its kind: how it is resolved from the file, its
+//! numbers at one parameter instance, and its physics. The stages below them (kinematics,
+//! virtual work, Newton–Euler, the report) ask the elements; none of them matches on a kind.
+
+pub(crate) mod joint;
+pub(crate) mod row;
+
+use crate::ids::{BodyId, PointId};
+
+/// What a load, or a unit reaction, applies to the bodies: a force at a point, or a couple.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Action {
+    /// A force [Fx, Fy] at a point (nothing when the point is a ground point).
+    Force(PointId, [f64; 2]),
+    /// A couple (counter-clockwise positive) on a body.
+    Couple(BodyId, f64),
+}

@@ -1,0 +1,123 @@
+//! The primitive scalar equations in p that joints and coordinates are made of, each with its
+//! analytic gradient. Generic over [`Scalar`]: the gradient in dual numbers is the exact second
+//! derivative (the geometric stiffness) as well.
+//!
+//! A joint locks some directions (rapier's locked axes); each locked direction is one `Row`
+//! and one reaction [`Component`](crate::elements::joint::Component).
+
+use crate::expr::Expr;
+use crate::ids::{BodyId, PointId};
+use crate::pose::{sub, Layout};
+use crate::scalar::Scalar;
+use std::sync::Arc;
+
+/// One scalar equation in p.
+#[derive(Debug, Clone)]
+pub(crate) enum Row {
+    /// `r_a[axis] − r_b[axis]` (r_b constant when `b` is a ground point).
+    Axis { a: PointId, b: PointId, axis: usize },
+    /// n · (r − t): a point on the line through t with unit normal n.
+    Normal {
+        pt: PointId,
+        n: [f64; 2],
+        t: [f64; 2],
+    },
+    /// φ_b − φ_a − offset (φ_a = 0 for ground).
+    Angle {
+        a: Option<BodyId>,
+        b: BodyId,
+        offset: f64,
+    },
+    /// |r_b − r_a| − len.
+    Distance { a: PointId, b: PointId, len: f64 },
+    /// y − f(x) of a point on the curve y = f(x).
+    Curve { pt: PointId, f: Arc<Expr> },
+    /// The point's x (axis 0) or y (axis 1): a coordinate.
+    Position { pt: PointId, axis: usize },
+}
+
+/// f(x) of a curve whose expression has the parameters in slots `0..n` and x in slot `n`.
+/// An undefined value is NaN, which the callers' finiteness checks catch.
+pub(crate) fn curve_value<S: Scalar>(f: &Expr, params: &[f64], x: S) -> S {
+    let mut vars: Vec<S> = params.iter().map(|&v| S::from(v)).collect();
+    vars.push(x);
+    f.eval(&vars).unwrap_or_else(|_| S::from(f64::NAN))
+}
+
+/// f'(x) of a curve, exactly (a dual number through the expression).
+pub(crate) fn curve_slope(f: &Expr, params: &[f64], x: f64) -> f64 {
+    curve_value(f, params, num_dual::Dual64::new(x, 1.0)).eps
+}
+
+impl Row {
+    /// Whether the row measures a length (true) or an angle (false).
+    pub(crate) fn is_length(&self) -> bool {
+        !matches!(self, Row::Angle { .. })
+    }
+
+    /// The row's value at p.
+    pub(crate) fn value<S: Scalar>(&self, g: &Layout, p: &[S]) -> S {
+        match self {
+            Row::Axis { a, b, axis } => g.pos(*a, p)[*axis] - g.pos(*b, p)[*axis],
+            Row::Normal { pt, n, t } => {
+                let r = g.pos(*pt, p);
+                (r[0] - t[0]) * n[0] + (r[1] - t[1]) * n[1]
+            }
+            Row::Angle { a, b, offset } => {
+                let pa = a.map_or(S::from(0.0), |a| g.angle(a, p));
+                g.angle(*b, p) - pa - *offset
+            }
+            Row::Distance { a, b, len } => {
+                let d = sub(g.pos(*b, p), g.pos(*a, p));
+                (d[0] * d[0] + d[1] * d[1]).sqrt() - *len
+            }
+            Row::Curve { pt, f } => {
+                let r = g.pos(*pt, p);
+                r[1] - curve_value(f, g.params(), r[0])
+            }
+            Row::Position { pt, axis } => g.pos(*pt, p)[*axis],
+        }
+    }
+
+    /// The row's gradient at p (dense, length `dim`).
+    pub(crate) fn grad<S: Scalar>(&self, g: &Layout, p: &[S]) -> Vec<S> {
+        let mut out = vec![S::from(0.0); g.dim()];
+        let (one, zero) = (S::from(1.0), S::from(0.0));
+        match self {
+            Row::Axis { a, b, axis } => {
+                let w = if *axis == 0 { [one, zero] } else { [zero, one] };
+                g.add_force(&mut out, *a, w, p);
+                g.add_force(&mut out, *b, [-w[0], -w[1]], p);
+            }
+            Row::Normal { pt, n, .. } => {
+                g.add_force(&mut out, *pt, [S::from(n[0]), S::from(n[1])], p)
+            }
+            Row::Angle { a, b, .. } => {
+                g.add_couple(&mut out, *b, one);
+                if let Some(a) = a {
+                    g.add_couple(&mut out, *a, -one);
+                }
+            }
+            Row::Distance { a, b, .. } => {
+                let d = sub(g.pos(*b, p), g.pos(*a, p));
+                let n = (d[0] * d[0] + d[1] * d[1]).sqrt();
+                if n.re() > 0.0 {
+                    let e = [d[0] / n, d[1] / n];
+                    g.add_force(&mut out, *b, e, p);
+                    g.add_force(&mut out, *a, [-e[0], -e[1]], p);
+                }
+            }
+            Row::Curve { pt, f } => {
+                let r = g.pos(*pt, p);
+                let x = num_dual::Dual::new(r[0], one);
+                let fp = curve_value(f, g.params(), x).eps;
+                g.add_force(&mut out, *pt, [-fp, one], p);
+            }
+            Row::Position { pt, axis } => {
+                let w = if *axis == 0 { [one, zero] } else { [zero, one] };
+                g.add_force(&mut out, *pt, w, p);
+            }
+        }
+        out
+    }
+}

@@ -1,0 +1,269 @@
+//! The free-body system: for every body Σ F = 0 (and Σ M = 0 about its origin), with one column
+//! per joint reaction component (from each joint's unit reactions) and per unknown magnitude,
+//! and the known loads on the right-hand side; solved by scaled least squares with a rank test.
+
+use crate::elements::joint::Component;
+use crate::elements::Action;
+use crate::equilibrium::Evaluation;
+use crate::error::{Error, ErrorKind};
+use crate::ids::JointId;
+use crate::kinematics::Kinematics;
+use crate::model::{BodyKind, Model};
+use crate::pose::{cross, sub};
+use crate::solution::BodyResidual;
+use crate::virtual_work;
+use indexmap::IndexMap;
+use nalgebra::{DMatrix, DVector};
+
+/// Relative size of a singular value below which a free-body unknown is not determined.
+pub(crate) const RANK_TOL: f64 = 1e-10;
+
+/// What a column of the free-body system is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Col {
+    /// A joint's reaction component.
+    Reaction(JointId, Component),
+    /// An unknown magnitude.
+    Magnitude(usize),
+}
+
+/// The assembled system.
+pub(super) struct System<'a> {
+    model: &'a Model,
+    k: &'a Kinematics<'a>,
+    p: &'a [f64],
+    /// Row of Σ Fx for each body; Σ Fy is the next, Σ M the one after (not for a particle).
+    rows: Vec<usize>,
+    neq: usize,
+    pub(super) cols: Vec<Col>,
+    colvecs: Vec<Vec<f64>>,
+    rhs: Vec<f64>,
+    /// Force scale of the problem (the largest load on a body; 1 without loads).
+    pub(super) force_scale: f64,
+    /// The length scale.
+    pub(super) l: f64,
+}
+
+/// The least-squares solution: every column's value, and which are not determined.
+pub(super) struct Solved {
+    pub(super) x: Vec<f64>,
+    pub(super) undetermined: Vec<bool>,
+}
+
+impl<'a> System<'a> {
+    /// Assembles the system at the evaluated equilibrium `ev`.
+    pub(super) fn assemble(
+        model: &'a Model,
+        k: &'a Kinematics<'a>,
+        ev: &'a Evaluation,
+        terms: &[virtual_work::Term],
+    ) -> System<'a> {
+        let mut rows = Vec::with_capacity(model.bodies.len());
+        let mut neq = 0;
+        for b in &model.bodies {
+            rows.push(neq);
+            neq += b.dim();
+        }
+        let mut sys = System {
+            model,
+            k,
+            p: &ev.p,
+            rows,
+            neq,
+            cols: Vec::new(),
+            colvecs: Vec::new(),
+            rhs: vec![0.0; neq],
+            force_scale: 0.0,
+            l: k.inst.length_scale,
+        };
+        for (j, joint) in k.inst.joints.iter().enumerate() {
+            for (component, actions) in joint.unit_reactions(k.layout(), &ev.p) {
+                let v = sys.column(&actions);
+                sys.cols.push(Col::Reaction(JointId(j), component));
+                sys.colvecs.push(v);
+            }
+        }
+        for i in 0..model.magnitude_loads.len() {
+            let mut actions = Vec::new();
+            for t in terms
+                .iter()
+                .filter(|t| model.loads[t.load].unknown == Some(i))
+            {
+                actions.extend(virtual_work::applied(k, t, &ev.p, 1.0));
+            }
+            let v = sys.column(&actions);
+            sys.cols.push(Col::Magnitude(i));
+            sys.colvecs.push(v);
+        }
+        // known loads on the right (unknown magnitudes enter as columns); every load at its
+        // value sets the force scale
+        let mut force_scale: f64 = 0.0;
+        for t in terms {
+            let s = model.loads[t.load].unknown.map_or(1.0, |i| ev.u[i]);
+            let v = sys.column(&virtual_work::applied(k, t, &ev.p, s));
+            if model.loads[t.load].unknown.is_none() {
+                for (r, x) in sys.rhs.iter_mut().zip(&v) {
+                    *r -= x;
+                }
+            }
+            for (b, body) in model.bodies.iter().enumerate() {
+                let r = sys.rows[b];
+                force_scale = force_scale.max(v[r].hypot(v[r + 1]));
+                if body.kind != BodyKind::Particle {
+                    force_scale = force_scale.max(v[r + 2].abs() / sys.l);
+                }
+            }
+        }
+        sys.force_scale = if force_scale == 0.0 { 1.0 } else { force_scale };
+        sys
+    }
+
+    /// What the actions contribute to each body's Σ F and Σ M (about its origin).
+    fn column(&self, actions: &[Action]) -> Vec<f64> {
+        let g = self.k.layout();
+        let mut v = vec![0.0; self.neq];
+        for action in actions {
+            match *action {
+                Action::Force(pt, f) => {
+                    let Some(b) = g.body_of(pt) else {
+                        continue; // a force on ground
+                    };
+                    let row = self.rows[b.0];
+                    v[row] += f[0];
+                    v[row + 1] += f[1];
+                    if g.angle_col(b).is_some() {
+                        let arm = sub(g.pos(pt, self.p), g.origin(b, self.p));
+                        v[row + 2] += cross(arm, f);
+                    }
+                }
+                Action::Couple(b, m) => {
+                    if g.angle_col(b).is_some() {
+                        v[self.rows[b.0] + 2] += m;
+                    }
+                }
+            }
+        }
+        v
+    }
+
+    /// Whether row `r` is a moment equation.
+    fn is_moment_row(&self, r: usize) -> bool {
+        self.model
+            .bodies
+            .iter()
+            .enumerate()
+            .any(|(b, body)| body.kind != BodyKind::Particle && self.rows[b] + 2 == r)
+    }
+
+    /// Least squares with moment rows and moment columns scaled by L (dimensionless), and the
+    /// columns in the null space marked as not determined.
+    ///
+    /// # Errors
+    /// [`ErrorKind::Singular`] when the equations are not finite.
+    pub(super) fn solve(&self) -> Result<Solved, Error> {
+        let (neq, nc, l) = (self.neq, self.cols.len(), self.l);
+        let row_w: Vec<f64> = (0..neq)
+            .map(|r| if self.is_moment_row(r) { 1.0 / l } else { 1.0 })
+            .collect();
+        let col_w: Vec<f64> = self
+            .cols
+            .iter()
+            .map(|c| match c {
+                Col::Reaction(_, Component::Moment) => l,
+                _ => 1.0,
+            })
+            .collect();
+        let mut m = DMatrix::zeros(neq, nc);
+        for (c, v) in self.colvecs.iter().enumerate() {
+            for r in 0..neq {
+                m[(r, c)] = v[r] * row_w[r] * col_w[c];
+            }
+        }
+        let b = DVector::from_iterator(neq, self.rhs.iter().enumerate().map(|(r, v)| v * row_w[r]));
+        let Some(svd) = crate::scalar::svd(m, true, true) else {
+            return Err(Error::new(
+                ErrorKind::Singular,
+                "",
+                "the free-body equations are not finite at this configuration (a zero-length link or spring?)",
+            ));
+        };
+        let smax = svd.singular_values.iter().fold(0.0f64, |a, &b| a.max(b));
+        let tol = RANK_TOL * smax.max(f64::MIN_POSITIVE);
+        let x_scaled = svd.solve(&b, tol).unwrap_or_else(|_| DVector::zeros(nc));
+        let x: Vec<f64> = x_scaled.iter().zip(&col_w).map(|(v, w)| v * w).collect();
+        let undetermined = null_columns(&svd, tol, neq, nc);
+        Ok(Solved { x, undetermined })
+    }
+
+    /// Each body's residual Σ F, Σ M at the solution, and the largest relative one.
+    pub(super) fn body_residuals(&self, x: &[f64]) -> (IndexMap<String, BodyResidual>, f64) {
+        let mut total: Vec<f64> = self.rhs.iter().map(|v| -v).collect();
+        for (c, v) in self.colvecs.iter().enumerate() {
+            for r in 0..self.neq {
+                total[r] += v[r] * x[c];
+            }
+        }
+        let mut out = IndexMap::new();
+        let mut max_disc: f64 = 0.0;
+        for (bi, body) in self.model.bodies.iter().enumerate() {
+            let r = self.rows[bi];
+            let moment = if body.kind == BodyKind::Particle {
+                0.0
+            } else {
+                total[r + 2]
+            };
+            let relative =
+                total[r].hypot(total[r + 1]).max(moment.abs() / self.l) / self.force_scale;
+            max_disc = max_disc.max(relative);
+            out.insert(
+                body.name.clone(),
+                BodyResidual {
+                    fx: total[r],
+                    fy: total[r + 1],
+                    moment,
+                    relative,
+                },
+            );
+        }
+        (out, max_disc)
+    }
+}
+
+/// The columns with a component in the null space: right singular vectors with tiny singular
+/// values, and the directions beyond the rank when there are more columns than rows.
+fn null_columns(
+    svd: &nalgebra::SVD<f64, nalgebra::Dyn, nalgebra::Dyn>,
+    tol: f64,
+    neq: usize,
+    nc: usize,
+) -> Vec<bool> {
+    let mut undetermined = vec![false; nc];
+    let Some(vt) = &svd.v_t else {
+        return undetermined;
+    };
+    for (i, s) in svd.singular_values.iter().enumerate() {
+        if *s <= tol {
+            for c in 0..nc {
+                if vt[(i, c)].abs() > 1e-8 {
+                    undetermined[c] = true;
+                }
+            }
+        }
+    }
+    if nc > neq.min(nc) || vt.nrows() < nc {
+        // columns beyond the rank: find them through the projector I − VᵀV
+        let mut proj = DMatrix::<f64>::identity(nc, nc);
+        for (i, s) in svd.singular_values.iter().enumerate() {
+            if *s > tol {
+                let v = vt.row(i).transpose();
+                proj -= &v * v.transpose();
+            }
+        }
+        for c in 0..nc {
+            if proj[(c, c)] > 1e-12 {
+                undetermined[c] = true;
+            }
+        }
+    }
+    undetermined
+}

@@ -1,0 +1,75 @@
+//! Two-force members: massless bodies without loads of their own, held by exactly two joints
+//! at two distinct points, with no joint locking their rotation. They carry a force along the
+//! line between the two points.
+
+use crate::elements::Action;
+use crate::ids::BodyId;
+use crate::kinematics::Kinematics;
+use crate::model::{BodyKind, Model};
+use crate::pose::sub;
+use crate::solution::Reaction;
+use crate::virtual_work;
+use indexmap::IndexMap;
+
+/// Body name → axial force (tension positive).
+pub(super) fn members(
+    model: &Model,
+    k: &Kinematics,
+    terms: &[virtual_work::Term],
+    reactions: &IndexMap<String, Reaction>,
+    p: &[f64],
+) -> IndexMap<String, f64> {
+    let g = k.layout();
+    let mut out = IndexMap::new();
+    for (bi, body) in model.bodies.iter().enumerate() {
+        let b = BodyId(bi);
+        if body.kind == BodyKind::Particle || k.inst.masses[bi].is_some_and(|(m, _)| m != 0.0) {
+            continue;
+        }
+        let on_body = |a: &Action| match *a {
+            Action::Force(pt, _) => g.body_of(pt) == Some(b),
+            Action::Couple(bb, _) => bb == b,
+        };
+        // gravity on a massless body applies nothing
+        let loaded = terms
+            .iter()
+            .filter(|t| t.body.is_none())
+            .any(|t| virtual_work::applied(k, t, p, 1.0).iter().any(on_body));
+        if loaded {
+            continue;
+        }
+        let mut ends = Vec::new();
+        let mut locks_rotation = false;
+        for (j, joint) in k.inst.joints.iter().enumerate() {
+            for pt in model.joints[j].kind.points() {
+                if g.body_of(pt) == Some(b) {
+                    ends.push((j, pt));
+                }
+            }
+            locks_rotation |= joint
+                .unit_reactions(g, p)
+                .iter()
+                .flat_map(|(_, actions)| actions)
+                .any(|a| matches!(a, Action::Couple(bb, _) if *bb == b));
+        }
+        if locks_rotation || ends.len() != 2 {
+            continue;
+        }
+        let d = sub(k.pos(ends[1].1, p), k.pos(ends[0].1, p));
+        let len = d[0].hypot(d[1]);
+        if len == 0.0 {
+            continue;
+        }
+        // the force on the body at its first end: the joint's reaction acts on its first body,
+        // the second body gets the opposite
+        let Some(r) = reactions.get(&model.joints[ends[0].0].name) else {
+            continue;
+        };
+        let sign = if r.on == body.name { 1.0 } else { -1.0 };
+        let f = [sign * r.fx, sign * r.fy];
+        // in tension the joint pulls the body's end outward, away from the other end
+        let axial = -(f[0] * d[0] + f[1] * d[1]) / len;
+        out.insert(body.name.clone(), axial);
+    }
+    out
+}

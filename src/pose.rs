@@ -1,0 +1,175 @@
+//! Planar rigid-body geometry: rotations, their derivative, the moment r × F, and where every
+//! point of the mechanism sits for a vector of maximal coordinates p.
+//!
+//! Every body has a pose (x, y, φ) in p (a particle only (x, y)); a point fixed at local ρ sits
+//! at r = (x, y) + R(φ) ρ. This module is the seam where a 3-D version would differ. Everything
+//! is generic over [`Scalar`], so dual numbers carry exact derivatives through it.
+
+use crate::ids::{BodyId, PointId};
+use crate::scalar::Scalar;
+
+/// R(φ) v.
+pub(crate) fn rotate<S: Scalar>(angle: S, v: [f64; 2]) -> [S; 2] {
+    let (s, c) = angle.sin_cos();
+    [c * v[0] - s * v[1], s * v[0] + c * v[1]]
+}
+
+/// d(R(φ) v)/dφ = k × R(φ) v.
+pub(crate) fn rotate_derivative<S: Scalar>(angle: S, v: [f64; 2]) -> [S; 2] {
+    let (s, c) = angle.sin_cos();
+    [-(s * v[0] + c * v[1]), c * v[0] - s * v[1]]
+}
+
+/// The z component of r × F: the moment of F at r about the origin.
+pub(crate) fn cross(r: [f64; 2], f: [f64; 2]) -> f64 {
+    r[0] * f[1] - r[1] * f[0]
+}
+
+/// b − a.
+pub(crate) fn sub<S: Scalar>(b: [S; 2], a: [S; 2]) -> [S; 2] {
+    [b[0] - a[0], b[1] - a[1]]
+}
+
+/// The unit vector along d and |d|; the zero vector where d vanishes.
+pub(crate) fn unit_and_length<S: Scalar>(d: [S; 2]) -> ([S; 2], S) {
+    let n = (d[0] * d[0] + d[1] * d[1]).sqrt();
+    if n.re() == 0.0 {
+        return ([S::from(0.0), S::from(0.0)], n);
+    }
+    ([d[0] / n, d[1] / n], n)
+}
+
+/// Where bodies sit in p and where points sit in bodies: enough to place every point.
+#[derive(Debug, Clone)]
+pub(crate) struct Layout {
+    /// Per body: the offset of its pose in p, and whether it rotates (not a particle).
+    bodies: Vec<(usize, bool)>,
+    /// Per point: its body (`None`: ground) and its local coordinates (global for ground).
+    points: Vec<(Option<BodyId>, [f64; 2])>,
+    /// The parameter values (curves are expressions over them).
+    params: Vec<f64>,
+    dim: usize,
+}
+
+impl Layout {
+    /// `bodies`: offset and whether it rotates, per body; `points`: body and local coordinates.
+    pub(crate) fn new(
+        bodies: Vec<(usize, bool)>,
+        points: Vec<(Option<BodyId>, [f64; 2])>,
+        params: Vec<f64>,
+    ) -> Layout {
+        let dim = bodies
+            .iter()
+            .map(|&(o, r)| o + if r { 3 } else { 2 })
+            .max()
+            .unwrap_or(0);
+        Layout {
+            bodies,
+            points,
+            params,
+            dim,
+        }
+    }
+
+    /// The size of p.
+    pub(crate) fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// The parameter values.
+    pub(crate) fn params(&self) -> &[f64] {
+        &self.params
+    }
+
+    /// The body a point is fixed in (`None`: ground).
+    pub(crate) fn body_of(&self, pt: PointId) -> Option<BodyId> {
+        self.points[pt.0].0
+    }
+
+    /// A point's local coordinates (global for a ground point).
+    pub(crate) fn local(&self, pt: PointId) -> [f64; 2] {
+        self.points[pt.0].1
+    }
+
+    /// Where a body's pose starts in p.
+    pub(crate) fn offset(&self, b: BodyId) -> usize {
+        self.bodies[b.0].0
+    }
+
+    /// The column of a body's angle in p, if it rotates.
+    pub(crate) fn angle_col(&self, b: BodyId) -> Option<usize> {
+        let (o, rotates) = self.bodies[b.0];
+        rotates.then_some(o + 2)
+    }
+
+    /// Whether column `col` of p is an angle.
+    pub(crate) fn is_angle_col(&self, col: usize) -> bool {
+        self.bodies.iter().any(|&(o, r)| r && o + 2 == col)
+    }
+
+    /// A body's angle (0 for a particle).
+    pub(crate) fn angle<S: Scalar>(&self, b: BodyId, p: &[S]) -> S {
+        self.angle_col(b).map_or(S::from(0.0), |c| p[c])
+    }
+
+    /// A body's origin (a bar's start).
+    pub(crate) fn origin<S: Scalar>(&self, b: BodyId, p: &[S]) -> [S; 2] {
+        let o = self.bodies[b.0].0;
+        [p[o], p[o + 1]]
+    }
+
+    /// The global position of a point.
+    pub(crate) fn pos<S: Scalar>(&self, pt: PointId, p: &[S]) -> [S; 2] {
+        let (body, rho) = self.points[pt.0];
+        match body {
+            None => [S::from(rho[0]), S::from(rho[1])],
+            Some(b) => {
+                let (o, rotates) = self.bodies[b.0];
+                if !rotates {
+                    return [p[o], p[o + 1]];
+                }
+                let r = rotate(p[o + 2], rho);
+                [p[o] + r[0], p[o + 1] + r[1]]
+            }
+        }
+    }
+
+    /// ∂r/∂p of a point as sparse entries (column, [∂x/∂p_col, ∂y/∂p_col]); empty for ground.
+    pub(crate) fn pos_grad<S: Scalar>(&self, pt: PointId, p: &[S]) -> Vec<(usize, [S; 2])> {
+        let (body, rho) = self.points[pt.0];
+        let Some(b) = body else {
+            return Vec::new();
+        };
+        let (o, rotates) = self.bodies[b.0];
+        let (one, zero) = (S::from(1.0), S::from(0.0));
+        let mut g = vec![(o, [one, zero]), (o + 1, [zero, one])];
+        if rotates {
+            g.push((o + 2, rotate_derivative(p[o + 2], rho)));
+        }
+        g
+    }
+
+    /// Adds the generalized force of a force `f` at point `pt` (f · ∂r/∂p) into `g`.
+    pub(crate) fn add_force<S: Scalar>(&self, g: &mut [S], pt: PointId, f: [S; 2], p: &[S]) {
+        for (col, d) in self.pos_grad(pt, p) {
+            g[col] += f[0] * d[0] + f[1] * d[1];
+        }
+    }
+
+    /// Adds the generalized force of a couple `m` on body `b` into `g`.
+    pub(crate) fn add_couple<S: Scalar>(&self, g: &mut [S], b: BodyId, m: S) {
+        if let Some(c) = self.angle_col(b) {
+            g[c] += m;
+        }
+    }
+
+    /// The velocity of a point along a motion ṗ: (∂r/∂p) ṗ.
+    pub(crate) fn velocity(&self, pt: PointId, p: &[f64], pdot: &[f64]) -> [f64; 2] {
+        let mut v = [0.0, 0.0];
+        for (c, d) in self.pos_grad(pt, p) {
+            v[0] += d[0] * pdot[c];
+            v[1] += d[1] * pdot[c];
+        }
+        v
+    }
+}

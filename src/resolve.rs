@@ -1,0 +1,269 @@
+//! Resolving a problem file: names to handles, expressions to trees, every trouble recorded
+//! with its JSON path (the model's constructor reports them all at once); and the evaluation of
+//! the resolved expressions at one set of parameter values.
+
+use crate::body::{BodyDef, BodyKind, PointDef};
+use crate::error::{quoted_list, Error, ErrorKind};
+use crate::expr::Expr;
+use crate::format::{self, PointRef, ProblemFile, Value};
+use crate::ids::{BodyId, PointId};
+
+pub(crate) struct Resolver<'a> {
+    pub(crate) errors: Vec<Error>,
+    pub(crate) param_names: Vec<String>,
+    pub(crate) file: &'a ProblemFile,
+    pub(crate) points: Vec<PointDef>,
+    pub(crate) bodies: Vec<BodyDef>,
+    /// per body: named local points
+    pub(crate) body_points: Vec<Vec<(String, PointId)>>,
+}
+
+pub(crate) fn item_name(name: &Option<String>, kind: &str, i: usize) -> String {
+    name.clone().unwrap_or_else(|| format!("{kind}{}", i + 1))
+}
+
+impl Resolver<'_> {
+    pub(crate) fn err(
+        &mut self,
+        kind: ErrorKind,
+        path: &str,
+        msg: impl Into<String>,
+    ) -> &mut Error {
+        self.errors.push(Error::new(kind, path, msg));
+        let n = self.errors.len() - 1;
+        &mut self.errors[n]
+    }
+
+    /// Parses an expression over the parameters.
+    pub(crate) fn expr(&mut self, v: &Value, path: &str) -> Expr {
+        self.expr_with(v, path, self.param_names.len(), None)
+    }
+
+    /// Parses an expression over the first `visible` parameters (and `x` in slot `x_slot`).
+    pub(crate) fn expr_with(
+        &mut self,
+        v: &Value,
+        path: &str,
+        visible: usize,
+        x_slot: Option<usize>,
+    ) -> Expr {
+        match v {
+            Value::Number(n) => {
+                if !n.is_finite() {
+                    self.err(ErrorKind::Invalid, path, "the value is not a finite number");
+                }
+                Expr::Num(*n)
+            }
+            Value::Expr(s) => {
+                let names = &self.param_names[..visible];
+                let resolve = |n: &str| {
+                    if x_slot.is_some() && n == "x" {
+                        return x_slot;
+                    }
+                    names.iter().position(|m| m == n)
+                };
+                match Expr::parse(s, &resolve) {
+                    Ok(e) => e,
+                    Err(e) => {
+                        let msg = format!("expression \"{s}\" {e}");
+                        let hint = if e.message.starts_with("unknown name") {
+                            Some(if visible < self.param_names.len() {
+                                format!(
+                                    "a parameter may use only the parameters before it: {}",
+                                    quoted_list(names.iter().map(String::as_str))
+                                )
+                            } else {
+                                format!(
+                                    "the parameters are {}",
+                                    quoted_list(names.iter().map(String::as_str))
+                                )
+                            })
+                        } else {
+                            None
+                        };
+                        let er = self.err(ErrorKind::Expression, path, msg);
+                        if let Some(h) = hint {
+                            er.hints.push(h);
+                        }
+                        Expr::Num(f64::NAN)
+                    }
+                }
+            }
+        }
+    }
+
+    pub(crate) fn vec2(&mut self, v: &format::Vec2, path: &str) -> [Expr; 2] {
+        [
+            self.expr(&v[0], &format!("{path}[0]")),
+            self.expr(&v[1], &format!("{path}[1]")),
+        ]
+    }
+
+    pub(crate) fn body_index(&self, name: &str) -> Option<usize> {
+        self.bodies.iter().position(|b| b.name == name)
+    }
+
+    pub(crate) fn body_names_hint(&self) -> String {
+        format!(
+            "bodies are {}",
+            quoted_list(self.bodies.iter().map(|b| b.name.as_str()))
+        )
+    }
+
+    /// Resolves a body by name.
+    pub(crate) fn body(&mut self, name: &str, path: &str) -> Option<BodyId> {
+        match self.body_index(name) {
+            Some(i) => Some(BodyId(i)),
+            None => {
+                let hint = self.body_names_hint();
+                let e = self.err(ErrorKind::Invalid, path, format!("unknown body \"{name}\""));
+                e.hints.push(hint);
+                None
+            }
+        }
+    }
+
+    /// Resolves `"body.point"` or `"body"`.
+    pub(crate) fn body_point(&mut self, s: &str, path: &str) -> Option<PointId> {
+        let (bname, pname) = match s.split_once('.') {
+            Some((b, p)) => (b, Some(p)),
+            None => (s, None),
+        };
+        if bname == "ground" {
+            self.err(
+                ErrorKind::Invalid,
+                path,
+                "a ground point is written as coordinates [x, y], not by name",
+            );
+            return None;
+        }
+        let b = self.body(bname, path)?;
+        let list = &self.body_points[b.0];
+        let pname = pname.unwrap_or(if self.bodies[b.0].kind == BodyKind::Bar {
+            "start"
+        } else {
+            "origin"
+        });
+        if let Some((_, id)) = list.iter().find(|(n, _)| n == pname) {
+            return Some(*id);
+        }
+        let names: Vec<&str> = list.iter().map(|(n, _)| n.as_str()).collect();
+        let hint = format!("the points of \"{bname}\" are {}", quoted_list(names));
+        let e = self.err(
+            ErrorKind::Invalid,
+            path,
+            format!("body \"{bname}\" has no point \"{pname}\""),
+        );
+        e.hints.push(hint);
+        None
+    }
+
+    pub(crate) fn ground_point(&mut self, v: &format::Vec2, path: &str) -> PointId {
+        let at = self.vec2(v, path);
+        let label = format!("({}, {})", show_value(&v[0]), show_value(&v[1]));
+        self.points.push(PointDef {
+            body: None,
+            at,
+            label,
+        });
+        PointId(self.points.len() - 1)
+    }
+
+    pub(crate) fn point_ref(&mut self, r: &PointRef, path: &str) -> Option<PointId> {
+        match r {
+            PointRef::Named(s) => self.body_point(s, path),
+            PointRef::Ground(v) => Some(self.ground_point(v, path)),
+        }
+    }
+
+    pub(crate) fn add_local(&mut self, body: usize, name: &str, at: [Expr; 2]) -> PointId {
+        let label = format!("{}.{}", self.bodies[body].name, name);
+        self.points.push(PointDef {
+            body: Some(BodyId(body)),
+            at,
+            label,
+        });
+        let id = PointId(self.points.len() - 1);
+        self.body_points[body].push((name.to_string(), id));
+        id
+    }
+}
+
+fn show_value(v: &Value) -> String {
+    match v {
+        Value::Number(n) => format!("{n}"),
+        Value::Expr(s) => s.clone(),
+    }
+}
+
+pub(crate) fn check_name(b: &mut Resolver, name: &str, path: &str, what: &str) {
+    let ok = !name.is_empty()
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+        && !name.starts_with(|c: char| c.is_ascii_digit());
+    if !ok {
+        b.err(
+            ErrorKind::Invalid,
+            path,
+            format!(
+                "{what} name \"{name}\" must be letters, digits and '_', not starting with a digit"
+            ),
+        );
+    }
+}
+
+pub(crate) fn unit(v: [f64; 2], path: &str) -> Result<[f64; 2], Error> {
+    let n = v[0].hypot(v[1]);
+    if n == 0.0 || !n.is_finite() {
+        return Err(Error::new(
+            ErrorKind::Invalid,
+            path,
+            "the direction is the zero vector; give a nonzero [x, y]",
+        ));
+    }
+    Ok([v[0] / n, v[1] / n])
+}
+
+/// The resolved expressions evaluated at one set of parameter values, with errors that name
+/// the place in the file.
+pub(crate) struct Values<'a> {
+    pub(crate) params: &'a [f64],
+}
+
+impl Values<'_> {
+    /// The value of `e`; `path` names the field in messages.
+    pub(crate) fn num(&self, e: &Expr, path: &str) -> Result<f64, Error> {
+        e.eval(self.params).map_err(|err| {
+            Error::new(
+                ErrorKind::Expression,
+                path,
+                format!("the expression is undefined here: {err}"),
+            )
+        })
+    }
+
+    /// The value of a pair `[x, y]`.
+    pub(crate) fn vec2(&self, e: &[Expr; 2], path: &str) -> Result<[f64; 2], Error> {
+        Ok([
+            self.num(&e[0], &format!("{path}[0]"))?,
+            self.num(&e[1], &format!("{path}[1]"))?,
+        ])
+    }
+
+    /// A direction, normalized; the zero vector is an error.
+    pub(crate) fn direction(&self, e: &[Expr; 2], path: &str) -> Result<[f64; 2], Error> {
+        unit(self.vec2(e, path)?, path)
+    }
+
+    /// A length that must be positive; `what` names it (`link "AB"`).
+    pub(crate) fn length(&self, e: &Expr, path: &str, what: &str) -> Result<f64, Error> {
+        let v = self.num(e, path)?;
+        if v <= 0.0 {
+            return Err(Error::new(
+                ErrorKind::Invalid,
+                path,
+                format!("the length of {what} is {v}; it must be positive"),
+            ));
+        }
+        Ok(v)
+    }
+}

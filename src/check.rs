@@ -23,12 +23,13 @@
 //! reciprocal, a missing or extra parameter, tan↔cot, sin↔cos in the student's formula, degrees
 //! for radians), and (c) how the answer scales with each parameter (∂ln R/∂ln p).
 
+use crate::elements::Action;
 use crate::equilibrium::Equilibrium;
 use crate::error::{quoted_list, Error, ErrorKind};
 use crate::expr::{Expr, Func};
 use crate::fmt::fmt_num;
 use crate::format::{Exercise, Tolerance};
-use crate::model::{LoadKind, Model, PointId, UnknownTarget};
+use crate::model::{Model, PointId, UnknownTarget};
 use crate::sample::Rng;
 use crate::solve::{equilibrium, NEAR_SINGULAR};
 use crate::virtual_work;
@@ -836,9 +837,8 @@ impl Checker {
         let UnknownTarget::Load(li) = self.model.unknowns[*i].1 else {
             return String::new();
         };
-        let pt = match &self.model.loads[li].kind {
-            LoadKind::Force { point, .. } | LoadKind::Tether { point, .. } => *point,
-            _ => return String::new(),
+        let Some(pt) = self.model.loads[li].kind.point() else {
+            return String::new();
         };
         let t = &self.base;
         let (mut best, mut axis) = (0.0, 0);
@@ -1243,9 +1243,8 @@ fn resolve_target(model: &Model, name: &str) -> Result<Target, String> {
 
 fn resolve_point(model: &Model, p: &str) -> Result<PointId, String> {
     if let Some(l) = model.load_index(p) {
-        match &model.loads[l].kind {
-            LoadKind::Force { point, .. } | LoadKind::Tether { point, .. } => return Ok(*point),
-            _ => {}
+        if let Some(point) = model.loads[l].kind.point() {
+            return Ok(point);
         }
     }
     if let Some(j) = model.joints.iter().find(|j| j.name == p) {
@@ -1604,20 +1603,9 @@ fn term_point_force(
     p: &[f64],
     u: &[f64],
 ) -> Option<(PointId, [f64; 2])> {
-    use crate::model::LoadNum;
     let s = eq.k.model.loads[t.load].unknown.map_or(1.0, |i| u[i]);
-    match eq.k.inst.loads[t.load] {
-        LoadNum::Force(pt, f) => Some((pt, [s * f[0], s * f[1]])),
-        LoadNum::Tether(pt, anchor, tn) => {
-            let r = eq.k.pos(pt, p);
-            let d = [anchor[0] - r[0], anchor[1] - r[1]];
-            let n = d[0].hypot(d[1]);
-            (n > 0.0).then(|| (pt, [s * tn * d[0] / n, s * tn * d[1] / n]))
-        }
-        LoadNum::Gravity(g) => {
-            let (m, pt) = t.body.and_then(|b| eq.k.inst.masses[b.0])?;
-            Some((pt, [0.0, -m * g]))
-        }
+    match virtual_work::applied(&eq.k, t, p, s).as_slice() {
+        [Action::Force(pt, f)] => Some((*pt, *f)),
         _ => None,
     }
 }

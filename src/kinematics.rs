@@ -90,24 +90,9 @@ impl<'a> Kinematics<'a> {
         self.model.dim
     }
 
-    /// The body's angle (0 for a particle).
-    pub(crate) fn angle<S: Scalar>(&self, b: BodyId, p: &[S]) -> S {
-        self.inst.layout.angle(b, p)
-    }
-
-    /// Column of the body's angle in p, if it has one.
-    pub(crate) fn angle_col(&self, b: BodyId) -> Option<usize> {
-        self.inst.layout.angle_col(b)
-    }
-
     /// Global position of a point.
     pub(crate) fn pos<S: Scalar>(&self, pt: PointId, p: &[S]) -> [S; 2] {
         self.inst.layout.pos(pt, p)
-    }
-
-    /// ∂r/∂p of a point as sparse entries: (column, [∂x/∂p_col, ∂y/∂p_col]).
-    pub(crate) fn pos_grad<S: Scalar>(&self, pt: PointId, p: &[S]) -> Vec<(usize, [S; 2])> {
-        self.inst.layout.pos_grad(pt, p)
     }
 
     /// Value of a row.

@@ -7,7 +7,7 @@
 use crate::error::{quoted_list, Error, ErrorKind};
 use crate::expr::Expr;
 use crate::format::{self, LocalPoint, ProblemFile, Value};
-use crate::resolve::{check_name, item_name, unit, Resolver};
+use crate::resolve::{check_name, Resolver};
 
 /// Most bodies a problem may have (the dense minimal-coordinate solver is O(bodies³)).
 pub(crate) const MAX_BODIES: usize = 200;
@@ -17,7 +17,8 @@ pub(crate) const MAX_ITEMS: usize = 1000;
 pub(crate) const MAX_PARAMETERS: usize = 1000;
 
 pub(crate) use crate::body::{BodyDef, BodyKind, PointDef};
-pub(crate) use crate::elements::joint::{Hinge, Joint, Kind as JointKind};
+pub(crate) use crate::elements::joint::{Joint, Kind as JointKind};
+pub(crate) use crate::elements::load::{JointSites, Kind as LoadKind, Load};
 pub(crate) use crate::ids::{BodyId, JointId, PointId};
 
 /// A joint: its name (given or made, as `pin2`), its kind, and its JSON path.
@@ -28,85 +29,13 @@ pub(crate) struct JointDef {
     pub(crate) path: String,
 }
 
-/// How a force is given.
-#[derive(Debug, Clone)]
-pub(crate) enum ForceSpec {
-    /// A vector.
-    Vector([Expr; 2]),
-    /// A magnitude along a direction; `None` when it is an unknown.
-    Directed {
-        /// Direction (normalized at instantiation).
-        direction: [Expr; 2],
-        /// Magnitude.
-        magnitude: Option<Expr>,
-    },
-}
-
-/// A load's kind.
-#[derive(Debug, Clone)]
-pub(crate) enum LoadKind {
-    /// A force at a point.
-    Force {
-        /// Where.
-        point: PointId,
-        /// What.
-        spec: ForceSpec,
-    },
-    /// A couple on a body.
-    Couple {
-        /// On which body.
-        body: BodyId,
-        /// Moment (`None`: unknown).
-        moment: Option<Expr>,
-    },
-    /// Gravity on every mass.
-    Gravity {
-        /// Acceleration.
-        g: Expr,
-    },
-    /// A linear spring.
-    Spring {
-        /// First end.
-        a: PointId,
-        /// Second end.
-        b: PointId,
-        /// Stiffness.
-        k: Expr,
-        /// Rest length.
-        rest: Expr,
-    },
-    /// A torsional spring: angle = φ_b − φ_a (φ_a = 0 for ground).
-    Torsion {
-        /// First body (`None`: ground).
-        a: Option<BodyId>,
-        /// Second body.
-        b: BodyId,
-        /// Stiffness.
-        k: Expr,
-        /// Rest angle.
-        rest: Expr,
-    },
-    /// A tether toward a ground anchor.
-    Tether {
-        /// The point pulled.
-        point: PointId,
-        /// The anchor.
-        anchor: PointId,
-        /// Tension (`None`: unknown).
-        tension: Option<Expr>,
-    },
-}
-
-/// A load.
+/// A load: its name (given or made), its kind, its place among the unknown magnitudes when its
+/// magnitude is one, and its JSON path.
 #[derive(Debug, Clone)]
 pub(crate) struct LoadDef {
-    /// Name (given or made).
     pub(crate) name: String,
-    /// Kind.
     pub(crate) kind: LoadKind,
-    /// Index into the unknown magnitudes, when its magnitude is an unknown.
     pub(crate) unknown: Option<usize>,
-    /// JSON path.
     pub(crate) path: String,
 }
 
@@ -215,7 +144,7 @@ pub(crate) struct Instance {
     /// Each joint's numbers.
     pub(crate) joints: Vec<Joint>,
     /// Each load's numbers (unknown magnitudes are 1 here: the unit load).
-    pub(crate) loads: Vec<LoadNum>,
+    pub(crate) loads: Vec<Load>,
     /// Each body's mass and mass point.
     pub(crate) masses: Vec<Option<(f64, PointId)>>,
     /// Each coordinate's value, or its guess when it is an unknown.
@@ -228,23 +157,6 @@ pub(crate) struct Instance {
     pub(crate) length_scale: f64,
     /// Where bodies and points sit in p.
     pub(crate) layout: crate::pose::Layout,
-}
-
-/// A load's numbers.
-#[derive(Debug, Clone)]
-pub(crate) enum LoadNum {
-    /// Force vector at a point (for an unknown magnitude: the unit direction).
-    Force(PointId, [f64; 2]),
-    /// Couple on a body (unknown: 1).
-    Couple(BodyId, f64),
-    /// Gravity.
-    Gravity(f64),
-    /// Spring: ends, stiffness, rest length.
-    Spring(PointId, PointId, f64, f64),
-    /// Torsion spring: bodies, stiffness, rest angle.
-    Torsion(Option<BodyId>, BodyId, f64, f64),
-    /// Tether: point, anchor, tension (unknown: 1).
-    Tether(PointId, [f64; 2], f64),
 }
 
 impl Model {
@@ -301,7 +213,7 @@ impl Model {
         let (unknowns, magnitude_loads) = build_unknowns(&mut b, &mut loads, &mut coords);
         // A load whose magnitude is missing must be an unknown.
         for (i, l) in loads.iter().enumerate() {
-            if l.unknown.is_none() && load_magnitude_missing(&l.kind) {
+            if l.unknown.is_none() && l.kind.magnitude_missing() {
                 let path = l.path.clone();
                 let name = l.name.clone();
                 b.err(
@@ -500,7 +412,10 @@ impl Model {
             }
             guesses.push(g);
         }
-        let values = crate::resolve::Values { params };
+        let values = crate::resolve::Values {
+            params,
+            masses: &masses,
+        };
         let mut joints = Vec::with_capacity(self.joints.len());
         for j in &self.joints {
             let joint = j.kind.instantiate(&values, &j.path, &j.name)?;
@@ -509,55 +424,7 @@ impl Model {
         }
         let mut loads = Vec::with_capacity(self.loads.len());
         for l in &self.loads {
-            let opt = |e: &Option<Expr>, field: &str| -> Result<f64, Error> {
-                match e {
-                    Some(e) if l.unknown.is_none() => ev(e, &format!("{}.{field}", l.path)),
-                    _ => Ok(1.0),
-                }
-            };
-            loads.push(match &l.kind {
-                LoadKind::Force { point, spec } => match spec {
-                    ForceSpec::Vector(v) => {
-                        LoadNum::Force(*point, ev2(v, &format!("{}.vector", l.path))?)
-                    }
-                    ForceSpec::Directed {
-                        direction,
-                        magnitude,
-                    } => {
-                        let d = unit(
-                            ev2(direction, &format!("{}.direction", l.path))?,
-                            &format!("{}.direction", l.path),
-                        )?;
-                        let m = opt(magnitude, "magnitude")?;
-                        LoadNum::Force(*point, [d[0] * m, d[1] * m])
-                    }
-                },
-                LoadKind::Couple { body, moment } => LoadNum::Couple(*body, opt(moment, "moment")?),
-                LoadKind::Gravity { g } => LoadNum::Gravity(ev(g, &format!("{}.g", l.path))?),
-                LoadKind::Spring { a, b, k, rest } => {
-                    let kv = ev(k, &format!("{}.stiffness", l.path))?;
-                    let r = ev(rest, &format!("{}.rest_length", l.path))?;
-                    if r < 0.0 {
-                        return Err(Error::new(
-                            ErrorKind::Invalid,
-                            format!("{}.rest_length", l.path),
-                            "the rest length must not be negative",
-                        ));
-                    }
-                    LoadNum::Spring(*a, *b, kv, r)
-                }
-                LoadKind::Torsion { a, b, k, rest, .. } => LoadNum::Torsion(
-                    *a,
-                    *b,
-                    ev(k, &format!("{}.stiffness", l.path))?,
-                    ev(rest, &format!("{}.rest_angle", l.path))?,
-                ),
-                LoadKind::Tether {
-                    point,
-                    anchor,
-                    tension,
-                } => LoadNum::Tether(*point, points[anchor.0], opt(tension, "tension")?),
-            });
+            loads.push(l.kind.instantiate(&values, &l.path, l.unknown.is_some())?);
         }
         let mut coords = Vec::with_capacity(self.coords.len());
         let mut references = Vec::with_capacity(self.coords.len());
@@ -633,21 +500,6 @@ impl Model {
     /// The index of the parameter named `name`.
     pub(crate) fn param_index(&self, name: &str) -> Option<usize> {
         self.params.iter().position(|p| p.name == name)
-    }
-}
-
-fn load_magnitude_missing(k: &LoadKind) -> bool {
-    match k {
-        LoadKind::Force { spec, .. } => matches!(
-            spec,
-            ForceSpec::Directed {
-                magnitude: None,
-                ..
-            }
-        ),
-        LoadKind::Couple { moment, .. } => moment.is_none(),
-        LoadKind::Tether { tension, .. } => tension.is_none(),
-        _ => false,
     }
 }
 
@@ -885,182 +737,14 @@ fn build_joints(b: &mut Resolver) -> Vec<JointDef> {
 fn build_loads(b: &mut Resolver, joints: &[JointDef]) -> Vec<LoadDef> {
     let file = b.file;
     let mut out: Vec<LoadDef> = Vec::new();
-    let mut gravity_seen = false;
+    let sites = JointSites {
+        names: joints.iter().map(|j| j.name.as_str()).collect(),
+        hinges: joints.iter().map(|j| j.kind.hinge()).collect(),
+    };
+    let mut seen = Vec::new();
     for (i, l) in file.loads.iter().enumerate() {
         let path = format!("loads[{i}]");
-        let (name, kind) = match l {
-            format::Load::Force {
-                name,
-                point,
-                vector,
-                direction,
-                magnitude,
-            } => {
-                let p = b.body_point(point, &format!("{path}.point"));
-                let spec = match (vector, direction, magnitude) {
-                    (Some(v), None, None) => {
-                        Some(ForceSpec::Vector(b.vec2(v, &format!("{path}.vector"))))
-                    }
-                    (None, Some(d), m) => Some(ForceSpec::Directed {
-                        direction: b.vec2(d, &format!("{path}.direction")),
-                        magnitude: m.as_ref().map(|m| b.expr(m, &format!("{path}.magnitude"))),
-                    }),
-                    (None, None, _) => {
-                        b.err(ErrorKind::Invalid, &path, "a force needs a \"vector\" or a \"direction\"")
-                            .hints
-                            .push("write \"vector\": [Fx, Fy], or \"direction\": [dx, dy] with \"magnitude\"".to_string());
-                        None
-                    }
-                    (Some(_), _, _) => {
-                        b.err(
-                            ErrorKind::Invalid,
-                            &path,
-                            "give either \"vector\", or \"direction\" and \"magnitude\", not both",
-                        );
-                        None
-                    }
-                };
-                (
-                    item_name(name, "force", i),
-                    p.zip(spec)
-                        .map(|(point, spec)| LoadKind::Force { point, spec }),
-                )
-            }
-            format::Load::Couple { name, body, moment } => {
-                let bd = b.body(body, &format!("{path}.body"));
-                if let Some(bd) = bd {
-                    if b.bodies[bd.0].kind == BodyKind::Particle {
-                        b.err(
-                            ErrorKind::Invalid,
-                            &format!("{path}.body"),
-                            "a couple cannot act on a particle (it has no rotation)",
-                        );
-                    }
-                }
-                let m = moment
-                    .as_ref()
-                    .map(|m| b.expr(m, &format!("{path}.moment")));
-                (
-                    item_name(name, "couple", i),
-                    bd.map(|body| LoadKind::Couple { body, moment: m }),
-                )
-            }
-            format::Load::Gravity { name, g } => {
-                if gravity_seen {
-                    b.err(ErrorKind::Invalid, &path, "gravity is given twice");
-                }
-                gravity_seen = true;
-                let g = b.expr(g, &format!("{path}.g"));
-                (item_name(name, "gravity", i), Some(LoadKind::Gravity { g }))
-            }
-            format::Load::Spring {
-                name,
-                points,
-                stiffness,
-                rest_length,
-            } => {
-                let a = b.point_ref(&points[0], &format!("{path}.points[0]"));
-                let c = b.point_ref(&points[1], &format!("{path}.points[1]"));
-                let k = b.expr(stiffness, &format!("{path}.stiffness"));
-                let r = match rest_length {
-                    Some(r) => b.expr(r, &format!("{path}.rest_length")),
-                    None => Expr::Num(0.0),
-                };
-                (
-                    item_name(name, "spring", i),
-                    a.zip(c).map(|(a, c)| LoadKind::Spring {
-                        a,
-                        b: c,
-                        k,
-                        rest: r,
-                    }),
-                )
-            }
-            format::Load::TorsionSpring {
-                name,
-                joint,
-                stiffness,
-                rest_angle,
-            } => {
-                let k = b.expr(stiffness, &format!("{path}.stiffness"));
-                let r = match rest_angle {
-                    Some(r) => b.expr(r, &format!("{path}.rest_angle")),
-                    None => Expr::Num(0.0),
-                };
-                let kind = match joints.iter().position(|j| &j.name == joint) {
-                    Some(ji) => match joints[ji].kind.hinge() {
-                        Some(hinge) => {
-                            let (ba, bb) = match hinge {
-                                Hinge::Ground(point) => (None, b.points[point.0].body),
-                                Hinge::Bodies(a, c) => (b.points[a.0].body, b.points[c.0].body),
-                            };
-                            bb.map(|bb| LoadKind::Torsion {
-                                a: ba,
-                                b: bb,
-                                k,
-                                rest: r,
-                            })
-                        }
-                        None => {
-                            b.err(
-                                ErrorKind::Invalid,
-                                &format!("{path}.joint"),
-                                format!("joint \"{joint}\" is not a pivot or a pin"),
-                            )
-                            .hints
-                            .push("a torsion spring sits at a pivot or a pin".to_string());
-                            None
-                        }
-                    },
-                    None => {
-                        let names = quoted_list(joints.iter().map(|j| j.name.as_str()));
-                        b.err(
-                            ErrorKind::Invalid,
-                            &format!("{path}.joint"),
-                            format!("unknown joint \"{joint}\""),
-                        )
-                        .hints
-                        .push(format!("joints are {names}"));
-                        None
-                    }
-                };
-                if let Some(LoadKind::Torsion {
-                    a: Some(a), b: bb, ..
-                }) = &kind
-                {
-                    if b.bodies[a.0].kind == BodyKind::Particle
-                        || b.bodies[bb.0].kind == BodyKind::Particle
-                    {
-                        b.err(
-                            ErrorKind::Invalid,
-                            &format!("{path}.joint"),
-                            "a torsion spring needs bodies that rotate, not particles",
-                        );
-                    }
-                }
-                (item_name(name, "torsion_spring", i), kind)
-            }
-            format::Load::Tether {
-                name,
-                point,
-                anchor,
-                tension,
-            } => {
-                let p = b.body_point(point, &format!("{path}.point"));
-                let a = b.ground_point(anchor, &format!("{path}.anchor"));
-                let t = tension
-                    .as_ref()
-                    .map(|t| b.expr(t, &format!("{path}.tension")));
-                (
-                    item_name(name, "tether", i),
-                    p.map(|point| LoadKind::Tether {
-                        point,
-                        anchor: a,
-                        tension: t,
-                    }),
-                )
-            }
-        };
+        let (name, kind) = LoadKind::from_file(b, l, i, &sites, &mut seen);
         check_name(b, &name, &format!("{path}.name"), "load");
         if out.iter().any(|o| o.name == name) {
             b.err(
@@ -1197,21 +881,10 @@ fn build_unknowns(
                 out.push((u.clone(), UnknownTarget::Coordinate(c)));
             }
             (None, Some(l)) => {
-                let ok = match &loads[l].kind {
-                    LoadKind::Force { spec, .. } => matches!(spec, ForceSpec::Directed { .. }),
-                    LoadKind::Couple { .. } | LoadKind::Tether { .. } => true,
-                    _ => false,
-                };
-                if !ok {
-                    let msg = match &loads[l].kind {
-                        LoadKind::Force { .. } => "a force given as a vector cannot have an unknown magnitude",
-                        _ => "only a force's magnitude, a couple's moment or a tether's tension can be an unknown",
-                    };
+                if let Err((msg, hint)) = loads[l].kind.unknown_magnitude() {
                     let e = b.err(ErrorKind::Invalid, &path, format!("\"{u}\": {msg}"));
-                    if matches!(loads[l].kind, LoadKind::Force { .. }) {
-                        e.hints.push(
-                            "give the force a \"direction\" instead of a \"vector\"".to_string(),
-                        );
+                    if let Some(h) = hint {
+                        e.hints.push(h.to_string());
                     }
                     continue;
                 }

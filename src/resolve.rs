@@ -227,6 +227,8 @@ pub(crate) fn unit(v: [f64; 2], path: &str) -> Result<[f64; 2], Error> {
 /// the place in the file.
 pub(crate) struct Values<'a> {
     pub(crate) params: &'a [f64],
+    /// Each body's mass and the point where it sits.
+    pub(crate) masses: &'a [Option<(f64, PointId)>],
 }
 
 impl Values<'_> {

@@ -206,11 +206,7 @@ fn singular_linear(
         .iter()
         .filter_map(|name| {
             let li = model.load_index(name)?;
-            let pt = match &model.loads[li].kind {
-                crate::model::LoadKind::Force { point, .. }
-                | crate::model::LoadKind::Tether { point, .. } => *point,
-                _ => return None,
-            };
+            let pt = model.loads[li].kind.point()?;
             let still: f64 = ev
                 .dpdq
                 .iter()
@@ -640,7 +636,7 @@ fn finish(
     let mut slack_tethers = Vec::new();
     for (name, t) in &model.unknowns {
         if let UnknownTarget::Load(l) = *t {
-            if let crate::model::LoadKind::Tether { .. } = model.loads[l].kind {
+            if model.loads[l].kind.pulls_only() {
                 let v = unknowns[name];
                 if v < 0.0 {
                     slack_tethers.push(name.clone());
@@ -753,66 +749,55 @@ fn finish(
     })
 }
 
+/// The virtual-displacement table: for every term, where each load's virtual work is read
+/// (its sites: a point's δx, δy; a body's δφ), per unit δq_j.
 fn displacements(eq: &Equilibrium, ev: &Evaluation, coord_names: &[&str]) -> Vec<Displacement> {
-    use crate::model::LoadNum;
+    use crate::elements::load::Site;
     let k = &eq.k;
     let model = k.model;
+    let g = k.layout();
     let mut out = Vec::new();
-    let point_row = |load: &str, pt: crate::model::PointId| {
-        let mut d = Displacement {
-            load: load.to_string(),
-            point: model.points[pt.0].label.clone(),
-            dx: IndexMap::new(),
-            dy: IndexMap::new(),
-            dphi: IndexMap::new(),
-        };
-        for (j, col) in ev.dpdq.iter().enumerate() {
-            let v = virtual_work::point_velocity(k, pt, &ev.p, col);
-            d.dx.insert(coord_names[j].to_string(), v[0]);
-            d.dy.insert(coord_names[j].to_string(), v[1]);
-        }
-        d
-    };
     for term in &eq.terms {
-        let label = &term.label;
-        match k.inst.loads[term.load] {
-            LoadNum::Force(pt, _) | LoadNum::Tether(pt, _, _) => out.push(point_row(label, pt)),
-            LoadNum::Gravity(_) => {
-                if let Some((_, pt)) = term.body.and_then(|b| k.inst.masses[b.0]) {
-                    out.push(point_row(label, pt));
+        for site in k.inst.loads[term.load].sites(term.part, g) {
+            let mut d = Displacement {
+                load: term.label.clone(),
+                point: String::new(),
+                dx: IndexMap::new(),
+                dy: IndexMap::new(),
+                dphi: IndexMap::new(),
+            };
+            match site {
+                Site::Point(pt) => {
+                    d.point = model.points[pt.0].label.clone();
+                    for (j, col) in ev.dpdq.iter().enumerate() {
+                        let v = g.velocity(pt, &ev.p, col);
+                        d.dx.insert(coord_names[j].to_string(), v[0]);
+                        d.dy.insert(coord_names[j].to_string(), v[1]);
+                    }
                 }
-            }
-            LoadNum::Spring(a, b, _, _) => {
-                for pt in [a, b] {
-                    if model.points[pt.0].body.is_some() {
-                        out.push(point_row(label, pt));
+                Site::Turn {
+                    body,
+                    against,
+                    relative,
+                } => {
+                    let name = |b: crate::ids::BodyId| model.bodies[b.0].name.clone();
+                    d.point = if relative {
+                        format!(
+                            "{} relative to {}",
+                            name(body),
+                            against.map_or("ground".to_string(), name)
+                        )
+                    } else {
+                        name(body)
+                    };
+                    for (j, col) in ev.dpdq.iter().enumerate() {
+                        let turn = |b| g.angle_col(b).map_or(0.0, |c| col[c]);
+                        let w = turn(body) - against.map_or(0.0, turn);
+                        d.dphi.insert(coord_names[j].to_string(), w);
                     }
                 }
             }
-            LoadNum::Couple(b, _) | LoadNum::Torsion(_, b, _, _) => {
-                let mut d = Displacement {
-                    load: label.clone(),
-                    point: model.bodies[b.0].name.clone(),
-                    dx: IndexMap::new(),
-                    dy: IndexMap::new(),
-                    dphi: IndexMap::new(),
-                };
-                if let LoadNum::Torsion(a, _, _, _) = k.inst.loads[term.load] {
-                    d.point = format!(
-                        "{} relative to {}",
-                        model.bodies[b.0].name,
-                        a.map_or("ground".to_string(), |a| model.bodies[a.0].name.clone())
-                    );
-                }
-                for (j, col) in ev.dpdq.iter().enumerate() {
-                    let mut w = k.angle_col(b).map_or(0.0, |c| col[c]);
-                    if let LoadNum::Torsion(Some(a), _, _, _) = k.inst.loads[term.load] {
-                        w -= k.angle_col(a).map_or(0.0, |c| col[c]);
-                    }
-                    d.dphi.insert(coord_names[j].to_string(), w);
-                }
-                out.push(d);
-            }
+            out.push(d);
         }
     }
     out

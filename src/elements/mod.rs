@@ -4,15 +4,17 @@
 //! virtual work, Newton–Euler, the report) ask the elements; none of them matches on a kind.
 
 pub(crate) mod joint;
+pub(crate) mod load;
 pub(crate) mod row;
 
 use crate::ids::{BodyId, PointId};
 
 /// What a load, or a unit reaction, applies to the bodies: a force at a point, or a couple.
+/// Generic over the scalar, so that the derivatives of what loads apply are exact.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum Action {
+pub(crate) enum Action<S = f64> {
     /// A force [Fx, Fy] at a point (nothing when the point is a ground point).
-    Force(PointId, [f64; 2]),
+    Force(PointId, [S; 2]),
     /// A couple (counter-clockwise positive) on a body.
-    Couple(BodyId, f64),
+    Couple(BodyId, S),
 }

@@ -26,15 +26,9 @@ pub(super) fn members(
         if body.kind == BodyKind::Particle || k.inst.masses[bi].is_some_and(|(m, _)| m != 0.0) {
             continue;
         }
-        let on_body = |a: &Action| match *a {
-            Action::Force(pt, _) => g.body_of(pt) == Some(b),
-            Action::Couple(bb, _) => bb == b,
-        };
-        // gravity on a massless body applies nothing
         let loaded = terms
             .iter()
-            .filter(|t| t.body.is_none())
-            .any(|t| virtual_work::applied(k, t, p, 1.0).iter().any(on_body));
+            .any(|t| k.inst.loads[t.load].acts_on(t.part, g).contains(&b));
         if loaded {
             continue;
         }

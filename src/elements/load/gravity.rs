@@ -1,0 +1,92 @@
+//! Uniform gravity g in −y on every body's mass (at its `mass_center`). One row of the
+//! virtual-work table per body with a mass: `gravity on OB`.
+
+use super::{speed, LoadDefKind, LoadKind, Site};
+use crate::elements::Action;
+use crate::error::Error;
+use crate::expr::Expr;
+use crate::format;
+use crate::ids::{BodyId, PointId};
+use crate::pose::Layout;
+use crate::resolve::{Resolver, Values};
+use crate::scalar::Scalar;
+
+/// Gravity, resolved.
+#[derive(Debug, Clone)]
+pub(crate) struct Gravity {
+    g: Expr,
+}
+
+/// Gravity's numbers: g, and each body with a mass (its mass and the point where it sits).
+#[derive(Debug, Clone)]
+pub(crate) struct GravityNum {
+    g: f64,
+    masses: Vec<(BodyId, f64, PointId)>,
+}
+
+pub(super) fn from_file(
+    r: &mut Resolver,
+    l: &format::Load,
+    path: &str,
+    _joints: &super::JointSites,
+) -> Option<super::FromFile<Gravity>> {
+    let format::Load::Gravity { name, g } = l else {
+        return None;
+    };
+    let g = r.expr(g, &format!("{path}.g"));
+    Some((name.clone(), Some(Gravity { g })))
+}
+
+impl LoadDefKind for Gravity {
+    type Num = GravityNum;
+    const KIND: &'static str = "gravity";
+    const UNIQUE: bool = true;
+
+    fn instantiate(&self, v: &Values, path: &str, _unknown: bool) -> Result<GravityNum, Error> {
+        Ok(GravityNum {
+            g: v.num(&self.g, &format!("{path}.g"))?,
+            masses: v
+                .masses
+                .iter()
+                .enumerate()
+                .filter_map(|(b, m)| m.map(|(m, pt)| (BodyId(b), m, pt)))
+                .collect(),
+        })
+    }
+}
+
+impl LoadKind for GravityNum {
+    fn parts(&self) -> Vec<Option<BodyId>> {
+        self.masses.iter().map(|(b, _, _)| Some(*b)).collect()
+    }
+
+    fn applied<S: Scalar>(&self, part: usize, _g: &Layout, _p: &[S], _s: S) -> Vec<Action<S>> {
+        let (_, m, pt) = self.masses[part];
+        vec![Action::Force(pt, [S::from(0.0), S::from(-m * self.g)])]
+    }
+
+    #[cfg(test)]
+    fn potential<S: Scalar>(&self, part: usize, g: &Layout, p: &[S], _s: S) -> S {
+        let (_, m, pt) = self.masses[part];
+        g.pos(pt, p)[1] * (m * self.g)
+    }
+
+    fn scale(&self, part: usize, g: &Layout, p: &[f64], _s: f64, pdot: &[f64]) -> f64 {
+        let (_, m, pt) = self.masses[part];
+        (m * self.g).abs() * speed(g, pt, p, pdot)
+    }
+
+    fn sites(&self, part: usize, _g: &Layout) -> Vec<Site> {
+        vec![Site::Point(self.masses[part].2)]
+    }
+
+    fn acts_on(&self, part: usize, _g: &Layout) -> Vec<BodyId> {
+        // a body without mass gets nothing from gravity
+        let (b, m, _) = self.masses[part];
+        if m != 0.0 {
+            vec![b]
+        } else {
+            Vec::new()
+        }
+    }
+}

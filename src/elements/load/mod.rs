@@ -1,0 +1,272 @@
+//! Loads, one file per kind. A kind's file owns:
+//!
+//! - `from_file`: its resolution from the problem file;
+//! - [`LoadDefKind::instantiate`]: its numbers at one parameter instance (an unknown magnitude
+//!   is the unit load there, scaled by the unknown's value `s` wherever it acts);
+//! - [`LoadKind::applied`]: the forces at points and couples on bodies it applies at p, generic
+//!   over the scalar: virtual work (f · ∂r/∂p, and its exact derivative through dual numbers),
+//!   Newton–Euler, the checker and the displacement table all read it;
+//! - [`LoadKind::potential`]: its potential energy, the separate route that tests compare
+//!   −∂V/∂q with (every load virtwork knows is conservative);
+//! - [`LoadKind::scale`]: the size of its terms, which tolerances are relative to.
+//!
+//! A load contributes one row to the virtual-work table, or one per part (gravity: one per body
+//! with a mass). A new kind is its file, its variant in [`crate::format::Load`] and one line in
+//! the `load_kinds!` list below.
+
+mod couple;
+mod force;
+mod gravity;
+mod spring;
+mod tether;
+mod torsion_spring;
+
+use crate::elements::joint::Hinge;
+use crate::elements::Action;
+use crate::error::{Error, ErrorKind};
+use crate::format;
+use crate::ids::{BodyId, PointId};
+use crate::pose::Layout;
+use crate::resolve::{Resolver, Values};
+use crate::scalar::Scalar;
+
+/// Where a load's virtual displacement is read, for the table a student writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Site {
+    /// A point's δx, δy.
+    Point(PointId),
+    /// A body's rotation δφ, relative to another body's (`against`: `None` is ground) when
+    /// `relative`.
+    Turn {
+        body: BodyId,
+        against: Option<BodyId>,
+        relative: bool,
+    },
+}
+
+/// Why a load's magnitude cannot be an unknown: the message and a hint.
+pub(crate) type Refusal = (&'static str, Option<&'static str>);
+
+/// The default refusal.
+const ONLY_MAGNITUDES: Refusal = (
+    "only a force's magnitude, a couple's moment or a tether's tension can be an unknown",
+    None,
+);
+
+/// What the joints offer a load that sits at one (a torsion spring): names and hinges.
+pub(crate) struct JointSites<'a> {
+    pub(crate) names: Vec<&'a str>,
+    pub(crate) hinges: Vec<Option<Hinge>>,
+}
+
+/// What every load kind's numeric instance answers. `part` is always below the length of
+/// [`LoadKind::parts`].
+pub(crate) trait LoadKind {
+    /// Its rows of the virtual-work table: `None` for a load that is one row; for gravity the
+    /// body of each row.
+    fn parts(&self) -> Vec<Option<BodyId>> {
+        vec![None]
+    }
+    /// What it applies at p, its magnitude scaled by `s`.
+    fn applied<S: Scalar>(&self, part: usize, g: &Layout, p: &[S], s: S) -> Vec<Action<S>>;
+    /// Its potential energy at p (magnitude scaled by `s`).
+    #[cfg(test)]
+    fn potential<S: Scalar>(&self, part: usize, g: &Layout, p: &[S], s: S) -> S;
+    /// The scale of its term in Q along the motion ṗ: |load| · |∂r/∂q| summed over where it
+    /// acts (`s` the magnitude factor, nonnegative). Never the term itself, which can vanish.
+    fn scale(&self, part: usize, g: &Layout, p: &[f64], s: f64, pdot: &[f64]) -> f64;
+    /// Where the report reads its virtual displacements.
+    fn sites(&self, part: usize, g: &Layout) -> Vec<Site>;
+    /// The bodies it acts on (for telling two-force members).
+    fn acts_on(&self, part: usize, g: &Layout) -> Vec<BodyId>;
+}
+
+/// What every load kind's resolved form answers.
+pub(crate) trait LoadDefKind {
+    /// The numeric instance.
+    type Num: LoadKind;
+    /// The kind's name, as default names use it (`force2`).
+    const KIND: &'static str;
+    /// At most one per problem.
+    const UNIQUE: bool = false;
+    /// It can only pull (a tether): a negative magnitude means no equilibrium as posed.
+    const PULLS_ONLY: bool = false;
+    /// Its numbers; when `unknown`, its magnitude is the unit load.
+    fn instantiate(&self, v: &Values, path: &str, unknown: bool) -> Result<Self::Num, Error>;
+    /// Whether its magnitude may be an unknown, and if not, why.
+    fn unknown_magnitude(&self) -> Result<(), Refusal> {
+        Err(ONLY_MAGNITUDES)
+    }
+    /// Whether its magnitude is missing (then it must be an unknown).
+    fn magnitude_missing(&self) -> bool {
+        false
+    }
+    /// The point where it acts, when it acts at one (where an unknown magnitude is felt).
+    fn point(&self) -> Option<PointId> {
+        None
+    }
+}
+
+/// The result of a kind's `from_file`: its optional name and its resolved form, or `None` when
+/// resolution failed (the errors are in the resolver).
+type FromFile<T> = (Option<String>, Option<T>);
+
+/// The speed |ṙ| of a point along ṗ.
+fn speed(g: &Layout, pt: PointId, p: &[f64], pdot: &[f64]) -> f64 {
+    let v = g.velocity(pt, p, pdot);
+    v[0].hypot(v[1])
+}
+
+macro_rules! load_kinds {
+    ($($variant:ident => $module:ident :: $ty:ident),* $(,)?) => {
+        /// A resolved load of any kind.
+        #[derive(Debug, Clone)]
+        pub(crate) enum Kind {
+            $($variant($module::$ty),)*
+        }
+
+        /// A load's numbers at one parameter instance, of any kind.
+        #[derive(Debug, Clone)]
+        pub(crate) enum Load {
+            $($variant(<$module::$ty as LoadDefKind>::Num),)*
+        }
+
+        impl Kind {
+            /// Resolves a load of the file: its name (given or made) and its resolved form;
+            /// `seen` counts the kinds that may occur once.
+            pub(crate) fn from_file(
+                r: &mut Resolver,
+                l: &format::Load,
+                i: usize,
+                joints: &JointSites,
+                seen: &mut Vec<&'static str>,
+            ) -> (String, Option<Kind>) {
+                let path = format!("loads[{i}]");
+                $(
+                    if let Some((name, def)) = $module::from_file(r, l, &path, joints) {
+                        let kind = <$module::$ty as LoadDefKind>::KIND;
+                        if <$module::$ty as LoadDefKind>::UNIQUE {
+                            if seen.contains(&kind) {
+                                r.err(ErrorKind::Invalid, &path, format!("{kind} is given twice"));
+                            }
+                            seen.push(kind);
+                        }
+                        let name = crate::resolve::item_name(&name, kind, i);
+                        return (name, def.map(Kind::$variant));
+                    }
+                )*
+                // load_kinds! lists every variant of format::Load; should one be missing, say
+                // so rather than panic
+                r.err(ErrorKind::Invalid, &path, "this load kind is not supported by this build");
+                (format!("load{}", i + 1), None)
+            }
+
+            /// See [`LoadDefKind::instantiate`].
+            pub(crate) fn instantiate(
+                &self,
+                v: &Values,
+                path: &str,
+                unknown: bool,
+            ) -> Result<Load, Error> {
+                match self {
+                    $(Kind::$variant(d) => d.instantiate(v, path, unknown).map(Load::$variant),)*
+                }
+            }
+
+            /// See [`LoadDefKind::unknown_magnitude`].
+            pub(crate) fn unknown_magnitude(&self) -> Result<(), Refusal> {
+                match self {
+                    $(Kind::$variant(d) => d.unknown_magnitude(),)*
+                }
+            }
+
+            /// See [`LoadDefKind::magnitude_missing`].
+            pub(crate) fn magnitude_missing(&self) -> bool {
+                match self {
+                    $(Kind::$variant(d) => d.magnitude_missing(),)*
+                }
+            }
+
+            /// See [`LoadDefKind::point`].
+            pub(crate) fn point(&self) -> Option<PointId> {
+                match self {
+                    $(Kind::$variant(d) => d.point(),)*
+                }
+            }
+
+            /// See [`LoadDefKind::PULLS_ONLY`].
+            pub(crate) fn pulls_only(&self) -> bool {
+                match self {
+                    $(Kind::$variant(_) => <$module::$ty as LoadDefKind>::PULLS_ONLY,)*
+                }
+            }
+        }
+
+        impl Load {
+            /// See [`LoadKind::parts`].
+            pub(crate) fn parts(&self) -> Vec<Option<BodyId>> {
+                match self {
+                    $(Load::$variant(l) => l.parts(),)*
+                }
+            }
+
+            /// See [`LoadKind::applied`].
+            pub(crate) fn applied<S: Scalar>(
+                &self,
+                part: usize,
+                g: &Layout,
+                p: &[S],
+                s: S,
+            ) -> Vec<Action<S>> {
+                match self {
+                    $(Load::$variant(l) => l.applied(part, g, p, s),)*
+                }
+            }
+
+            /// See [`LoadKind::potential`].
+            #[cfg(test)]
+            pub(crate) fn potential<S: Scalar>(&self, part: usize, g: &Layout, p: &[S], s: S) -> S {
+                match self {
+                    $(Load::$variant(l) => l.potential(part, g, p, s),)*
+                }
+            }
+
+            /// See [`LoadKind::scale`].
+            pub(crate) fn scale(
+                &self,
+                part: usize,
+                g: &Layout,
+                p: &[f64],
+                s: f64,
+                pdot: &[f64],
+            ) -> f64 {
+                match self {
+                    $(Load::$variant(l) => l.scale(part, g, p, s, pdot),)*
+                }
+            }
+
+            /// See [`LoadKind::sites`].
+            pub(crate) fn sites(&self, part: usize, g: &Layout) -> Vec<Site> {
+                match self {
+                    $(Load::$variant(l) => l.sites(part, g),)*
+                }
+            }
+
+            /// See [`LoadKind::acts_on`].
+            pub(crate) fn acts_on(&self, part: usize, g: &Layout) -> Vec<BodyId> {
+                match self {
+                    $(Load::$variant(l) => l.acts_on(part, g),)*
+                }
+            }
+        }
+    };
+}
+
+load_kinds! {
+    Force => force::Force,
+    Couple => couple::Couple,
+    Gravity => gravity::Gravity,
+    Spring => spring::Spring,
+    TorsionSpring => torsion_spring::TorsionSpring,
+    Tether => tether::Tether,
+}

@@ -1,0 +1,125 @@
+//! A linear spring between two points (body points or ground points): tension k·(length −
+//! rest_length), pulling its ends together when stretched.
+
+use super::{speed, LoadDefKind, LoadKind, Site};
+use crate::elements::Action;
+use crate::error::{Error, ErrorKind};
+use crate::expr::Expr;
+use crate::format;
+use crate::ids::{BodyId, PointId};
+use crate::pose::{sub, unit_and_length, Layout};
+use crate::resolve::{Resolver, Values};
+use crate::scalar::Scalar;
+
+/// A spring, resolved.
+#[derive(Debug, Clone)]
+pub(crate) struct Spring {
+    a: PointId,
+    b: PointId,
+    k: Expr,
+    rest: Expr,
+}
+
+/// A spring's numbers.
+#[derive(Debug, Clone)]
+pub(crate) struct SpringNum {
+    a: PointId,
+    b: PointId,
+    k: f64,
+    rest: f64,
+}
+
+pub(super) fn from_file(
+    r: &mut Resolver,
+    l: &format::Load,
+    path: &str,
+    _joints: &super::JointSites,
+) -> Option<super::FromFile<Spring>> {
+    let format::Load::Spring {
+        name,
+        points,
+        stiffness,
+        rest_length,
+    } = l
+    else {
+        return None;
+    };
+    let a = r.point_ref(&points[0], &format!("{path}.points[0]"));
+    let b = r.point_ref(&points[1], &format!("{path}.points[1]"));
+    let k = r.expr(stiffness, &format!("{path}.stiffness"));
+    let rest = match rest_length {
+        Some(v) => r.expr(v, &format!("{path}.rest_length")),
+        None => Expr::Num(0.0),
+    };
+    let def = a.zip(b).map(|(a, b)| Spring { a, b, k, rest });
+    Some((name.clone(), def))
+}
+
+impl LoadDefKind for Spring {
+    type Num = SpringNum;
+    const KIND: &'static str = "spring";
+
+    fn instantiate(&self, v: &Values, path: &str, _unknown: bool) -> Result<SpringNum, Error> {
+        let k = v.num(&self.k, &format!("{path}.stiffness"))?;
+        let rest = v.num(&self.rest, &format!("{path}.rest_length"))?;
+        if rest < 0.0 {
+            return Err(Error::new(
+                ErrorKind::Invalid,
+                format!("{path}.rest_length"),
+                "the rest length must not be negative",
+            ));
+        }
+        Ok(SpringNum {
+            a: self.a,
+            b: self.b,
+            k,
+            rest,
+        })
+    }
+}
+
+impl SpringNum {
+    /// The tension k (|d| − L0), the unit vector from the first end to the second, and |d|.
+    fn state<S: Scalar>(&self, g: &Layout, p: &[S]) -> (S, [S; 2], S) {
+        let (e, len) = unit_and_length(sub(g.pos(self.b, p), g.pos(self.a, p)));
+        ((len - self.rest) * self.k, e, len)
+    }
+}
+
+impl LoadKind for SpringNum {
+    fn applied<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], _s: S) -> Vec<Action<S>> {
+        let (t, e, _) = self.state(g, p);
+        vec![
+            Action::Force(self.a, [t * e[0], t * e[1]]),
+            Action::Force(self.b, [-t * e[0], -t * e[1]]),
+        ]
+    }
+
+    #[cfg(test)]
+    fn potential<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], _s: S) -> S {
+        let (_, _, len) = self.state(g, p);
+        (len - self.rest) * (len - self.rest) * (0.5 * self.k)
+    }
+
+    fn scale(&self, _part: usize, g: &Layout, p: &[f64], _s: f64, pdot: &[f64]) -> f64 {
+        let (tension, _, len) = self.state(g, p);
+        // a spring at its rest length still sets a scale: k·L
+        (tension.abs() + self.k.abs() * len.max(self.rest) * 1e-3)
+            * (speed(g, self.a, p, pdot) + speed(g, self.b, p, pdot))
+    }
+
+    fn sites(&self, _part: usize, g: &Layout) -> Vec<Site> {
+        [self.a, self.b]
+            .into_iter()
+            .filter(|pt| g.body_of(*pt).is_some())
+            .map(Site::Point)
+            .collect()
+    }
+
+    fn acts_on(&self, _part: usize, g: &Layout) -> Vec<BodyId> {
+        [self.a, self.b]
+            .into_iter()
+            .filter_map(|pt| g.body_of(pt))
+            .collect()
+    }
+}

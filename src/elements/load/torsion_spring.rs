@@ -1,0 +1,155 @@
+//! A torsional spring at a pivot or a pin: moment −k_t·(angle − rest_angle) on the second body
+//! and the opposite on the first, where the angle is the second body's angle minus the
+//! first's at a pin, the body's angle at a pivot.
+
+use super::{LoadDefKind, LoadKind, Site};
+use crate::body::BodyKind;
+use crate::elements::joint::Hinge;
+use crate::elements::Action;
+use crate::error::{quoted_list, Error, ErrorKind};
+use crate::expr::Expr;
+use crate::format;
+use crate::ids::BodyId;
+use crate::pose::Layout;
+use crate::resolve::{Resolver, Values};
+use crate::scalar::Scalar;
+
+/// A torsion spring, resolved: the first body (`None`: ground) and the second.
+#[derive(Debug, Clone)]
+pub(crate) struct TorsionSpring {
+    a: Option<BodyId>,
+    b: BodyId,
+    k: Expr,
+    rest: Expr,
+}
+
+/// A torsion spring's numbers.
+#[derive(Debug, Clone)]
+pub(crate) struct TorsionSpringNum {
+    a: Option<BodyId>,
+    b: BodyId,
+    k: f64,
+    rest: f64,
+}
+
+pub(super) fn from_file(
+    r: &mut Resolver,
+    l: &format::Load,
+    path: &str,
+    joints: &super::JointSites,
+) -> Option<super::FromFile<TorsionSpring>> {
+    let format::Load::TorsionSpring {
+        name,
+        joint,
+        stiffness,
+        rest_angle,
+    } = l
+    else {
+        return None;
+    };
+    let k = r.expr(stiffness, &format!("{path}.stiffness"));
+    let rest = match rest_angle {
+        Some(v) => r.expr(v, &format!("{path}.rest_angle")),
+        None => Expr::Num(0.0),
+    };
+    let at = format!("{path}.joint");
+    let Some(ji) = joints.names.iter().position(|n| n == joint) else {
+        let names = quoted_list(joints.names.iter().copied());
+        r.err(
+            ErrorKind::Invalid,
+            &at,
+            format!("unknown joint \"{joint}\""),
+        )
+        .hints
+        .push(format!("joints are {names}"));
+        return Some((name.clone(), None));
+    };
+    let (a, b) = match joints.hinges[ji] {
+        Some(Hinge::Ground(pt)) => (None, r.points[pt.0].body),
+        Some(Hinge::Bodies(pa, pb)) => (r.points[pa.0].body, r.points[pb.0].body),
+        None => {
+            r.err(
+                ErrorKind::Invalid,
+                &at,
+                format!("joint \"{joint}\" is not a pivot or a pin"),
+            )
+            .hints
+            .push("a torsion spring sits at a pivot or a pin".to_string());
+            return Some((name.clone(), None));
+        }
+    };
+    let Some(b) = b else {
+        return Some((name.clone(), None));
+    };
+    let particle = |body: BodyId| r.bodies[body.0].kind == BodyKind::Particle;
+    if a.is_some_and(particle) || (a.is_some() && particle(b)) {
+        r.err(
+            ErrorKind::Invalid,
+            &at,
+            "a torsion spring needs bodies that rotate, not particles",
+        );
+    }
+    Some((name.clone(), Some(TorsionSpring { a, b, k, rest })))
+}
+
+impl LoadDefKind for TorsionSpring {
+    type Num = TorsionSpringNum;
+    const KIND: &'static str = "torsion_spring";
+
+    fn instantiate(
+        &self,
+        v: &Values,
+        path: &str,
+        _unknown: bool,
+    ) -> Result<TorsionSpringNum, Error> {
+        Ok(TorsionSpringNum {
+            a: self.a,
+            b: self.b,
+            k: v.num(&self.k, &format!("{path}.stiffness"))?,
+            rest: v.num(&self.rest, &format!("{path}.rest_angle"))?,
+        })
+    }
+}
+
+impl TorsionSpringNum {
+    /// φ_b − φ_a.
+    fn relative<S: Scalar>(&self, g: &Layout, p: &[S]) -> S {
+        g.angle(self.b, p) - self.a.map_or(S::from(0.0), |a| g.angle(a, p))
+    }
+}
+
+impl LoadKind for TorsionSpringNum {
+    fn applied<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], _s: S) -> Vec<Action<S>> {
+        let m = -(self.relative(g, p) - self.rest) * self.k;
+        let mut out = vec![Action::Couple(self.b, m)];
+        if let Some(a) = self.a {
+            out.push(Action::Couple(a, -m));
+        }
+        out
+    }
+
+    #[cfg(test)]
+    fn potential<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], _s: S) -> S {
+        let rel = self.relative(g, p) - self.rest;
+        rel * rel * (0.5 * self.k)
+    }
+
+    fn scale(&self, _part: usize, g: &Layout, p: &[f64], _s: f64, pdot: &[f64]) -> f64 {
+        let rel = self.relative(g, p) - self.rest;
+        let w = g.angle_col(self.b).map_or(0.0, |c| pdot[c])
+            - self.a.and_then(|a| g.angle_col(a)).map_or(0.0, |c| pdot[c]);
+        (self.k * rel).abs().max(self.k.abs() * 1e-3) * w.abs()
+    }
+
+    fn sites(&self, _part: usize, _g: &Layout) -> Vec<Site> {
+        vec![Site::Turn {
+            body: self.b,
+            against: self.a,
+            relative: true,
+        }]
+    }
+
+    fn acts_on(&self, _part: usize, _g: &Layout) -> Vec<BodyId> {
+        std::iter::once(self.b).chain(self.a).collect()
+    }
+}

@@ -1348,7 +1348,7 @@ fn truth(model: &Model, params: &[f64], is_base: bool) -> Result<Truth, Error> {
                     }
                 })
                 .collect();
-        match eq.evaluate_at(&q, &u) {
+        match eq.evaluate_at(&q, &u, &ev.p) {
             Ok(e) => samples.push(Sample {
                 u_only,
                 q,
@@ -1391,7 +1391,7 @@ fn wrong_variants(
     let n = eq.k.coords.len();
     let nu = eq.nu();
     let ones = vec![1.0; nu];
-    let Ok(unit) = eq.evaluate_at(&ev.q, &ones) else {
+    let Ok(unit) = eq.evaluate_at(&ev.q, &ones, &ev.p) else {
         return Vec::new();
     };
     // term rows: contributions per unit magnitude for unknown terms
@@ -1502,7 +1502,7 @@ fn wrong_variants_nonlinear(
     };
     let residual = |z: &[f64], t: usize, change: Change| -> Option<Vec<f64>> {
         let (q, u) = to_qu(z);
-        let e = eq.evaluate_at(&q, &u).ok()?;
+        let e = eq.evaluate_at(&q, &u, &ev.p).ok()?;
         let row = &e.table[t];
         let delta: Vec<f64> = match change {
             Change::Flip => row.iter().map(|v| -2.0 * v).collect(),

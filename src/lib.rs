@@ -39,9 +39,7 @@ mod fmt;
 pub mod format;
 mod ids;
 mod kinematics;
-mod maximal;
 mod model;
-mod newton;
 mod newton_euler;
 mod pose;
 pub mod report;
@@ -50,6 +48,8 @@ mod sample;
 pub mod scalar;
 pub mod solution;
 mod solve;
+mod solver;
+mod tolerances;
 mod virtual_work;
 
 pub use error::{Error, ErrorKind};

@@ -8,6 +8,7 @@ use crate::error::{quoted_list, Error, ErrorKind};
 use crate::expr::Expr;
 use crate::format::{self, LocalPoint, ProblemFile, Value};
 use crate::resolve::{check_name, Resolver};
+use crate::tolerances::{DEFAULT_CROSS_CHECK_TOLERANCE, DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE};
 
 /// Most bodies a problem may have (the dense minimal-coordinate solver is O(bodies³)).
 pub(crate) const MAX_BODIES: usize = 200;
@@ -257,7 +258,7 @@ impl Model {
                 .push(hint);
             }
         }
-        let tolerance = settings.tolerance.unwrap_or(1e-12);
+        let tolerance = settings.tolerance.unwrap_or(DEFAULT_TOLERANCE);
         if !(tolerance > 0.0 && tolerance < 1e-2) {
             b.err(
                 ErrorKind::Invalid,
@@ -265,7 +266,9 @@ impl Model {
                 "the tolerance must be in (0, 0.01)",
             );
         }
-        let cross_check_tolerance = settings.cross_check_tolerance.unwrap_or(1e-8);
+        let cross_check_tolerance = settings
+            .cross_check_tolerance
+            .unwrap_or(DEFAULT_CROSS_CHECK_TOLERANCE);
         if !(cross_check_tolerance > 0.0 && cross_check_tolerance < 1.0) {
             b.err(
                 ErrorKind::Invalid,
@@ -273,7 +276,7 @@ impl Model {
                 "the cross-check tolerance must be in (0, 1)",
             );
         }
-        let max_iterations = settings.max_iterations.unwrap_or(100);
+        let max_iterations = settings.max_iterations.unwrap_or(DEFAULT_MAX_ITERATIONS);
         if max_iterations == 0 || max_iterations > 100_000 {
             b.err(
                 ErrorKind::Invalid,

@@ -9,18 +9,12 @@
 //! The cost in the [`IterState`] is the residual relative to the problem's own scale
 //! (the problem's [`CostFunction`]); the Executor stops when it reaches the target cost.
 
+use super::ScaledResidual;
 use argmin::core::{
     CostFunction, Error, IterState, Jacobian, Operator, Problem, Solver, State, TerminationReason,
     TerminationStatus, KV,
 };
 use nalgebra::{DMatrix, DVector};
-
-/// A residual that limits its Newton steps (its cost, from [`CostFunction`], is the residual
-/// relative to the scale of the terms that make it up).
-pub(crate) trait ScaledResidual {
-    /// The largest change allowed in one step, component by component.
-    fn step_limits(&self) -> DVector<f64>;
-}
 
 /// The state the Executor carries.
 pub(crate) type NewtonState = IterState<DVector<f64>, (), DMatrix<f64>, (), DVector<f64>, f64>;
@@ -36,6 +30,8 @@ pub(crate) struct DampedNewton {
     stall_window: usize,
     /// The residuals seen, for the stall test (the iteration's memory, like L-BFGS's).
     seen: Vec<f64>,
+    /// The relative residual after every iteration.
+    history: Vec<f64>,
 }
 
 impl DampedNewton {
@@ -47,6 +43,7 @@ impl DampedNewton {
             stall_accept: 1e-10,
             stall_window: 0,
             seen: Vec::new(),
+            history: Vec::new(),
         }
     }
 
@@ -73,6 +70,13 @@ impl DampedNewton {
     pub(crate) fn with_stall_window(mut self, window: usize) -> Self {
         self.stall_window = window;
         self
+    }
+}
+
+impl DampedNewton {
+    /// The relative residual after every iteration of the last run.
+    pub(crate) fn history(&self) -> &[f64] {
+        &self.history
     }
 }
 
@@ -129,11 +133,17 @@ where
             None => problem.apply(&x)?,
         };
         let cost = state.get_cost();
+        // x is the iterate taken: the problem may carry something from it to the next
+        // (a warm start for the position analysis of the trial points)
+        if let Some(o) = problem.problem.as_mut() {
+            o.accept(&x)?;
+        }
         let jac = problem.jacobian(&x)?;
         let rhs = -&r;
         let delta = match jac.clone().lu().solve(&rhs) {
             Some(d) if d.iter().all(|v| v.is_finite()) => d,
             _ => {
+                self.history.push(cost);
                 let state = state.param(x).residuals(r).cost(cost);
                 return Ok((
                     state.terminate_with(TerminationReason::SolverExit(
@@ -158,6 +168,7 @@ where
                 // Armijo on ½‖r‖²: its slope along the Newton direction is −2·f0
                 if ft.is_finite() && ft <= f0 * (1.0 - 2.0 * self.armijo * t) {
                     let c = problem.cost(&trial)?;
+                    self.history.push(c);
                     let kv = argmin::kv!("step" => t;);
                     return Ok((state.param(trial).residuals(rt).cost(c), Some(kv)));
                 }
@@ -165,6 +176,7 @@ where
             t *= 0.5;
         }
         let stalled_ok = cost <= self.stall_accept;
+        self.history.push(cost);
         let state = state.param(x).residuals(r).cost(cost);
         let reason = if stalled_ok {
             TerminationReason::SolverConverged
@@ -249,5 +261,180 @@ mod tests {
         assert!((x[0] - 2f64.sqrt()).abs() < 1e-14);
         assert!((x[1] - 0.5f64.sqrt()).abs() < 1e-14);
         assert!(res.state().get_iter() <= 7);
+    }
+
+    /// A scalar residual r(x) with the Jacobian it claims (deliberately wrong in some tests),
+    /// recording the iterates the solver accepts.
+    struct Line {
+        r: fn(f64) -> f64,
+        dr: fn(f64) -> f64,
+        accepted: Vec<f64>,
+    }
+
+    impl Line {
+        fn new(r: fn(f64) -> f64, dr: fn(f64) -> f64) -> Self {
+            Line {
+                r,
+                dr,
+                accepted: Vec::new(),
+            }
+        }
+    }
+
+    impl Operator for Line {
+        type Param = DVector<f64>;
+        type Output = DVector<f64>;
+        fn apply(&self, x: &Self::Param) -> Result<Self::Output, Error> {
+            Ok(DVector::from_element(1, (self.r)(x[0])))
+        }
+    }
+    impl Jacobian for Line {
+        type Param = DVector<f64>;
+        type Jacobian = DMatrix<f64>;
+        fn jacobian(&self, x: &Self::Param) -> Result<Self::Jacobian, Error> {
+            Ok(DMatrix::from_element(1, 1, (self.dr)(x[0])))
+        }
+    }
+    impl CostFunction for Line {
+        type Param = DVector<f64>;
+        type Output = f64;
+        fn cost(&self, x: &Self::Param) -> Result<f64, Error> {
+            Ok((self.r)(x[0]).abs())
+        }
+    }
+    impl ScaledResidual for Line {
+        fn step_limits(&self) -> DVector<f64> {
+            DVector::from_element(1, 10.0)
+        }
+        fn accept(&mut self, x: &DVector<f64>) -> Result<(), Error> {
+            self.accepted.push(x[0]);
+            Ok(())
+        }
+    }
+
+    type Run = argmin::core::OptimizationResult<Line, DampedNewton, NewtonState>;
+
+    fn run(line: Line, solver: DampedNewton, x0: f64, iters: u64, target: f64) -> Run {
+        Executor::new(line, solver)
+            .configure(|s| {
+                s.param(DVector::from_element(1, x0))
+                    .max_iters(iters)
+                    .target_cost(target)
+            })
+            .run()
+            .unwrap()
+    }
+
+    fn reason(res: &Run) -> TerminationReason {
+        res.state().get_termination_reason().cloned().unwrap()
+    }
+
+    #[test]
+    fn stops_at_the_target_cost() {
+        let res = run(
+            Line::new(|x| x * x - 2.0, |x| 2.0 * x),
+            DampedNewton::new(),
+            1.0,
+            50,
+            1e-14,
+        );
+        assert_eq!(reason(&res), TerminationReason::TargetCostReached);
+        assert!((res.state().get_best_param().unwrap()[0] - 2f64.sqrt()).abs() < 1e-14);
+        // one history entry and one accepted iterate per iteration
+        let iters = res.state().get_iter() as usize;
+        assert_eq!(res.solver().history().len(), iters);
+        assert_eq!(
+            res.problem().problem.as_ref().unwrap().accepted.len(),
+            iters
+        );
+        assert_eq!(res.problem().problem.as_ref().unwrap().accepted[0], 1.0);
+    }
+
+    #[test]
+    fn stops_on_a_singular_jacobian() {
+        // r = x² + 1 has no root; at x = 0 its Jacobian vanishes
+        let res = run(
+            Line::new(|x| x * x + 1.0, |x| 2.0 * x),
+            DampedNewton::new(),
+            0.0,
+            50,
+            1e-14,
+        );
+        match reason(&res) {
+            TerminationReason::SolverExit(why) => assert!(why.contains("singular"), "{why}"),
+            other => panic!("stopped with {other:?}"),
+        }
+    }
+
+    #[test]
+    fn stops_when_the_line_search_finds_no_lower_residual() {
+        // a Jacobian of the wrong sign: every step goes uphill
+        let res = run(
+            Line::new(|x| x - 1.0, |_| -1.0),
+            DampedNewton::new(),
+            2.0,
+            50,
+            1e-14,
+        );
+        match reason(&res) {
+            TerminationReason::SolverExit(why) => assert!(why.contains("line search"), "{why}"),
+            other => panic!("stopped with {other:?}"),
+        }
+        assert_eq!(res.state().get_best_param().unwrap()[0], 2.0);
+    }
+
+    #[test]
+    fn a_stalled_iterate_within_the_stall_tolerance_is_converged() {
+        let solver = DampedNewton::new().with_stall_accept(1e-9).unwrap();
+        let res = run(
+            Line::new(|x| x - 1.0, |_| -1.0),
+            solver,
+            1.0 + 1e-10,
+            50,
+            1e-20,
+        );
+        assert_eq!(reason(&res), TerminationReason::SolverConverged);
+    }
+
+    #[test]
+    fn stops_when_the_residual_does_not_halve_within_the_window() {
+        // a Jacobian 100 times too large: each step removes 1% of the residual
+        let solver = DampedNewton::new().with_stall_window(3);
+        let res = run(Line::new(|x| x - 1.0, |_| 100.0), solver, 2.0, 50, 1e-14);
+        match reason(&res) {
+            TerminationReason::SolverExit(why) => {
+                assert!(why.contains("did not halve in 3 iterations"), "{why}")
+            }
+            other => panic!("stopped with {other:?}"),
+        }
+        assert_eq!(res.state().get_iter(), 3);
+    }
+
+    #[test]
+    fn stops_at_the_iteration_cap() {
+        let res = run(
+            Line::new(|x| x - 1.0, |_| 100.0),
+            DampedNewton::new(),
+            2.0,
+            5,
+            1e-14,
+        );
+        assert_eq!(reason(&res), TerminationReason::MaxItersReached);
+        assert_eq!(res.state().get_iter(), 5);
+    }
+
+    #[test]
+    fn refuses_a_stall_tolerance_outside_0_1_and_a_missing_start() {
+        for bad in [0.0, 1.0, -1e-3, f64::NAN] {
+            let err = DampedNewton::new().with_stall_accept(bad).unwrap_err();
+            assert!(err.to_string().contains("stall_accept must be in (0, 1)"));
+        }
+        let Err(err) = Executor::new(Line::new(|x| x, |_| 1.0), DampedNewton::new())
+            .configure(|s| s.max_iters(5))
+            .run()
+        else {
+            panic!("ran without a starting point");
+        };
+        assert!(err.to_string().contains("needs a starting point"), "{err}");
     }
 }

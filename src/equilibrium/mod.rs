@@ -1,18 +1,28 @@
-//! The equilibrium problem at one parameter instance, as argmin sees it: the unknowns z
-//! (coordinates and load magnitudes), the weighted generalized forces Q(z) as the residual, and
-//! their exact Jacobian ∂Q/∂z.
+//! The equilibrium problem at one parameter instance: the unknowns z (coordinates and load
+//! magnitudes), the generalized forces Q(z) and their exact Jacobian ∂Q/∂z.
+//!
+//! [`Equilibrium`] holds no state that changes: every evaluation says where its position
+//! analysis starts. The problems argmin's Executor runs are their own types, each owning what
+//! it carries from one iterate to the next: [`Reduced`] (Newton on Q(z) = 0, with its warm
+//! start), [`Homotopy`] (a continuation stage wrapping it) and [`MaximalSystem`] (positions,
+//! multipliers and magnitudes at once).
+
+mod homotopy;
+mod maximal;
+mod reduced;
+
+pub(crate) use homotopy::Homotopy;
+pub(crate) use maximal::MaximalSystem;
+pub(crate) use reduced::Reduced;
 
 use crate::elements::joint::Component;
 use crate::error::{quoted_list, Error, ErrorKind};
 use crate::ids::JointId;
 use crate::kinematics::{assemble_checked, Assembly, Kinematics};
 use crate::model::{Instance, Model, UnknownTarget};
-use crate::newton::ScaledResidual;
 use crate::virtual_work::{self, Term};
-use argmin::core::{CostFunction, Jacobian, Operator};
 use nalgebra::{DMatrix, DVector};
 use num_dual::Dual64;
-use std::cell::RefCell;
 
 /// Everything evaluated at one configuration.
 #[derive(Debug, Clone)]
@@ -64,12 +74,6 @@ pub(crate) struct Equilibrium<'a> {
     pub(crate) z_coords: Vec<(usize, usize)>,
     /// The unknown magnitudes, as (position in z, magnitude index).
     pub(crate) z_mags: Vec<(usize, usize)>,
-    /// Warm start for position analysis: p at the last accepted Newton iterate (where the
-    /// Jacobian was last taken), never at a rejected trial point.
-    pub(crate) p_cache: RefCell<Vec<f64>>,
-    /// Continuation (a Newton homotopy): solve Q(z) − (1 − λ) Q(z0) = 0 for λ from 0 (where
-    /// the guess z0 is the solution) to 1. Holds (λ, Q(z0)) while ramping, `None` otherwise.
-    pub(crate) homotopy: RefCell<Option<(f64, Vec<f64>)>>,
 }
 
 impl<'a> Equilibrium<'a> {
@@ -123,8 +127,6 @@ impl<'a> Equilibrium<'a> {
         Ok(Equilibrium {
             used: assembly.used.clone(),
             q0: assembly.q.clone(),
-            p_cache: RefCell::new(assembly.p.clone()),
-            homotopy: RefCell::new(None),
             k,
             terms,
             assembly,
@@ -174,27 +176,48 @@ impl<'a> Equilibrium<'a> {
         }
     }
 
-    /// Evaluates everything at z.
+    /// The largest step Newton may take in each unknown: half a radian for an angle, half the
+    /// length scale for a length, no limit for a magnitude (so that a guess stays on its
+    /// branch).
+    pub(crate) fn step_limits(&self) -> DVector<f64> {
+        let mut lim = DVector::from_element(self.nz(), f64::INFINITY);
+        for &(zi, c) in &self.z_coords {
+            lim[zi] = if self.k.model.coords[c].is_angle() {
+                0.5
+            } else {
+                0.5 * self.k.inst.length_scale
+            };
+        }
+        lim
+    }
+
+    /// Evaluates everything at z, the position analysis starting from `near` (a p where the
+    /// mechanism is assembled on the intended branch).
     ///
     /// # Errors
     /// When the mechanism cannot be assembled at these coordinates or they stop parametrizing it.
-    pub(crate) fn evaluate(&self, z: &[f64]) -> Result<Evaluation, Error> {
+    pub(crate) fn evaluate(&self, z: &[f64], near: &[f64]) -> Result<Evaluation, Error> {
         let (q, u) = self.split(z);
-        self.evaluate_at(&q, &u)
+        self.evaluate_at(&q, &u, near)
     }
 
-    /// Evaluates everything at the coordinate values `q` and magnitudes `u` (for checks away
-    /// from equilibrium, and behind [`Equilibrium::evaluate`]).
+    /// Evaluates everything at the coordinate values `q` and magnitudes `u`, the position
+    /// analysis starting from `near` (for checks away from equilibrium, and behind
+    /// [`Equilibrium::evaluate`]).
     ///
     /// # Errors
     /// As [`Equilibrium::evaluate`].
-    pub(crate) fn evaluate_at(&self, q: &[f64], u: &[f64]) -> Result<Evaluation, Error> {
+    pub(crate) fn evaluate_at(
+        &self,
+        q: &[f64],
+        u: &[f64],
+        near: &[f64],
+    ) -> Result<Evaluation, Error> {
         let (q, u) = (q.to_vec(), u.to_vec());
         let p = {
-            let start = self.p_cache.borrow().clone();
             // from a warm start Newton closes the loops in a few iterations; a trial point that
             // needs more than 30 is a step too far, and the line search shortens it
-            let (p, ok) = self.k.assemble(&q, &start, 30);
+            let (p, ok) = self.k.assemble(&q, near, 30);
             if !ok {
                 return Err(Error::new(
                     ErrorKind::Assembly,
@@ -223,12 +246,7 @@ impl<'a> Equilibrium<'a> {
         })?;
         let table = virtual_work::term_table(&self.k, &self.terms, &p, &u, &dpdq);
         let n = self.k.coords.len();
-        let mut forces = virtual_work::generalized_forces(&table, n);
-        if let Some((lam, q0)) = &*self.homotopy.borrow() {
-            for (f, q) in forces.iter_mut().zip(q0) {
-                *f -= (1.0 - lam) * q;
-            }
-        }
+        let forces = virtual_work::generalized_forces(&table, n);
         let scales = virtual_work::term_scales(&self.k, &self.terms, &p, &u, &dpdq);
         Ok(Evaluation {
             p,
@@ -269,7 +287,6 @@ impl<'a> Equilibrium<'a> {
                 *a += b;
             }
         }
-        // the homotopy's offset is constant: it does not change the derivatives
         let mu = lu_t.solve(&g);
         let zero = vec![0.0; dim];
         for col in 0..n + nu {
@@ -366,7 +383,12 @@ impl<'a> Equilibrium<'a> {
 
     /// max_j w_j |Q_j|.
     pub(crate) fn residual_norm(&self, ev: &Evaluation) -> f64 {
-        ev.forces
+        self.norm_of(&ev.forces)
+    }
+
+    /// max_j w_j |f_j| of generalized forces f.
+    pub(crate) fn norm_of(&self, forces: &[f64]) -> f64 {
+        forces
             .iter()
             .enumerate()
             .map(|(j, q)| (q * self.weight(j)).abs())
@@ -374,7 +396,13 @@ impl<'a> Equilibrium<'a> {
     }
 
     pub(crate) fn relative(&self, ev: &Evaluation) -> f64 {
-        let r = self.residual_norm(ev);
+        self.relative_of(&ev.forces, ev)
+    }
+
+    /// The residual `forces` (Q here, or Q offset by a homotopy) relative to the scale of the
+    /// terms at `ev`.
+    pub(crate) fn relative_of(&self, forces: &[f64], ev: &Evaluation) -> f64 {
+        let r = self.norm_of(forces);
         let s = self.scale(ev);
         if r == 0.0 {
             0.0
@@ -426,58 +454,8 @@ fn singular_here() -> Error {
     )
 }
 
-fn to_argmin(e: Error) -> argmin::core::Error {
+pub(crate) fn to_argmin(e: Error) -> argmin::core::Error {
     argmin::core::Error::new(e)
-}
-
-impl Operator for &Equilibrium<'_> {
-    type Param = DVector<f64>;
-    type Output = DVector<f64>;
-    fn apply(&self, z: &Self::Param) -> Result<Self::Output, argmin::core::Error> {
-        let ev = self.evaluate(z.as_slice()).map_err(to_argmin)?;
-        Ok(DVector::from_iterator(
-            ev.forces.len(),
-            ev.forces
-                .iter()
-                .enumerate()
-                .map(|(j, q)| q * self.weight(j)),
-        ))
-    }
-}
-
-impl Jacobian for &Equilibrium<'_> {
-    type Param = DVector<f64>;
-    type Jacobian = DMatrix<f64>;
-    fn jacobian(&self, z: &Self::Param) -> Result<Self::Jacobian, argmin::core::Error> {
-        let ev = self.evaluate(z.as_slice()).map_err(to_argmin)?;
-        // an accepted iterate: later trial points start their position analysis from here, so
-        // a rejected trial on another assembly branch cannot drag the iteration onto it
-        *self.p_cache.borrow_mut() = ev.p.clone();
-        self.z_jacobian(&ev).map_err(to_argmin)
-    }
-}
-
-impl CostFunction for &Equilibrium<'_> {
-    type Param = DVector<f64>;
-    type Output = f64;
-    fn cost(&self, z: &Self::Param) -> Result<f64, argmin::core::Error> {
-        let ev = self.evaluate(z.as_slice()).map_err(to_argmin)?;
-        Ok(self.relative(&ev))
-    }
-}
-
-impl ScaledResidual for &Equilibrium<'_> {
-    fn step_limits(&self) -> DVector<f64> {
-        let mut lim = DVector::from_element(self.nz(), f64::INFINITY);
-        for &(zi, c) in &self.z_coords {
-            lim[zi] = if self.k.model.coords[c].is_angle() {
-                0.5
-            } else {
-                0.5 * self.k.inst.length_scale
-            };
-        }
-        lim
-    }
 }
 
 #[cfg(test)]
@@ -531,7 +509,7 @@ mod tests {
                     })
                     .collect();
                 let u: Vec<f64> = (0..eq.nu()).map(|_| rng.uniform(-50.0, 50.0)).collect();
-                let ev = eq.evaluate_at(&q, &u).unwrap();
+                let ev = eq.evaluate_at(&q, &u, &eq.assembly.p).unwrap();
                 let from_v = eq.potential_forces(&ev).unwrap();
                 for (j, (a, b)) in ev.forces.iter().zip(&from_v).enumerate() {
                     let scale = ev.scales[j].max(1e-300);
@@ -584,7 +562,7 @@ mod tests {
             let eq = Equilibrium::new(model, &inst).unwrap();
             let q0: Vec<f64> = inst.coords.iter().map(|v| v + 0.05).collect();
             let u: Vec<f64> = (0..eq.nu()).map(|i| 10.0 + i as f64).collect();
-            let ev = eq.evaluate_at(&q0, &u).unwrap();
+            let ev = eq.evaluate_at(&q0, &u, &eq.assembly.p).unwrap();
             let d = eq.derivatives(&ev).unwrap();
             let n = ev.q.len();
             for c in 0..n {
@@ -599,8 +577,8 @@ mod tests {
                 let mut qm = ev.q.clone();
                 qm[c] -= h;
                 let (fp, fm) = (
-                    eq.evaluate_at(&qp, &u).unwrap(),
-                    eq.evaluate_at(&qm, &u).unwrap(),
+                    eq.evaluate_at(&qp, &u, &ev.p).unwrap(),
+                    eq.evaluate_at(&qm, &u, &ev.p).unwrap(),
                 );
                 for r in 0..n {
                     let fd = (fp.forces[r] - fm.forces[r]) / (2.0 * h);

@@ -14,10 +14,10 @@
 //! handed back to the minimal-coordinate path, which recomputes Q there and must find it zero.
 //! The same damped Newton solver ([`crate::newton::DampedNewton`]) runs it through argmin.
 
-use crate::equilibrium::Equilibrium;
+use super::Equilibrium;
 use crate::kinematics::Row;
-use crate::newton::ScaledResidual;
 use crate::scalar::Scalar;
+use crate::solver::ScaledResidual;
 use crate::virtual_work;
 use argmin::core::{CostFunction, Jacobian, Operator};
 use nalgebra::{DMatrix, DVector};

@@ -1,0 +1,393 @@
+//! Unknown configurations: Newton's method on Q(z) = 0 through argmin's Executor, with two
+//! fallbacks when it fails from the guess — Newton in maximal coordinates (positions,
+//! multipliers and magnitudes at once), then continuation by a Newton homotopy.
+
+use crate::equilibrium::{Equilibrium, Evaluation, Homotopy, MaximalSystem, Reduced};
+use crate::error::{Error, ErrorKind};
+use crate::fmt::fmt_num;
+use crate::model::Model;
+use crate::solution::{Method, SolverReport};
+use crate::solver::{DampedNewton, ScaledResidual};
+use crate::tolerances::{CONTINUATION_STAGE_TOL, NEWTON_DIRECT_ITERATIONS, NEWTON_STALL_WINDOW};
+use crate::virtual_work;
+use argmin::core::{CostFunction, Executor, Jacobian, Operator, State, TerminationReason};
+use nalgebra::{DMatrix, DVector};
+use std::time::Instant;
+
+/// Longest a Newton solve (with its fallbacks) may run.
+pub(crate) const TIME_LIMIT: std::time::Duration = std::time::Duration::from_secs(20);
+
+/// One run of Newton's method, handed back in minimal coordinates.
+struct Run {
+    z: DVector<f64>,
+    iters: u64,
+    reason: Option<TerminationReason>,
+    history: Vec<f64>,
+    converged: bool,
+    /// p at the end: where the next run, or the final evaluation, starts its position analysis.
+    warm: Vec<f64>,
+}
+
+/// What a run of the damped Newton solver through argmin's Executor ends with.
+struct Outcome<O> {
+    /// The problem, handed back by the Executor (with what it carried).
+    problem: O,
+    /// The best iterate.
+    x: DVector<f64>,
+    iters: u64,
+    reason: Option<TerminationReason>,
+    history: Vec<f64>,
+}
+
+/// Runs [`DampedNewton`] on `problem` from `x0`, stopping at the relative residual `tol`, after
+/// `max_iters`, when the residual has not halved in `stall_window` iterations (0: never), or
+/// at the deadline.
+fn run_damped<O>(
+    problem: O,
+    x0: DVector<f64>,
+    (tol, max_iters, stall_window): (f64, u64, usize),
+    model: &Model,
+    deadline: Instant,
+) -> Result<Outcome<O>, Error>
+where
+    O: Operator<Param = DVector<f64>, Output = DVector<f64>>
+        + Jacobian<Param = DVector<f64>, Jacobian = DMatrix<f64>>
+        + CostFunction<Param = DVector<f64>, Output = f64>
+        + ScaledResidual,
+{
+    let solver = DampedNewton::new()
+        .with_stall_accept((model.tolerance * 1e3).min(1e-9))
+        .map_err(|e| Error::new(ErrorKind::NoConvergence, "settings", e.to_string()))?
+        .with_stall_window(stall_window);
+    let left = deadline.saturating_duration_since(Instant::now());
+    let mut res = Executor::new(problem, solver)
+        .configure(|s| s.param(x0.clone()).max_iters(max_iters).target_cost(tol))
+        .timeout(left.max(std::time::Duration::from_millis(1)))
+        .run()
+        .map_err(|e| match e.downcast_ref::<Error>() {
+            Some(inner) => inner.clone(),
+            None => Error::new(
+                ErrorKind::NoConvergence,
+                "",
+                format!("Newton's method failed: {e}"),
+            ),
+        })?;
+    let x = res
+        .state
+        .get_best_param()
+        .or_else(|| res.state.get_param())
+        .cloned()
+        .unwrap_or(x0);
+    let problem = res.problem.take_problem().ok_or_else(|| {
+        Error::new(
+            ErrorKind::NoConvergence,
+            "",
+            "the Executor did not hand the problem back",
+        )
+    })?;
+    Ok(Outcome {
+        problem,
+        x,
+        iters: res.state.get_iter(),
+        reason: res.state.get_termination_reason().cloned(),
+        history: res.solver.history().to_vec(),
+    })
+}
+
+/// Whether a run stopped because it reached its target (or round-off) with the residual `rel`.
+fn reached(reason: &Option<TerminationReason>, rel: f64, tol: f64, model: &Model) -> bool {
+    matches!(
+        reason,
+        Some(TerminationReason::TargetCostReached) | Some(TerminationReason::SolverConverged)
+    ) && rel <= (tol * 1e3).max(model.tolerance * 1e3)
+}
+
+/// Newton's method on Q(z) = 0 in minimal coordinates, from `z0` with the position analysis
+/// starting at `warm`.
+fn newton_run(
+    eq: &Equilibrium,
+    z0: DVector<f64>,
+    warm: Vec<f64>,
+    (tol, max_iters, stall_window): (f64, u64, usize),
+    deadline: Instant,
+) -> Result<Run, Error> {
+    let model = eq.k.model;
+    let out = run_damped(
+        Reduced::new(eq, warm),
+        z0,
+        (tol, max_iters, stall_window),
+        model,
+        deadline,
+    )?;
+    let rel = eq.relative(&out.problem.evaluate(out.x.as_slice())?);
+    Ok(Run {
+        converged: reached(&out.reason, rel, tol, model),
+        warm: out.problem.warm().to_vec(),
+        z: out.x,
+        iters: out.iters,
+        reason: out.reason,
+        history: out.history,
+    })
+}
+
+/// One stage of the continuation: Newton on Q(z) − (1 − λ) Q(z0) = 0.
+fn homotopy_stage(
+    eq: &Equilibrium,
+    stage: (f64, &[f64]),
+    z: DVector<f64>,
+    warm: Vec<f64>,
+    tol: f64,
+    deadline: Instant,
+) -> Result<Run, Error> {
+    let model = eq.k.model;
+    let (lambda, start) = stage;
+    let problem = Homotopy::new(Reduced::new(eq, warm), lambda, start.to_vec());
+    let out = run_damped(problem, z, (tol, model.max_iterations, 0), model, deadline)?;
+    let rel = out
+        .problem
+        .cost(&out.x)
+        .map_err(|e| Error::new(ErrorKind::NoConvergence, "", e.to_string()))?;
+    let inner = out.problem.into_inner();
+    Ok(Run {
+        converged: reached(&out.reason, rel, tol, model),
+        warm: inner.warm().to_vec(),
+        z: out.x,
+        iters: out.iters,
+        reason: out.reason,
+        history: out.history,
+    })
+}
+
+/// Newton's method in maximal coordinates (p, λ, u), handed back to minimal coordinates: the
+/// fallback when Newton on Q(q) fails. `warm` is where the minimal-coordinate run ended.
+fn maximal_run(
+    eq: &Equilibrium,
+    z0: &DVector<f64>,
+    warm: &[f64],
+    deadline: Instant,
+) -> Result<Run, Error> {
+    let model = eq.k.model;
+    let ev0 = eq.evaluate(z0.as_slice(), warm)?;
+    let known: Vec<usize> = (0..model.coords.len())
+        .filter(|&c| !model.coords[c].unknown)
+        .collect();
+    let ones = vec![1.0; eq.nu()];
+    let force_scale = eq
+        .terms
+        .iter()
+        .map(|t| {
+            virtual_work::term_force(&eq.k, t, &ev0.p, &ones)
+                .iter()
+                .fold(0.0f64, |a, v| a.max(v.abs()))
+        })
+        .fold(0.0f64, f64::max);
+    let sys = MaximalSystem::new(eq, &ev0.q, &known, force_scale);
+    let x0 = sys.start(&ev0.p);
+    let out = run_damped(
+        sys,
+        x0,
+        (model.tolerance, model.max_iterations, 0),
+        model,
+        deadline,
+    )?;
+    let (p, u) = out.problem.split(&out.x);
+    // back to minimal coordinates: read the unknown coordinates off p, then re-evaluate Q
+    let mut z = z0.clone();
+    for &(zi, c) in &eq.z_coords {
+        z[zi] = eq.k.row_value(&eq.k.coords[c], &p);
+    }
+    for &(zi, m) in &eq.z_mags {
+        z[zi] = u[m];
+    }
+    let ev = eq.evaluate(z.as_slice(), &p)?;
+    let converged = eq.relative(&ev) <= (model.tolerance * 1e3).max(model.tolerance);
+    Ok(Run {
+        z,
+        iters: out.iters,
+        reason: out.reason,
+        history: out.history,
+        converged,
+        warm: p,
+    })
+}
+
+/// How the equilibrium was reached, for the stopping reason.
+enum Path {
+    Direct,
+    Maximal,
+    /// Continuation, in this many stages.
+    Continuation(usize),
+}
+
+/// Continuation: a Newton homotopy from the guess, Q(z) − (1 − λ) Q(z0) = 0 for λ from 0 to 1,
+/// each stage starting from the last, halving the increment when a stage fails. The run that
+/// reached λ = 1 and the number of stages, or `None`.
+fn continuation(
+    eq: &Equilibrium,
+    z0: &DVector<f64>,
+    deadline: Instant,
+) -> Result<Option<(Run, usize)>, Error> {
+    let model = eq.k.model;
+    let start = eq.evaluate(z0.as_slice(), &eq.assembly.p)?.forces;
+    let (mut lam, mut step, mut z) = (0.0f64, 0.25f64, z0.clone());
+    let mut warm = eq.assembly.p.clone();
+    let (mut total, mut stages) = (0u64, 0usize);
+    let mut last: Option<Run> = None;
+    while lam < 1.0 && step >= 1.0 / 1024.0 && Instant::now() < deadline {
+        let target = (lam + step).min(1.0);
+        // intermediate stages need only be near their equilibrium
+        let tol = if target >= 1.0 {
+            model.tolerance
+        } else {
+            CONTINUATION_STAGE_TOL
+        };
+        match homotopy_stage(eq, (target, &start), z.clone(), warm.clone(), tol, deadline) {
+            Ok(r) if r.converged => {
+                total += r.iters;
+                stages += 1;
+                lam = target;
+                z.clone_from(&r.z);
+                warm.clone_from(&r.warm);
+                step *= 1.5;
+                last = Some(r);
+            }
+            _ => step *= 0.5,
+        }
+    }
+    Ok(match last {
+        Some(mut r) if lam >= 1.0 => {
+            r.iters = total;
+            Some((r, stages))
+        }
+        _ => None,
+    })
+}
+
+/// Solves for unknown coordinates (and magnitudes): Newton from the guess, then the fallbacks.
+///
+/// # Errors
+/// [`ErrorKind::NoConvergence`] when neither Newton nor its fallbacks reach the tolerance,
+/// with the last iterate; errors of the evaluations on the way.
+pub(super) fn solve_newton(eq: &Equilibrium) -> Result<(Evaluation, SolverReport), Error> {
+    let model = eq.k.model;
+    let deadline = Instant::now() + TIME_LIMIT;
+    let z0 = DVector::from_vec(eq.z0());
+    // Newton with an exact Jacobian converges in a few iterations or not at all: give the
+    // direct run a few, and stop it when its residual has not halved in a few more, before the
+    // fallbacks get their turn
+    let direct = newton_run(
+        eq,
+        z0.clone(),
+        eq.assembly.p.clone(),
+        (
+            model.tolerance,
+            model.max_iterations.min(NEWTON_DIRECT_ITERATIONS),
+            NEWTON_STALL_WINDOW,
+        ),
+        deadline,
+    );
+    let (run, path) = match direct {
+        Ok(r) if r.converged => (r, Path::Direct),
+        first => {
+            let warm = match &first {
+                Ok(r) => r.warm.clone(),
+                Err(_) => eq.assembly.p.clone(),
+            };
+            match maximal_run(eq, &z0, &warm, deadline) {
+                Ok(r) if r.converged => (r, Path::Maximal),
+                _ => match continuation(eq, &z0, deadline)? {
+                    Some((r, stages)) => (r, Path::Continuation(stages)),
+                    None => return Err(not_converged(eq, first?, deadline)),
+                },
+            }
+        }
+    };
+    let ev = eq.evaluate(run.z.as_slice(), &run.warm)?;
+    let condition_number = condition_number(eq, &ev)?;
+    let mut stop = match run.reason {
+        Some(TerminationReason::SolverConverged) => {
+            "converged to round-off (the line search could not lower the residual further)"
+                .to_string()
+        }
+        _ => format!(
+            "relative residual below the tolerance {:.1e}",
+            model.tolerance
+        ),
+    };
+    match path {
+        Path::Direct => {}
+        Path::Maximal => stop = format!(
+            "{stop}, by Newton's method in maximal coordinates (positions, reactions and magnitudes at once) after Newton on Q(q) from the guess failed"
+        ),
+        Path::Continuation(stages) => stop = format!(
+            "{stop}, by continuation: Newton from the guess failed, so the residual at the guess was scaled away in {stages} stages (a Newton homotopy)"
+        ),
+    }
+    let report = SolverReport {
+        method: Method::Newton,
+        iterations: run.iters,
+        residual: eq.residual_norm(&ev),
+        relative_residual: eq.relative(&ev),
+        tolerance: model.tolerance,
+        stopping_reason: stop,
+        history: run.history,
+        condition_number,
+    };
+    Ok((ev, report))
+}
+
+/// The condition number of ∂Q/∂z with its columns equilibrated first (unknowns in different
+/// units), so that it does not depend on the units of the file.
+fn condition_number(eq: &Equilibrium, ev: &Evaluation) -> Result<f64, Error> {
+    let mut jac = eq.z_jacobian(ev)?;
+    for mut col in jac.column_iter_mut() {
+        let m = col.amax();
+        if m > 0.0 {
+            col /= m;
+        }
+    }
+    let sv = crate::scalar::svd(jac, false, false)
+        .map(|svd| svd.singular_values)
+        .unwrap_or_else(|| DVector::from_element(1, 0.0)); // not finite: infinitely ill-conditioned
+    let smax = sv.iter().fold(0.0f64, |a, &b| a.max(b));
+    let smin = sv.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+    Ok(if smin > 0.0 {
+        smax / smin
+    } else {
+        f64::INFINITY
+    })
+}
+
+/// The error when neither Newton nor its fallbacks converged: the direct run's last iterate.
+fn not_converged(eq: &Equilibrium, r: Run, deadline: Instant) -> Error {
+    let model = eq.k.model;
+    let rel = match eq.evaluate(r.z.as_slice(), &r.warm) {
+        Ok(ev) => eq.relative(&ev),
+        Err(e) => return e,
+    };
+    let last_iterate = model
+        .unknowns
+        .iter()
+        .zip(r.z.iter())
+        .map(|((n, _), v)| format!("{n} = {}", fmt_num(*v)))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let why = if Instant::now() >= deadline {
+        format!("the time limit of {} s was reached", TIME_LIMIT.as_secs())
+    } else {
+        r.reason
+            .map(|r| r.text().to_string())
+            .unwrap_or_else(|| "stopped".to_string())
+    };
+    Error::new(
+        ErrorKind::NoConvergence,
+        "unknowns",
+        format!(
+            "Newton's method did not converge: {why} after {} iterations; relative residual {rel:.3e} (tolerance {:.1e}); last iterate {last_iterate}; continuation from the guess did not reach it either",
+            r.iters,
+            model.tolerance
+        ),
+    )
+    .hint("start nearer the equilibrium: change the coordinates' \"guess\"")
+    .hint("or raise settings.max_iterations")
+}

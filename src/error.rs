@@ -2,7 +2,7 @@
 
 use std::fmt;
 
-/// What kind of failure; it decides the exit code.
+/// What kind of failure (the CLI chooses its exit code by it).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ErrorKind {
@@ -29,24 +29,6 @@ pub enum ErrorKind {
     NoEquilibrium,
     /// The Newton–Euler cross-check disagrees with virtual work.
     CrossCheck,
-}
-
-impl ErrorKind {
-    /// The CLI's exit code: 2 for bad input, 1 when there is no equilibrium or no convergence,
-    /// 3 when the cross-check fails.
-    pub fn exit_code(self) -> u8 {
-        match self {
-            ErrorKind::Json
-            | ErrorKind::Format
-            | ErrorKind::Invalid
-            | ErrorKind::Expression
-            | ErrorKind::Limit
-            | ErrorKind::IllPosed
-            | ErrorKind::Assembly => 2,
-            ErrorKind::Singular | ErrorKind::NoConvergence | ErrorKind::NoEquilibrium => 1,
-            ErrorKind::CrossCheck => 3,
-        }
-    }
 }
 
 /// An error with its place in the file (a JSON path such as `joints[2].points[1]`), a message,
@@ -92,11 +74,6 @@ impl Error {
         let mut first = errors.remove(0);
         first.more.extend(errors);
         Some(first)
-    }
-
-    /// The CLI's exit code.
-    pub fn exit_code(&self) -> u8 {
-        self.kind.exit_code()
     }
 
     fn write_one(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {

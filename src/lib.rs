@@ -130,7 +130,7 @@ impl Problem {
         if !value.is_finite() {
             return Err(Error::new(
                 ErrorKind::Invalid,
-                "--set",
+                "",
                 format!("{name} = {value} is not a finite number"),
             ));
         }

@@ -3,7 +3,7 @@
 use clap::{Parser, Subcommand};
 use std::io::Read;
 use std::process::ExitCode;
-use virtwork::{Error, ErrorKind, Problem};
+use virtwork::{check, Error, ErrorKind, Problem};
 
 /// Statics of planar mechanisms by virtual work, cross-checked by Newton–Euler.
 #[derive(Parser)]
@@ -54,9 +54,9 @@ enum Command {
         /// Print JSON (same as --format json).
         #[arg(long)]
         json: bool,
-        /// Output format.
-        #[arg(long, value_enum, default_value_t = Format::Text)]
-        format: Format,
+        /// Output format (default: text for one submission, JSON lines for --submissions).
+        #[arg(long, value_enum)]
+        format: Option<Format>,
         /// Write the results here instead of standard output.
         #[arg(long, value_name = "FILE")]
         output: Option<String>,
@@ -81,13 +81,29 @@ enum Format {
     Prairielearn,
 }
 
+/// The exit code of a failure: 2 for bad input, 1 when there is no equilibrium or no
+/// convergence, 3 when the cross-check fails (README, "Exit codes").
+fn exit_code(kind: ErrorKind) -> u8 {
+    match kind {
+        ErrorKind::Json
+        | ErrorKind::Format
+        | ErrorKind::Invalid
+        | ErrorKind::Expression
+        | ErrorKind::Limit
+        | ErrorKind::IllPosed
+        | ErrorKind::Assembly => 2,
+        ErrorKind::Singular | ErrorKind::NoConvergence | ErrorKind::NoEquilibrium => 1,
+        ErrorKind::CrossCheck => 3,
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
             eprintln!("{e}");
-            ExitCode::from(e.exit_code())
+            ExitCode::from(exit_code(e.kind))
         }
     }
 }
@@ -125,6 +141,31 @@ fn read_input(file: &str) -> Result<String, Error> {
     Ok(text)
 }
 
+/// Applies `--set NAME=VALUE` overrides; the library's errors get the flag as their place.
+fn apply_sets(problem: &mut Problem, sets: &[String]) -> Result<(), Error> {
+    for s in sets {
+        let (name, v) = parse_set(s)?;
+        problem.set_parameter(&name, v).map_err(|mut e| {
+            e.path = "--set".to_string();
+            e
+        })?;
+    }
+    Ok(())
+}
+
+/// `NAME = ANSWER` of `--answer`.
+fn parse_answer(s: &str) -> Result<(String, String), Error> {
+    match s.split_once('=') {
+        Some((n, v)) if !n.trim().is_empty() => Ok((n.trim().to_string(), v.trim().to_string())),
+        _ => Err(Error::new(
+            ErrorKind::Invalid,
+            "--answer",
+            format!("\"{s}\" is not NAME = ANSWER"),
+        )
+        .hint("for example --answer 'R = F/(2*tan(theta))'")),
+    }
+}
+
 fn parse_set(s: &str) -> Result<(String, f64), Error> {
     let Some((name, value)) = s.split_once('=') else {
         return Err(Error::new(
@@ -157,7 +198,7 @@ fn run(cli: Cli) -> Result<u8, Error> {
             output,
             set,
         } => {
-            let format = if json { Format::Json } else { format };
+            let format = if json { Some(Format::Json) } else { format };
             check(CheckArgs {
                 file,
                 answer,
@@ -181,10 +222,7 @@ fn run(cli: Cli) -> Result<u8, Error> {
         } => {
             let text = read_input(&file)?;
             let mut problem = Problem::from_json(&text)?;
-            for s in &set {
-                let (name, v) = parse_set(s)?;
-                problem.set_parameter(&name, v)?;
-            }
+            apply_sets(&mut problem, &set)?;
             let options = problem.report_options(&reaction).map_err(|mut e| {
                 e.path = "--reaction".to_string();
                 e
@@ -206,14 +244,14 @@ fn run(cli: Cli) -> Result<u8, Error> {
                 eprintln!(
                     "hint: reverse the tether (anchor it on the other side) or change the loads"
                 );
-                return Ok(ErrorKind::NoEquilibrium.exit_code());
+                return Ok(exit_code(ErrorKind::NoEquilibrium));
             }
             if !solution.cross_check.agrees {
                 eprintln!(
                     "error: the Newton–Euler cross-check disagrees with virtual work (max relative discrepancy {:.3e} > {:.1e})",
                     solution.cross_check.max_relative_discrepancy, solution.cross_check.tolerance
                 );
-                return Ok(ErrorKind::CrossCheck.exit_code());
+                return Ok(exit_code(ErrorKind::CrossCheck));
             }
             Ok(0)
         }
@@ -226,7 +264,8 @@ struct CheckArgs {
     answers: Option<String>,
     submissions: Option<String>,
     exercise: Option<String>,
-    format: Format,
+    /// `None`: text for one submission, JSON lines for a batch.
+    format: Option<Format>,
     output: Option<String>,
     set: Vec<String>,
 }
@@ -239,78 +278,48 @@ fn json_error(path: &str, e: serde_json::Error) -> Error {
     )
 }
 
-fn answers_from_json(
-    v: &serde_json::Value,
-    path: &str,
-) -> Result<indexmap::IndexMap<String, String>, Error> {
-    let obj = v.as_object().ok_or_else(|| {
-        Error::new(
-            ErrorKind::Format,
-            path,
-            "answers must be an object: {\"R\": \"F/(2*tan(theta))\"}",
-        )
-    })?;
-    let mut out = indexmap::IndexMap::new();
-    for (k, a) in obj {
-        let text = match a {
-            serde_json::Value::String(s) => s.clone(),
-            serde_json::Value::Number(n) => n.to_string(),
-            _ => {
-                return Err(Error::new(
-                    ErrorKind::Format,
-                    format!("{path}.{k}"),
-                    "an answer is a number or a string holding a formula",
-                ))
-            }
-        };
-        out.insert(k.clone(), text);
+fn render(format: Format, r: &check::CheckReport) -> String {
+    let pretty = |v: &serde_json::Value| serde_json::to_string_pretty(v).unwrap_or_default() + "\n";
+    match format {
+        Format::Text => check::text(r),
+        Format::Json => serde_json::to_string_pretty(r).unwrap_or_default() + "\n",
+        Format::Gradescope => pretty(&check::gradescope(r)),
+        Format::Prairielearn => pretty(&check::prairielearn(r)),
     }
-    Ok(out)
 }
 
-fn render(format: Format, r: &virtwork::check::CheckReport) -> String {
+fn render_batch(format: Format, b: &check::BatchReport) -> String {
     match format {
-        Format::Text => virtwork::check::text(r),
-        Format::Json => serde_json::to_string_pretty(r).unwrap_or_default() + "\n",
-        Format::Gradescope => {
-            serde_json::to_string_pretty(&virtwork::check::gradescope(r)).unwrap_or_default() + "\n"
-        }
-        Format::Prairielearn => {
-            serde_json::to_string_pretty(&virtwork::check::prairielearn(r)).unwrap_or_default()
-                + "\n"
-        }
+        Format::Text => b.to_text(),
+        Format::Json => b.to_json_lines(),
+        Format::Gradescope => b.to_gradescope_lines(),
+        Format::Prairielearn => b.to_prairielearn_lines(),
     }
+}
+
+fn read_exercise(path: &str) -> Result<virtwork::format::Exercise, Error> {
+    let t = read_input(path)?;
+    let mut de = serde_json::Deserializer::from_str(&t);
+    serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let p = e.path().to_string();
+        Error::new(
+            ErrorKind::Format,
+            format!("{path}: {p}"),
+            e.into_inner().to_string(),
+        )
+    })
 }
 
 fn check(a: CheckArgs) -> Result<u8, Error> {
-    use std::io::BufRead;
-    use virtwork::check::{parse_answer, Checker, Verdict};
     let text = read_input(&a.file)?;
     let mut problem = Problem::from_json(&text)?;
-    for s in &a.set {
-        let (name, v) = parse_set(s)?;
-        problem.set_parameter(&name, v)?;
-    }
+    apply_sets(&mut problem, &a.set)?;
     let exercise = match &a.exercise {
-        Some(path) => {
-            let t = read_input(path)?;
-            let mut de = serde_json::Deserializer::from_str(&t);
-            let ex: virtwork::format::Exercise = serde_path_to_error::deserialize(&mut de)
-                .map_err(|e| {
-                    let p = e.path().to_string();
-                    Error::new(
-                        ErrorKind::Format,
-                        format!("{path}: {p}"),
-                        e.into_inner().to_string(),
-                    )
-                })?;
-            Some(ex)
-        }
+        Some(path) => Some(read_exercise(path)?),
         None => problem.file().exercise.clone(),
     };
-    let checker = Checker::new(&problem, exercise.as_ref())?;
-    let mut out = String::new();
-    if let Some(path) = &a.submissions {
+    let checker = check::Checker::new(&problem, exercise.as_ref())?;
+    let out = if let Some(path) = &a.submissions {
         let f = std::fs::File::open(path).map_err(|e| {
             Error::new(
                 ErrorKind::Invalid,
@@ -318,74 +327,14 @@ fn check(a: CheckArgs) -> Result<u8, Error> {
                 format!("cannot read the file: {e}"),
             )
         })?;
-        let mut n = 0usize;
-        let mut graded = 0usize;
-        let mut total = 0.0;
-        let mut max_total = 0.0;
-        let mut counts: indexmap::IndexMap<String, [usize; 3]> = indexmap::IndexMap::new();
-        for (i, line) in std::io::BufReader::new(f).lines().enumerate() {
-            let line =
-                line.map_err(|e| Error::new(ErrorKind::Invalid, path.as_str(), e.to_string()))?;
-            if line.trim().is_empty() {
-                continue;
-            }
-            n += 1;
-            let where_ = format!("{path}: line {}", i + 1);
-            let parsed: Result<serde_json::Value, _> = serde_json::from_str(&line);
-            let result = parsed.map_err(|e| format!("not JSON: {e}")).and_then(|v| {
-                let id = v.get("id").cloned().unwrap_or(serde_json::Value::Null);
-                let ans = v
-                    .get("answers")
-                    .ok_or("no \"answers\" object".to_string())?;
-                let ans = answers_from_json(ans, "answers").map_err(|e| e.message)?;
-                Ok((id, checker.check(&ans)))
-            });
-            let line_out = match result {
-                Ok((id, r)) => {
-                    graded += 1;
-                    total += r.score;
-                    max_total += r.max_score;
-                    for ans in &r.answers {
-                        let c = counts.entry(ans.name.clone()).or_insert([0; 3]);
-                        c[match ans.verdict {
-                            Verdict::Correct => 0,
-                            Verdict::Incorrect => 1,
-                            Verdict::Invalid => 2,
-                        }] += 1;
-                    }
-                    serde_json::json!({ "id": id, "score": r.score, "max_score": r.max_score, "answers": r.answers })
-                }
-                Err(e) => serde_json::json!({ "line": i + 1, "error": format!("{where_}: {e}") }),
-            };
-            out.push_str(&line_out.to_string());
-            out.push('\n');
-        }
-        let per: serde_json::Map<String, serde_json::Value> = counts
-            .iter()
-            .map(|(k, c)| {
-                (
-                    k.clone(),
-                    serde_json::json!({ "correct": c[0], "incorrect": c[1], "invalid": c[2] }),
-                )
-            })
-            .collect();
-        let summary = serde_json::json!({ "summary": {
-            "submissions": n,
-            "graded": graded,
-            "not_graded": n - graded,
-            "mean_score": if graded > 0 { total / graded as f64 } else { 0.0 },
-            "max_score": if graded > 0 { max_total / graded as f64 } else { 0.0 },
-            "quantities": per,
-            "draws": checker.draw_info(),
-        }});
-        out.push_str(&summary.to_string());
-        out.push('\n');
+        let batch = check::grade_batch(&checker, std::io::BufReader::new(f), path)?;
+        render_batch(a.format.unwrap_or(Format::Json), &batch)
     } else {
         let mut answers = indexmap::IndexMap::new();
         if let Some(path) = &a.answers {
             let t = read_input(path)?;
             let v: serde_json::Value = serde_json::from_str(&t).map_err(|e| json_error(path, e))?;
-            answers.extend(answers_from_json(&v, path)?);
+            answers.extend(check::answers_from_json(&v, path)?);
         }
         for s in &a.answer {
             let (n, v) = parse_answer(s)?;
@@ -395,8 +344,8 @@ fn check(a: CheckArgs) -> Result<u8, Error> {
             return Err(Error::new(ErrorKind::Invalid, "check", "no answers given")
                 .hint("give --answer 'NAME = ANSWER', --answers FILE.json or --submissions FILE.jsonl"));
         }
-        out = render(a.format, &checker.check(&answers));
-    }
+        render(a.format.unwrap_or(Format::Text), &checker.check(&answers))
+    };
     match &a.output {
         Some(path) => std::fs::write(path, &out).map_err(|e| {
             Error::new(

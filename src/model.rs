@@ -315,7 +315,7 @@ impl Model {
             if !self.params.iter().any(|p| &p.name == name) {
                 return Err(Error::new(
                     ErrorKind::Invalid,
-                    "--set",
+                    "",
                     format!("unknown parameter \"{name}\""),
                 )
                 .hint(format!(

@@ -537,3 +537,68 @@ fn the_exercise_can_be_a_section_of_the_problem_file() {
     assert_eq!(v["max_score"], 5.0);
     assert_eq!(v["draws"]["used"], 30);
 }
+
+#[test]
+fn batch_grading_honours_the_format() {
+    let base = [
+        "check",
+        &cart(),
+        "--exercise",
+        &fixture("cart_exercise.json"),
+        "--submissions",
+        &fixture("submissions.jsonl"),
+        "--format",
+    ];
+    // Gradescope and PrairieLearn: each graded line holds that platform's results.json
+    for (format, score_key) in [("gradescope", "score"), ("prairielearn", "score")] {
+        let mut args = base.to_vec();
+        args.push(format);
+        let (code, out, err) = cli(&args);
+        assert_eq!(code, 0, "{err}");
+        let lines: Vec<serde_json::Value> = out
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        let alice = lines.iter().find(|l| l["id"] == "alice").unwrap();
+        let score = alice["results"][score_key].as_f64().unwrap();
+        // alice has every answer right: 7 points, PrairieLearn's score is the fraction
+        let want = if format == "gradescope" { 7.0 } else { 1.0 };
+        assert_eq!(score, want, "{format}: {alice}");
+        assert!(lines.last().unwrap().get("summary").is_some());
+    }
+    let mut args = base.to_vec();
+    args.push("text");
+    let (code, out, err) = cli(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("== alice"), "{out}");
+    assert!(
+        out.contains("6 submissions, 5 graded, 1 not graded"),
+        "{out}"
+    );
+    assert!(out.contains("not graded:"), "{out}");
+}
+
+#[test]
+fn batch_grading_in_the_library_bounds_each_line() {
+    let p = common::problem("tethered_cart.json");
+    let c = Checker::new(&p, None).unwrap();
+    let huge = format!(
+        "{{\"id\": \"mallory\", \"answers\": {{\"R\": \"{}\"}}}}",
+        "1+".repeat(virtwork::check::MAX_SUBMISSION_LINE)
+    );
+    let input = format!(
+        "{{\"id\": \"ann\", \"answers\": {{\"R\": \"F/(2*tan(theta))\"}}}}\n\n{huge}\nnot json\n"
+    );
+    let b = virtwork::check::grade_batch(&c, input.as_bytes(), "subs.jsonl").unwrap();
+    assert_eq!(b.lines.len(), 3);
+    assert_eq!(b.lines[0].result.as_ref().unwrap().score, 1.0);
+    let long = b.lines[1].result.as_ref().unwrap_err();
+    assert!(
+        long.contains("subs.jsonl: line 3") && long.contains("at most"),
+        "{long}"
+    );
+    let bad = b.lines[2].result.as_ref().unwrap_err();
+    assert!(bad.contains("line 4: not JSON"), "{bad}");
+    assert_eq!(b.summary.graded, 1);
+    assert_eq!(b.summary.quantities["R"].correct, 1);
+}

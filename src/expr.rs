@@ -114,6 +114,9 @@ pub struct ParseError {
     pub position: usize,
     /// What is wrong, lowercase, e.g. `expected ')' to close '(' at 4`.
     pub message: String,
+    /// The name, when the trouble is a name that is neither a variable nor a function (so that
+    /// callers can list the names there are).
+    pub unknown_name: Option<String>,
 }
 
 impl fmt::Display for ParseError {
@@ -199,6 +202,7 @@ impl<'a> Lexer<'a> {
             let value: f64 = text.parse().map_err(|_| ParseError {
                 position: start,
                 message: format!("'{text}' is not a number"),
+                unknown_name: None,
             })?;
             self.pos = end;
             return Ok((Tok::Num(value), start));
@@ -221,6 +225,7 @@ impl<'a> Lexer<'a> {
             message: format!(
                 "unexpected character '{ch}'; expected a number, a name, an operator or a parenthesis"
             ),
+            unknown_name: None,
         })
     }
 }
@@ -247,6 +252,7 @@ impl<'a> Parser<'a, '_> {
             return Err(ParseError {
                 position: self.at,
                 message: format!("expression nested deeper than {MAX_DEPTH} levels"),
+                unknown_name: None,
             });
         }
         Ok(())
@@ -280,6 +286,7 @@ impl<'a> Parser<'a, '_> {
                     "expression too long a chain of operators (more than {})",
                     MAX_DEPTH * 4
                 ),
+                unknown_name: None,
             });
         }
         Ok(())
@@ -377,6 +384,7 @@ impl<'a> Parser<'a, '_> {
                                 "unknown function '{name}'; known functions are {}",
                                 Func::ALL.map(|(n, _)| n).join(", ")
                             ),
+                            unknown_name: None,
                         });
                     };
                     self.enter()?;
@@ -398,6 +406,7 @@ impl<'a> Parser<'a, '_> {
                                 if func.arity() == 1 { "" } else { "s" },
                                 args.len()
                             ),
+                            unknown_name: None,
                         });
                     }
                     return Ok(Expr::Call(func, args));
@@ -412,17 +421,20 @@ impl<'a> Parser<'a, '_> {
                     return Err(ParseError {
                         position: at,
                         message: format!("'{name}' is a function: write {name}(...)"),
+                        unknown_name: None,
                     });
                 }
                 Err(ParseError {
                     position: at,
                     message: format!("unknown name '{name}'"),
+                    unknown_name: Some(name.to_string()),
                 })
             }
             Tok::End => Err(ParseError {
                 position: at,
                 message: "unexpected end of expression; expected a number, a name or '('"
                     .to_string(),
+                unknown_name: None,
             }),
             Tok::Op(c) => Err(ParseError {
                 position: at,
@@ -430,6 +442,7 @@ impl<'a> Parser<'a, '_> {
                     "unexpected '{}'; expected a number, a name or '('",
                     c as char
                 ),
+                unknown_name: None,
             }),
         }
     }
@@ -441,6 +454,7 @@ impl<'a> Parser<'a, '_> {
             Err(ParseError {
                 position: self.at,
                 message: format!("expected ')' to close the '(' at position {}", open + 1),
+                unknown_name: None,
             })
         }
     }
@@ -460,6 +474,7 @@ impl Expr {
             return Err(ParseError {
                 position: MAX_LENGTH,
                 message: format!("expression longer than {MAX_LENGTH} characters"),
+                unknown_name: None,
             });
         }
         let mut p = Parser {
@@ -476,6 +491,7 @@ impl Expr {
                 position: p.at,
                 message: "unexpected text after the end of the expression; expected an operator"
                     .to_string(),
+                unknown_name: None,
             });
         }
         Ok(e)

@@ -66,7 +66,7 @@ impl Resolver<'_> {
                     Ok(e) => e,
                     Err(e) => {
                         let msg = format!("expression \"{s}\" {e}");
-                        let hint = if e.message.starts_with("unknown name") {
+                        let hint = if e.unknown_name.is_some() {
                             Some(if visible < self.param_names.len() {
                                 format!(
                                     "a parameter may use only the parameters before it: {}",

@@ -377,8 +377,7 @@ impl Checker {
         match Expr::parse(text, &|n| self.slot_of(n, step)) {
             Ok(e) => Ok(e),
             Err(e) => {
-                if let Some(rest) = e.message.strip_prefix("unknown name '") {
-                    let bad = rest.trim_end_matches('\'');
+                if let Some(bad) = e.unknown_name.as_deref() {
                     let asked = self.model.unknowns.iter().any(|(n, _)| n == bad)
                         || self.model.coord_index(bad).is_some();
                     let names = self.model.params.iter().map(|p| p.name.as_str());

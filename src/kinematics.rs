@@ -11,12 +11,11 @@ pub(crate) use crate::elements::row::Row;
 use crate::error::{Error, ErrorKind};
 use crate::model::{BodyId, BodyKind, CoordKind, Instance, JointId, Model, PointId};
 use crate::scalar::{DenseLu, Scalar};
+use crate::tolerances::{
+    ASSEMBLY_TOL, COLLINEAR, LEAST_SQUARES_CUTOFF, MOTION_NEGLIGIBLE, NUDGE, OPEN_FRACTION,
+    PIVOT_TOL, RANK_TOL, STEP_LIMIT_ANGLE, STEP_LIMIT_LENGTH,
+};
 use nalgebra::DMatrix;
-
-/// Relative size below which a pivot or singular value counts as zero.
-pub(crate) const RANK_TOL: f64 = 1e-9;
-/// Position analysis converges when every weighted residual is below this.
-pub(crate) const ASSEMBLY_TOL: f64 = 1e-13;
 
 /// A constraint row and where it comes from.
 #[derive(Debug, Clone)]
@@ -320,7 +319,7 @@ impl<'a> Kinematics<'a> {
                             return (p, false);
                         };
                         let smax = svd.singular_values.iter().fold(0.0f64, |a, &b| a.max(b));
-                        match svd.solve(&rhs, smax * 1e-12) {
+                        match svd.solve(&rhs, smax * LEAST_SQUARES_CUTOFF) {
                             Ok(s) => Some(s),
                             Err(_) => return (p, false),
                         }
@@ -330,13 +329,13 @@ impl<'a> Kinematics<'a> {
             let Some(step) = step else {
                 return (p, false);
             };
-            // cap the step: at most 0.5 rad of rotation, 0.5 L of travel
+            // cap the step: at most STEP_LIMIT_ANGLE of rotation, STEP_LIMIT_LENGTH·L of travel
             let mut cap: f64 = 1.0;
             for (j, v) in step.iter().enumerate() {
                 let lim = if self.col_scale(j, l) == l {
-                    0.5
+                    STEP_LIMIT_ANGLE
                 } else {
-                    0.5 * l
+                    STEP_LIMIT_LENGTH * l
                 };
                 if v.abs() > lim {
                     cap = cap.min(lim / v.abs());
@@ -423,7 +422,7 @@ impl<'a> Kinematics<'a> {
         if used.len() + self.coords.len() != n {
             return None;
         }
-        let lu = DenseLu::new(n, self.square_jacobian(p, used), 1e-13)?;
+        let lu = DenseLu::new(n, self.square_jacobian(p, used), PIVOT_TOL)?;
         let mut cols = Vec::with_capacity(self.coords.len());
         for j in 0..self.coords.len() {
             let mut e = vec![S::from(0.0); n];
@@ -456,7 +455,7 @@ impl<'a> Kinematics<'a> {
             }
             out
         };
-        let lu = DenseLu::new(n, jac, 1e-13)?;
+        let lu = DenseLu::new(n, jac, PIVOT_TOL)?;
         let d = lu.solve(&f);
         Some(ps.iter().zip(d).map(|(a, b)| *a - b).collect())
     }
@@ -486,10 +485,10 @@ impl<'a> Kinematics<'a> {
             } else {
                 v[o + 2]
             };
-            if vmax == 0.0 || tr.max(w.abs() * l) < 1e-6 * vmax {
+            if vmax == 0.0 || tr.max(w.abs() * l) < MOTION_NEGLIGIBLE * vmax {
                 continue;
             }
-            if w.abs() * l < 1e-6 * vmax {
+            if w.abs() * l < MOTION_NEGLIGIBLE * vmax {
                 parts.push(format!("\"{}\" can still translate", body.name));
                 continue;
             }
@@ -503,7 +502,7 @@ impl<'a> Kinematics<'a> {
                 .filter(|(_, pd)| pd.body == Some(BodyId(bi)))
                 .find(|(i, _)| {
                     let r = self.pos(PointId(*i), p);
-                    (r[0] - c[0]).hypot(r[1] - c[1]) < 1e-6 * l
+                    (r[0] - c[0]).hypot(r[1] - c[1]) < MOTION_NEGLIGIBLE * l
                 })
                 .map(|(i, pd)| {
                     format!(
@@ -558,7 +557,8 @@ pub(crate) fn collinear_joints(k: &Kinematics, p: &[f64]) -> Vec<String> {
                 let u = [ra[0] - s[0], ra[1] - s[1]];
                 let v = [rc[0] - s[0], rc[1] - s[1]];
                 let (nu, nv) = (u[0].hypot(u[1]), v[0].hypot(v[1]));
-                if nu > 0.0 && nv > 0.0 && (u[0] * v[1] - u[1] * v[0]).abs() <= 1e-9 * nu * nv {
+                if nu > 0.0 && nv > 0.0 && (u[0] * v[1] - u[1] * v[0]).abs() <= COLLINEAR * nu * nv
+                {
                     let text = format!(
                         "{}, {} and {}",
                         model.joints[ja].name, jd.name, model.joints[jc].name
@@ -634,7 +634,7 @@ pub(crate) fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<
         let mut open: Vec<(f64, JointId)> = Vec::new();
         for c in &k.constraints {
             let v = (k.row_value(&c.row, &p) * k.weight(&c.row)).abs();
-            if v > 1e-3 * worst && v > ASSEMBLY_TOL {
+            if v > OPEN_FRACTION * worst && v > ASSEMBLY_TOL {
                 match open.iter_mut().find(|(_, j)| *j == c.joint) {
                     Some(e) => e.0 = e.0.max(v),
                     None => open.push((v, c.joint)),
@@ -648,7 +648,8 @@ pub(crate) fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<
             .zip(q)
             .zip(&k.model.coords)
             .filter(|((r, v), _)| {
-                ((k.row_value(r, &p) - **v) * k.weight(r)).abs() > (1e-3 * worst).max(ASSEMBLY_TOL)
+                ((k.row_value(r, &p) - **v) * k.weight(r)).abs()
+                    > (OPEN_FRACTION * worst).max(ASSEMBLY_TOL)
             })
             .map(|(_, c)| c.name.as_str())
             .collect();
@@ -707,7 +708,7 @@ pub(crate) fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<
         let nudged: Vec<f64> = q
             .iter()
             .zip(&k.model.coords)
-            .map(|(v, c)| v + if c.is_angle() { 1e-3 } else { 1e-3 * l })
+            .map(|(v, c)| v + if c.is_angle() { NUDGE } else { NUDGE * l })
             .collect();
         let (pn, okn) = k.assemble(&nudged, &p, 100);
         let dependent = okn && square_null_vector(k, &pn, &used).is_some();

@@ -25,3 +25,114 @@ pub(crate) const NEWTON_STALL_WINDOW: usize = 6;
 /// Intermediate continuation stages need only come this near their equilibrium (relative
 /// residual); the last stage is held to the problem's tolerance.
 pub(crate) const CONTINUATION_STAGE_TOL: f64 = 1e-6;
+
+/// Answers more sensitive than this to the loads (the condition number of the system solved)
+/// are reported with a warning.
+pub(crate) const NEAR_SINGULAR: f64 = 1e6;
+
+/// A sensitivity beyond which no finite answer is reported: the position is singular.
+pub(crate) const SINGULAR: f64 = 1e10;
+
+/// Rank decisions on the dimensionless constraint Jacobian: a row is independent of the rows
+/// before it when the part orthogonal to them is above this fraction of its norm; a singular
+/// value counts as zero below this fraction of the largest.
+pub(crate) const RANK_TOL: f64 = 1e-9;
+
+/// The same for the free-body equations (scaled: moments divided by L), whose columns are
+/// reaction components and unknown magnitudes.
+pub(crate) const FREE_BODY_RANK_TOL: f64 = 1e-10;
+
+/// A free-body column takes part in a null vector when its entry there exceeds this (the
+/// vectors are unit): that component is statically indeterminate.
+pub(crate) const NULL_COMPONENT: f64 = 1e-8;
+
+/// A column beyond the rank is undetermined when its diagonal of I − VᵀV exceeds this.
+pub(crate) const NULL_PROJECTOR: f64 = 1e-12;
+
+/// Position analysis converges when every residual (lengths divided by L, angles in radians)
+/// is below this; an iteration that stalls within 100 times it is accepted.
+pub(crate) const ASSEMBLY_TOL: f64 = 1e-13;
+
+/// A dense LU refuses a pivot below this fraction of the largest entry (the square Jacobian
+/// [Φ_p; s_p] and ∂Q/∂z are then singular).
+pub(crate) const PIVOT_TOL: f64 = 1e-13;
+
+/// Least-squares solves by SVD drop singular values below this fraction of the largest.
+pub(crate) const LEAST_SQUARES_CUTOFF: f64 = 1e-12;
+
+/// Reaction values below this fraction of the problem's force scale are shown as zero
+/// (round-off of a component that vanishes).
+pub(crate) const SHOWN_AS_ZERO: f64 = 1e-13;
+
+/// A spring at its rest length, or a torsion spring at its rest angle, still sets a scale for
+/// the tolerance: this fraction of k·L (k for a torsion spring).
+pub(crate) const SPRING_SCALE_FLOOR: f64 = 1e-3;
+
+/// An eigenvalue of the reduced stiffness is zero (a neutral equilibrium) within this fraction
+/// of the scale of the terms.
+pub(crate) const NEUTRAL_STIFFNESS: f64 = 1e-9;
+
+/// With nothing unknown, the given configuration is in equilibrium when the relative residual
+/// is below the problem's tolerance or this, whichever is larger.
+pub(crate) const EVALUATION_TOL: f64 = 1e-9;
+
+/// In messages: a body moves in a null motion when its motion exceeds this fraction of the
+/// largest (lengths measured in L); a point is the centre of rotation within this fraction of L.
+pub(crate) const MOTION_NEGLIGIBLE: f64 = 1e-6;
+
+/// Three joints are collinear (a toggle) when the cross product of the two arms is below this
+/// fraction of their lengths' product.
+pub(crate) const COLLINEAR: f64 = 1e-9;
+
+/// A joint stays open when its gap exceeds this fraction of the worst gap.
+pub(crate) const OPEN_FRACTION: f64 = 1e-3;
+
+/// How far the coordinates are moved (radians, or this fraction of L) to tell dependent
+/// coordinates (still singular there) from a singular configuration (regular there).
+pub(crate) const NUDGE: f64 = 1e-3;
+
+/// A load takes part in the null direction of a singular linear system when its entry there
+/// exceeds this (the vector is unit).
+pub(crate) const NULL_LOAD: f64 = 1e-3;
+
+/// A point does not move at all when its virtual displacement is below this fraction of L.
+pub(crate) const STILL_POINT: f64 = 1e-9;
+
+/// Armijo's constant of the damped Newton line search.
+pub(crate) const ARMIJO: f64 = 1e-4;
+
+/// An iterate the line search cannot improve is accepted as converged to round-off when its
+/// relative residual is below this (the default), and never above it.
+pub(crate) const STALL_ACCEPT: f64 = 1e-10;
+
+/// The cap on the stall acceptance: 1000 times the tolerance, but at most this.
+pub(crate) const STALL_ACCEPT_CAP: f64 = 1e-9;
+
+/// The checker: a value below this fraction of the largest right value across the draws (or
+/// of the scale of Q at a sample) compares as zero, so that round-off of a vanishing value is
+/// not a wrong answer.
+pub(crate) const CHECK_ZERO_FLOOR: f64 = 1e-9;
+
+/// The checker: a student's equation holds at the equilibrium when its value there is below
+/// this fraction of its largest value at the samples.
+pub(crate) const EQUATION_HOLDS: f64 = 1e-6;
+
+/// The checker: two answers (a wrong variant and the right one) are the same when they agree
+/// to this relative difference.
+pub(crate) const SAME_ANSWER: f64 = 1e-6;
+
+/// The checker: the relative step of the central differences for ∂ln u/∂ln p.
+pub(crate) const EXPONENT_STEP: f64 = 1e-5;
+
+/// The checker: the step (times L for lengths, the magnitude for loads) of the differences in
+/// the Newton iteration for a wrong variant, and the residual (of the scale) it stops at.
+pub(crate) const VARIANT_STEP: f64 = 1e-7;
+/// See [`VARIANT_STEP`].
+pub(crate) const VARIANT_CONVERGED: f64 = 1e-11;
+
+/// The largest Newton step in an angle, in radians (position analysis and equilibrium), so
+/// that a guess stays on its assembly branch.
+pub(crate) const STEP_LIMIT_ANGLE: f64 = 0.5;
+
+/// The largest Newton step in a length, as a fraction of L.
+pub(crate) const STEP_LIMIT_LENGTH: f64 = 0.5;

@@ -2,6 +2,7 @@
 //! right answer, or how it scales with each parameter.
 
 use super::*;
+use crate::tolerances::{CHECK_ZERO_FLOOR, SAME_ANSWER};
 
 impl Checker {
     /// (a) and (b) on values: constant factors, reciprocals, parameter factors, and the
@@ -18,7 +19,7 @@ impl Checker {
         let same = |a: &[f64], b: &[f64]| -> bool {
             a.iter().zip(b).all(|(x, y)| match tol {
                 Some(t) => number_matches(*x, *y, t),
-                None => close(*x, *y, 1e-6, 0.0),
+                None => close(*x, *y, SAME_ANSWER, 0.0),
             })
         };
         let scaled = |c: f64| -> Vec<f64> { want.iter().map(|w| w * c).collect() };
@@ -103,7 +104,7 @@ impl Checker {
         expr: &Expr,
         want: &[f64],
     ) -> Option<String> {
-        let floor = want.iter().fold(0.0f64, |a, v| a.max(v.abs())) * 1e-9;
+        let floor = want.iter().fold(0.0f64, |a, v| a.max(v.abs())) * CHECK_ZERO_FLOOR;
         if self.angle_params.iter().any(|&a| a) {
             for (factor, words) in [
                 (

@@ -2,6 +2,7 @@
 //! draw, a step by its invariant; and the tolerances.
 
 use super::*;
+use crate::tolerances::{CHECK_ZERO_FLOOR, EQUATION_HOLDS};
 
 impl Checker {
     pub(super) fn assess(
@@ -126,7 +127,7 @@ impl Checker {
                 );
             }
         };
-        let floor = want.iter().fold(0.0f64, |a, v| a.max(v.abs())) * 1e-9;
+        let floor = want.iter().fold(0.0f64, |a, v| a.max(v.abs())) * CHECK_ZERO_FLOOR;
         let bad = (0..want.len()).find(|&d| !close(got[d], want[d], self.formula_tol, floor));
         let Some(d) = bad else {
             let info = self.draw_info();
@@ -182,7 +183,12 @@ impl Checker {
                 let vars = self.vars(t, Some(s));
                 let ok = match target {
                     Target::Q(j) => match expr.eval::<f64>(&vars) {
-                        Ok(v) => close(v, s.forces[*j], self.formula_tol, s.scales[*j] * 1e-9),
+                        Ok(v) => close(
+                            v,
+                            s.forces[*j],
+                            self.formula_tol,
+                            s.scales[*j] * CHECK_ZERO_FLOOR,
+                        ),
                         Err(e) => {
                             return (Verdict::Invalid, format!("{name} is undefined here ({e})"))
                         }
@@ -202,7 +208,7 @@ impl Checker {
                                         -v.eps,
                                         s.forces[j],
                                         self.formula_tol,
-                                        s.scales[j] * 1e-9,
+                                        s.scales[j] * CHECK_ZERO_FLOOR,
                                     )
                                 }
                                 Err(e) => {
@@ -278,16 +284,16 @@ impl Checker {
         if gmax == 0.0 {
             return Ok(false); // identically zero: not an equation
         }
-        if g[0].abs() > 1e-6 * gmax {
+        if g[0].abs() > EQUATION_HOLDS * gmax {
             return Ok(false); // does not hold at the equilibrium
         }
         let mut ratio: Option<f64> = None;
         for (s, gv) in t.samples.iter().zip(&g).skip(1) {
             let q = s.forces[j];
-            if q.abs() <= 1e-9 * s.scales[j] {
+            if q.abs() <= CHECK_ZERO_FLOOR * s.scales[j] {
                 continue;
             }
-            if gv.abs() <= 1e-9 * gmax || !gv.is_finite() {
+            if gv.abs() <= CHECK_ZERO_FLOOR * gmax || !gv.is_finite() {
                 return Ok(false);
             }
             if s.u_only {

@@ -2,6 +2,7 @@
 //! dropped, or with sin and cos swapped in its virtual displacement.
 
 use super::*;
+use crate::tolerances::{SAME_ANSWER, VARIANT_CONVERGED, VARIANT_STEP};
 
 /// The derivation-based wrong answers of a problem whose unknowns are all load magnitudes:
 /// from the virtual-work table at the equilibrium, re-solve the linear system with one known
@@ -91,7 +92,11 @@ pub(super) fn wrong_variants(
     }
     // keep only variants that differ from the right answer
     let right = ev.unknown_values(model);
-    out.retain(|(_, u)| u.iter().zip(&right).any(|(a, b)| !close(*a, *b, 1e-6, 0.0)));
+    out.retain(|(_, u)| {
+        u.iter()
+            .zip(&right)
+            .any(|(a, b)| !close(*a, *b, SAME_ANSWER, 0.0))
+    });
     out
 }
 
@@ -177,14 +182,14 @@ pub(super) fn wrong_variants_nonlinear(
                 let Some(r) = residual(&z, t, change) else {
                     continue 'variant;
                 };
-                if r.iter().fold(0.0f64, |a, v| a.max(v.abs())) <= 1e-11 * scale {
+                if r.iter().fold(0.0f64, |a, v| a.max(v.abs())) <= VARIANT_CONVERGED * scale {
                     out.push((sentence, z));
                     continue 'variant;
                 }
                 // finite-difference Jacobian in z
                 let mut jac = nalgebra::DMatrix::zeros(n, z.len());
                 for (c, (_, tgt)) in model.unknowns.iter().enumerate() {
-                    let h = 1e-7
+                    let h = VARIANT_STEP
                         * match *tgt {
                             UnknownTarget::Coordinate(ci) if !model.coords[ci].is_angle() => l,
                             UnknownTarget::Coordinate(_) => 1.0,
@@ -216,7 +221,11 @@ pub(super) fn wrong_variants_nonlinear(
             }
         }
     }
-    out.retain(|(_, u)| u.iter().zip(&z0).any(|(a, b)| !close(*a, *b, 1e-6, 0.0)));
+    out.retain(|(_, u)| {
+        u.iter()
+            .zip(&z0)
+            .any(|(a, b)| !close(*a, *b, SAME_ANSWER, 0.0))
+    });
     out
 }
 

@@ -1,6 +1,7 @@
 //! The right answers at one parameter draw, solved once and reused for every submission.
 
 use super::*;
+use crate::tolerances::EXPONENT_STEP;
 
 /// A configuration sample for checking Q, V and the equilibrium equation.
 #[derive(Debug, Clone)]
@@ -171,7 +172,7 @@ pub(super) fn truth(model: &Model, params: &[f64], is_base: bool) -> Result<Trut
 
 /// ∂ln|u_i|/∂ln p_k of the right answers at one draw, by central differences of re-solves.
 pub(super) fn truth_exponents(model: &Model, params: &[f64], unknowns: &[f64]) -> Vec<Vec<f64>> {
-    let h = 1e-5;
+    let h = EXPONENT_STEP;
     let mut out = vec![vec![f64::NAN; params.len()]; unknowns.len()];
     for k in 0..params.len() {
         if params[k] == 0.0 {

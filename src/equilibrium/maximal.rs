@@ -18,6 +18,7 @@ use super::Equilibrium;
 use crate::kinematics::Row;
 use crate::scalar::Scalar;
 use crate::solver::ScaledResidual;
+use crate::tolerances::LEAST_SQUARES_CUTOFF;
 use crate::virtual_work;
 use argmin::core::{CostFunction, Jacobian, Operator};
 use nalgebra::{DMatrix, DVector};
@@ -135,7 +136,7 @@ impl<'e, 'a> MaximalSystem<'e, 'a> {
             }
         }
         let sol = crate::scalar::svd(a, true, true)
-            .and_then(|svd| svd.solve(&(-g0), 1e-12).ok())
+            .and_then(|svd| svd.solve(&(-g0), LEAST_SQUARES_CUTOFF).ok())
             .unwrap_or_else(|| DVector::zeros(n));
         let mut x = DVector::zeros(self.len());
         x.rows_mut(0, self.dim).copy_from_slice(p);

@@ -20,6 +20,7 @@ use crate::error::{quoted_list, Error, ErrorKind};
 use crate::ids::JointId;
 use crate::kinematics::{assemble_checked, Assembly, Kinematics};
 use crate::model::{Instance, Model, UnknownTarget};
+use crate::tolerances::{PIVOT_TOL, STEP_LIMIT_ANGLE, STEP_LIMIT_LENGTH};
 use crate::virtual_work::{self, Term};
 use nalgebra::{DMatrix, DVector};
 use num_dual::Dual64;
@@ -183,9 +184,9 @@ impl<'a> Equilibrium<'a> {
         let mut lim = DVector::from_element(self.nz(), f64::INFINITY);
         for &(zi, c) in &self.z_coords {
             lim[zi] = if self.k.model.coords[c].is_angle() {
-                0.5
+                STEP_LIMIT_ANGLE
             } else {
-                0.5 * self.k.inst.length_scale
+                STEP_LIMIT_LENGTH * self.k.inst.length_scale
             };
         }
         lim
@@ -277,7 +278,7 @@ impl<'a> Equilibrium<'a> {
                 jt[c * dim + r] = jac[r * dim + c];
             }
         }
-        let lu_t = crate::scalar::DenseLu::new(dim, jt, 1e-13).ok_or_else(singular_here)?;
+        let lu_t = crate::scalar::DenseLu::new(dim, jt, PIVOT_TOL).ok_or_else(singular_here)?;
         let mut g = vec![0.0; dim];
         for t in &self.terms {
             for (a, b) in g
@@ -428,7 +429,8 @@ impl<'a> Equilibrium<'a> {
                 *a += b;
             }
         }
-        let Some(lu) = crate::scalar::DenseLu::new(n, k.square_jacobian(&ev.p, used), 1e-13) else {
+        let Some(lu) = crate::scalar::DenseLu::new(n, k.square_jacobian(&ev.p, used), PIVOT_TOL)
+        else {
             return Vec::new();
         };
         let mut out = Vec::new();

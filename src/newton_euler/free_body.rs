@@ -11,12 +11,10 @@ use crate::kinematics::Kinematics;
 use crate::model::{BodyKind, Model};
 use crate::pose::{cross, sub};
 use crate::solution::BodyResidual;
+use crate::tolerances::{FREE_BODY_RANK_TOL, NULL_COMPONENT, NULL_PROJECTOR};
 use crate::virtual_work;
 use indexmap::IndexMap;
 use nalgebra::{DMatrix, DVector};
-
-/// Relative size of a singular value below which a free-body unknown is not determined.
-pub(crate) const RANK_TOL: f64 = 1e-10;
 
 /// What a column of the free-body system is.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -188,7 +186,7 @@ impl<'a> System<'a> {
             ));
         };
         let smax = svd.singular_values.iter().fold(0.0f64, |a, &b| a.max(b));
-        let tol = RANK_TOL * smax.max(f64::MIN_POSITIVE);
+        let tol = FREE_BODY_RANK_TOL * smax.max(f64::MIN_POSITIVE);
         let x_scaled = svd.solve(&b, tol).unwrap_or_else(|_| DVector::zeros(nc));
         let x: Vec<f64> = x_scaled.iter().zip(&col_w).map(|(v, w)| v * w).collect();
         let undetermined = null_columns(&svd, tol, neq, nc);
@@ -244,7 +242,7 @@ fn null_columns(
     for (i, s) in svd.singular_values.iter().enumerate() {
         if *s <= tol {
             for c in 0..nc {
-                if vt[(i, c)].abs() > 1e-8 {
+                if vt[(i, c)].abs() > NULL_COMPONENT {
                     undetermined[c] = true;
                 }
             }
@@ -260,7 +258,7 @@ fn null_columns(
             }
         }
         for c in 0..nc {
-            if proj[(c, c)] > 1e-12 {
+            if proj[(c, c)] > NULL_PROJECTOR {
                 undetermined[c] = true;
             }
         }

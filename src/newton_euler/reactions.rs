@@ -7,6 +7,7 @@ use crate::ids::JointId;
 use crate::kinematics::Kinematics;
 use crate::model::Model;
 use crate::solution::Reaction;
+use crate::tolerances::SHOWN_AS_ZERO;
 use indexmap::IndexMap;
 
 /// Every joint's reaction, the components not determined (`joint.component`), and the largest
@@ -19,7 +20,7 @@ pub(super) struct Found {
 
 /// Round-off below 1e-13 of the problem's scale is shown as zero.
 fn clean(v: f64, scale: f64) -> f64 {
-    if v.abs() < 1e-13 * scale {
+    if v.abs() < SHOWN_AS_ZERO * scale {
         0.0
     } else {
         v

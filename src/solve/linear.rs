@@ -6,6 +6,7 @@ use crate::equilibrium::{Equilibrium, Evaluation};
 use crate::error::{quoted_list, Error, ErrorKind};
 use crate::fmt::fmt_num;
 use crate::solution::{Method, SolverReport};
+use crate::tolerances::{EVALUATION_TOL, NULL_LOAD, STILL_POINT};
 use crate::virtual_work;
 use nalgebra::{DMatrix, DVector};
 
@@ -46,7 +47,7 @@ pub(super) fn solve_linear(
         // nothing unknown: report Q and whether it vanishes
         let ev = eq.evaluate(&eq.z0(), &eq.assembly.p)?;
         let rel = eq.relative(&ev);
-        let ok = rel <= model.tolerance.max(1e-9);
+        let ok = rel <= model.tolerance.max(EVALUATION_TOL);
         if !ok {
             return Err(Error::new(
                 ErrorKind::NoEquilibrium,
@@ -143,7 +144,7 @@ fn singular_linear(
     if let Some(vt) = &svd.v_t {
         let (i, _) = crate::kinematics::smallest_singular(&svd.singular_values);
         for (m, v) in vt.row(i).iter().enumerate() {
-            if v.abs() > 1e-3 {
+            if v.abs() > NULL_LOAD {
                 involved.push(model.loads[model.magnitude_loads[m]].name.clone());
             }
         }
@@ -161,7 +162,7 @@ fn singular_linear(
                     v[0].hypot(v[1])
                 })
                 .fold(0.0, f64::max);
-            Some(if still < 1e-9 * eq.k.inst.length_scale {
+            Some(if still < STILL_POINT * eq.k.inst.length_scale {
                 format!(
                     "{} does not move at all in any admissible virtual displacement",
                     model.points[pt.0].label

@@ -22,10 +22,7 @@ use crate::solution::{
 use crate::virtual_work;
 use indexmap::IndexMap;
 
-/// Answers more sensitive than this to the loads are reported with a warning.
-pub(crate) const NEAR_SINGULAR: f64 = 1e6;
-/// Sensitivity beyond which no finite answer is reported.
-pub(crate) const SINGULAR: f64 = 1e10;
+pub(crate) use crate::tolerances::{NEAR_SINGULAR, SINGULAR};
 
 /// Solves the problem at the parameter values `params`.
 ///

@@ -8,6 +8,7 @@ use crate::fmt::fmt_num;
 use crate::model::Model;
 use crate::solution::{Method, SolverReport};
 use crate::solver::{DampedNewton, ScaledResidual};
+use crate::tolerances::STALL_ACCEPT_CAP;
 use crate::tolerances::{CONTINUATION_STAGE_TOL, NEWTON_DIRECT_ITERATIONS, NEWTON_STALL_WINDOW};
 use crate::virtual_work;
 use argmin::core::{CostFunction, Executor, Jacobian, Operator, State, TerminationReason};
@@ -56,7 +57,7 @@ where
         + ScaledResidual,
 {
     let solver = DampedNewton::new()
-        .with_stall_accept((model.tolerance * 1e3).min(1e-9))
+        .with_stall_accept((model.tolerance * 1e3).min(STALL_ACCEPT_CAP))
         .map_err(|e| Error::new(ErrorKind::NoConvergence, "settings", e.to_string()))?
         .with_stall_window(stall_window);
     let left = deadline.saturating_duration_since(Instant::now());

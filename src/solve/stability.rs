@@ -3,6 +3,7 @@
 
 use crate::equilibrium::{Equilibrium, Evaluation};
 use crate::solution::{Stability, StabilityKind};
+use crate::tolerances::NEUTRAL_STIFFNESS;
 use nalgebra::DMatrix;
 
 pub(super) fn stability(eq: &Equilibrium, ev: &Evaluation, scale: f64) -> Stability {
@@ -29,7 +30,7 @@ pub(super) fn stability(eq: &Equilibrium, ev: &Evaluation, scale: f64) -> Stabil
     let eig = sym.symmetric_eigen().eigenvalues;
     let mut e: Vec<f64> = eig.iter().copied().collect();
     e.sort_by(f64::total_cmp);
-    let tol = 1e-9 * scale.max(f64::MIN_POSITIVE);
+    let tol = NEUTRAL_STIFFNESS * scale.max(f64::MIN_POSITIVE);
     let kind = if e.iter().any(|&v| v < -tol) {
         StabilityKind::Unstable
     } else if e.iter().all(|&v| v > tol) {

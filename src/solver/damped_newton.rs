@@ -10,6 +10,7 @@
 //! (the problem's [`CostFunction`]); the Executor stops when it reaches the target cost.
 
 use super::ScaledResidual;
+use crate::tolerances::{ARMIJO, STALL_ACCEPT};
 use argmin::core::{
     CostFunction, Error, IterState, Jacobian, Operator, Problem, Solver, State, TerminationReason,
     TerminationStatus, KV,
@@ -38,9 +39,9 @@ impl DampedNewton {
     /// Default settings: Armijo constant 1e-4, 40 halvings.
     pub(crate) fn new() -> Self {
         DampedNewton {
-            armijo: 1e-4,
+            armijo: ARMIJO,
             max_backtracks: 40,
-            stall_accept: 1e-10,
+            stall_accept: STALL_ACCEPT,
             stall_window: 0,
             seen: Vec::new(),
             history: Vec::new(),

@@ -10,6 +10,7 @@ use crate::ids::{BodyId, PointId};
 use crate::pose::{sub, unit_and_length, Layout};
 use crate::resolve::{Resolver, Values};
 use crate::scalar::Scalar;
+use crate::tolerances::SPRING_SCALE_FLOOR;
 
 /// A spring, resolved.
 #[derive(Debug, Clone)]
@@ -104,7 +105,7 @@ impl LoadKind for SpringNum {
     fn scale(&self, _part: usize, g: &Layout, p: &[f64], _s: f64, pdot: &[f64]) -> f64 {
         let (tension, _, len) = self.state(g, p);
         // a spring at its rest length still sets a scale: k·L
-        (tension.abs() + self.k.abs() * len.max(self.rest) * 1e-3)
+        (tension.abs() + self.k.abs() * len.max(self.rest) * SPRING_SCALE_FLOOR)
             * (speed(g, self.a, p, pdot) + speed(g, self.b, p, pdot))
     }
 

@@ -13,6 +13,7 @@ use crate::ids::BodyId;
 use crate::pose::Layout;
 use crate::resolve::{Resolver, Values};
 use crate::scalar::Scalar;
+use crate::tolerances::SPRING_SCALE_FLOOR;
 
 /// A torsion spring, resolved: the first body (`None`: ground) and the second.
 #[derive(Debug, Clone)]
@@ -138,7 +139,7 @@ impl LoadKind for TorsionSpringNum {
         let rel = self.relative(g, p) - self.rest;
         let w = g.angle_col(self.b).map_or(0.0, |c| pdot[c])
             - self.a.and_then(|a| g.angle_col(a)).map_or(0.0, |c| pdot[c]);
-        (self.k * rel).abs().max(self.k.abs() * 1e-3) * w.abs()
+        (self.k * rel).abs().max(self.k.abs() * SPRING_SCALE_FLOOR) * w.abs()
     }
 
     fn sites(&self, _part: usize, _g: &Layout) -> Vec<Site> {

@@ -678,40 +678,7 @@ fn build_bodies(b: &mut Resolver) {
             let at = b.vec2(at, &ppath);
             b.add_local(id, pname, at);
         }
-        if let Some(m) = mass {
-            let me = b.expr(m, &format!("{path}.mass"));
-            let pt = match mass_center {
-                None => b.body_point(
-                    &format!(
-                        "{name}.{}",
-                        if kind == BodyKind::Bar {
-                            "center"
-                        } else {
-                            "origin"
-                        }
-                    ),
-                    &path,
-                ),
-                Some(LocalPoint::Name(n)) => {
-                    b.body_point(&format!("{name}.{n}"), &format!("{path}.mass_center"))
-                }
-                Some(LocalPoint::Coords(c)) => {
-                    let at = b.vec2(&c, &format!("{path}.mass_center"));
-                    Some(b.add_local(id, "mass_center", at))
-                }
-            };
-            if let Some(pt) = pt {
-                b.bodies[id].mass = Some((me, pt));
-            }
-        } else if mass_center.is_some() {
-            b.err(
-                ErrorKind::Invalid,
-                &format!("{path}.mass_center"),
-                "a mass centre without a mass",
-            )
-            .hints
-            .push("add \"mass\", or remove \"mass_center\"".to_string());
-        }
+        resolve_mass(b, id, mass.as_ref(), mass_center);
     }
 }
 
@@ -910,4 +877,52 @@ fn build_unknowns(
         }
     }
     (out, mags)
+}
+
+/// A body's mass and the point where it sits: its `mass_center` (a point name or local
+/// coordinates), by default a bar's centre or a block's origin.
+fn resolve_mass(
+    b: &mut Resolver,
+    id: usize,
+    mass: Option<&Value>,
+    mass_center: Option<LocalPoint>,
+) {
+    let (name, path, kind) = {
+        let body = &b.bodies[id];
+        (body.name.clone(), body.path.clone(), body.kind)
+    };
+    if let Some(m) = mass {
+        let me = b.expr(m, &format!("{path}.mass"));
+        let pt = match mass_center {
+            None => b.body_point(
+                &format!(
+                    "{name}.{}",
+                    if kind == BodyKind::Bar {
+                        "center"
+                    } else {
+                        "origin"
+                    }
+                ),
+                &path,
+            ),
+            Some(LocalPoint::Name(n)) => {
+                b.body_point(&format!("{name}.{n}"), &format!("{path}.mass_center"))
+            }
+            Some(LocalPoint::Coords(c)) => {
+                let at = b.vec2(&c, &format!("{path}.mass_center"));
+                Some(b.add_local(id, "mass_center", at))
+            }
+        };
+        if let Some(pt) = pt {
+            b.bodies[id].mass = Some((me, pt));
+        }
+    } else if mass_center.is_some() {
+        b.err(
+            ErrorKind::Invalid,
+            &format!("{path}.mass_center"),
+            "a mass centre without a mass",
+        )
+        .hints
+        .push("add \"mass\", or remove \"mass_center\"".to_string());
+    }
 }

@@ -434,7 +434,6 @@ impl<'a> Kinematics<'a> {
 
     /// One Newton step of position analysis in the scalar type S, from a converged `p`: its
     /// derivative parts are exactly ∂p/∂(whatever q carries derivatives in).
-    #[cfg(test)]
     pub(crate) fn lift<S: Scalar>(&self, p: &[f64], q: &[S], used: &[usize]) -> Option<Vec<S>> {
         let n = self.dim();
         let ps: Vec<S> = p.iter().map(|&v| S::from(v)).collect();

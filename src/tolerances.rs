@@ -124,10 +124,8 @@ pub(crate) const SAME_ANSWER: f64 = 1e-6;
 /// The checker: the relative step of the central differences for ∂ln u/∂ln p.
 pub(crate) const EXPONENT_STEP: f64 = 1e-5;
 
-/// The checker: the step (times L for lengths, the magnitude for loads) of the differences in
-/// the Newton iteration for a wrong variant, and the residual (of the scale) it stops at.
-pub(crate) const VARIANT_STEP: f64 = 1e-7;
-/// See [`VARIANT_STEP`].
+/// The checker: the Newton iteration for a wrong variant stops when its residual is below this
+/// fraction of the scale of the terms.
 pub(crate) const VARIANT_CONVERGED: f64 = 1e-11;
 
 /// The largest Newton step in an angle, in radians (position analysis and equilibrium), so

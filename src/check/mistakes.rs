@@ -2,7 +2,10 @@
 //! dropped, or with sin and cos swapped in its virtual displacement.
 
 use super::*;
-use crate::tolerances::{SAME_ANSWER, VARIANT_CONVERGED, VARIANT_STEP};
+use crate::scalar::Scalar;
+use crate::tolerances::{SAME_ANSWER, VARIANT_CONVERGED};
+use nalgebra::{DMatrix, DVector};
+use num_dual::Dual64;
 
 /// The derivation-based wrong answers of a problem whose unknowns are all load magnitudes:
 /// from the virtual-work table at the equilibrium, re-solve the linear system with one known
@@ -100,62 +103,104 @@ pub(super) fn wrong_variants(
     out
 }
 
-/// The same library of wrong answers where coordinates are unknown: each modified equilibrium
+/// A change to one term of the virtual-work equations: the mistakes a student makes.
+#[derive(Clone, Copy)]
+enum Change {
+    /// The term's sign is wrong.
+    Flip,
+    /// The term is left out.
+    Drop,
+    /// Sin and cos are swapped in its virtual displacement: (δx, δy) → (−δy, −δx).
+    Swap,
+}
+
+/// The weighted residual w_j (Q_j + δ_j) of the equilibrium with one term changed, at a
+/// configuration p with magnitudes u and virtual displacements ∂p/∂q, in any scalar type (dual
+/// numbers give its exact derivative). `None` when the change does not apply (a swap needs a
+/// force at one point).
+fn changed_residual<S: Scalar>(
+    eq: &Equilibrium,
+    t: usize,
+    change: Change,
+    (p, u, dpdq): (&[S], &[S], &[Vec<S>]),
+) -> Option<Vec<S>> {
+    let table = virtual_work::term_table(&eq.k, &eq.terms, p, u, dpdq);
+    let forces = virtual_work::generalized_forces(&table, dpdq.len());
+    let row = &table[t];
+    let delta: Vec<S> = match change {
+        Change::Flip => row.iter().map(|v| *v * (-2.0)).collect(),
+        Change::Drop => row.iter().map(|v| -*v).collect(),
+        Change::Swap => {
+            let [Action::Force(pt, f)] = virtual_work::applied_with(&eq.k, &eq.terms[t], p, u)[..]
+            else {
+                return None;
+            };
+            let grad = eq.k.layout().pos_grad(pt, p);
+            dpdq.iter()
+                .zip(row)
+                .map(|(col, v)| {
+                    let mut w = [S::from(0.0), S::from(0.0)];
+                    for (c, d) in &grad {
+                        w[0] += d[0] * col[*c];
+                        w[1] += d[1] * col[*c];
+                    }
+                    f[0] * (-w[1]) + f[1] * (-w[0]) - *v
+                })
+                .collect()
+        }
+    };
+    Some(
+        forces
+            .iter()
+            .zip(delta)
+            .enumerate()
+            .map(|(j, (a, b))| (*a + b) * eq.weight(j))
+            .collect(),
+    )
+}
+
+/// The same library of wrong answers where coordinates are unknown: each changed equilibrium
 /// Q(z) + δ(z) = 0 (one known term's sign flipped, one dropped, sin and cos swapped in one
-/// virtual displacement) is solved by Newton's method from the right answer, with a
-/// finite-difference Jacobian (a few unknowns, a few variants per draw). Variants that do not
-/// converge nearby are left out.
+/// virtual displacement) is solved by Newton's method from the right answer, with its exact
+/// Jacobian (dual numbers through the position analysis and the virtual displacements).
+/// Variants that do not converge nearby are left out.
 pub(super) fn wrong_variants_nonlinear(
     model: &Model,
     eq: &Equilibrium,
     ev: &crate::equilibrium::Evaluation,
 ) -> Vec<(String, Vec<f64>)> {
-    #[derive(Clone, Copy)]
-    enum Change {
-        Flip,
-        Drop,
-        Swap,
-    }
     let n = eq.k.coords.len();
     let l = eq.k.inst.length_scale;
-    // z: the unknowns in Model::unknowns order
-    let to_qu = |z: &[f64]| -> (Vec<f64>, Vec<f64>) {
-        let (mut q, mut u) = (ev.q.clone(), ev.u.clone());
-        for ((_, t), v) in model.unknowns.iter().zip(z) {
+    // z: the unknowns in Model::unknowns order; a direction of z as dual q and u
+    let to_qu = |z: &[f64], dir: Option<usize>| -> (Vec<Dual64>, Vec<Dual64>) {
+        let mut q: Vec<Dual64> = ev.q.iter().map(|&v| Dual64::from(v)).collect();
+        let mut u: Vec<Dual64> = ev.u.iter().map(|&v| Dual64::from(v)).collect();
+        for (i, ((_, t), v)) in model.unknowns.iter().zip(z).enumerate() {
+            let d = Dual64::new(*v, if dir == Some(i) { 1.0 } else { 0.0 });
             match *t {
-                UnknownTarget::Coordinate(c) => q[c] = *v,
-                UnknownTarget::Load(li) => u[model.loads[li].unknown.unwrap_or(0)] = *v,
+                UnknownTarget::Coordinate(c) => q[c] = d,
+                UnknownTarget::Load(li) => u[model.loads[li].unknown.unwrap_or(0)] = d,
             }
         }
         (q, u)
     };
-    let residual = |z: &[f64], t: usize, change: Change| -> Option<Vec<f64>> {
-        let (q, u) = to_qu(z);
-        let e = eq.evaluate_at(&q, &u, &ev.p).ok()?;
-        let row = &e.table[t];
-        let delta: Vec<f64> = match change {
-            Change::Flip => row.iter().map(|v| -2.0 * v).collect(),
-            Change::Drop => row.iter().map(|v| -v).collect(),
-            Change::Swap => {
-                let (pt, f) = term_point_force(eq, &eq.terms[t], &e.p, &e.u)?;
-                e.dpdq
-                    .iter()
-                    .zip(row)
-                    .map(|(col, v)| {
-                        let w = virtual_work::point_velocity(&eq.k, pt, &e.p, col);
-                        f[0] * (-w[1]) + f[1] * (-w[0]) - v
-                    })
-                    .collect()
+    // the residual at z and its Jacobian ∂r/∂z
+    let linearize = |z: &[f64], t: usize, change: Change| -> Option<(Vec<f64>, DMatrix<f64>)> {
+        let (q, u) = to_qu(z, None);
+        let re = |v: &[Dual64]| v.iter().map(|x| x.re).collect::<Vec<f64>>();
+        let e = eq.evaluate_at(&re(&q), &re(&u), &ev.p).ok()?;
+        let r = changed_residual(eq, t, change, (&e.p, &e.u, &e.dpdq))?;
+        let mut jac = DMatrix::zeros(n, z.len());
+        for c in 0..z.len() {
+            let (q, u) = to_qu(z, Some(c));
+            let p = eq.k.lift(&e.p, &q, &eq.used)?;
+            let dpdq = eq.k.dp_dq(&p, &eq.used)?;
+            let rd = changed_residual(eq, t, change, (&p, &u, &dpdq))?;
+            for (j, v) in rd.iter().enumerate() {
+                jac[(j, c)] = v.eps;
             }
-        };
-        Some(
-            e.forces
-                .iter()
-                .zip(delta)
-                .enumerate()
-                .map(|(j, (a, b))| (a + b) * eq.weight(j))
-                .collect(),
-        )
+        }
+        Some((r, jac))
     };
     let z0 = ev.unknown_values(model);
     let scale = eq.scale(ev).max(f64::MIN_POSITIVE);
@@ -179,32 +224,14 @@ pub(super) fn wrong_variants_nonlinear(
         'variant: for (change, sentence) in changes {
             let mut z = z0.clone();
             for _ in 0..30 {
-                let Some(r) = residual(&z, t, change) else {
+                let Some((r, jac)) = linearize(&z, t, change) else {
                     continue 'variant;
                 };
                 if r.iter().fold(0.0f64, |a, v| a.max(v.abs())) <= VARIANT_CONVERGED * scale {
                     out.push((sentence, z));
                     continue 'variant;
                 }
-                // finite-difference Jacobian in z
-                let mut jac = nalgebra::DMatrix::zeros(n, z.len());
-                for (c, (_, tgt)) in model.unknowns.iter().enumerate() {
-                    let h = VARIANT_STEP
-                        * match *tgt {
-                            UnknownTarget::Coordinate(ci) if !model.coords[ci].is_angle() => l,
-                            UnknownTarget::Coordinate(_) => 1.0,
-                            UnknownTarget::Load(_) => z[c].abs().max(1.0),
-                        };
-                    let mut zp = z.clone();
-                    zp[c] += h;
-                    let Some(rp) = residual(&zp, t, change) else {
-                        continue 'variant;
-                    };
-                    for j in 0..n {
-                        jac[(j, c)] = (rp[j] - r[j]) / h;
-                    }
-                }
-                let rhs = nalgebra::DVector::from_iterator(n, r.iter().map(|v| -v));
+                let rhs = DVector::from_iterator(n, r.iter().map(|v| -v));
                 let Some(step) = jac.lu().solve(&rhs) else {
                     continue 'variant;
                 };

@@ -270,7 +270,7 @@ pub enum Joint {
     },
     /// Two bodies' points pinned together (a revolute joint, a hinge).
     Pin {
-        /// Name.
+        /// Its name: reactions are reported by it (default: the kind and its place, `pin2`).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         name: Option<String>,
         /// The two body points.
@@ -279,7 +279,7 @@ pub enum Joint {
     /// A body point that slides along a fixed line (a prismatic joint, a track); with
     /// `rotation: false` the body also keeps its angle (a cart on rails).
     Slider {
-        /// Name.
+        /// Its name: reactions are reported by it (default: the kind and its place, `pin2`).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         name: Option<String>,
         /// The body point.
@@ -299,7 +299,7 @@ pub enum Joint {
     },
     /// A rigid massless link of fixed length between two points (a two-force member, a rod).
     Link {
-        /// Name.
+        /// Its name: reactions are reported by it (default: the kind and its place, `pin2`).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         name: Option<String>,
         /// The two points (body points or ground [x, y]).
@@ -309,7 +309,7 @@ pub enum Joint {
     },
     /// A body point on the curve y = f(x), frictionless (a bead on a wire, a cam follower).
     Curve {
-        /// Name.
+        /// Its name: reactions are reported by it (default: the kind and its place, `pin2`).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         name: Option<String>,
         /// The body point.
@@ -320,7 +320,7 @@ pub enum Joint {
     /// Two bodies' points held together at a fixed relative angle (a rigid connection, a
     /// bracket's corner). Its reaction is a force and a moment.
     Weld {
-        /// Name.
+        /// Its name: reactions are reported by it (default: the kind and its place, `pin2`).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         name: Option<String>,
         /// The two body points.
@@ -355,7 +355,7 @@ pub enum Load {
     },
     /// A couple (a pure moment, counter-clockwise positive) on a body.
     Couple {
-        /// Name.
+        /// Its name, as `unknowns` and the report use it (default: the kind and its place, `spring3`).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         name: Option<String>,
         /// The body.
@@ -366,7 +366,7 @@ pub enum Load {
     },
     /// Uniform gravity g in −y, acting on every body's mass.
     Gravity {
-        /// Name.
+        /// Its name, as `unknowns` and the report use it (default: the kind and its place, `spring3`).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         name: Option<String>,
         /// The acceleration of gravity (e.g. 9.81).
@@ -374,7 +374,7 @@ pub enum Load {
     },
     /// A linear spring between two points: tension k·(length − rest_length).
     Spring {
-        /// Name.
+        /// Its name, as `unknowns` and the report use it (default: the kind and its place, `spring3`).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         name: Option<String>,
         /// The two points (body points or ground [x, y]).
@@ -388,7 +388,7 @@ pub enum Load {
     /// A torsional spring at a pivot or pin: moment −k_t·(angle − rest_angle), where the angle
     /// is the second body's angle minus the first's at a pin, the body's angle at a pivot.
     TorsionSpring {
-        /// Name.
+        /// Its name, as `unknowns` and the report use it (default: the kind and its place, `spring3`).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         name: Option<String>,
         /// The pivot or pin joint's name.
@@ -401,7 +401,7 @@ pub enum Load {
     },
     /// A tether (a cable): a force of magnitude `tension` on a point, toward a fixed anchor.
     Tether {
-        /// Name.
+        /// Its name, as `unknowns` and the report use it (default: the kind and its place, `spring3`).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         name: Option<String>,
         /// The body point it pulls.
@@ -420,7 +420,7 @@ pub enum Load {
 pub enum Coordinate {
     /// A body's angle, counter-clockwise from `reference`.
     Angle {
-        /// Name.
+        /// Its name, as `unknowns`, answers and the report use it.
         name: String,
         /// The body.
         body: String,
@@ -437,7 +437,7 @@ pub enum Coordinate {
     },
     /// A point's x coordinate.
     X {
-        /// Name.
+        /// Its name, as `unknowns`, answers and the report use it.
         name: String,
         /// The point.
         point: String,
@@ -450,7 +450,7 @@ pub enum Coordinate {
     },
     /// A point's y coordinate.
     Y {
-        /// Name.
+        /// Its name, as `unknowns`, answers and the report use it.
         name: String,
         /// The point.
         point: String,
@@ -463,7 +463,7 @@ pub enum Coordinate {
     },
     /// The angle of the second body relative to the first (at a pin).
     RelativeAngle {
-        /// Name.
+        /// Its name, as `unknowns`, answers and the report use it.
         name: String,
         /// [first, second].
         bodies: [String; 2],
@@ -476,7 +476,7 @@ pub enum Coordinate {
     },
     /// The distance between two points.
     Distance {
-        /// Name.
+        /// Its name, as `unknowns`, answers and the report use it.
         name: String,
         /// The two points.
         points: [PointRef; 2],

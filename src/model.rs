@@ -60,20 +60,15 @@ pub(crate) enum CoordKind {
     Distance(PointId, PointId),
 }
 
-/// A generalized coordinate.
+/// A generalized coordinate: its value when known, its guess when it is an unknown, and its
+/// JSON path.
 #[derive(Debug, Clone)]
 pub(crate) struct CoordDef {
-    /// Name.
     pub(crate) name: String,
-    /// Kind.
     pub(crate) kind: CoordKind,
-    /// Value (known coordinate).
     pub(crate) value: Option<Expr>,
-    /// Guess (unknown coordinate).
     pub(crate) guess: Option<Expr>,
-    /// Whether it is an unknown.
     pub(crate) unknown: bool,
-    /// JSON path.
     pub(crate) path: String,
 }
 
@@ -87,7 +82,6 @@ impl CoordDef {
 /// A parameter.
 #[derive(Debug, Clone)]
 pub(crate) struct ParamDef {
-    /// Name.
     pub(crate) name: String,
     /// Value, over earlier parameters.
     pub(crate) value: Expr,
@@ -107,19 +101,14 @@ pub(crate) enum UnknownTarget {
 /// The validated problem.
 #[derive(Debug, Clone)]
 pub(crate) struct Model {
-    /// Title.
     pub(crate) title: Option<String>,
     /// Parameters, in file order.
     pub(crate) params: Vec<ParamDef>,
-    /// Bodies.
     pub(crate) bodies: Vec<BodyDef>,
-    /// Every point referred to.
+    /// Every point referred to: bodies' points and ground points.
     pub(crate) points: Vec<PointDef>,
-    /// Joints.
     pub(crate) joints: Vec<JointDef>,
-    /// Loads.
     pub(crate) loads: Vec<LoadDef>,
-    /// Coordinates.
     pub(crate) coords: Vec<CoordDef>,
     /// Unknowns in file order.
     pub(crate) unknowns: Vec<(String, UnknownTarget)>,

@@ -61,7 +61,6 @@ impl Evaluation {
 
 /// The equilibrium problem at one parameter instance.
 pub(crate) struct Equilibrium<'a> {
-    /// Kinematics.
     pub(crate) k: Kinematics<'a>,
     /// The virtual-work terms.
     pub(crate) terms: Vec<Term>,

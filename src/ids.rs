@@ -1,14 +1,36 @@
 //! Handles: small `Copy` newtypes, so that an index into the bodies can never be taken for an
-//! index into the points or the joints.
+//! index into the points, the joints, the loads or the coordinates. Their fields are private:
+//! a handle is made only where its table is built (`new`) and read back with `index`.
 
-/// A body of the model (ground is not a body).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub(crate) struct BodyId(pub(crate) usize);
+macro_rules! handle {
+    ($(#[$doc:meta])* $name:ident) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub(crate) struct $name(usize);
 
-/// A point: fixed in a body, or a ground point.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub(crate) struct PointId(pub(crate) usize);
+        impl $name {
+            /// The handle of entry `i` of its table.
+            pub(crate) fn new(i: usize) -> Self {
+                $name(i)
+            }
 
-/// A joint of the model.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub(crate) struct JointId(pub(crate) usize);
+            /// Its place in its table.
+            pub(crate) fn index(self) -> usize {
+                self.0
+            }
+        }
+    };
+}
+
+handle!(
+    /// A body of the model (ground is not a body).
+    BodyId
+);
+handle!(
+    /// A point: fixed in a body, or a ground point.
+    PointId
+);
+handle!(
+    /// A joint of the model.
+    JointId
+);

@@ -46,7 +46,7 @@ impl<'a> Kinematics<'a> {
             for (row, component) in joint.rows(&inst.layout) {
                 constraints.push(ConstraintRow {
                     row,
-                    joint: JointId(j),
+                    joint: JointId::new(j),
                     component,
                 });
             }
@@ -132,8 +132,8 @@ impl<'a> Kinematics<'a> {
         let mut angle: Vec<Option<f64>> = inst.guesses.iter().map(|g| g[2]).collect();
         for (i, c) in model.coords.iter().enumerate() {
             if let CoordKind::Angle { body, .. } = c.kind {
-                if angle[body.0].is_none() {
-                    angle[body.0] = Some(inst.coords[i] + inst.references[i]);
+                if angle[body.index()].is_none() {
+                    angle[body.index()] = Some(inst.coords[i] + inst.references[i]);
                 }
             }
         }
@@ -498,15 +498,15 @@ impl<'a> Kinematics<'a> {
                 .points
                 .iter()
                 .enumerate()
-                .filter(|(_, pd)| pd.body == Some(BodyId(bi)))
+                .filter(|(_, pd)| pd.body == Some(BodyId::new(bi)))
                 .find(|(i, _)| {
-                    let r = self.pos(PointId(*i), p);
+                    let r = self.pos(PointId::new(*i), p);
                     (r[0] - c[0]).hypot(r[1] - c[1]) < MOTION_NEGLIGIBLE * l
                 })
                 .map(|(i, pd)| {
                     format!(
                         " about {}",
-                        self.site_name(PointId(i))
+                        self.site_name(PointId::new(i))
                             .unwrap_or_else(|| pd.label.clone())
                     )
                 })
@@ -529,7 +529,7 @@ pub(crate) fn collinear_joints(k: &Kinematics, p: &[f64]) -> Vec<String> {
     let mut sites: Vec<(BodyId, usize, PointId)> = Vec::new();
     for (j, jd) in model.joints.iter().enumerate() {
         for pt in jd.kind.points() {
-            if let Some(b) = model.points[pt.0].body {
+            if let Some(b) = model.points[pt.index()].body {
                 sites.push((b, j, pt));
             }
         }
@@ -540,7 +540,8 @@ pub(crate) fn collinear_joints(k: &Kinematics, p: &[f64]) -> Vec<String> {
             continue;
         };
         let (a, b) = (&a, &b);
-        let (Some(b1), Some(b2)) = (model.points[a.0].body, model.points[b.0].body) else {
+        let (Some(b1), Some(b2)) = (model.points[a.index()].body, model.points[b.index()].body)
+        else {
             continue;
         };
         let s = k.pos(*a, p);
@@ -665,7 +666,8 @@ pub(crate) fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<
                 .map(|(_, j)| {
                     format!(
                         "\"{}\" ({})",
-                        k.model.joints[j.0].name, k.model.joints[j.0].path
+                        k.model.joints[j.index()].name,
+                        k.model.joints[j.index()].path
                     )
                 })
                 .collect();
@@ -678,7 +680,7 @@ pub(crate) fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<
         };
         let mut e = Error::new(
             ErrorKind::Assembly,
-            row.map(|r| k.model.joints[k.constraints[r].joint.0].path.clone())
+            row.map(|r| k.model.joints[k.constraints[r].joint.index()].path.clone())
                 .unwrap_or_else(|| "coordinates".to_string()),
             format!(
                 "the mechanism cannot be assembled at the given coordinates: {place} (gap {worst:.3e} of the length scale)"

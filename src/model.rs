@@ -735,7 +735,7 @@ fn build_coords(b: &mut Resolver) -> Vec<CoordDef> {
             } => {
                 let bd = b.body(body, &format!("{path}.body"));
                 if let Some(bd) = bd {
-                    if b.bodies[bd.0].kind == BodyKind::Particle {
+                    if b.bodies[bd.index()].kind == BodyKind::Particle {
                         b.err(
                             ErrorKind::Invalid,
                             &format!("{path}.body"),

@@ -83,22 +83,22 @@ impl Layout {
 
     /// The body a point is fixed in (`None`: ground).
     pub(crate) fn body_of(&self, pt: PointId) -> Option<BodyId> {
-        self.points[pt.0].0
+        self.points[pt.index()].0
     }
 
     /// A point's local coordinates (global for a ground point).
     pub(crate) fn local(&self, pt: PointId) -> [f64; 2] {
-        self.points[pt.0].1
+        self.points[pt.index()].1
     }
 
     /// Where a body's pose starts in p.
     pub(crate) fn offset(&self, b: BodyId) -> usize {
-        self.bodies[b.0].0
+        self.bodies[b.index()].0
     }
 
     /// The column of a body's angle in p, if it rotates.
     pub(crate) fn angle_col(&self, b: BodyId) -> Option<usize> {
-        let (o, rotates) = self.bodies[b.0];
+        let (o, rotates) = self.bodies[b.index()];
         rotates.then_some(o + 2)
     }
 
@@ -114,17 +114,17 @@ impl Layout {
 
     /// A body's origin (a bar's start).
     pub(crate) fn origin<S: Scalar>(&self, b: BodyId, p: &[S]) -> [S; 2] {
-        let o = self.bodies[b.0].0;
+        let o = self.bodies[b.index()].0;
         [p[o], p[o + 1]]
     }
 
     /// The global position of a point.
     pub(crate) fn pos<S: Scalar>(&self, pt: PointId, p: &[S]) -> [S; 2] {
-        let (body, rho) = self.points[pt.0];
+        let (body, rho) = self.points[pt.index()];
         match body {
             None => [S::from(rho[0]), S::from(rho[1])],
             Some(b) => {
-                let (o, rotates) = self.bodies[b.0];
+                let (o, rotates) = self.bodies[b.index()];
                 if !rotates {
                     return [p[o], p[o + 1]];
                 }
@@ -136,11 +136,11 @@ impl Layout {
 
     /// ∂r/∂p of a point as sparse entries (column, [∂x/∂p_col, ∂y/∂p_col]); empty for ground.
     pub(crate) fn pos_grad<S: Scalar>(&self, pt: PointId, p: &[S]) -> Vec<(usize, [S; 2])> {
-        let (body, rho) = self.points[pt.0];
+        let (body, rho) = self.points[pt.index()];
         let Some(b) = body else {
             return Vec::new();
         };
-        let (o, rotates) = self.bodies[b.0];
+        let (o, rotates) = self.bodies[b.index()];
         let (one, zero) = (S::from(1.0), S::from(0.0));
         let mut g = vec![(o, [one, zero]), (o + 1, [zero, one])];
         if rotates {

@@ -113,7 +113,7 @@ impl Resolver<'_> {
     /// Resolves a body by name.
     pub(crate) fn body(&mut self, name: &str, path: &str) -> Option<BodyId> {
         match self.body_index(name) {
-            Some(i) => Some(BodyId(i)),
+            Some(i) => Some(BodyId::new(i)),
             None => {
                 let hint = self.body_names_hint();
                 let e = self.err(ErrorKind::Invalid, path, format!("unknown body \"{name}\""));
@@ -138,8 +138,8 @@ impl Resolver<'_> {
             return None;
         }
         let b = self.body(bname, path)?;
-        let list = &self.body_points[b.0];
-        let pname = pname.unwrap_or(if self.bodies[b.0].kind == BodyKind::Bar {
+        let list = &self.body_points[b.index()];
+        let pname = pname.unwrap_or(if self.bodies[b.index()].kind == BodyKind::Bar {
             "start"
         } else {
             "origin"
@@ -166,7 +166,7 @@ impl Resolver<'_> {
             at,
             label,
         });
-        PointId(self.points.len() - 1)
+        PointId::new(self.points.len() - 1)
     }
 
     pub(crate) fn point_ref(&mut self, r: &PointRef, path: &str) -> Option<PointId> {
@@ -179,11 +179,11 @@ impl Resolver<'_> {
     pub(crate) fn add_local(&mut self, body: usize, name: &str, at: [Expr; 2]) -> PointId {
         let label = format!("{}.{}", self.bodies[body].name, name);
         self.points.push(PointDef {
-            body: Some(BodyId(body)),
+            body: Some(BodyId::new(body)),
             at,
             label,
         });
-        let id = PointId(self.points.len() - 1);
+        let id = PointId::new(self.points.len() - 1);
         self.body_points[body].push((name.to_string(), id));
         id
     }

@@ -28,7 +28,7 @@ pub(crate) fn terms(k: &Kinematics) -> Vec<Term> {
     for (i, l) in k.model.loads.iter().enumerate() {
         for (part, body) in k.inst.loads[i].parts().into_iter().enumerate() {
             let label = match body {
-                Some(b) => format!("{} on {}", l.name, k.model.bodies[b.0].name),
+                Some(b) => format!("{} on {}", l.name, k.model.bodies[b.index()].name),
                 None => l.name.clone(),
             };
             out.push(Term {

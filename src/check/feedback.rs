@@ -227,7 +227,7 @@ impl Checker {
         };
         let t = &self.base;
         let (mut best, mut axis) = (0.0, 0);
-        for c in &t.velocity[pt.0] {
+        for c in &t.velocity[pt.index()] {
             for (a, v) in c.iter().enumerate() {
                 if v.abs() > best {
                     best = v.abs();

@@ -423,7 +423,7 @@ impl Checker {
             Target::Unknown(i) => t.unknowns[*i],
             Target::Velocity {
                 pt, axis, coord, ..
-            } => t.velocity[pt.0][*coord][*axis],
+            } => t.velocity[pt.index()][*coord][*axis],
             _ => f64::NAN,
         }
     }

@@ -114,10 +114,10 @@ pub(super) fn resolve_point(model: &Model, p: &str) -> Result<PointId, String> {
         .filter(|&i| model.points[i].label == p)
         .collect();
     if let [i] = exact.as_slice() {
-        return Ok(PointId(*i));
+        return Ok(PointId::new(*i));
     }
     if let [i] = full.as_slice() {
-        return Ok(PointId(*i));
+        return Ok(PointId::new(*i));
     }
     if full.len() > 1 {
         return Err(format!(
@@ -137,5 +137,8 @@ pub(super) fn point_name(model: &Model, pt: PointId) -> String {
         .joints
         .iter()
         .find(|j| !matches!(j.kind, JointKind::Slider { .. }) && j.kind.points().contains(&pt))
-        .map_or_else(|| model.points[pt.0].label.clone(), |j| j.name.clone())
+        .map_or_else(
+            || model.points[pt.index()].label.clone(),
+            |j| j.name.clone(),
+        )
 }

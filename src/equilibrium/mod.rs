@@ -440,7 +440,7 @@ impl<'a> Equilibrium<'a> {
             let work: f64 = g.iter().zip(&dp).map(|(a, b)| a * b).sum();
             let mu = -work;
             let cr = &k.constraints[c];
-            let v = k.inst.joints[cr.joint.0].released(cr.component, mu, k.layout(), &ev.p);
+            let v = k.inst.joints[cr.joint.index()].released(cr.component, mu, k.layout(), &ev.p);
             out.push((cr.joint, cr.component, v));
         }
         out

@@ -77,7 +77,7 @@ impl<'a> System<'a> {
         for (j, joint) in k.inst.joints.iter().enumerate() {
             for (component, actions) in joint.unit_reactions(k.layout(), &ev.p) {
                 let v = sys.column(&actions);
-                sys.cols.push(Col::Reaction(JointId(j), component));
+                sys.cols.push(Col::Reaction(JointId::new(j), component));
                 sys.colvecs.push(v);
             }
         }
@@ -126,7 +126,7 @@ impl<'a> System<'a> {
                     let Some(b) = g.body_of(pt) else {
                         continue; // a force on ground
                     };
-                    let row = self.rows[b.0];
+                    let row = self.rows[b.index()];
                     v[row] += f[0];
                     v[row + 1] += f[1];
                     if g.angle_col(b).is_some() {
@@ -136,7 +136,7 @@ impl<'a> System<'a> {
                 }
                 Action::Couple(b, m) => {
                     if g.angle_col(b).is_some() {
-                        v[self.rows[b.0] + 2] += m;
+                        v[self.rows[b.index()] + 2] += m;
                     }
                 }
             }

@@ -130,7 +130,7 @@ fn applied_loads(
             };
             out.push(Applied {
                 load: t.label.clone(),
-                body: model.bodies[body.0].name.clone(),
+                body: model.bodies[body.index()].name.clone(),
                 point,
                 force,
                 moment,

@@ -55,7 +55,7 @@ pub(super) fn reactions(
             .iter()
             .enumerate()
             .filter_map(|(c, col)| match col {
-                Col::Reaction(jj, comp) if jj.0 == j => Some((c, *comp)),
+                Col::Reaction(jj, comp) if jj.index() == j => Some((c, *comp)),
                 _ => None,
             })
             .collect();
@@ -79,7 +79,7 @@ pub(super) fn reactions(
         let mut disc: f64 = 0.0;
         for (comp, v) in by_virtual_work
             .iter()
-            .filter(|(jj, _, _)| jj.0 == j)
+            .filter(|(jj, _, _)| jj.index() == j)
             .map(|(_, c, v)| (*c, *v))
         {
             by_vw.insert(comp.name().to_string(), clean(v, scale_of(comp)));
@@ -101,7 +101,7 @@ pub(super) fn reactions(
             .collect();
         let body_name = |pt| {
             g.body_of(pt)
-                .map(|b: crate::ids::BodyId| model.bodies[b.0].name.clone())
+                .map(|b: crate::ids::BodyId| model.bodies[b.index()].name.clone())
         };
         let (fx, fy) = (clean(parts.fx, force_scale), clean(parts.fy, force_scale));
         found.reactions.insert(

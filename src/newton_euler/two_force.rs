@@ -22,7 +22,7 @@ pub(super) fn members(
     let g = k.layout();
     let mut out = IndexMap::new();
     for (bi, body) in model.bodies.iter().enumerate() {
-        let b = BodyId(bi);
+        let b = BodyId::new(bi);
         if body.kind == BodyKind::Particle || k.inst.masses[bi].is_some_and(|(m, _)| m != 0.0) {
             continue;
         }

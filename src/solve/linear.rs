@@ -165,12 +165,12 @@ fn singular_linear(
             Some(if still < STILL_POINT * eq.k.inst.length_scale {
                 format!(
                     "{} does not move at all in any admissible virtual displacement",
-                    model.points[pt.0].label
+                    model.points[pt.index()].label
                 )
             } else {
                 format!(
                     "{} moves only at right angles to {name}",
-                    model.points[pt.0].label
+                    model.points[pt.index()].label
                 )
             })
         })

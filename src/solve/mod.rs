@@ -156,7 +156,11 @@ fn finish(
             .iter()
             .map(|&r| {
                 let c = &k.constraints[r];
-                format!("{}.{}", model.joints[c.joint.0].name, c.component.name())
+                format!(
+                    "{}.{}",
+                    model.joints[c.joint.index()].name,
+                    c.component.name()
+                )
             })
             .collect(),
     };
@@ -209,7 +213,7 @@ fn displacements(eq: &Equilibrium, ev: &Evaluation, coord_names: &[&str]) -> Vec
             };
             match site {
                 Site::Point(pt) => {
-                    d.point = model.points[pt.0].label.clone();
+                    d.point = model.points[pt.index()].label.clone();
                     for (j, col) in ev.dpdq.iter().enumerate() {
                         let v = g.velocity(pt, &ev.p, col);
                         d.dx.insert(coord_names[j].to_string(), v[0]);
@@ -221,7 +225,7 @@ fn displacements(eq: &Equilibrium, ev: &Evaluation, coord_names: &[&str]) -> Vec
                     against,
                     relative,
                 } => {
-                    let name = |b: crate::ids::BodyId| model.bodies[b.0].name.clone();
+                    let name = |b: crate::ids::BodyId| model.bodies[b.index()].name.clone();
                     d.point = if relative {
                         format!(
                             "{} relative to {}",

@@ -94,17 +94,19 @@ pub(crate) struct Placement<'a> {
 impl Placement<'_> {
     /// The body of a point that is not placed yet.
     pub(crate) fn unplaced(&self, pt: PointId) -> Option<BodyId> {
-        self.layout.body_of(pt).filter(|b| !self.placed[b.0])
+        self.layout.body_of(pt).filter(|b| !self.placed[b.index()])
     }
 
     /// Whether a point's body is placed (ground is).
     pub(crate) fn is_placed(&self, pt: PointId) -> bool {
-        self.layout.body_of(pt).is_none_or(|b| self.placed[b.0])
+        self.layout
+            .body_of(pt)
+            .is_none_or(|b| self.placed[b.index()])
     }
 
     /// A body's angle guess (0 without one).
     pub(crate) fn angle(&self, b: BodyId) -> f64 {
-        self.angles[b.0].unwrap_or(0.0)
+        self.angles[b.index()].unwrap_or(0.0)
     }
 
     /// Where a point sits now.
@@ -125,7 +127,7 @@ impl Placement<'_> {
             self.p[o] = at[0];
             self.p[o + 1] = at[1];
         }
-        self.placed[b.0] = true;
+        self.placed[b.index()] = true;
     }
 }
 

@@ -74,8 +74,8 @@ pub(super) fn from_file(
         None
     };
     if let (Some(pt), Some(_)) = (p, &lock) {
-        if let Some(body) = r.points[pt.0].body {
-            if r.bodies[body.0].kind == BodyKind::Particle {
+        if let Some(body) = r.points[pt.index()].body {
+            if r.bodies[body.index()].kind == BodyKind::Particle {
                 r.err(
                     ErrorKind::Invalid,
                     &format!("{path}.rotation"),
@@ -151,7 +151,7 @@ impl JointKind for SliderNum {
         }
         .unwrap_or(0.0);
         let at = [t[0] + along * d[0], t[1] + along * d[1]];
-        let angle = self.lock.or(s.angles[b.0]).unwrap_or(0.0);
+        let angle = self.lock.or(s.angles[b.index()]).unwrap_or(0.0);
         s.put(b, angle, self.point, at);
         true
     }

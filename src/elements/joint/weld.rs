@@ -57,7 +57,7 @@ pub(super) fn from_file(
     let (Some(a), Some(b)) = (a, b) else {
         return Some((name.clone(), None));
     };
-    let (Some(ba), Some(bb)) = (r.points[a.0].body, r.points[b.0].body) else {
+    let (Some(ba), Some(bb)) = (r.points[a.index()].body, r.points[b.index()].body) else {
         return Some((name.clone(), None));
     };
     if ba == bb {
@@ -69,7 +69,7 @@ pub(super) fn from_file(
         return Some((name.clone(), None));
     }
     for (i, body) in [ba, bb].into_iter().enumerate() {
-        if r.bodies[body.0].kind == BodyKind::Particle {
+        if r.bodies[body.index()].kind == BodyKind::Particle {
             r.err(
                 ErrorKind::Invalid,
                 &format!("{path}.points[{i}]"),
@@ -127,7 +127,7 @@ impl JointKind for WeldNum {
 
     fn place(&self, s: &mut Placement) -> bool {
         let [ba, bb] = self.bodies;
-        let (from, to, body, angle) = match (s.placed[ba.0], s.placed[bb.0]) {
+        let (from, to, body, angle) = match (s.placed[ba.index()], s.placed[bb.index()]) {
             (true, false) => (self.a, self.b, bb, s.layout.angle(ba, s.p) + self.angle),
             (false, true) => (self.b, self.a, ba, s.layout.angle(bb, s.p) - self.angle),
             _ => return false,

@@ -49,7 +49,7 @@ impl LoadDefKind for Gravity {
                 .masses
                 .iter()
                 .enumerate()
-                .filter_map(|(b, m)| m.map(|(m, pt)| (BodyId(b), m, pt)))
+                .filter_map(|(b, m)| m.map(|(m, pt)| (BodyId::new(b), m, pt)))
                 .collect(),
         })
     }

@@ -66,8 +66,8 @@ pub(super) fn from_file(
         return Some((name.clone(), None));
     };
     let (a, b) = match joints.hinges[ji] {
-        Some(Hinge::Ground(pt)) => (None, r.points[pt.0].body),
-        Some(Hinge::Bodies(pa, pb)) => (r.points[pa.0].body, r.points[pb.0].body),
+        Some(Hinge::Ground(pt)) => (None, r.points[pt.index()].body),
+        Some(Hinge::Bodies(pa, pb)) => (r.points[pa.index()].body, r.points[pb.index()].body),
         None => {
             r.err(
                 ErrorKind::Invalid,
@@ -82,7 +82,7 @@ pub(super) fn from_file(
     let Some(b) = b else {
         return Some((name.clone(), None));
     };
-    let particle = |body: BodyId| r.bodies[body.0].kind == BodyKind::Particle;
+    let particle = |body: BodyId| r.bodies[body.index()].kind == BodyKind::Particle;
     if a.is_some_and(particle) || (a.is_some() && particle(b)) {
         r.err(
             ErrorKind::Invalid,

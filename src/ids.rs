@@ -34,3 +34,11 @@ handle!(
     /// A joint of the model.
     JointId
 );
+handle!(
+    /// A load of the model.
+    LoadId
+);
+handle!(
+    /// A generalized coordinate of the model.
+    CoordId
+);

@@ -529,7 +529,7 @@ pub(crate) fn collinear_joints(k: &Kinematics, p: &[f64]) -> Vec<String> {
     let mut sites: Vec<(BodyId, usize, PointId)> = Vec::new();
     for (j, jd) in model.joints.iter().enumerate() {
         for pt in jd.kind.points() {
-            if let Some(b) = model.points[pt.index()].body {
+            if let Some(b) = model.point(pt).body {
                 sites.push((b, j, pt));
             }
         }
@@ -540,8 +540,7 @@ pub(crate) fn collinear_joints(k: &Kinematics, p: &[f64]) -> Vec<String> {
             continue;
         };
         let (a, b) = (&a, &b);
-        let (Some(b1), Some(b2)) = (model.points[a.index()].body, model.points[b.index()].body)
-        else {
+        let (Some(b1), Some(b2)) = (model.point(*a).body, model.point(*b).body) else {
             continue;
         };
         let s = k.pos(*a, p);
@@ -666,8 +665,8 @@ pub(crate) fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<
                 .map(|(_, j)| {
                     format!(
                         "\"{}\" ({})",
-                        k.model.joints[j.index()].name,
-                        k.model.joints[j.index()].path
+                        k.model.joint(*j).name,
+                        k.model.joint(*j).path
                     )
                 })
                 .collect();

@@ -20,7 +20,19 @@ pub(crate) const MAX_PARAMETERS: usize = 1000;
 pub(crate) use crate::body::{BodyDef, BodyKind, PointDef};
 pub(crate) use crate::elements::joint::{Joint, Kind as JointKind};
 pub(crate) use crate::elements::load::{JointSites, Kind as LoadKind, Load};
-pub(crate) use crate::ids::{BodyId, JointId, PointId};
+pub(crate) use crate::ids::{BodyId, CoordId, JointId, LoadId, PointId};
+
+impl Instance {
+    /// A load's numbers.
+    pub(crate) fn load(&self, l: LoadId) -> &Load {
+        &self.loads[l.index()]
+    }
+
+    /// A joint's numbers.
+    pub(crate) fn joint(&self, j: JointId) -> &Joint {
+        &self.joints[j.index()]
+    }
+}
 
 /// A joint: its name (given or made, as `pin2`), its kind, and its JSON path.
 #[derive(Debug, Clone)]
@@ -92,10 +104,10 @@ pub(crate) struct ParamDef {
 /// What an unknown is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum UnknownTarget {
-    /// A coordinate (index into coordinates).
-    Coordinate(usize),
-    /// A load magnitude (index into loads).
-    Load(usize),
+    /// A coordinate.
+    Coordinate(CoordId),
+    /// A load's magnitude.
+    Load(LoadId),
 }
 
 /// The validated problem.
@@ -113,7 +125,7 @@ pub(crate) struct Model {
     /// Unknowns in file order.
     pub(crate) unknowns: Vec<(String, UnknownTarget)>,
     /// Loads whose magnitude is unknown, in the order of their magnitude index.
-    pub(crate) magnitude_loads: Vec<usize>,
+    pub(crate) magnitude_loads: Vec<LoadId>,
     /// Size of the maximal coordinates p.
     pub(crate) dim: usize,
     /// Relative tolerance on Q.
@@ -479,6 +491,26 @@ impl Model {
         })
     }
 
+    /// A body.
+    pub(crate) fn body(&self, b: BodyId) -> &BodyDef {
+        &self.bodies[b.index()]
+    }
+
+    /// A point.
+    pub(crate) fn point(&self, pt: PointId) -> &PointDef {
+        &self.points[pt.index()]
+    }
+
+    /// A joint.
+    pub(crate) fn joint(&self, j: JointId) -> &JointDef {
+        &self.joints[j.index()]
+    }
+
+    /// A load.
+    pub(crate) fn load(&self, l: LoadId) -> &LoadDef {
+        &self.loads[l.index()]
+    }
+
     /// The index of the coordinate named `name`.
     pub(crate) fn coord_index(&self, name: &str) -> Option<usize> {
         self.coords.iter().position(|c| c.name == name)
@@ -735,7 +767,7 @@ fn build_coords(b: &mut Resolver) -> Vec<CoordDef> {
             } => {
                 let bd = b.body(body, &format!("{path}.body"));
                 if let Some(bd) = bd {
-                    if b.bodies[bd.index()].kind == BodyKind::Particle {
+                    if b.body_def(bd).kind == BodyKind::Particle {
                         b.err(
                             ErrorKind::Invalid,
                             &format!("{path}.body"),
@@ -809,7 +841,7 @@ fn build_unknowns(
     b: &mut Resolver,
     loads: &mut [LoadDef],
     coords: &mut [CoordDef],
-) -> (Vec<(String, UnknownTarget)>, Vec<usize>) {
+) -> (Vec<(String, UnknownTarget)>, Vec<LoadId>) {
     let file = b.file;
     let mut out: Vec<(String, UnknownTarget)> = Vec::new();
     let mut mags = Vec::new();
@@ -837,7 +869,7 @@ fn build_unknowns(
             }
             (Some(c), None) => {
                 coords[c].unknown = true;
-                out.push((u.clone(), UnknownTarget::Coordinate(c)));
+                out.push((u.clone(), UnknownTarget::Coordinate(CoordId::new(c))));
             }
             (None, Some(l)) => {
                 if let Err((msg, hint)) = loads[l].kind.unknown_magnitude() {
@@ -848,8 +880,8 @@ fn build_unknowns(
                     continue;
                 }
                 loads[l].unknown = Some(mags.len());
-                mags.push(l);
-                out.push((u.clone(), UnknownTarget::Load(l)));
+                mags.push(LoadId::new(l));
+                out.push((u.clone(), UnknownTarget::Load(LoadId::new(l))));
             }
             (None, None) => {
                 let mut names: Vec<&str> = coords.iter().map(|c| c.name.as_str()).collect();

@@ -99,6 +99,16 @@ impl Resolver<'_> {
         ]
     }
 
+    /// A point resolved so far.
+    pub(crate) fn point_def(&self, pt: PointId) -> &PointDef {
+        &self.points[pt.index()]
+    }
+
+    /// A body resolved so far.
+    pub(crate) fn body_def(&self, b: BodyId) -> &BodyDef {
+        &self.bodies[b.index()]
+    }
+
     pub(crate) fn body_index(&self, name: &str) -> Option<usize> {
         self.bodies.iter().position(|b| b.name == name)
     }

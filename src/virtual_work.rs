@@ -8,7 +8,7 @@
 
 use crate::elements::Action;
 use crate::kinematics::Kinematics;
-use crate::model::PointId;
+use crate::model::{LoadId, PointId};
 use crate::scalar::Scalar;
 
 /// One row of the virtual-work table: a load, or one part of it (gravity on one body).
@@ -16,8 +16,8 @@ use crate::scalar::Scalar;
 pub(crate) struct Term {
     /// How the report names it: `F`, `gravity on OB`.
     pub(crate) label: String,
-    /// The load (index into `Model::loads`).
-    pub(crate) load: usize,
+    /// The load.
+    pub(crate) load: LoadId,
     /// Which part of the load (see [`crate::elements::load::LoadKind::parts`]).
     pub(crate) part: usize,
 }
@@ -28,12 +28,12 @@ pub(crate) fn terms(k: &Kinematics) -> Vec<Term> {
     for (i, l) in k.model.loads.iter().enumerate() {
         for (part, body) in k.inst.loads[i].parts().into_iter().enumerate() {
             let label = match body {
-                Some(b) => format!("{} on {}", l.name, k.model.bodies[b.index()].name),
+                Some(b) => format!("{} on {}", l.name, k.model.body(b).name),
                 None => l.name.clone(),
             };
             out.push(Term {
                 label,
-                load: i,
+                load: LoadId::new(i),
                 part,
             });
         }
@@ -42,8 +42,8 @@ pub(crate) fn terms(k: &Kinematics) -> Vec<Term> {
 }
 
 /// The magnitude factor of a load: `u[i]` when its magnitude is unknown number i, else 1.
-fn factor<S: Scalar>(k: &Kinematics, load: usize, u: &[S]) -> S {
-    match k.model.loads[load].unknown {
+fn factor<S: Scalar>(k: &Kinematics, load: LoadId, u: &[S]) -> S {
+    match k.model.load(load).unknown {
         Some(i) => u[i],
         None => S::from(1.0),
     }
@@ -64,13 +64,13 @@ pub(crate) fn applied_with<S: Scalar>(
     u: &[S],
 ) -> Vec<Action<S>> {
     let s = factor(k, term.load, u);
-    k.inst.loads[term.load].applied(term.part, k.layout(), p, s)
+    k.inst.load(term.load).applied(term.part, k.layout(), p, s)
 }
 
 /// What a term applies to the bodies at p, with magnitude factor `s` for an unknown magnitude:
 /// the loads as Newton–Euler and the report see them.
 pub(crate) fn applied(k: &Kinematics, term: &Term, p: &[f64], s: f64) -> Vec<Action> {
-    k.inst.loads[term.load].applied(term.part, k.layout(), p, s)
+    k.inst.load(term.load).applied(term.part, k.layout(), p, s)
 }
 
 /// A term's generalized force in maximal coordinates, f · ∂r/∂p (dense, length `dim`), with the
@@ -85,7 +85,7 @@ pub(crate) fn term_force<S: Scalar>(k: &Kinematics, term: &Term, p: &[S], u: &[S
         }
     }
     #[cfg(test)]
-    if FLIP_TERM.with(|f| f.get()) == Some(term.load) {
+    if FLIP_TERM.with(|f| f.get()) == Some(term.load.index()) {
         for x in out.iter_mut() {
             *x = -*x;
         }
@@ -98,7 +98,9 @@ pub(crate) fn term_force<S: Scalar>(k: &Kinematics, term: &Term, p: &[S], u: &[S
 #[cfg(test)]
 pub(crate) fn term_potential<S: Scalar>(k: &Kinematics, term: &Term, p: &[S], u: &[S]) -> S {
     let s = factor(k, term.load, u);
-    k.inst.loads[term.load].potential(term.part, k.layout(), p, s)
+    k.inst
+        .load(term.load)
+        .potential(term.part, k.layout(), p, s)
 }
 
 /// Each term's contribution to each Q_j: `out[term][j]` = G_term · ∂p/∂q_j.
@@ -152,7 +154,7 @@ pub(crate) fn term_scales(
                 .iter()
                 .map(|t| {
                     let s = factor(k, t.load, u).abs();
-                    k.inst.loads[t.load].scale(t.part, k.layout(), p, s, col)
+                    k.inst.load(t.load).scale(t.part, k.layout(), p, s, col)
                 })
                 .sum()
         })

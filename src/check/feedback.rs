@@ -222,7 +222,7 @@ impl Checker {
         let UnknownTarget::Load(li) = self.model.unknowns[*i].1 else {
             return String::new();
         };
-        let Some(pt) = self.model.loads[li].kind.point() else {
+        let Some(pt) = self.model.load(li).kind.point() else {
             return String::new();
         };
         let t = &self.base;
@@ -252,7 +252,7 @@ impl Checker {
             parts.push(format!("{} = {}", c.name, fmt_num(*v)));
         }
         for (m, v) in self.model.magnitude_loads.iter().zip(&s.u) {
-            parts.push(format!("{} = {}", self.model.loads[*m].name, fmt_num(*v)));
+            parts.push(format!("{} = {}", self.model.load(*m).name, fmt_num(*v)));
         }
         parts.join(", ")
     }

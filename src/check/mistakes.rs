@@ -46,7 +46,7 @@ pub(super) fn wrong_variants(
         let mut q0 = nalgebra::DVector::zeros(n);
         for (t, term) in terms.iter().enumerate() {
             for j in 0..n {
-                match model.loads[term.load].unknown {
+                match model.load(term.load).unknown {
                     Some(i) => a[(j, i)] += rows[t][j],
                     None => q0[j] += rows[t][j],
                 }
@@ -59,7 +59,7 @@ pub(super) fn wrong_variants(
                 .unknowns
                 .iter()
                 .map(|(_, t)| match *t {
-                    UnknownTarget::Load(l) => u[model.loads[l].unknown.unwrap_or(0)],
+                    UnknownTarget::Load(l) => u[model.load(l).unknown.unwrap_or(0)],
                     UnknownTarget::Coordinate(_) => f64::NAN,
                 })
                 .collect()
@@ -67,7 +67,7 @@ pub(super) fn wrong_variants(
     };
     let mut out = Vec::new();
     for (t, term) in terms.iter().enumerate() {
-        let known = model.loads[term.load].unknown.is_none();
+        let known = model.load(term.load).unknown.is_none();
         if known {
             let saved = rows[t].clone();
             rows[t] = saved.iter().map(|v| -v).collect();
@@ -178,8 +178,8 @@ pub(super) fn wrong_variants_nonlinear(
         for (i, ((_, t), v)) in model.unknowns.iter().zip(z).enumerate() {
             let d = Dual64::new(*v, if dir == Some(i) { 1.0 } else { 0.0 });
             match *t {
-                UnknownTarget::Coordinate(c) => q[c] = d,
-                UnknownTarget::Load(li) => u[model.loads[li].unknown.unwrap_or(0)] = d,
+                UnknownTarget::Coordinate(c) => q[c.index()] = d,
+                UnknownTarget::Load(li) => u[model.load(li).unknown.unwrap_or(0)] = d,
             }
         }
         (q, u)
@@ -206,7 +206,7 @@ pub(super) fn wrong_variants_nonlinear(
     let scale = eq.scale(ev).max(f64::MIN_POSITIVE);
     let mut out = Vec::new();
     for (t, term) in eq.terms.iter().enumerate() {
-        let known = model.loads[term.load].unknown.is_none();
+        let known = model.load(term.load).unknown.is_none();
         let mut changes = Vec::new();
         if known {
             changes.push((
@@ -263,7 +263,7 @@ pub(super) fn term_point_force(
     p: &[f64],
     u: &[f64],
 ) -> Option<(PointId, [f64; 2])> {
-    let s = eq.k.model.loads[t.load].unknown.map_or(1.0, |i| u[i]);
+    let s = eq.k.model.load(t.load).unknown.map_or(1.0, |i| u[i]);
     match virtual_work::applied(&eq.k, t, p, s).as_slice() {
         [Action::Force(pt, f)] => Some((*pt, *f)),
         _ => None,

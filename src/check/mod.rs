@@ -365,7 +365,7 @@ impl Checker {
         }
         if step {
             for (m, &li) in self.model.magnitude_loads.iter().enumerate() {
-                if self.model.loads[li].name == name {
+                if self.model.load(li).name == name {
                     return Some(np + nc + m);
                 }
             }

@@ -137,8 +137,5 @@ pub(super) fn point_name(model: &Model, pt: PointId) -> String {
         .joints
         .iter()
         .find(|j| !matches!(j.kind, JointKind::Slider { .. }) && j.kind.points().contains(&pt))
-        .map_or_else(
-            || model.points[pt.index()].label.clone(),
-            |j| j.name.clone(),
-        )
+        .map_or_else(|| model.point(pt).label.clone(), |j| j.name.clone())
 }

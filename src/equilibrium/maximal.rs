@@ -122,7 +122,7 @@ impl<'e, 'a> MaximalSystem<'e, 'a> {
             for (i, g) in virtual_work::term_force(k, t, p, &u0).iter().enumerate() {
                 g0[i] += g;
             }
-            if let Some(j) = k.model.loads[t.load].unknown {
+            if let Some(j) = k.model.load(t.load).unknown {
                 let mut unit = vec![0.0; self.nu];
                 unit[j] = 1.0;
                 for (i, g) in virtual_work::term_force(k, t, p, &unit).iter().enumerate() {

@@ -52,8 +52,8 @@ impl Evaluation {
             .unknowns
             .iter()
             .map(|(_, t)| match *t {
-                UnknownTarget::Coordinate(c) => self.q[c],
-                UnknownTarget::Load(l) => self.u[model.loads[l].unknown.unwrap_or(0)],
+                UnknownTarget::Coordinate(c) => self.q[c.index()],
+                UnknownTarget::Load(l) => self.u[model.load(l).unknown.unwrap_or(0)],
             })
             .collect()
     }
@@ -90,9 +90,9 @@ impl<'a> Equilibrium<'a> {
         let mut z_mags = Vec::new();
         for (z, (_, t)) in model.unknowns.iter().enumerate() {
             match *t {
-                UnknownTarget::Coordinate(c) => z_coords.push((z, c)),
+                UnknownTarget::Coordinate(c) => z_coords.push((z, c.index())),
                 UnknownTarget::Load(l) => {
-                    z_mags.push((z, model.loads[l].unknown.unwrap_or(0)));
+                    z_mags.push((z, model.load(l).unknown.unwrap_or(0)));
                 }
             }
         }
@@ -440,7 +440,10 @@ impl<'a> Equilibrium<'a> {
             let work: f64 = g.iter().zip(&dp).map(|(a, b)| a * b).sum();
             let mu = -work;
             let cr = &k.constraints[c];
-            let v = k.inst.joints[cr.joint.index()].released(cr.component, mu, k.layout(), &ev.p);
+            let v = k
+                .inst
+                .joint(cr.joint)
+                .released(cr.component, mu, k.layout(), &ev.p);
             out.push((cr.joint, cr.component, v));
         }
         out

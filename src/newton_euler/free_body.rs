@@ -85,7 +85,7 @@ impl<'a> System<'a> {
             let mut actions = Vec::new();
             for t in terms
                 .iter()
-                .filter(|t| model.loads[t.load].unknown == Some(i))
+                .filter(|t| model.load(t.load).unknown == Some(i))
             {
                 actions.extend(virtual_work::applied(k, t, &ev.p, 1.0));
             }
@@ -97,9 +97,9 @@ impl<'a> System<'a> {
         // value sets the force scale
         let mut force_scale: f64 = 0.0;
         for t in terms {
-            let s = model.loads[t.load].unknown.map_or(1.0, |i| ev.u[i]);
+            let s = model.load(t.load).unknown.map_or(1.0, |i| ev.u[i]);
             let v = sys.column(&virtual_work::applied(k, t, &ev.p, s));
-            if model.loads[t.load].unknown.is_none() {
+            if model.load(t.load).unknown.is_none() {
                 for (r, x) in sys.rhs.iter_mut().zip(&v) {
                     *r -= x;
                 }

@@ -90,7 +90,7 @@ fn unknown_checks(
         let Col::Magnitude(i) = col else {
             continue;
         };
-        let name = &model.loads[model.magnitude_loads[*i]].name;
+        let name = &model.loads[(model.magnitude_loads[*i]).index()].name;
         let vw = unknowns.get(name).copied().unwrap_or(ev.u[*i]);
         let ne = (!solved.undetermined[c]).then_some(solved.x[c]);
         let disc = match ne {
@@ -119,7 +119,7 @@ fn applied_loads(
 ) -> Vec<Applied> {
     let mut out = Vec::new();
     for t in terms {
-        let s = model.loads[t.load].unknown.map_or(1.0, |i| ev.u[i]);
+        let s = model.load(t.load).unknown.map_or(1.0, |i| ev.u[i]);
         for action in virtual_work::applied(k, t, &ev.p, s) {
             let (body, point, force, moment) = match action {
                 Action::Force(pt, f) => match k.layout().body_of(pt) {
@@ -130,7 +130,7 @@ fn applied_loads(
             };
             out.push(Applied {
                 load: t.label.clone(),
-                body: model.bodies[body.index()].name.clone(),
+                body: model.body(body).name.clone(),
                 point,
                 force,
                 moment,

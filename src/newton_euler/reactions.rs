@@ -101,7 +101,7 @@ pub(super) fn reactions(
             .collect();
         let body_name = |pt| {
             g.body_of(pt)
-                .map(|b: crate::ids::BodyId| model.bodies[b.index()].name.clone())
+                .map(|b: crate::ids::BodyId| model.body(b).name.clone())
         };
         let (fx, fy) = (clean(parts.fx, force_scale), clean(parts.fy, force_scale));
         found.reactions.insert(

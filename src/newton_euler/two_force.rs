@@ -28,7 +28,7 @@ pub(super) fn members(
         }
         let loaded = terms
             .iter()
-            .any(|t| k.inst.loads[t.load].acts_on(t.part, g).contains(&b));
+            .any(|t| k.inst.load(t.load).acts_on(t.part, g).contains(&b));
         if loaded {
             continue;
         }

@@ -29,7 +29,7 @@ pub(super) fn solve_linear(
     let mut q0 = vec![0.0; n];
     let mut a = DMatrix::zeros(n, nu);
     for (t, term) in eq.terms.iter().enumerate() {
-        match model.loads[term.load].unknown {
+        match model.load(term.load).unknown {
             Some(i) => {
                 for j in 0..n {
                     a[(j, i)] += ev1.table[t][j];
@@ -145,7 +145,7 @@ fn singular_linear(
         let (i, _) = crate::kinematics::smallest_singular(&svd.singular_values);
         for (m, v) in vt.row(i).iter().enumerate() {
             if v.abs() > NULL_LOAD {
-                involved.push(model.loads[model.magnitude_loads[m]].name.clone());
+                involved.push(model.loads[(model.magnitude_loads[m]).index()].name.clone());
             }
         }
     }
@@ -165,12 +165,12 @@ fn singular_linear(
             Some(if still < STILL_POINT * eq.k.inst.length_scale {
                 format!(
                     "{} does not move at all in any admissible virtual displacement",
-                    model.points[pt.index()].label
+                    model.point(pt).label
                 )
             } else {
                 format!(
                     "{} moves only at right angles to {name}",
-                    model.points[pt.index()].label
+                    model.point(pt).label
                 )
             })
         })

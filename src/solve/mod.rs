@@ -77,7 +77,7 @@ fn finish(
     let mut slack_tethers = Vec::new();
     for (name, t) in &model.unknowns {
         if let UnknownTarget::Load(l) = *t {
-            if model.loads[l].kind.pulls_only() {
+            if model.load(l).kind.pulls_only() {
                 let v = unknowns[name];
                 if v < 0.0 {
                     slack_tethers.push(name.clone());
@@ -102,7 +102,7 @@ fn finish(
         let mut coefficients = IndexMap::new();
         for (t, term) in eq.terms.iter().enumerate() {
             *terms_map.entry(term.label.clone()).or_insert(0.0) += ev.table[t][j];
-            if let Some(i) = model.loads[term.load].unknown {
+            if let Some(i) = model.load(term.load).unknown {
                 let u = ev.u[i];
                 let c = if u != 0.0 {
                     ev.table[t][j] / u
@@ -156,11 +156,7 @@ fn finish(
             .iter()
             .map(|&r| {
                 let c = &k.constraints[r];
-                format!(
-                    "{}.{}",
-                    model.joints[c.joint.index()].name,
-                    c.component.name()
-                )
+                format!("{}.{}", model.joint(c.joint).name, c.component.name())
             })
             .collect(),
     };
@@ -203,7 +199,7 @@ fn displacements(eq: &Equilibrium, ev: &Evaluation, coord_names: &[&str]) -> Vec
     let g = k.layout();
     let mut out = Vec::new();
     for term in &eq.terms {
-        for site in k.inst.loads[term.load].sites(term.part, g) {
+        for site in k.inst.load(term.load).sites(term.part, g) {
             let mut d = Displacement {
                 load: term.label.clone(),
                 point: String::new(),
@@ -213,7 +209,7 @@ fn displacements(eq: &Equilibrium, ev: &Evaluation, coord_names: &[&str]) -> Vec
             };
             match site {
                 Site::Point(pt) => {
-                    d.point = model.points[pt.index()].label.clone();
+                    d.point = model.point(pt).label.clone();
                     for (j, col) in ev.dpdq.iter().enumerate() {
                         let v = g.velocity(pt, &ev.p, col);
                         d.dx.insert(coord_names[j].to_string(), v[0]);
@@ -225,7 +221,7 @@ fn displacements(eq: &Equilibrium, ev: &Evaluation, coord_names: &[&str]) -> Vec
                     against,
                     relative,
                 } => {
-                    let name = |b: crate::ids::BodyId| model.bodies[b.index()].name.clone();
+                    let name = |b: crate::ids::BodyId| model.body(b).name.clone();
                     d.point = if relative {
                         format!(
                             "{} relative to {}",

@@ -45,9 +45,7 @@ pub(super) fn from_file(
     let b = r.point_ref(&points[1], &format!("{path}.points[1]"));
     let length = r.expr(length, &format!("{path}.length"));
     let def = match (a, b) {
-        (Some(a), Some(b))
-            if r.points[a.index()].body.is_none() && r.points[b.index()].body.is_none() =>
-        {
+        (Some(a), Some(b)) if r.point_def(a).body.is_none() && r.point_def(b).body.is_none() => {
             r.err(
                 ErrorKind::Invalid,
                 &format!("{path}.points"),

@@ -29,7 +29,7 @@ pub(super) fn from_file(
     let a = r.body_point(&points[0], &format!("{path}.points[0]"));
     let b = r.body_point(&points[1], &format!("{path}.points[1]"));
     let def = match (a, b) {
-        (Some(a), Some(b)) if r.points[a.index()].body == r.points[b.index()].body => {
+        (Some(a), Some(b)) if r.point_def(a).body == r.point_def(b).body => {
             r.err(
                 ErrorKind::Invalid,
                 &format!("{path}.points"),

@@ -74,8 +74,8 @@ pub(super) fn from_file(
         None
     };
     if let (Some(pt), Some(_)) = (p, &lock) {
-        if let Some(body) = r.points[pt.index()].body {
-            if r.bodies[body.index()].kind == BodyKind::Particle {
+        if let Some(body) = r.point_def(pt).body {
+            if r.body_def(body).kind == BodyKind::Particle {
                 r.err(
                     ErrorKind::Invalid,
                     &format!("{path}.rotation"),

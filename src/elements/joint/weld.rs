@@ -57,7 +57,7 @@ pub(super) fn from_file(
     let (Some(a), Some(b)) = (a, b) else {
         return Some((name.clone(), None));
     };
-    let (Some(ba), Some(bb)) = (r.points[a.index()].body, r.points[b.index()].body) else {
+    let (Some(ba), Some(bb)) = (r.point_def(a).body, r.point_def(b).body) else {
         return Some((name.clone(), None));
     };
     if ba == bb {
@@ -69,7 +69,7 @@ pub(super) fn from_file(
         return Some((name.clone(), None));
     }
     for (i, body) in [ba, bb].into_iter().enumerate() {
-        if r.bodies[body.index()].kind == BodyKind::Particle {
+        if r.body_def(body).kind == BodyKind::Particle {
             r.err(
                 ErrorKind::Invalid,
                 &format!("{path}.points[{i}]"),

@@ -37,7 +37,7 @@ pub(super) fn from_file(
     };
     let b = r.body(body, &format!("{path}.body"));
     if let Some(b) = b {
-        if r.bodies[b.index()].kind == BodyKind::Particle {
+        if r.body_def(b).kind == BodyKind::Particle {
             r.err(
                 ErrorKind::Invalid,
                 &format!("{path}.body"),

@@ -66,8 +66,8 @@ pub(super) fn from_file(
         return Some((name.clone(), None));
     };
     let (a, b) = match joints.hinges[ji] {
-        Some(Hinge::Ground(pt)) => (None, r.points[pt.index()].body),
-        Some(Hinge::Bodies(pa, pb)) => (r.points[pa.index()].body, r.points[pb.index()].body),
+        Some(Hinge::Ground(pt)) => (None, r.point_def(pt).body),
+        Some(Hinge::Bodies(pa, pb)) => (r.point_def(pa).body, r.point_def(pb).body),
         None => {
             r.err(
                 ErrorKind::Invalid,
@@ -82,7 +82,7 @@ pub(super) fn from_file(
     let Some(b) = b else {
         return Some((name.clone(), None));
     };
-    let particle = |body: BodyId| r.bodies[body.index()].kind == BodyKind::Particle;
+    let particle = |body: BodyId| r.body_def(body).kind == BodyKind::Particle;
     if a.is_some_and(particle) || (a.is_some() && particle(b)) {
         r.err(
             ErrorKind::Invalid,

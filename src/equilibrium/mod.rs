@@ -468,16 +468,18 @@ mod tests {
     use crate::sample::Rng;
     use crate::Problem;
 
-    const BUNDLED: &[&str] = &[
-        "hanging_bar.json",
-        "tethered_cart.json",
-        "cart_pendulum.json",
-        "bead_on_wire.json",
-        "rod_pivot.json",
-        "two_bar_pendulum.json",
-        "slider_crank.json",
-        "welded_bracket.json",
-    ];
+    /// Every problem file in problems/.
+    fn bundled_names() -> Vec<String> {
+        let dir = format!("{}/problems", env!("CARGO_MANIFEST_DIR"));
+        let mut names: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".json"))
+            .collect();
+        names.sort();
+        assert!(names.len() >= 8, "{names:?}");
+        names
+    }
 
     fn bundled(name: &str) -> Problem {
         let path = format!("{}/problems/{name}", env!("CARGO_MANIFEST_DIR"));
@@ -492,7 +494,8 @@ mod tests {
 
     #[test]
     fn forces_equal_minus_gradient_of_potential() {
-        for &name in BUNDLED {
+        for name in bundled_names() {
+            let name = name.as_str();
             let p = bundled(name);
             let model = p.model();
             let mut rng = Rng::new(42);

@@ -80,6 +80,26 @@ pub(crate) struct ReactionParts {
     pub(crate) other: Option<PointId>,
 }
 
+impl ReactionParts {
+    /// A force (x, y components) on the first body at `site`, the opposite on the second at
+    /// `other`: the reaction of a joint that locks x and y (pivots, pins, welds).
+    pub(crate) fn force(
+        value: &dyn Fn(Component) -> Option<f64>,
+        site: PointId,
+        other: Option<PointId>,
+    ) -> ReactionParts {
+        ReactionParts {
+            fx: value(Component::X).unwrap_or(0.0),
+            fy: value(Component::Y).unwrap_or(0.0),
+            moment: None,
+            normal: None,
+            axial: None,
+            site,
+            other,
+        }
+    }
+}
+
 /// Placing bodies for the initial guess: what is placed so far and where.
 pub(crate) struct Placement<'a> {
     pub(crate) layout: &'a Layout,

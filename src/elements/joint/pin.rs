@@ -96,14 +96,6 @@ impl JointKind for Pin {
         _g: &Layout,
         _p: &[f64],
     ) -> ReactionParts {
-        ReactionParts {
-            fx: value(Component::X).unwrap_or(0.0),
-            fy: value(Component::Y).unwrap_or(0.0),
-            moment: None,
-            normal: None,
-            axial: None,
-            site: self.a,
-            other: Some(self.b),
-        }
+        ReactionParts::force(value, self.a, Some(self.b))
     }
 }

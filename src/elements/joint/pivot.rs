@@ -78,14 +78,6 @@ impl JointKind for Pivot {
         _g: &Layout,
         _p: &[f64],
     ) -> ReactionParts {
-        ReactionParts {
-            fx: value(Component::X).unwrap_or(0.0),
-            fy: value(Component::Y).unwrap_or(0.0),
-            moment: None,
-            normal: None,
-            axial: None,
-            site: self.point,
-            other: None,
-        }
+        ReactionParts::force(value, self.point, None)
     }
 }

@@ -156,13 +156,8 @@ impl JointKind for WeldNum {
         _p: &[f64],
     ) -> ReactionParts {
         ReactionParts {
-            fx: value(Component::X).unwrap_or(0.0),
-            fy: value(Component::Y).unwrap_or(0.0),
             moment: Some(value(Component::Moment).unwrap_or(0.0)),
-            normal: None,
-            axial: None,
-            site: self.a,
-            other: Some(self.b),
+            ..ReactionParts::force(value, self.a, Some(self.b))
         }
     }
 }

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Solution {
     /// The problem's title.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub title: Option<String>,
     /// Parameter values used.
     pub parameters: IndexMap<String, f64>,
@@ -59,13 +59,13 @@ pub struct Displacement {
     /// The point, as `body.point`, or the body for a couple.
     pub point: String,
     /// ∂x/∂q_j by coordinate.
-    #[serde(skip_serializing_if = "IndexMap::is_empty")]
+    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
     pub dx: IndexMap<String, f64>,
     /// ∂y/∂q_j by coordinate.
-    #[serde(skip_serializing_if = "IndexMap::is_empty")]
+    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
     pub dy: IndexMap<String, f64>,
     /// ∂φ/∂q_j by coordinate (couples, torsion springs).
-    #[serde(skip_serializing_if = "IndexMap::is_empty")]
+    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
     pub dphi: IndexMap<String, f64>,
 }
 
@@ -216,7 +216,7 @@ pub struct Applied {
     /// The body it acts on.
     pub body: String,
     /// Where the force acts (absent for a couple).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub point: Option<[f64; 2]>,
     /// The force (zero for a couple).
     pub force: [f64; 2],
@@ -249,21 +249,21 @@ pub struct Reaction {
     /// |F|.
     pub magnitude: f64,
     /// Moment (a slider that locks rotation).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub moment: Option<f64>,
     /// Normal force (sliders, curves), along the line's normal.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub normal: Option<f64>,
     /// Axial force of a link, tension positive.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub axial: Option<f64>,
     /// Where it acts on the first body.
     pub point: [f64; 2],
     /// The second body, which gets the opposite force (pins, links between bodies).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub second: Option<String>,
     /// Where the opposite force acts on the second body (a link's other end).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub second_point: Option<[f64; 2]>,
     /// Whether statics determines it.
     pub determined: bool,

@@ -490,3 +490,17 @@ fn a_closed_stdout_ends_quietly() {
         assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
     }
 }
+
+// The JSON output is a contract: a grader or another crate reads it back into the library's
+// own type, and gets the same solution.
+#[test]
+fn json_output_reads_back_into_a_solution() {
+    for &name in common::BUNDLED {
+        let out = run(&["solve", &problems(name), "--json"], None);
+        assert_eq!(out.code, 0, "{name}: {}", out.stderr);
+        let read: virtwork::Solution = serde_json::from_str(&out.stdout)
+            .unwrap_or_else(|e| panic!("{name}: {e}\n{}", out.stdout));
+        let solved = common::problem(name).solve().unwrap();
+        assert_eq!(read, solved, "{name}");
+    }
+}

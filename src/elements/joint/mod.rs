@@ -13,13 +13,6 @@
 //! A new kind is its file, its variant in [`crate::format::Joint`] (the file format) and one
 //! line in the `joint_kinds!` list below.
 
-mod curve;
-mod link;
-mod pin;
-mod pivot;
-mod slider;
-mod weld;
-
 use crate::elements::row::Row;
 use crate::elements::Action;
 use crate::error::Error;
@@ -200,6 +193,8 @@ type FromFile<T> = (Option<String>, Option<T>);
 
 macro_rules! joint_kinds {
     ($($variant:ident => $module:ident :: $ty:ident),* $(,)?) => {
+        $(mod $module;)*
+
         /// A resolved joint of any kind.
         #[derive(Debug, Clone)]
         pub(crate) enum Kind {

@@ -14,13 +14,6 @@
 //! with a mass). A new kind is its file, its variant in [`crate::format::Load`] and one line in
 //! the `load_kinds!` list below.
 
-mod couple;
-mod force;
-mod gravity;
-mod spring;
-mod tether;
-mod torsion_spring;
-
 use crate::elements::joint::Hinge;
 use crate::elements::Action;
 use crate::error::{Error, ErrorKind};
@@ -119,6 +112,8 @@ fn speed(g: &Layout, pt: PointId, p: &[f64], pdot: &[f64]) -> f64 {
 
 macro_rules! load_kinds {
     ($($variant:ident => $module:ident :: $ty:ident),* $(,)?) => {
+        $(mod $module;)*
+
         /// A resolved load of any kind.
         #[derive(Debug, Clone)]
         pub(crate) enum Kind {

@@ -628,106 +628,13 @@ pub(crate) fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<
         return Err(count_error(k, &p, dof, nc, grubler));
     }
     if !ok {
-        let (worst, row) = k.residual(&p, q);
-        // every joint whose equations are not met, worst first
-        let mut open: Vec<(f64, JointId)> = Vec::new();
-        for c in &k.constraints {
-            let v = (k.row_value(&c.row, &p) * k.weight(&c.row)).abs();
-            if v > OPEN_FRACTION * worst && v > ASSEMBLY_TOL {
-                match open.iter_mut().find(|(_, j)| *j == c.joint) {
-                    Some(e) => e.0 = e.0.max(v),
-                    None => open.push((v, c.joint)),
-                }
-            }
-        }
-        open.sort_by(|a, b| b.0.total_cmp(&a.0));
-        let conflicting: Vec<&str> = k
-            .coords
-            .iter()
-            .zip(q)
-            .zip(&k.model.coords)
-            .filter(|((r, v), _)| {
-                ((k.row_value(r, &p) - **v) * k.weight(r)).abs()
-                    > (OPEN_FRACTION * worst).max(ASSEMBLY_TOL)
-            })
-            .map(|(_, c)| c.name.as_str())
-            .collect();
-        let place = if !conflicting.is_empty() {
-            format!(
-                "the coordinates {} cannot all take the values given (are they independent, and consistent with the joints?)",
-                crate::error::quoted_list(conflicting.iter().copied())
-            )
-        } else if open.is_empty() {
-            "the coordinates cannot take the values given".to_string()
-        } else {
-            let names: Vec<String> = open
-                .iter()
-                .map(|(_, j)| {
-                    format!(
-                        "\"{}\" ({})",
-                        k.model.joint(*j).name,
-                        k.model.joint(*j).path
-                    )
-                })
-                .collect();
-            format!(
-                "the loop does not close; joint{} {} stay{} open",
-                if names.len() == 1 { "" } else { "s" },
-                names.join(", "),
-                if names.len() == 1 { "s" } else { "" }
-            )
-        };
-        let mut e = Error::new(
-            ErrorKind::Assembly,
-            row.map(|r| k.model.joints[k.constraints[r].joint.index()].path.clone())
-                .unwrap_or_else(|| "coordinates".to_string()),
-            format!(
-                "the mechanism cannot be assembled at the given coordinates: {place} (gap {worst:.3e} of the length scale)"
-            ),
-        )
-        .hint("check lengths and coordinate values; a loop closes only if its links are long enough")
-        .hint("where the loop can close, give bodies a \"guess\" near the intended assembly");
-        if nc != dof {
-            e = e.hint(format!(
-                "also, at the closest configuration found the mechanism has {} and {} are given",
-                crate::error::plural(dof, "degree of freedom"),
-                crate::error::plural(nc, "coordinate")
-            ));
-        }
-        return Err(e);
+        return Err(open_loop_error(k, &p, q, dof));
     }
     if nc != dof {
         return Err(count_error(k, &p, dof, nc, grubler));
     }
     if let Some(v) = square_null_vector(k, &p, &used) {
-        let motion = k.describe_motion(&v, &p);
-        let names = crate::error::quoted_list(k.model.coords.iter().map(|c| c.name.as_str()));
-        // the same coordinates a little away from here: still singular means they are
-        // dependent (bad input); regular means this configuration is special
-        let l = k.inst.length_scale;
-        let nudged: Vec<f64> = q
-            .iter()
-            .zip(&k.model.coords)
-            .map(|(v, c)| v + if c.is_angle() { NUDGE } else { NUDGE * l })
-            .collect();
-        let (pn, okn) = k.assemble(&nudged, &p, 100);
-        let dependent = okn && square_null_vector(k, &pn, &used).is_some();
-        if dependent {
-            return Err(Error::new(
-                ErrorKind::IllPosed,
-                "coordinates",
-                format!("the coordinates {names} are not independent: with them held, {motion}"),
-            )
-            .hint("replace one coordinate with one that measures that motion (e.g. the angle of the body that can still move)"));
-        }
-        return Err(Error::new(
-            ErrorKind::Singular,
-            "coordinates",
-            format!(
-                "the coordinates {names} do not parametrize the mechanism at this configuration (a singular, toggle or dead-centre position): with them held, {motion}"
-            ),
-        )
-        .hint("move the mechanism away from this position, or choose other coordinates"));
+        return Err(singular_error(k, &p, q, &used, &v));
     }
     Ok(Assembly {
         q: q.to_vec(),
@@ -737,6 +644,112 @@ pub(crate) fn assemble_checked(k: &Kinematics, q: &[f64], p0: &[f64]) -> Result<
         grubler,
         redundant,
     })
+}
+
+/// Why the loops do not close: the joints that stay open (worst first) or the coordinates that
+/// cannot all take their values, with the gap.
+fn open_loop_error(k: &Kinematics, p: &[f64], q: &[f64], dof: usize) -> Error {
+    let nc = k.coords.len();
+    let (worst, row) = k.residual(p, q);
+    // every joint whose equations are not met, worst first
+    let mut open: Vec<(f64, JointId)> = Vec::new();
+    for c in &k.constraints {
+        let v = (k.row_value(&c.row, p) * k.weight(&c.row)).abs();
+        if v > OPEN_FRACTION * worst && v > ASSEMBLY_TOL {
+            match open.iter_mut().find(|(_, j)| *j == c.joint) {
+                Some(e) => e.0 = e.0.max(v),
+                None => open.push((v, c.joint)),
+            }
+        }
+    }
+    open.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let conflicting: Vec<&str> = k
+        .coords
+        .iter()
+        .zip(q)
+        .zip(&k.model.coords)
+        .filter(|((r, v), _)| {
+            ((k.row_value(r, p) - **v) * k.weight(r)).abs()
+                > (OPEN_FRACTION * worst).max(ASSEMBLY_TOL)
+        })
+        .map(|(_, c)| c.name.as_str())
+        .collect();
+    let place = if !conflicting.is_empty() {
+        format!(
+            "the coordinates {} cannot all take the values given (are they independent, and consistent with the joints?)",
+            crate::error::quoted_list(conflicting.iter().copied())
+        )
+    } else if open.is_empty() {
+        "the coordinates cannot take the values given".to_string()
+    } else {
+        let names: Vec<String> = open
+            .iter()
+            .map(|(_, j)| {
+                format!(
+                    "\"{}\" ({})",
+                    k.model.joint(*j).name,
+                    k.model.joint(*j).path
+                )
+            })
+            .collect();
+        format!(
+            "the loop does not close; joint{} {} stay{} open",
+            if names.len() == 1 { "" } else { "s" },
+            names.join(", "),
+            if names.len() == 1 { "s" } else { "" }
+        )
+    };
+    let mut e = Error::new(
+        ErrorKind::Assembly,
+        row.map(|r| k.model.joints[k.constraints[r].joint.index()].path.clone())
+            .unwrap_or_else(|| "coordinates".to_string()),
+        format!(
+            "the mechanism cannot be assembled at the given coordinates: {place} (gap {worst:.3e} of the length scale)"
+        ),
+    )
+    .hint("check lengths and coordinate values; a loop closes only if its links are long enough")
+    .hint("where the loop can close, give bodies a \"guess\" near the intended assembly");
+    if nc != dof {
+        e = e.hint(format!(
+            "also, at the closest configuration found the mechanism has {} and {} are given",
+            crate::error::plural(dof, "degree of freedom"),
+            crate::error::plural(nc, "coordinate")
+        ));
+    }
+    e
+}
+
+/// The square Jacobian is singular at p (null motion `v`): the coordinates are dependent when
+/// it stays singular a little away from here, else this configuration is singular.
+fn singular_error(k: &Kinematics, p: &[f64], q: &[f64], used: &[usize], v: &[f64]) -> Error {
+    let motion = k.describe_motion(v, p);
+    let names = crate::error::quoted_list(k.model.coords.iter().map(|c| c.name.as_str()));
+    // the same coordinates a little away from here: still singular means they are
+    // dependent (bad input); regular means this configuration is special
+    let l = k.inst.length_scale;
+    let nudged: Vec<f64> = q
+        .iter()
+        .zip(&k.model.coords)
+        .map(|(v, c)| v + if c.is_angle() { NUDGE } else { NUDGE * l })
+        .collect();
+    let (pn, okn) = k.assemble(&nudged, p, 100);
+    let dependent = okn && square_null_vector(k, &pn, used).is_some();
+    if dependent {
+        return Error::new(
+            ErrorKind::IllPosed,
+            "coordinates",
+            format!("the coordinates {names} are not independent: with them held, {motion}"),
+        )
+        .hint("replace one coordinate with one that measures that motion (e.g. the angle of the body that can still move)");
+    }
+    Error::new(
+        ErrorKind::Singular,
+        "coordinates",
+        format!(
+            "the coordinates {names} do not parametrize the mechanism at this configuration (a singular, toggle or dead-centre position): with them held, {motion}"
+        ),
+    )
+    .hint("move the mechanism away from this position, or choose other coordinates")
 }
 
 /// The index and value of the smallest singular value.

@@ -132,10 +132,9 @@ pub(super) fn resolve_point(model: &Model, p: &str) -> Result<PointId, String> {
 
 /// A short name for a point: a joint's name if a joint sits at it, else `body.point`.
 pub(super) fn point_name(model: &Model, pt: PointId) -> String {
-    use crate::model::JointKind;
     model
         .joints
         .iter()
-        .find(|j| !matches!(j.kind, JointKind::Slider { .. }) && j.kind.points().contains(&pt))
+        .find(|j| j.kind.names_its_points() && j.kind.points().contains(&pt))
         .map_or_else(|| model.point(pt).label.clone(), |j| j.name.clone())
 }

@@ -177,6 +177,9 @@ pub(crate) trait JointDefKind {
     type Num: JointKind;
     /// The name of the kind, as results and default names use it (`pivot`).
     const KIND: &'static str;
+    /// Whether the joint's name may stand for its points in messages ("check δx_B"); a
+    /// slider's may not: it names a track, along which its point moves.
+    const NAMES_ITS_POINTS: bool = true;
     /// Its numbers at one parameter instance; `path` is its JSON path.
     fn instantiate(&self, v: &Values, path: &str, name: &str) -> Result<Self::Num, Error>;
     /// The points it holds, first point first.
@@ -252,6 +255,13 @@ macro_rules! joint_kinds {
             pub(crate) fn points(&self) -> Vec<PointId> {
                 match self {
                     $(Kind::$variant(d) => d.points(),)*
+                }
+            }
+
+            /// See [`JointDefKind::NAMES_ITS_POINTS`].
+            pub(crate) fn names_its_points(&self) -> bool {
+                match self {
+                    $(Kind::$variant(_) => <$module::$ty as JointDefKind>::NAMES_ITS_POINTS,)*
                 }
             }
 

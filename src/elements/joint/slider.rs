@@ -96,6 +96,7 @@ pub(super) fn from_file(
 impl JointDefKind for Slider {
     type Num = SliderNum;
     const KIND: &'static str = "slider";
+    const NAMES_ITS_POINTS: bool = false;
 
     fn instantiate(&self, v: &Values, path: &str, _name: &str) -> Result<SliderNum, Error> {
         let lock = match &self.lock {

@@ -211,8 +211,10 @@ impl<'a> Kinematics<'a> {
         worst
     }
 
-    /// Dense weighted Jacobian of all constraint rows and coordinates, angle columns times L:
-    /// dimensionless, so that ranks and condition numbers do not depend on units.
+    /// Dense Jacobian of all constraint rows (and coordinates) made dimensionless: length rows
+    /// divided by L, position columns times L (a unit step is one length scale), angle rows and
+    /// columns as they are. Every entry is then O(1) whatever the units, so that ranks and
+    /// condition numbers do not depend on them.
     pub(crate) fn scaled_jacobian(&self, p: &[f64], with_coords: bool) -> DMatrix<f64> {
         let rows: Vec<&Row> = self
             .constraints
@@ -233,8 +235,18 @@ impl<'a> Kinematics<'a> {
         m
     }
 
+    /// The unit of column `col` of p in the dimensionless Jacobian: L for a position, 1 for an
+    /// angle (p = scale ⊙ p̂).
     fn col_scale(&self, col: usize, l: f64) -> f64 {
-        // angle columns: multiply by L so that every entry is dimensionless
+        if self.inst.layout.is_angle_col(col) {
+            1.0
+        } else {
+            l
+        }
+    }
+
+    /// The size of a motion's column in length units: positions as they are, angles times L.
+    fn length_units(&self, col: usize, l: f64) -> f64 {
         if self.inst.layout.is_angle_col(col) {
             l
         } else {
@@ -332,7 +344,7 @@ impl<'a> Kinematics<'a> {
             // cap the step: at most STEP_LIMIT_ANGLE of rotation, STEP_LIMIT_LENGTH·L of travel
             let mut cap: f64 = 1.0;
             for (j, v) in step.iter().enumerate() {
-                let lim = if self.col_scale(j, l) == l {
+                let lim = if self.inst.layout.is_angle_col(j) {
                     STEP_LIMIT_ANGLE
                 } else {
                     STEP_LIMIT_LENGTH * l
@@ -473,7 +485,7 @@ impl<'a> Kinematics<'a> {
         let vmax = v
             .iter()
             .enumerate()
-            .map(|(j, x)| (x * self.col_scale(j, l)).abs())
+            .map(|(j, x)| (x * self.length_units(j, l)).abs())
             .fold(0.0f64, f64::max);
         let mut parts = Vec::new();
         for (bi, body) in self.model.bodies.iter().enumerate() {
@@ -824,7 +836,6 @@ fn count_error(k: &Kinematics, p: &[f64], dof: usize, nc: usize, grubler: i64) -
             s.iter().filter(|&&v| v > RANK_TOL * smax).count()
         };
         let r0 = rank(&base);
-        let l = k.inst.length_scale;
         let mut suggestion = None;
         for body in &model.bodies {
             if body.kind == BodyKind::Particle {
@@ -832,7 +843,7 @@ fn count_error(k: &Kinematics, p: &[f64], dof: usize, nc: usize, grubler: i64) -
             }
             let mut m = base.clone().insert_row(base.nrows(), 0.0);
             let last = m.nrows() - 1;
-            m[(last, body.offset + 2)] = l;
+            m[(last, body.offset + 2)] = 1.0; // an angle row, dimensionless
             if rank(&m) > r0 {
                 suggestion = Some(format!("the angle of {}", body.name));
                 break;

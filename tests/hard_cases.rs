@@ -1,6 +1,7 @@
 //! Hard cases: singular positions, ill-posed mechanisms, convergence, hostile input. Each has a
 //! problem that triggers it and an assertion on the message and the exit code.
 
+mod common;
 use std::io::Write;
 use std::process::{Command, Stdio};
 
@@ -341,4 +342,39 @@ fn nan_and_infinity_never_enter_the_numerics() {
         &["malformed JSON"],
     );
     expect(&cart, &["--set", "F=1e308*10"], 2, &["not a finite number"]);
+}
+
+// Regression (issue 13): the dimensionless Jacobian multiplied angle columns by L and divided
+// length rows by L, so its entries differed by L²: the tethered cart with l = 20000 (20 m in
+// mm) was "not independent", with l = 1e-5 it had "2 degrees of freedom". Lengths from 1e-6 to
+// 1e6 and forces from 1e-6 to 1e6 now give the same answers.
+#[test]
+fn the_lecture_problems_solve_at_any_length_and_force_scale() {
+    for e in [-6, -5, -3, 0, 3, 4, 6] {
+        let ls = 10f64.powi(e);
+        let fs = 10f64.powi(-e);
+        let mut cart = common::problem("tethered_cart.json");
+        cart.set_parameter("l", ls).unwrap();
+        cart.set_parameter("F", 100.0 * fs).unwrap();
+        let s = cart.solve().unwrap_or_else(|err| panic!("l = {ls}: {err}"));
+        // R = F / (2 tan θ), whatever the length
+        common::close("R", s.unknowns["R"] / fs, 86.60254037844388, 1e-12);
+        for name in ["rod_pivot.json", "two_bar_pendulum.json"] {
+            let mut p = common::problem(name);
+            p.set_parameter("l", ls).unwrap();
+            p.set_parameter("W", 10.0 * fs).unwrap();
+            p.set_parameter("P", 5.0 * fs).unwrap();
+            let s = p
+                .solve()
+                .unwrap_or_else(|err| panic!("{name} at l = {ls}: {err}"));
+            let base = common::problem(name).solve().unwrap();
+            for (q, v) in &base.unknowns {
+                common::close(q, s.unknowns[q], *v, 1e-10);
+            }
+            assert_eq!(
+                s.solver.iterations, base.solver.iterations,
+                "{name} at l = {ls}"
+            );
+        }
+    }
 }

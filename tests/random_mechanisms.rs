@@ -108,7 +108,21 @@ fn mech() -> impl Strategy<Value = Mech> {
 
 const POINTS: [&str; 3] = ["start", "center", "end"];
 
+/// How a mechanism is posed: unknown couples (one per coordinate: a linear solve), or the
+/// couples known and the coordinates unknown (Newton from the drawn angles).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Mode {
+    Couples,
+    Angles,
+}
+
 fn to_json(m: &Mech) -> (Value, usize) {
+    to_json_scaled(m, 1.0, 1.0, Mode::Couples)
+}
+
+/// The mechanism with every length times `ls` and every force times `fs` (couples by both,
+/// stiffnesses by fs/ls, masses by fs): the same problem in other units.
+fn to_json_scaled(m: &Mech, ls: f64, fs: f64, mode: Mode) -> (Value, usize) {
     let n = m.lengths.len();
     let mut masses = vec![0.0; n];
     for l in &m.loads {
@@ -118,10 +132,10 @@ fn to_json(m: &Mech) -> (Value, usize) {
     }
     let bodies: Vec<Value> = (0..n)
         .map(|i| {
-            let mut b = json!({ "name": format!("b{i}"), "type": "bar", "length": m.lengths[i],
+            let mut b = json!({ "name": format!("b{i}"), "type": "bar", "length": m.lengths[i] * ls,
                                 "guess": { "angle": m.angles[i] } });
             if masses[i] > 0.0 {
-                b["mass"] = json!(masses[i]);
+                b["mass"] = json!(masses[i] * fs);
             }
             b
         })
@@ -134,8 +148,8 @@ fn to_json(m: &Mech) -> (Value, usize) {
     }
     let end = (0..n).fold((0.0, 0.0), |(x, y), i| {
         (
-            x + m.lengths[i] * m.angles[i].cos(),
-            y + m.lengths[i] * m.angles[i].sin(),
+            x + m.lengths[i] * ls * m.angles[i].cos(),
+            y + m.lengths[i] * ls * m.angles[i].sin(),
         )
     });
     let dof = match m.closure {
@@ -156,10 +170,10 @@ fn to_json(m: &Mech) -> (Value, usize) {
     for (i, l) in m.loads.iter().enumerate() {
         match l {
             LoadSpec::Force { bar, at, fx, fy } => loads.push(json!({ "name": format!("f{i}"), "type": "force",
-                "point": format!("b{bar}.{}", POINTS[*at]), "vector": [fx, fy] })),
-            LoadSpec::Couple { bar, m } => loads.push(json!({ "name": format!("c{i}"), "type": "couple", "body": format!("b{bar}"), "moment": m })),
+                "point": format!("b{bar}.{}", POINTS[*at]), "vector": [fx * fs, fy * fs] })),
+            LoadSpec::Couple { bar, m } => loads.push(json!({ "name": format!("c{i}"), "type": "couple", "body": format!("b{bar}"), "moment": m * fs * ls })),
             LoadSpec::Spring { bar, at, ground, k, rest } => loads.push(json!({ "name": format!("s{i}"), "type": "spring",
-                "points": [format!("b{bar}.{}", POINTS[*at]), [ground.0, ground.1]], "stiffness": k, "rest_length": rest })),
+                "points": [format!("b{bar}.{}", POINTS[*at]), [ground.0 * ls, ground.1 * ls]], "stiffness": k * fs / ls, "rest_length": rest * ls })),
             LoadSpec::Mass { .. } => {}
         }
     }
@@ -170,9 +184,19 @@ fn to_json(m: &Mech) -> (Value, usize) {
     let mut coords = Vec::new();
     let mut unknowns = Vec::new();
     for i in 0..dof {
-        coords.push(json!({ "name": format!("q{i}"), "type": "angle", "body": format!("b{i}"), "value": m.angles[i] }));
-        loads.push(json!({ "name": format!("U{i}"), "type": "couple", "body": format!("b{i}") }));
-        unknowns.push(json!(format!("U{i}")));
+        match mode {
+            Mode::Couples => {
+                coords.push(json!({ "name": format!("q{i}"), "type": "angle", "body": format!("b{i}"), "value": m.angles[i] }));
+                loads.push(
+                    json!({ "name": format!("U{i}"), "type": "couple", "body": format!("b{i}") }),
+                );
+                unknowns.push(json!(format!("U{i}")));
+            }
+            Mode::Angles => {
+                coords.push(json!({ "name": format!("q{i}"), "type": "angle", "body": format!("b{i}"), "guess": m.angles[i] }));
+                unknowns.push(json!(format!("q{i}")));
+            }
+        }
     }
     (
         json!({ "bodies": bodies, "joints": joints, "loads": loads, "coordinates": coords, "unknowns": unknowns }),
@@ -225,5 +249,66 @@ proptest! {
         for (b, r) in &cc.bodies {
             prop_assert!(r.relative <= 1e-9, "body {b} residual {:.3e}\n{text}", r.relative);
         }
+    }
+}
+
+/// Solves a posed mechanism; `None` where the draw is not a fair case (singular, near singular,
+/// or Newton does not converge from the drawn angles).
+fn solve(problem: &Value) -> Result<Option<virtwork::Solution>, TestCaseError> {
+    let text = problem.to_string();
+    let p = virtwork::Problem::from_json(&text)
+        .map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+    match p.solve() {
+        Ok(s) if s.warnings.iter().all(|w| !w.contains("singular")) => Ok(Some(s)),
+        Ok(_) => Ok(None),
+        Err(e) => match e.kind {
+            virtwork::ErrorKind::Singular | virtwork::ErrorKind::NoConvergence => Ok(None),
+            _ => Err(TestCaseError::fail(format!("{e}\n{text}"))),
+        },
+    }
+}
+
+proptest! {
+    // Regression (issue 13): a problem in other units solved differently — the dimensionless
+    // Jacobian mixed L and 1/L, so ranks were lost beyond lengths of about 1.5e4 or below 5e-5
+    // ("the coordinates are not independent", "2 degrees of freedom but 1 coordinate").
+    #![proptest_config(ProptestConfig {
+        cases: 64,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5ca1_e000),
+        failure_persistence: None,
+        .. ProptestConfig::default()
+    })]
+
+    #[test]
+    fn lengths_times_10_to_the_k_and_forces_times_10_to_the_m_give_the_same_answers(
+        m in mech(),
+        k in -6i32..=6,
+        f in -6i32..=6,
+        newton in any::<bool>(),
+    ) {
+        let mode = if newton { Mode::Angles } else { Mode::Couples };
+        let (base, dof) = to_json_scaled(&m, 1.0, 1.0, mode);
+        prop_assume!(dof > 0);
+        let Some(want) = solve(&base)? else {
+            return Err(TestCaseError::reject("not a fair case at unit scale"));
+        };
+        let (ls, fs) = (10f64.powi(k), 10f64.powi(f));
+        let (scaled, _) = to_json_scaled(&m, ls, fs, mode);
+        let text = scaled.to_string();
+        let got = solve(&scaled)?.ok_or_else(|| {
+            TestCaseError::fail(format!("solves at unit scale but not at lengths 1e{k}, forces 1e{f}\n{text}"))
+        })?;
+        for (name, w) in &want.unknowns {
+            let g = got.unknowns[name];
+            // couples scale with force × length; angles do not scale
+            let unit = if name.starts_with('U') { fs * ls } else { 1.0 };
+            let tol = if newton { 1e-8 } else { 1e-9 };
+            let scale = want.cross_check.force_scale.max(1.0) * if name.starts_with('U') { 1.0 } else { 0.0 } + 1.0;
+            prop_assert!((g / unit - w).abs() <= tol * w.abs().max(scale),
+                "{name}: {w} at unit scale, {} at lengths 1e{k}, forces 1e{f}\n{text}", g / unit);
+        }
+        prop_assert_eq!(got.solver.iterations, want.solver.iterations,
+            "iterations at lengths 1e{}, forces 1e{}\n{}", k, f, text);
+        prop_assert!(got.cross_check.agrees, "cross-check at lengths 1e{k}, forces 1e{f}\n{text}");
     }
 }

@@ -134,3 +134,8 @@ pub(crate) const STEP_LIMIT_ANGLE: f64 = 0.5;
 
 /// The largest Newton step in a length, as a fraction of L.
 pub(crate) const STEP_LIMIT_LENGTH: f64 = 0.5;
+
+/// The scale of the generalized forces that tolerances are relative to is never below this
+/// fraction of (the size of the loads) × L: where every loaded point is at a dead point of its
+/// motion the terms of Q vanish with Q itself.
+pub(crate) const SCALE_FLOOR: f64 = 1e-3;

@@ -378,3 +378,51 @@ fn the_lecture_problems_solve_at_any_length_and_force_scale() {
         }
     }
 }
+
+// Regression (issue 13): a ladder (a bar with its ends on two guides) with its mass at the top
+// end B, held up by a spring of rest length 0 from the wall point (0, l). At θ = 90° B is at a
+// dead point of its guide and the spring has shrunk to a point: both terms of Q vanish. Newton
+// "did not converge" there (relative residual 0.43 at the exact answer: round-off divided by
+// round-off; and d/|d| of the spring has no derivative at |d| = 0, which put NaN into the
+// Jacobian). Q = l cos θ (k l (1 − sin θ) − m g), so the roots are 90° and sin θ = 1 − m g/(k l).
+#[test]
+fn a_spring_that_shrinks_to_a_point_at_a_dead_point_converges() {
+    let json = |guess: &str| {
+        format!(
+            r#"{{
+      "parameters": {{ "l": 1, "k": 100, "m": 2, "g": 9.81 }},
+      "bodies": [ {{ "name": "bar", "type": "bar", "length": "l", "mass": "m", "mass_center": "end" }} ],
+      "joints": [
+        {{ "name": "A", "type": "slider", "point": "bar.start", "through": [0, 0], "direction": [1, 0] }},
+        {{ "name": "B", "type": "slider", "point": "bar.end", "through": [0, 0], "direction": [0, 1] }}
+      ],
+      "loads": [
+        {{ "type": "gravity", "g": "g" }},
+        {{ "name": "s", "type": "spring", "points": ["bar.end", [0, "l"]], "stiffness": "k", "rest_length": 0 }}
+      ],
+      "coordinates": [ {{ "name": "theta", "type": "angle", "body": "bar", "guess": "{guess}" }} ],
+      "unknowns": ["theta"]
+    }}"#
+        )
+    };
+    let s = virtwork::Problem::from_json(&json("80 deg"))
+        .unwrap()
+        .solve()
+        .unwrap();
+    assert!((s.unknowns["theta"] - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+    assert!(s.solver.iterations <= 6, "{:?}", s.solver);
+    assert!(s.cross_check.agrees);
+    assert!(
+        s.warnings.iter().any(|w| w.contains("no load does work")),
+        "{:?}",
+        s.warnings
+    );
+    // from lower down, the other root, where the loads do work and no such warning is given
+    let s = virtwork::Problem::from_json(&json("40 deg"))
+        .unwrap()
+        .solve()
+        .unwrap();
+    let want = (1.0f64 - 2.0 * 9.81 / 100.0).asin();
+    common::close("theta", s.unknowns["theta"], want, 1e-10);
+    assert!(s.warnings.iter().all(|w| !w.contains("no load does work")));
+}

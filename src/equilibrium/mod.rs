@@ -20,7 +20,7 @@ use crate::error::{quoted_list, Error, ErrorKind};
 use crate::ids::JointId;
 use crate::kinematics::{assemble_checked, Assembly, Kinematics};
 use crate::model::{Instance, Model, UnknownTarget};
-use crate::tolerances::{PIVOT_TOL, STEP_LIMIT_ANGLE, STEP_LIMIT_LENGTH};
+use crate::tolerances::{PIVOT_TOL, SCALE_FLOOR, STEP_LIMIT_ANGLE, STEP_LIMIT_LENGTH};
 use crate::virtual_work::{self, Term};
 use nalgebra::{DMatrix, DVector};
 use num_dual::Dual64;
@@ -42,6 +42,9 @@ pub(crate) struct Evaluation {
     pub(crate) forces: Vec<f64>,
     /// Scale of each Q_j.
     pub(crate) scales: Vec<f64>,
+    /// The size of the loads here: Σ |f| over the forces they apply, plus Σ |M|/L over their
+    /// couples (unknown magnitudes at their values).
+    pub(crate) load_size: f64,
 }
 
 impl Evaluation {
@@ -248,6 +251,7 @@ impl<'a> Equilibrium<'a> {
         let n = self.k.coords.len();
         let forces = virtual_work::generalized_forces(&table, n);
         let scales = virtual_work::term_scales(&self.k, &self.terms, &p, &u, &dpdq);
+        let load_size = self.load_size(&p, &u);
         Ok(Evaluation {
             p,
             q,
@@ -256,6 +260,7 @@ impl<'a> Equilibrium<'a> {
             table,
             forces,
             scales,
+            load_size,
         })
     }
 
@@ -372,13 +377,44 @@ impl<'a> Equilibrium<'a> {
         Ok(j)
     }
 
-    /// The overall scale: max_j w_j·scale_j (a moment).
+    /// The overall scale: max_j w_j·scale_j (a moment), but never below
+    /// [`SCALE_FLOOR`] × (the size of the loads) × L: where no loaded point moves (every load at
+    /// a dead point of its motion) the terms vanish together with Q, and round-off divided by
+    /// round-off is no measure of convergence.
     pub(crate) fn scale(&self, ev: &Evaluation) -> f64 {
+        self.term_scale(ev)
+            .max(SCALE_FLOOR * ev.load_size * self.k.inst.length_scale)
+    }
+
+    /// max_j w_j·scale_j: how much work the loads do per unit δq here.
+    pub(crate) fn term_scale(&self, ev: &Evaluation) -> f64 {
         ev.scales
             .iter()
             .enumerate()
             .map(|(j, s)| s * self.weight(j))
             .fold(0.0, f64::max)
+    }
+
+    /// Whether no load does work in any virtual displacement here: the scale of Q's terms is
+    /// below its floor.
+    pub(crate) fn loads_do_no_work(&self, ev: &Evaluation) -> bool {
+        ev.load_size > 0.0
+            && self.term_scale(ev) < SCALE_FLOOR * ev.load_size * self.k.inst.length_scale
+    }
+
+    /// Σ |f| + Σ |M|/L of what the loads apply at p with magnitudes u.
+    fn load_size(&self, p: &[f64], u: &[f64]) -> f64 {
+        let l = self.k.inst.length_scale;
+        let mut size = 0.0;
+        for t in &self.terms {
+            for a in virtual_work::applied_with(&self.k, t, p, u) {
+                size += match a {
+                    crate::elements::Action::Force(_, f) => f[0].hypot(f[1]),
+                    crate::elements::Action::Couple(_, m) => m.abs() / l,
+                };
+            }
+        }
+        size
     }
 
     /// max_j w_j |Q_j|.

@@ -56,6 +56,9 @@ pub(crate) fn equilibrium(
         }
         (ev, report)
     };
+    if eq.loads_do_no_work(&ev) {
+        warnings.push("no load does work in any virtual displacement here: every loaded point is at a dead point of its motion, so the generalized forces vanish whatever the loads (their scale vanishes too, and convergence is judged against the size of the loads instead)".to_string());
+    }
     Ok((ev, report, warnings))
 }
 

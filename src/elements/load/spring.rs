@@ -85,19 +85,38 @@ impl SpringNum {
         let (e, len) = unit_and_length(sub(g.pos(self.b, p), g.pos(self.a, p)));
         ((len - self.rest) * self.k, e, len)
     }
+
+    /// The force on the first end, k (|d| − L0) d/|d| = k d − k L0 d/|d| (d from the first end to
+    /// the second). Written so that a spring of rest length 0 is k d, smooth through |d| = 0 (a
+    /// spring that shrinks to a point at the equilibrium), where d/|d| has no derivative.
+    fn force<S: Scalar>(&self, g: &Layout, p: &[S]) -> [S; 2] {
+        let d = sub(g.pos(self.b, p), g.pos(self.a, p));
+        let mut f = [d[0] * self.k, d[1] * self.k];
+        if self.rest != 0.0 {
+            let (e, _) = unit_and_length(d);
+            f[0] -= e[0] * (self.k * self.rest);
+            f[1] -= e[1] * (self.k * self.rest);
+        }
+        f
+    }
 }
 
 impl LoadKind for SpringNum {
     fn applied<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], _s: S) -> Vec<Action<S>> {
-        let (t, e, _) = self.state(g, p);
+        let f = self.force(g, p);
         vec![
-            Action::Force(self.a, [t * e[0], t * e[1]]),
-            Action::Force(self.b, [-t * e[0], -t * e[1]]),
+            Action::Force(self.a, f),
+            Action::Force(self.b, [-f[0], -f[1]]),
         ]
     }
 
     #[cfg(test)]
     fn potential<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], _s: S) -> S {
+        if self.rest == 0.0 {
+            // ½ k |d|², smooth where the spring shrinks to a point
+            let d = sub(g.pos(self.b, p), g.pos(self.a, p));
+            return (d[0] * d[0] + d[1] * d[1]) * (0.5 * self.k);
+        }
         let (_, _, len) = self.state(g, p);
         (len - self.rest) * (len - self.rest) * (0.5 * self.k)
     }

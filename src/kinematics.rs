@@ -12,8 +12,8 @@ use crate::error::{Error, ErrorKind};
 use crate::model::{BodyId, BodyKind, CoordKind, Instance, JointId, Model, PointId};
 use crate::scalar::{DenseLu, Scalar};
 use crate::tolerances::{
-    ASSEMBLY_TOL, COLLINEAR, LEAST_SQUARES_CUTOFF, MOTION_NEGLIGIBLE, NUDGE, OPEN_FRACTION,
-    PIVOT_TOL, RANK_TOL, STEP_LIMIT_ANGLE, STEP_LIMIT_LENGTH,
+    ASSEMBLY_TOL, LEAST_SQUARES_CUTOFF, MOTION_NEGLIGIBLE, NUDGE, OPEN_FRACTION, PIVOT_TOL,
+    RANK_TOL, STEP_LIMIT_ANGLE, STEP_LIMIT_LENGTH,
 };
 use nalgebra::DMatrix;
 
@@ -534,8 +534,8 @@ impl<'a> Kinematics<'a> {
 }
 
 /// Triples of joints on two bodies that share a pin, lying on one line at p (a toggle or
-/// dead-centre position): `["O, B and C"]`.
-pub(crate) fn collinear_joints(k: &Kinematics, p: &[f64]) -> Vec<String> {
+/// dead-centre position) to `tol` (the sine of the angle between the arms): `["O, B and C"]`.
+pub(crate) fn collinear_joints(k: &Kinematics, p: &[f64], tol: f64) -> Vec<String> {
     let model = k.model;
     // sites: (body, joint index, point)
     let mut sites: Vec<(BodyId, usize, PointId)> = Vec::new();
@@ -568,8 +568,7 @@ pub(crate) fn collinear_joints(k: &Kinematics, p: &[f64]) -> Vec<String> {
                 let u = [ra[0] - s[0], ra[1] - s[1]];
                 let v = [rc[0] - s[0], rc[1] - s[1]];
                 let (nu, nv) = (u[0].hypot(u[1]), v[0].hypot(v[1]));
-                if nu > 0.0 && nv > 0.0 && (u[0] * v[1] - u[1] * v[0]).abs() <= COLLINEAR * nu * nv
-                {
+                if nu > 0.0 && nv > 0.0 && (u[0] * v[1] - u[1] * v[0]).abs() <= tol * nu * nv {
                     let text = format!(
                         "{}, {} and {}",
                         model.joints[ja].name, jd.name, model.joints[jc].name

@@ -27,8 +27,20 @@ pub(crate) const NEWTON_STALL_WINDOW: usize = 6;
 pub(crate) const CONTINUATION_STAGE_TOL: f64 = 1e-6;
 
 /// Answers more sensitive than this to the loads (the condition number of the system solved)
-/// are reported with a warning.
-pub(crate) const NEAR_SINGULAR: f64 = 1e6;
+/// are reported with a warning: near a singular (toggle, dead-centre) position.
+pub(crate) const NEAR_SINGULAR: f64 = 1e4;
+
+/// Unknown load magnitudes more than this many times the applied loads (Σ |f| + Σ |M|/L) are
+/// reported with a warning: a reaction that large means a position near a toggle.
+pub(crate) const AMPLIFICATION: f64 = 1e3;
+
+/// The checker leaves out a draw whose system is this ill-conditioned (too near a singular
+/// position for a formula to be compared there).
+pub(crate) const CHECK_SKIP_CONDITION: f64 = 1e6;
+
+/// In a warning near a toggle, three joints are named as nearly collinear when the sine of the
+/// angle between the two arms is below this (about 0.6°).
+pub(crate) const NEAR_COLLINEAR: f64 = 1e-2;
 
 /// A sensitivity beyond which no finite answer is reported: the position is singular.
 pub(crate) const SINGULAR: f64 = 1e10;

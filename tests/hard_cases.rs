@@ -426,3 +426,47 @@ fn a_spring_that_shrinks_to_a_point_at_a_dead_point_converges() {
     common::close("theta", s.unknowns["theta"], want, 1e-10);
     assert!(s.warnings.iter().all(|w| !w.contains("no load does work")));
 }
+
+// Regression (issue 13): the tethered cart at θ = 1e-4° returned R = 28,647,889.76 (exact) with
+// no warning, the threshold being a condition number of 1e6 (this is 2.9e5). Now a condition
+// number above 1e4, or an unknown more than 1e3 times the applied loads, is reported, with the
+// joints that are nearly in line.
+#[test]
+fn near_a_toggle_the_amplification_is_reported_with_the_joints_in_line() {
+    let solve_at = |deg: f64| {
+        let mut p = common::problem("tethered_cart.json");
+        p.set_parameter("theta", deg.to_radians()).unwrap();
+        p.solve().unwrap()
+    };
+    // condition number 2.9e5
+    let s = solve_at(1e-4);
+    common::close(
+        "R",
+        s.unknowns["R"],
+        100.0 / (2.0 * 1e-4f64.to_radians().tan()),
+        1e-9,
+    );
+    assert_eq!(s.warnings.len(), 1, "{:?}", s.warnings);
+    assert!(
+        s.warnings[0].contains("condition number 2.865e5"),
+        "{}",
+        s.warnings[0]
+    );
+    assert!(
+        s.warnings[0].contains("O, B and C are nearly collinear"),
+        "{}",
+        s.warnings[0]
+    );
+    // condition number 1.4e3, but R is 1432 times F
+    let s = solve_at(0.02);
+    assert_eq!(s.warnings.len(), 1, "{:?}", s.warnings);
+    let w = &s.warnings[0];
+    assert!(
+        w.starts_with("R is 1432.39443 times the applied loads"),
+        "{w}"
+    );
+    assert!(w.contains("O, B and C are nearly collinear"), "{w}");
+    // R = 573 F: below both thresholds; an ordinary position: nothing to say
+    assert!(solve_at(0.05).warnings.is_empty());
+    assert!(solve_at(30.0).warnings.is_empty());
+}

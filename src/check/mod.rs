@@ -51,7 +51,7 @@ use crate::fmt::fmt_num;
 use crate::format::{Exercise, Tolerance};
 use crate::model::{Model, PointId, UnknownTarget};
 use crate::sample::Rng;
-use crate::solve::{equilibrium, NEAR_SINGULAR};
+use crate::solve::equilibrium;
 use crate::virtual_work;
 use indexmap::IndexMap;
 use num_dual::Dual64;

@@ -1,7 +1,7 @@
 //! The right answers at one parameter draw, solved once and reused for every submission.
 
 use super::*;
-use crate::tolerances::EXPONENT_STEP;
+use crate::tolerances::{CHECK_SKIP_CONDITION, EXPONENT_STEP};
 
 /// A configuration sample for checking Q, V and the equilibrium equation.
 #[derive(Debug, Clone)]
@@ -89,7 +89,7 @@ pub(super) fn truth(model: &Model, params: &[f64], is_base: bool) -> Result<Trut
     let inst = model.instantiate(params)?;
     let eq = Equilibrium::new(model, &inst)?;
     let (ev, report, _) = equilibrium(&eq)?;
-    if !is_base && report.condition_number > NEAR_SINGULAR {
+    if !is_base && report.condition_number > CHECK_SKIP_CONDITION {
         return Err(Error::new(
             ErrorKind::Singular,
             "",

@@ -395,26 +395,54 @@ impl<'a> Equilibrium<'a> {
             .fold(0.0, f64::max)
     }
 
-    /// Whether no load does work in any virtual displacement here: the scale of Q's terms is
-    /// below its floor.
+    /// Whether no load does work in any virtual displacement here: every load that applies
+    /// something moves through less than [`SCALE_FLOOR`] × L per unit δq (it sits at a dead
+    /// point of its motion), so Q vanishes whatever the loads are.
     pub(crate) fn loads_do_no_work(&self, ev: &Evaluation) -> bool {
-        ev.load_size > 0.0
-            && self.term_scale(ev) < SCALE_FLOOR * ev.load_size * self.k.inst.length_scale
+        let (g, l) = (self.k.layout(), self.k.inst.length_scale);
+        let mut any = false;
+        for t in &self.terms {
+            let load = self.k.inst.load(t.load);
+            let s = self.k.model.load(t.load).unknown.map_or(1.0, |i| ev.u[i]);
+            let size = self.load_size_of(t, &ev.p, s);
+            if size == 0.0 {
+                continue;
+            }
+            any = true;
+            let work = ev
+                .dpdq
+                .iter()
+                .enumerate()
+                .map(|(j, col)| load.scale(t.part, g, &ev.p, s.abs(), col) * self.weight(j))
+                .fold(0.0, f64::max);
+            if work >= SCALE_FLOOR * size * l {
+                return false;
+            }
+        }
+        any
+    }
+
+    /// Σ |f| + Σ |M|/L of what one term applies at p with magnitude factor s.
+    pub(crate) fn load_size_of(&self, t: &Term, p: &[f64], s: f64) -> f64 {
+        let l = self.k.inst.length_scale;
+        virtual_work::applied(&self.k, t, p, s)
+            .iter()
+            .map(|a| match a {
+                crate::elements::Action::Force(_, f) => f[0].hypot(f[1]),
+                crate::elements::Action::Couple(_, m) => m.abs() / l,
+            })
+            .sum()
     }
 
     /// Σ |f| + Σ |M|/L of what the loads apply at p with magnitudes u.
     fn load_size(&self, p: &[f64], u: &[f64]) -> f64 {
-        let l = self.k.inst.length_scale;
-        let mut size = 0.0;
-        for t in &self.terms {
-            for a in virtual_work::applied_with(&self.k, t, p, u) {
-                size += match a {
-                    crate::elements::Action::Force(_, f) => f[0].hypot(f[1]),
-                    crate::elements::Action::Couple(_, m) => m.abs() / l,
-                };
-            }
-        }
-        size
+        self.terms
+            .iter()
+            .map(|t| {
+                let s = self.k.model.load(t.load).unknown.map_or(1.0, |i| u[i]);
+                self.load_size_of(t, p, s)
+            })
+            .sum()
     }
 
     /// max_j w_j |Q_j|.

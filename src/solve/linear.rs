@@ -6,7 +6,7 @@ use crate::equilibrium::{Equilibrium, Evaluation};
 use crate::error::{quoted_list, Error, ErrorKind};
 use crate::fmt::fmt_num;
 use crate::solution::{Method, SolverReport};
-use crate::tolerances::{EVALUATION_TOL, NULL_LOAD, STILL_POINT};
+use crate::tolerances::{COLLINEAR, EVALUATION_TOL, NULL_LOAD, STILL_POINT};
 use crate::virtual_work;
 use nalgebra::{DMatrix, DVector};
 
@@ -78,11 +78,22 @@ pub(super) fn solve_linear(
         };
         return Ok((ev, report));
     }
-    // scaled system: rows by w_j, columns by L (a unit force moving through L)
+    // scaled system, dimensionless: rows by w_j (moments), each unknown's column by the work of
+    // its unit magnitude over a typical displacement (a unit force moving through L; a unit
+    // couple turning through a radian)
     let mut s = DMatrix::zeros(n, nu);
-    for j in 0..n {
-        for i in 0..nu {
-            s[(j, i)] = a[(j, i)] * eq.weight(j) / l;
+    for i in 0..nu {
+        let unit = if model
+            .load(model.magnitude_loads[i])
+            .kind
+            .magnitude_is_moment()
+        {
+            1.0
+        } else {
+            l
+        };
+        for j in 0..n {
+            s[(j, i)] = a[(j, i)] * eq.weight(j) / unit;
         }
     }
     let Some(svd) = crate::scalar::svd(s.clone(), true, true) else {
@@ -106,7 +117,8 @@ pub(super) fn solve_linear(
     let condition = (smax / smin).max(sensitivity);
     if condition > NEAR_SINGULAR {
         warnings.push(format!(
-            "near a singular position: condition number {condition:.3e} (the unknowns are that many times as sensitive to the loads as at an ordinary position); the answer holds for the exact geometry, but small changes alter it greatly"
+            "near a singular position: condition number {condition:.3e} (the unknowns are that many times as sensitive to the loads as at an ordinary position); the answer holds for the exact geometry, but small changes alter it greatly{}",
+            super::near_collinear(eq, &ev1.p)
         ));
     }
     let rhs = DVector::from_iterator(n, q0.iter().map(|v| -v));
@@ -176,7 +188,7 @@ fn singular_linear(
         })
         .collect();
     let what = quoted_list(involved.iter().map(String::as_str));
-    let lines = crate::kinematics::collinear_joints(&eq.k, &ev.p);
+    let lines = crate::kinematics::collinear_joints(&eq.k, &ev.p, COLLINEAR);
     let mut e = Error::new(
         ErrorKind::Singular,
         "unknowns",

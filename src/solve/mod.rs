@@ -22,7 +22,55 @@ use crate::solution::{
 use crate::virtual_work;
 use indexmap::IndexMap;
 
+use crate::tolerances::{AMPLIFICATION, NEAR_COLLINEAR};
 pub(crate) use crate::tolerances::{NEAR_SINGULAR, SINGULAR};
+
+/// "; O, B and C are nearly collinear" where joints line up near a toggle, else nothing.
+fn near_collinear(eq: &Equilibrium, p: &[f64]) -> String {
+    let lines = crate::kinematics::collinear_joints(&eq.k, p, NEAR_COLLINEAR);
+    if lines.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "; {} {} nearly collinear (a toggle position)",
+            lines.join("; "),
+            if lines.len() == 1 { "are" } else { "are each" }
+        )
+    }
+}
+
+/// A warning when the unknown magnitudes are more than [`AMPLIFICATION`] times the applied
+/// loads (each measured as Σ |f| + Σ |M|/L of what it applies): a reaction far larger than the
+/// loads means a position near a toggle, where small changes alter it greatly.
+fn amplification_warning(eq: &Equilibrium, ev: &Evaluation) -> Option<String> {
+    let model = eq.k.model;
+    let size = |t: &virtual_work::Term, s: f64| eq.load_size_of(t, &ev.p, s);
+    let known: f64 = eq
+        .terms
+        .iter()
+        .filter(|t| model.load(t.load).unknown.is_none())
+        .map(|t| size(t, 1.0))
+        .sum();
+    if known <= 0.0 {
+        return None;
+    }
+    let (name, worst) = eq
+        .terms
+        .iter()
+        .filter_map(|t| model.load(t.load).unknown.map(|i| (t, ev.u[i])))
+        .map(|(t, u)| (t.label.clone(), size(t, u) / known))
+        .fold(
+            (String::new(), 0.0f64),
+            |a, b| if b.1 > a.1 { b } else { a },
+        );
+    (worst > AMPLIFICATION).then(|| {
+        format!(
+            "{name} is {} times the applied loads: the mechanism is near a singular (toggle) position, where the answer holds for the exact geometry but small changes alter it greatly{}",
+            fmt_num(worst),
+            near_collinear(eq, &ev.p)
+        )
+    })
+}
 
 /// Solves the problem at the parameter values `params`.
 ///
@@ -56,6 +104,12 @@ pub(crate) fn equilibrium(
         }
         (ev, report)
     };
+    // the conditioning warning, where given, already says how sensitive the answer is
+    if report.condition_number <= NEAR_SINGULAR {
+        if let Some(w) = amplification_warning(eq, &ev) {
+            warnings.push(w);
+        }
+    }
     if eq.loads_do_no_work(&ev) {
         warnings.push("no load does work in any virtual displacement here: every loaded point is at a dead point of its motion, so the generalized forces vanish whatever the loads (their scale vanishes too, and convergence is judged against the size of the loads instead)".to_string());
     }

@@ -54,6 +54,7 @@ pub(super) fn from_file(
 impl LoadDefKind for Couple {
     type Num = CoupleNum;
     const KIND: &'static str = "couple";
+    const MAGNITUDE_IS_MOMENT: bool = true;
 
     fn instantiate(&self, v: &Values, path: &str, unknown: bool) -> Result<CoupleNum, Error> {
         let moment = match &self.moment {

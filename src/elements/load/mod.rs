@@ -84,6 +84,9 @@ pub(crate) trait LoadDefKind {
     const UNIQUE: bool = false;
     /// It can only pull (a tether): a negative magnitude means no equilibrium as posed.
     const PULLS_ONLY: bool = false;
+    /// Its magnitude is a moment (a couple), not a force: it is measured against the loads'
+    /// moments, not their forces.
+    const MAGNITUDE_IS_MOMENT: bool = false;
     /// Its numbers; when `unknown`, its magnitude is the unit load.
     fn instantiate(&self, v: &Values, path: &str, unknown: bool) -> Result<Self::Num, Error>;
     /// Whether its magnitude may be an unknown, and if not, why.
@@ -186,6 +189,13 @@ macro_rules! load_kinds {
             pub(crate) fn point(&self) -> Option<PointId> {
                 match self {
                     $(Kind::$variant(d) => d.point(),)*
+                }
+            }
+
+            /// See [`LoadDefKind::MAGNITUDE_IS_MOMENT`].
+            pub(crate) fn magnitude_is_moment(&self) -> bool {
+                match self {
+                    $(Kind::$variant(_) => <$module::$ty as LoadDefKind>::MAGNITUDE_IS_MOMENT,)*
                 }
             }
 

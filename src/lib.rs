@@ -38,6 +38,7 @@ pub mod expr;
 mod fmt;
 pub mod format;
 mod ids;
+mod json;
 mod kinematics;
 mod model;
 mod newton_euler;
@@ -318,6 +319,16 @@ fn parse_file(text: &str) -> Result<ProblemFile, Error> {
             format!("malformed JSON: {}", strip_position(&e.to_string())),
         )
     })?;
+    // serde_json keeps the last of two equal keys without a word: a file must not have them
+    if let Some(path) = json::duplicate_key(text) {
+        let key = path.rsplit(['.', ']']).next().unwrap_or(&path).to_string();
+        return Err(Error::new(
+            ErrorKind::Format,
+            path.as_str(),
+            format!("\"{key}\" is given twice in the same object"),
+        )
+        .hint("keep one of them: JSON parsers would silently use the last"));
+    }
     Ok(file)
 }
 

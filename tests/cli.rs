@@ -504,3 +504,33 @@ fn json_output_reads_back_into_a_solution() {
         assert_eq!(read, solved, "{name}");
     }
 }
+
+// Regression (issue 13): a parameter given twice was accepted silently, the later value winning.
+// Every duplicate key, anywhere in the file, is refused with its path.
+#[test]
+fn a_key_given_twice_is_refused_with_its_path() {
+    let cart = read("tethered_cart.json");
+    let twice = cart.replacen(
+        r#""F": { "value": 100"#,
+        r#""F": 1, "F": { "value": 100"#,
+        1,
+    );
+    assert_ne!(twice, cart);
+    bad(
+        &twice,
+        &["parameters.F", "\"F\" is given twice", "hint: keep one"],
+    );
+    // a field of a fixed shape: serde's own message, with the place
+    let twice = cart.replacen(
+        r#"{ "name": "O", "type": "pivot","#,
+        r#"{ "name": "O", "name": "P", "type": "pivot","#,
+        1,
+    );
+    assert_ne!(twice, cart);
+    bad(&twice, &["joints[0]", "duplicate field `name`"]);
+    // a named point of a body
+    let hanging = read("hanging_bar.json");
+    let twice = hanging.replacen(r#""A": ["a", 0]"#, r#""A": ["a", 0], "A": [1, 0]"#, 1);
+    assert_ne!(twice, hanging);
+    bad(&twice, &["bodies[0].points.A", "\"A\" is given twice"]);
+}

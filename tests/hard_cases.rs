@@ -438,35 +438,79 @@ fn near_a_toggle_the_amplification_is_reported_with_the_joints_in_line() {
         p.set_parameter("theta", deg.to_radians()).unwrap();
         p.solve().unwrap()
     };
+    // these angles are below the file's declared range of 5°…85°, which is said as well
+    let toggle = |s: &virtwork::Solution| -> Vec<String> {
+        s.warnings
+            .iter()
+            .filter(|w| !w.contains("outside its declared range"))
+            .cloned()
+            .collect()
+    };
     // condition number 2.9e5
     let s = solve_at(1e-4);
-    common::close(
-        "R",
-        s.unknowns["R"],
-        100.0 / (2.0 * 1e-4f64.to_radians().tan()),
-        1e-9,
-    );
-    assert_eq!(s.warnings.len(), 1, "{:?}", s.warnings);
-    assert!(
-        s.warnings[0].contains("condition number 2.865e5"),
-        "{}",
-        s.warnings[0]
-    );
-    assert!(
-        s.warnings[0].contains("O, B and C are nearly collinear"),
-        "{}",
-        s.warnings[0]
-    );
+    let want = 100.0 / (2.0 * 1e-4f64.to_radians().tan());
+    common::close("R", s.unknowns["R"], want, 1e-9);
+    let w = toggle(&s);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(w[0].contains("condition number 2.865e5"), "{}", w[0]);
+    assert!(w[0].contains("O, B and C are nearly collinear"), "{}", w[0]);
+    assert_eq!(s.warnings.len(), 2, "{:?}", s.warnings);
     // condition number 1.4e3, but R is 1432 times F
-    let s = solve_at(0.02);
-    assert_eq!(s.warnings.len(), 1, "{:?}", s.warnings);
-    let w = &s.warnings[0];
+    let w = toggle(&solve_at(0.02));
+    assert_eq!(w.len(), 1, "{w:?}");
     assert!(
-        w.starts_with("R is 1432.39443 times the applied loads"),
-        "{w}"
+        w[0].starts_with("R is 1432.39443 times the applied loads"),
+        "{}",
+        w[0]
     );
-    assert!(w.contains("O, B and C are nearly collinear"), "{w}");
-    // R = 573 F: below both thresholds; an ordinary position: nothing to say
-    assert!(solve_at(0.05).warnings.is_empty());
+    assert!(w[0].contains("O, B and C are nearly collinear"), "{}", w[0]);
+    // R = 573 F: below both thresholds; nothing but the range to say
+    assert!(toggle(&solve_at(0.05)).is_empty());
     assert!(solve_at(30.0).warnings.is_empty());
+}
+
+// Regression (issue 13): `"value": 30` for an angle is 30 rad, and `--set theta=45` outside a
+// range declared in degrees was taken silently. Both are warned about, with the fix.
+#[test]
+fn angles_without_units_and_values_outside_their_range_are_warned_about() {
+    let mut cart = common::problem("tethered_cart.json");
+    cart.set_parameter("theta", 45.0).unwrap();
+    let s = cart.solve().unwrap();
+    assert!(
+        s.warnings.iter().any(
+            |w| w.contains("\"theta\" = 45 lies outside its declared range")
+                && w.contains("write \"45 deg\"")
+        ),
+        "{:?}",
+        s.warnings
+    );
+    assert!(
+        s.warnings
+            .iter()
+            .any(|w| w.contains("45 rad") && w.contains("more than a full turn")),
+        "{:?}",
+        s.warnings
+    );
+    // within its range, in radians: nothing to say
+    let mut cart = common::problem("tethered_cart.json");
+    cart.set_parameter("theta", 0.7).unwrap();
+    assert!(cart.solve().unwrap().warnings.is_empty());
+    // an angle coordinate's value of 30 in the file
+    let text = std::fs::read_to_string(format!(
+        "{}/problems/hanging_bar.json",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace(r#""value": "theta""#, r#""value": 30"#);
+    let s = virtwork::Problem::from_json(&text)
+        .unwrap()
+        .solve()
+        .unwrap();
+    assert!(
+        s.warnings
+            .iter()
+            .any(|w| w.contains("\"theta\" is 30 rad") && w.contains("\"30 deg\"")),
+        "{:?}",
+        s.warnings
+    );
 }

@@ -25,6 +25,61 @@ use indexmap::IndexMap;
 use crate::tolerances::{AMPLIFICATION, NEAR_COLLINEAR};
 pub(crate) use crate::tolerances::{NEAR_SINGULAR, SINGULAR};
 
+/// Values that are probably not what the file meant: a parameter outside its declared range,
+/// and a known angle coordinate beyond a full turn (radians are the unit; `30` is 30 rad).
+fn input_warnings(model: &Model, params: &[f64], q: &[f64]) -> Vec<String> {
+    let mut out = Vec::new();
+    // a parameter that gives an angle coordinate its value (`"value": "theta"`) is an angle
+    let is_angle_param = |i: usize| {
+        model
+            .coords
+            .iter()
+            .any(|c| c.is_angle() && matches!(c.value, Some(crate::expr::Expr::Var(s)) if s == i))
+    };
+    for (i, p) in model.params.iter().enumerate() {
+        let Some([lo, hi]) = &p.range else {
+            continue;
+        };
+        let (Ok(lo), Ok(hi)) = (lo.eval(&params[..i]), hi.eval(&params[..i])) else {
+            continue;
+        };
+        let (lo, hi) = (lo.min(hi), lo.max(hi));
+        let v = params[i];
+        let slack = 1e-12 * lo.abs().max(hi.abs());
+        if v < lo - slack || v > hi + slack {
+            let mut w = format!(
+                "parameter \"{}\" = {} lies outside its declared range [{}, {}]",
+                p.name,
+                fmt_num(v),
+                fmt_num(lo),
+                fmt_num(hi)
+            );
+            let in_degrees = v.to_radians();
+            if is_angle_param(i) && in_degrees >= lo - slack && in_degrees <= hi + slack {
+                w.push_str(&format!(
+                    "; angles are in radians: for {} degrees write \"{} deg\"",
+                    fmt_num(v),
+                    fmt_num(v)
+                ));
+            }
+            out.push(w);
+        }
+    }
+    for (c, v) in model.coords.iter().zip(q) {
+        if c.is_angle() && !c.unknown && v.abs() > 2.0 * std::f64::consts::PI {
+            out.push(format!(
+                "the angle \"{}\" is {} rad ({}°), more than a full turn; angles are in radians: for {} degrees write \"{} deg\"",
+                c.name,
+                fmt_num(*v),
+                fmt_num(v.to_degrees()),
+                fmt_num(*v),
+                fmt_num(*v)
+            ));
+        }
+    }
+    out
+}
+
 /// "; O, B and C are nearly collinear" where joints line up near a toggle, else nothing.
 fn near_collinear(eq: &Equilibrium, p: &[f64]) -> String {
     let lines = crate::kinematics::collinear_joints(&eq.k, p, NEAR_COLLINEAR);
@@ -124,6 +179,7 @@ fn finish(
     mut warnings: Vec<String>,
 ) -> Result<Solution, Error> {
     let k = &eq.k;
+    warnings.extend(input_warnings(model, &k.inst.params, &ev.q));
     let coord_names: Vec<&str> = model.coords.iter().map(|c| c.name.as_str()).collect();
     let unknowns: IndexMap<String, f64> = model
         .unknowns

@@ -50,4 +50,6 @@ pub(crate) struct PointDef {
     pub(crate) at: [Expr; 2],
     /// How messages and the report name it: `OB.end`, `(0, 0)`.
     pub(crate) label: String,
+    /// Where its coordinates are written in the file (`loads[1].anchor`, `bodies[0].points.A`).
+    pub(crate) path: String,
 }

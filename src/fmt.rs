@@ -19,3 +19,51 @@ pub(crate) fn fmt_num(v: f64) -> String {
     }
     format!("{v:.9e}")
 }
+
+/// Quotes what a user wrote for a message: at most about 80 characters around byte offset `at`
+/// (with `…` where it is cut), control characters escaped, so that a huge or hostile input is
+/// never echoed whole.
+pub(crate) fn excerpt(s: &str, at: usize) -> String {
+    const WIDTH: usize = 80;
+    let chars: Vec<(usize, char)> = s.char_indices().collect();
+    let pos = chars
+        .iter()
+        .position(|(i, _)| *i >= at)
+        .unwrap_or(chars.len());
+    let start = pos.saturating_sub(WIDTH / 2);
+    let end = (start + WIDTH).min(chars.len());
+    let start = end.saturating_sub(WIDTH).min(start);
+    let mut out = String::new();
+    if start > 0 {
+        out.push('…');
+    }
+    for &(_, c) in &chars[start..end] {
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    if end < chars.len() {
+        out.push('…');
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::excerpt;
+
+    #[test]
+    fn excerpts_are_short_and_escaped() {
+        assert_eq!(excerpt("l/2", 0), "l/2");
+        let deep = "(".repeat(100_000);
+        let e = excerpt(&deep, 50_000);
+        assert!(e.chars().count() <= 82, "{}", e.len());
+        assert!(e.starts_with('…') && e.ends_with('…'));
+        assert_eq!(excerpt("a\u{1b}[2Jb", 0), "a\\u{1b}[2Jb");
+        // near the end the window ends at the end
+        let long = "x".repeat(200) + "+";
+        assert!(excerpt(&long, 200).ends_with('+'));
+    }
+}

@@ -303,6 +303,9 @@ fn parse_file(text: &str) -> Result<ProblemFile, Error> {
                     if msg.contains("did not match any variant") {
                         err = err.hint("a value is a number or an expression string such as \"l/2\" or \"30 deg\"; a point is \"body.point\" or [x, y]");
                     }
+                    if msg.contains("missing field") {
+                        err = err.hint("a problem file has at least \"bodies\" and \"coordinates\"; `virtwork schema` prints every field");
+                    }
                     if msg.contains("unknown field") || msg.contains("unknown variant") {
                         err = err.hint("`virtwork schema` prints every field the format has");
                     }

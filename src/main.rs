@@ -133,12 +133,56 @@ fn read_input(file: &str) -> Result<String, Error> {
     res.map_err(|e| {
         Error::new(
             ErrorKind::Invalid,
-            file,
+            label(file),
             format!("cannot read the file: {e}"),
         )
         .hint("give the path of a problem file (JSON), or - for standard input")
     })?;
+    if text.len() > virtwork::MAX_FILE_SIZE {
+        let size = std::fs::metadata(file)
+            .ok()
+            .filter(|_| file != "-")
+            .map_or("more than 8 MiB".to_string(), |m| {
+                format!("{} bytes ({:.1} MiB)", m.len(), m.len() as f64 / 1048576.0)
+            });
+        return Err(Error::new(
+            ErrorKind::Limit,
+            label(file),
+            format!(
+                "the file is {size}; at most {} bytes (8 MiB) are accepted",
+                virtwork::MAX_FILE_SIZE
+            ),
+        )
+        .hint("is this the problem file you meant? a problem file is a few kilobytes"));
+    }
     Ok(text)
+}
+
+/// How messages name a file: its path, or `<stdin>` for `-`.
+fn label(file: &str) -> String {
+    if file == "-" {
+        "<stdin>".to_string()
+    } else {
+        file.to_string()
+    }
+}
+
+/// The error with the file it is about in front of its place (a place that is a command-line
+/// flag is left as it is), so that every message names the file.
+fn in_file(mut e: Error, file: &str) -> Error {
+    let name = label(file);
+    let one = |e: &mut Error| {
+        if e.path.is_empty() {
+            e.path = name.clone();
+        } else if !e.path.starts_with("--") && !e.path.starts_with(&name) {
+            e.path = format!("{name}: {}", e.path);
+        }
+    };
+    one(&mut e);
+    for m in &mut e.more {
+        one(m);
+    }
+    e
 }
 
 /// Applies `--set NAME=VALUE` overrides; the library's errors get the flag as their place.
@@ -181,6 +225,7 @@ fn parse_set(s: &str) -> Result<(String, f64), Error> {
             "--set",
             format!("the value of {} {e}", name.trim()),
         )
+        .hint("a value is a number or an expression without names, such as 45 deg or 2*pi/3")
     })?;
     Ok((name.trim().to_string(), v))
 }
@@ -221,13 +266,13 @@ fn run(cli: Cli) -> Result<u8, Error> {
             reaction,
         } => {
             let text = read_input(&file)?;
-            let mut problem = Problem::from_json(&text)?;
+            let mut problem = Problem::from_json(&text).map_err(|e| in_file(e, &file))?;
             apply_sets(&mut problem, &set)?;
             let options = problem.report_options(&reaction).map_err(|mut e| {
                 e.path = "--reaction".to_string();
                 e
             })?;
-            let solution = problem.solve()?;
+            let solution = problem.solve().map_err(|e| in_file(e, &file))?;
             if json {
                 let s = serde_json::to_string_pretty(&solution).map_err(|e| {
                     Error::new(ErrorKind::Invalid, "", format!("cannot write JSON: {e}"))
@@ -312,13 +357,14 @@ fn read_exercise(path: &str) -> Result<virtwork::format::Exercise, Error> {
 
 fn check(a: CheckArgs) -> Result<u8, Error> {
     let text = read_input(&a.file)?;
-    let mut problem = Problem::from_json(&text)?;
+    let mut problem = Problem::from_json(&text).map_err(|e| in_file(e, &a.file))?;
     apply_sets(&mut problem, &a.set)?;
     let exercise = match &a.exercise {
         Some(path) => Some(read_exercise(path)?),
         None => problem.file().exercise.clone(),
     };
-    let checker = check::Checker::new(&problem, exercise.as_ref())?;
+    let checker =
+        check::Checker::new(&problem, exercise.as_ref()).map_err(|e| in_file(e, &a.file))?;
     let out = if let Some(path) = &a.submissions {
         let f = std::fs::File::open(path).map_err(|e| {
             Error::new(

@@ -372,12 +372,6 @@ impl Model {
             ])
         };
         let mut scale: f64 = 0.0;
-        let mut points = Vec::with_capacity(self.points.len());
-        for pt in &self.points {
-            let at = ev2(&pt.at, &format!("point {}", pt.label))?;
-            scale = scale.max(at[0].abs()).max(at[1].abs());
-            points.push(at);
-        }
         for b in &self.bodies {
             if let Some(l) = &b.length {
                 let v = ev(l, &format!("{}.length", b.path))?;
@@ -390,6 +384,12 @@ impl Model {
                 }
                 scale = scale.max(v);
             }
+        }
+        let mut points = Vec::with_capacity(self.points.len());
+        for pt in &self.points {
+            let at = ev2(&pt.at, &pt.path)?;
+            scale = scale.max(at[0].abs()).max(at[1].abs());
+            points.push(at);
         }
         let mut masses = Vec::with_capacity(self.bodies.len());
         let mut guesses = Vec::with_capacity(self.bodies.len());
@@ -670,8 +670,18 @@ fn build_bodies(b: &mut Resolver) {
         match kind {
             BodyKind::Bar => {
                 let l = length.unwrap_or(Expr::Num(f64::NAN));
-                b.add_local(id, "start", [Expr::Num(0.0), Expr::Num(0.0)]);
-                b.add_local(id, "end", [l.clone(), Expr::Num(0.0)]);
+                b.add_local(
+                    id,
+                    "start",
+                    [Expr::Num(0.0), Expr::Num(0.0)],
+                    format!("{path}.length"),
+                );
+                b.add_local(
+                    id,
+                    "end",
+                    [l.clone(), Expr::Num(0.0)],
+                    format!("{path}.length"),
+                );
                 b.add_local(
                     id,
                     "center",
@@ -679,10 +689,11 @@ fn build_bodies(b: &mut Resolver) {
                         Expr::Div(Box::new(l), Box::new(Expr::Num(2.0))),
                         Expr::Num(0.0),
                     ],
+                    format!("{path}.length"),
                 );
             }
             _ => {
-                b.add_local(id, "origin", [Expr::Num(0.0), Expr::Num(0.0)]);
+                b.add_local(id, "origin", [Expr::Num(0.0), Expr::Num(0.0)], path.clone());
             }
         }
         for (pname, at) in points.into_iter().flatten() {
@@ -697,7 +708,7 @@ fn build_bodies(b: &mut Resolver) {
                 continue;
             }
             let at = b.vec2(at, &ppath);
-            b.add_local(id, pname, at);
+            b.add_local(id, pname, at, ppath);
         }
         resolve_mass(b, id, mass.as_ref(), mass_center);
     }
@@ -931,7 +942,7 @@ fn resolve_mass(
             }
             Some(LocalPoint::Coords(c)) => {
                 let at = b.vec2(&c, &format!("{path}.mass_center"));
-                Some(b.add_local(id, "mass_center", at))
+                Some(b.add_local(id, "mass_center", at, format!("{path}.mass_center")))
             }
         };
         if let Some(pt) = pt {

@@ -65,7 +65,8 @@ impl Resolver<'_> {
                 match Expr::parse(s, &resolve) {
                     Ok(e) => e,
                     Err(e) => {
-                        let msg = format!("expression \"{s}\" {e}");
+                        let msg =
+                            format!("expression \"{}\" {e}", crate::fmt::excerpt(s, e.position));
                         let hint = if e.unknown_name.is_some() {
                             Some(if visible < self.param_names.len() {
                                 format!(
@@ -175,6 +176,7 @@ impl Resolver<'_> {
             body: None,
             at,
             label,
+            path: path.to_string(),
         });
         PointId::new(self.points.len() - 1)
     }
@@ -186,12 +188,20 @@ impl Resolver<'_> {
         }
     }
 
-    pub(crate) fn add_local(&mut self, body: usize, name: &str, at: [Expr; 2]) -> PointId {
+    /// Adds a named point to a body; `path` is where its coordinates are written.
+    pub(crate) fn add_local(
+        &mut self,
+        body: usize,
+        name: &str,
+        at: [Expr; 2],
+        path: String,
+    ) -> PointId {
         let label = format!("{}.{}", self.bodies[body].name, name);
         self.points.push(PointDef {
             body: Some(BodyId::new(body)),
             at,
             label,
+            path,
         });
         let id = PointId::new(self.points.len() - 1);
         self.body_points[body].push((name.to_string(), id));

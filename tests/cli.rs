@@ -534,3 +534,76 @@ fn a_key_given_twice_is_refused_with_its_path() {
     assert_ne!(twice, hanging);
     bad(&twice, &["bodies[0].points.A", "\"A\" is given twice"]);
 }
+
+// Regression (issue 13): messages that did not say which file, echoed 200 KB of input, named a
+// ground point by its text instead of its place, reported the bytes read instead of the file's
+// size, or had no hint.
+#[test]
+fn every_message_names_the_file_and_the_place_and_says_what_to_do() {
+    let readme = format!("{}/README.md", env!("CARGO_MANIFEST_DIR"));
+    let o = run(&["solve", &readme], None);
+    assert_eq!(o.code, 2);
+    assert!(
+        o.stderr
+            .contains("README.md: line 1, column 1: malformed JSON"),
+        "{}",
+        o.stderr
+    );
+    // a file over the limit: its own size
+    let dir = std::env::temp_dir().join(format!("virtwork-msg-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let big = dir.join("big.json");
+    std::fs::write(&big, vec![b' '; 9 * 1024 * 1024]).unwrap();
+    let o = run(&["solve", big.to_str().unwrap()], None);
+    assert_eq!(o.code, 2);
+    assert!(
+        o.stderr
+            .contains("the file is 9437184 bytes (9.0 MiB); at most 8388608"),
+        "{}",
+        o.stderr
+    );
+    assert!(o.stderr.contains("hint:"), "{}", o.stderr);
+    std::fs::remove_file(&big).unwrap();
+    // a 100,000-deep expression: quoted around the place, not whole
+    let mut v: serde_json::Value = serde_json::from_str(&read("hanging_bar.json")).unwrap();
+    v["parameters"]["F"] = ("(".repeat(100_000) + "1" + &")".repeat(100_000)).into();
+    let o = run(&["solve", "-"], Some(&v.to_string()));
+    assert_eq!(o.code, 2);
+    assert!(o.stderr.len() < 1000, "{} bytes on stderr", o.stderr.len());
+    assert!(
+        o.stderr
+            .contains("<stdin>: parameters.F: expression \"…(((("),
+        "{}",
+        o.stderr
+    );
+    // a ground point's coordinate is located where it is written
+    let cart =
+        read("tethered_cart.json").replace(r#""anchor": ["-l", 0]"#, r#""anchor": ["-l", "1/0"]"#);
+    bad(&cart, &["loads[1].anchor[1]", "division by zero"]);
+    // a missing section and a --set value that does not parse come with a hint
+    bad(
+        r#"{"bodies": []}"#,
+        &["missing field `coordinates`", "hint: a problem file has"],
+    );
+    let o = run(
+        &[
+            "solve",
+            &problems("tethered_cart.json"),
+            "--set",
+            "theta=45 dg",
+        ],
+        None,
+    );
+    assert_eq!(o.code, 2);
+    assert!(
+        o.stderr.contains("error: --set: the value of theta"),
+        "{}",
+        o.stderr
+    );
+    assert!(
+        o.stderr
+            .contains("hint: a value is a number or an expression"),
+        "{}",
+        o.stderr
+    );
+}

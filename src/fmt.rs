@@ -1,7 +1,7 @@
 //! Numbers as the report and the messages print them.
 
 /// Formats a number for messages: up to 10 significant digits.
-pub(crate) fn fmt_num(v: f64) -> String {
+pub fn fmt_num(v: f64) -> String {
     if v == 0.0 {
         return "0".to_string();
     }

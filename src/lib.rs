@@ -142,6 +142,168 @@ impl Problem {
         Ok(())
     }
 
+    /// Sets the starting guess of an unknown coordinate (radians for an angle), replacing the
+    /// file's `guess`: Newton then looks for the equilibrium nearest it, so another guess is the
+    /// way to another root.
+    ///
+    /// ```
+    /// let text = std::fs::read_to_string("problems/rod_pivot.json").unwrap();
+    /// let mut p = virtwork::Problem::from_json(&text).unwrap();
+    /// p.set_guess("theta", 200f64.to_radians()).unwrap();
+    /// // the rod pointing up, pushed over by P: tan θ = 2P/W on the other branch, unstable
+    /// let s = p.solve().unwrap();
+    /// assert!((s.unknowns["theta"] - 225f64.to_radians()).abs() < 1e-9);
+    /// assert_eq!(s.stability.kind, "unstable");
+    /// assert!(p.set_guess("zeta", 1.0).is_err());
+    /// ```
+    ///
+    /// # Errors
+    /// [`ErrorKind::Invalid`] for a name that is not an unknown coordinate or a value that is not
+    /// finite (the error's `path` is empty: the caller knows where the name came from).
+    pub fn set_guess(&mut self, name: &str, value: f64) -> Result<(), Error> {
+        if !value.is_finite() {
+            return Err(Error::new(
+                ErrorKind::Invalid,
+                "",
+                format!("{name} = {value} is not a finite number"),
+            ));
+        }
+        let unknown: Vec<String> = self
+            .model
+            .coords
+            .iter()
+            .filter(|c| c.unknown)
+            .map(|c| c.name.clone())
+            .collect();
+        let Some(c) = self
+            .model
+            .coords
+            .iter_mut()
+            .find(|c| c.unknown && c.name == name)
+        else {
+            return Err(Error::new(
+                ErrorKind::Invalid,
+                "",
+                format!("\"{name}\" is not an unknown coordinate"),
+            )
+            .hint(format!(
+                "a guess is for a coordinate listed in \"unknowns\": {}",
+                error::quoted_list(unknown.iter().map(String::as_str))
+            )));
+        };
+        c.guess = Some(expr::Expr::Num(value));
+        Ok(())
+    }
+
+    /// Every equilibrium this problem has, for one or two unknown coordinates: Newton from a
+    /// grid of guesses over a full turn of each angle (72 guesses for one coordinate, 24 × 24 for
+    /// two; a length coordinate is swept over its guess ± 2 length scales), the distinct
+    /// converged solutions sorted by the coordinates, each with its stability.
+    ///
+    /// ```
+    /// let text = std::fs::read_to_string("problems/rod_pivot.json").unwrap();
+    /// let p = virtwork::Problem::from_json(&text).unwrap();
+    /// let all = p.all_equilibria().unwrap();
+    /// let kinds: Vec<String> = all.iter().map(|s| s.stability.kind.to_string()).collect();
+    /// assert_eq!(kinds, ["stable", "unstable"]); // hanging at 45° and standing at 225°
+    /// ```
+    ///
+    /// # Errors
+    /// [`ErrorKind::Invalid`] without unknown coordinates or with more than two; the errors of
+    /// [`Problem::solve`] when no guess converges.
+    pub fn all_equilibria(&self) -> Result<Vec<Solution>, Error> {
+        let coords: Vec<usize> = (0..self.model.coords.len())
+            .filter(|&c| self.model.coords[c].unknown)
+            .collect();
+        if coords.is_empty() || coords.len() > 2 {
+            return Err(Error::new(
+                ErrorKind::Invalid,
+                "unknowns",
+                format!(
+                    "a search for every equilibrium needs one or two unknown coordinates; this problem has {}",
+                    coords.len()
+                ),
+            ));
+        }
+        let params = self.parameter_values()?;
+        let inst = self.model.instantiate(&params)?;
+        let per: usize = if coords.len() == 1 { 72 } else { 24 };
+        let ranges: Vec<(f64, f64)> = coords
+            .iter()
+            .map(|&c| {
+                if self.model.coords[c].is_angle() {
+                    (-std::f64::consts::PI, std::f64::consts::PI)
+                } else {
+                    let g = inst.coords[c];
+                    let l = inst.length_scale;
+                    (g - 2.0 * l, g + 2.0 * l)
+                }
+            })
+            .collect();
+        let mut found: Vec<Solution> = Vec::new();
+        let mut first_error = None;
+        let total = per.pow(coords.len() as u32);
+        for k in 0..total {
+            let mut p = self.clone();
+            let mut idx = k;
+            for (&c, &(lo, hi)) in coords.iter().zip(&ranges) {
+                let i = idx % per;
+                idx /= per;
+                let v = lo + (hi - lo) * (i as f64 + 0.5) / per as f64;
+                p.model.coords[c].guess = Some(expr::Expr::Num(v));
+            }
+            match p.solve() {
+                Ok(s) => {
+                    let same = |a: &Solution| {
+                        coords.iter().all(|&c| {
+                            let name = &self.model.coords[c].name;
+                            let (x, y) = (a.unknowns[name], s.unknowns[name]);
+                            if self.model.coords[c].is_angle() {
+                                let d = (x - y).rem_euclid(std::f64::consts::TAU);
+                                d.min(std::f64::consts::TAU - d) < 1e-6
+                            } else {
+                                (x - y).abs() < 1e-6 * inst.length_scale
+                            }
+                        })
+                    };
+                    if !found.iter().any(same) {
+                        found.push(s);
+                    }
+                }
+                Err(e) => {
+                    first_error.get_or_insert(e);
+                }
+            }
+        }
+        if found.is_empty() {
+            return Err(first_error.unwrap_or_else(|| {
+                Error::new(ErrorKind::NoConvergence, "unknowns", "no equilibrium found")
+            }));
+        }
+        let key = |s: &Solution| -> Vec<f64> {
+            coords
+                .iter()
+                .map(|&c| {
+                    let v = s.unknowns[&self.model.coords[c].name];
+                    if self.model.coords[c].is_angle() {
+                        v.rem_euclid(std::f64::consts::TAU)
+                    } else {
+                        v
+                    }
+                })
+                .collect()
+        };
+        found.sort_by(|a, b| {
+            key(a)
+                .iter()
+                .zip(key(b).iter())
+                .map(|(x, y)| x.total_cmp(y))
+                .find(|o| o.is_ne())
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
+        Ok(found)
+    }
+
     /// The parameter values in use, in file order.
     ///
     /// # Errors

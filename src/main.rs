@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 use std::io::Read;
 use std::process::ExitCode;
+use virtwork::report::fmt_num;
 use virtwork::{check, Error, ErrorKind, Problem};
 
 /// Statics of planar mechanisms by virtual work, cross-checked by Newton–Euler.
@@ -31,6 +32,14 @@ enum Command {
         /// Also report this joint's reaction found by virtual work (releasing the constraint).
         #[arg(long, value_name = "JOINT")]
         reaction: Vec<String>,
+        /// Start Newton at this guess of an unknown coordinate: NAME=VALUE, VALUE an expression
+        /// such as `200 deg` (repeatable). Another guess is the way to another equilibrium.
+        #[arg(long = "guess", value_name = "NAME=VALUE")]
+        guess: Vec<String>,
+        /// Find every equilibrium (one or two unknown coordinates): Newton from a grid of
+        /// guesses over a full turn, each distinct equilibrium listed with its stability.
+        #[arg(long)]
+        all: bool,
     },
     /// Check students' answers (numbers or formulas in the parameters) against the solver.
     ///
@@ -264,10 +273,25 @@ fn run(cli: Cli) -> Result<u8, Error> {
             json,
             set,
             reaction,
+            guess,
+            all,
         } => {
             let text = read_input(&file)?;
             let mut problem = Problem::from_json(&text).map_err(|e| in_file(e, &file))?;
             apply_sets(&mut problem, &set)?;
+            for g in &guess {
+                let (name, v) = parse_set(g).map_err(|mut e| {
+                    e.path = "--guess".to_string();
+                    e
+                })?;
+                problem.set_guess(&name, v).map_err(|mut e| {
+                    e.path = "--guess".to_string();
+                    e
+                })?;
+            }
+            if all {
+                return solve_all(&problem, &file, json);
+            }
             let options = problem.report_options(&reaction).map_err(|mut e| {
                 e.path = "--reaction".to_string();
                 e
@@ -301,6 +325,50 @@ fn run(cli: Cli) -> Result<u8, Error> {
             Ok(0)
         }
     }
+}
+
+/// `solve --all`: every equilibrium, each with its stability.
+fn solve_all(problem: &Problem, file: &str, json: bool) -> Result<u8, Error> {
+    let all = problem.all_equilibria().map_err(|e| in_file(e, file))?;
+    if json {
+        let v = serde_json::json!({ "equilibria": all });
+        let s = serde_json::to_string_pretty(&v)
+            .map_err(|e| Error::new(ErrorKind::Invalid, "", format!("cannot write JSON: {e}")))?;
+        emit(&format!("{s}\n"));
+    } else {
+        let options = problem.report_options(&[])?;
+        let mut out = format!(
+            "{} equilibri{} found (Newton from a grid of guesses):\n",
+            all.len(),
+            if all.len() == 1 { "um" } else { "a" }
+        );
+        for (i, s) in all.iter().enumerate() {
+            let values: Vec<String> = s
+                .unknowns
+                .iter()
+                .map(|(n, v)| {
+                    if options.angles.contains(n) {
+                        format!("{n} = {} rad ({}°)", fmt_num(*v), fmt_num(v.to_degrees()))
+                    } else {
+                        format!("{n} = {}", fmt_num(*v))
+                    }
+                })
+                .collect();
+            out.push_str(&format!(
+                "  {}. {}: {}\n",
+                i + 1,
+                values.join(", "),
+                s.stability.kind
+            ));
+        }
+        out.push_str("  (solve with --guess NAME=VALUE near one of them for its full report)\n");
+        emit(&out);
+    }
+    Ok(if all.iter().all(|s| s.cross_check.agrees) {
+        0
+    } else {
+        exit_code(ErrorKind::CrossCheck)
+    })
 }
 
 struct CheckArgs {

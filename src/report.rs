@@ -1,7 +1,7 @@
 //! The readable text report of a [`Solution`]: one function per section, each taking the
 //! solution and the [`ReportOptions`].
 
-use crate::fmt::fmt_num;
+pub use crate::fmt::fmt_num;
 use crate::solution::{Method, Solution};
 use std::fmt::Write;
 

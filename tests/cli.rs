@@ -607,3 +607,71 @@ fn every_message_names_the_file_and_the_place_and_says_what_to_do() {
         o.stderr
     );
 }
+
+// Issue 13: another root without editing the file (--guess), and every equilibrium (--all).
+#[test]
+fn guess_and_all_find_the_other_equilibria() {
+    let rod = problems("rod_pivot.json");
+    let o = run(&["solve", &rod, "--guess", "theta=200 deg", "--json"], None);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let v: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
+    // tan θ = 2P/W on the upper branch: 225°, unstable
+    let t = v["unknowns"]["theta"].as_f64().unwrap();
+    assert!((t - 225f64.to_radians()).abs() < 1e-9, "{t}");
+    assert_eq!(v["stability"]["kind"], "unstable");
+    let o = run(&["solve", &rod, "--guess", "phi=2"], None);
+    assert_eq!(o.code, 2);
+    assert!(
+        o.stderr
+            .contains("error: --guess: \"phi\" is not an unknown coordinate"),
+        "{}",
+        o.stderr
+    );
+    // the two-bar pendulum under a side force P: each bar hangs or stands, tan θ1 = 2P/(3W),
+    // tan θ2 = 2P/W; only both hanging is stable
+    let o = run(
+        &[
+            "solve",
+            &problems("two_bar_pendulum.json"),
+            "--all",
+            "--json",
+        ],
+        None,
+    );
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let v: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
+    let all = v["equilibria"].as_array().unwrap();
+    assert_eq!(all.len(), 4, "{}", o.stdout);
+    let (a1, a2) = ((2.0 * 5.0 / 30.0f64).atan(), (2.0 * 5.0 / 10.0f64).atan());
+    let turn = |x: f64| x.rem_euclid(std::f64::consts::TAU);
+    let mut stable = 0;
+    for s in all {
+        let (t1, t2) = (
+            s["unknowns"]["theta1"].as_f64().unwrap(),
+            s["unknowns"]["theta2"].as_f64().unwrap(),
+        );
+        let near = |t: f64, a: f64| {
+            (turn(t) - turn(a)).abs() < 1e-9
+                || (turn(t) - turn(a + std::f64::consts::PI)).abs() < 1e-9
+        };
+        assert!(near(t1, a1) && near(t2, a2), "{t1}, {t2}");
+        if s["stability"]["kind"] == "stable" {
+            stable += 1;
+            assert!((t1 - a1).abs() < 1e-9 && (t2 - a2).abs() < 1e-9);
+        }
+    }
+    assert_eq!(stable, 1);
+    let o = run(
+        &["solve", &problems("two_bar_pendulum.json"), "--all"],
+        None,
+    );
+    assert!(o.stdout.starts_with("4 equilibria found"), "{}", o.stdout);
+    // nothing to search without an unknown coordinate
+    let o = run(&["solve", &problems("hanging_bar.json"), "--all"], None);
+    assert_eq!(o.code, 2);
+    assert!(
+        o.stderr.contains("needs one or two unknown coordinates"),
+        "{}",
+        o.stderr
+    );
+}

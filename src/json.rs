@@ -1,5 +1,7 @@
 //! JSON the parsers accept silently but a problem file must not have: the same key twice in
-//! one object (serde_json, like most parsers, keeps the last one without a word).
+//! one object (serde_json, like most parsers, keeps the last one without a word); and the exact
+//! place of a type error inside a tagged element (a body, joint, load or coordinate), which
+//! serde reports only at the element, because it buffers a tagged enum before reading it.
 
 use serde::de::{DeserializeSeed, Deserializer, MapAccess, SeqAccess, Visitor};
 use std::collections::HashSet;
@@ -106,6 +108,124 @@ impl<'de> Visitor<'de> for Walker<'_> {
         }
         Ok(())
     }
+}
+
+/// The value at a JSON path (`joints[1].points`), mutably.
+fn at_mut<'a>(v: &'a mut serde_json::Value, path: &str) -> Option<&'a mut serde_json::Value> {
+    let mut cur = v;
+    for part in path.split('.').filter(|p| !p.is_empty()) {
+        let (key, rest) = part.split_at(part.find('[').unwrap_or(part.len()));
+        if !key.is_empty() {
+            cur = cur.get_mut(key)?;
+        }
+        for n in rest.split(['[', ']']).filter(|s| !s.is_empty()) {
+            cur = cur.get_mut(n.parse::<usize>().ok()?)?;
+        }
+    }
+    Some(cur)
+}
+
+/// The error a problem file's value gives, without its position.
+fn error_of(v: &serde_json::Value) -> Option<String> {
+    serde_json::from_value::<crate::format::ProblemFile>(v.clone())
+        .err()
+        .map(|e| e.to_string())
+}
+
+/// Narrows the place of a type error `message` reported at `path` of `text` (a tagged element)
+/// down to the field that causes it: the first key whose removal makes the error go away (a
+/// field's type error is met while its element is read, a missing one only at the end, so
+/// removing any other key leaves the same error), descending through objects. Returns `path`
+/// when nothing narrower is found.
+pub(crate) fn narrow_path(text: &str, path: &str, message: &str) -> String {
+    let Ok(root) = serde_json::from_str::<serde_json::Value>(text) else {
+        return path.to_string();
+    };
+    if error_of(&root).as_deref() != Some(message) {
+        return path.to_string(); // not the error this function can reproduce
+    }
+    let mut here = path.to_string();
+    // at most a few levels: elements hold objects of points, guesses, specs
+    for _ in 0..5 {
+        let Some(node) = at_mut(&mut root.clone(), &here).map(|v| v.clone()) else {
+            break;
+        };
+        let culprit = match node {
+            serde_json::Value::Object(m) => object_culprit(&root, &here, &m, message),
+            serde_json::Value::Array(a) => array_culprit(&root, &here, a.len(), message),
+            _ => None,
+        };
+        match culprit {
+            Some(next) => here = next,
+            None => break,
+        }
+    }
+    here
+}
+
+/// In an object: the first key whose removal makes the error go away (a field's type error is
+/// met while the object is read, a missing field only at its end).
+fn object_culprit(
+    root: &serde_json::Value,
+    here: &str,
+    m: &serde_json::Map<String, serde_json::Value>,
+    message: &str,
+) -> Option<String> {
+    for key in m.keys().filter(|k| *k != "type") {
+        let mut v = root.clone();
+        if let Some(serde_json::Value::Object(obj)) = at_mut(&mut v, here) {
+            obj.remove(key);
+        }
+        if error_of(&v).as_deref() != Some(message) {
+            return Some(format!("{here}.{key}"));
+        }
+    }
+    // an untagged value (a parameter given as a number or an object) fails as a whole, with or
+    // without the field: the field is the one whose plain replacement makes it read
+    let keys: Vec<&String> = m.keys().filter(|k| *k != "type").collect();
+    for key in keys.iter().rev() {
+        for p in PLAIN.iter() {
+            let mut v = root.clone();
+            if let Some(serde_json::Value::Object(obj)) = at_mut(&mut v, here) {
+                obj.insert((*key).clone(), p.clone());
+            }
+            if error_of(&v).is_none() {
+                return Some(format!("{here}.{key}"));
+            }
+        }
+    }
+    None
+}
+
+/// Plain values a field may be replaced by to see whether it is the trouble.
+static PLAIN: std::sync::LazyLock<[serde_json::Value; 3]> = std::sync::LazyLock::new(|| {
+    [
+        serde_json::json!(0),
+        serde_json::json!("0"),
+        serde_json::json!([0, 0]),
+    ]
+});
+
+/// In an array, read in order: the last element whose replacement by some plain value makes
+/// the error go away (changing a later element cannot, the error being met first).
+fn array_culprit(
+    root: &serde_json::Value,
+    here: &str,
+    len: usize,
+    message: &str,
+) -> Option<String> {
+    for i in (0..len).rev() {
+        for p in PLAIN.iter() {
+            let mut v = root.clone();
+            if let Some(serde_json::Value::Array(a)) = at_mut(&mut v, here) {
+                a[i] = p.clone();
+            }
+            if error_of(&v).as_deref() != Some(message) {
+                return Some(format!("{here}[{i}]"));
+            }
+        }
+    }
+    None
 }
 
 #[cfg(test)]

@@ -431,6 +431,16 @@ impl Problem {
 }
 
 fn parse_file(text: &str) -> Result<ProblemFile, Error> {
+    // serde_json keeps the last of two equal keys without a word: a file must not have them
+    if let Some(path) = json::duplicate_key(text) {
+        let key = path.rsplit(['.', ']']).next().unwrap_or(&path).to_string();
+        return Err(Error::new(
+            ErrorKind::Format,
+            path.as_str(),
+            format!("\"{key}\" is given twice in the same object"),
+        )
+        .hint("keep one of them: JSON parsers would silently use the last"));
+    }
     let mut de = serde_json::Deserializer::from_str(text);
     let file: ProblemFile = match serde_path_to_error::deserialize(&mut de) {
         Ok(f) => f,
@@ -453,15 +463,27 @@ fn parse_file(text: &str) -> Result<ProblemFile, Error> {
                 }
                 serde_json::error::Category::Data => {
                     let msg = strip_position(&inner.to_string());
-                    let mut err = Error::new(
-                        ErrorKind::Format,
-                        if path == "." {
-                            at.clone()
-                        } else {
-                            format!("{path} ({at})")
-                        },
-                        msg.clone(),
-                    );
+                    // a tagged element is read from a buffer: find the field inside it
+                    let narrowed = if path == "." {
+                        path.clone()
+                    } else if let Some(field) = msg
+                        .strip_prefix("duplicate field `")
+                        .and_then(|m| m.strip_suffix('`'))
+                    {
+                        // serde's own check of a fixed set of fields: the key is in the message
+                        format!("{path}.{field}")
+                    } else {
+                        json::narrow_path(text, &path, &msg)
+                    };
+                    let place = if path == "." {
+                        at.clone()
+                    } else if narrowed != path {
+                        // serde's line and column are the end of the buffered element there
+                        narrowed
+                    } else {
+                        format!("{path} ({at})")
+                    };
+                    let mut err = Error::new(ErrorKind::Format, place, msg.clone());
                     if msg.contains("did not match any variant") {
                         err = err.hint("a value is a number or an expression string such as \"l/2\" or \"30 deg\"; a point is \"body.point\" or [x, y]");
                     }
@@ -484,16 +506,6 @@ fn parse_file(text: &str) -> Result<ProblemFile, Error> {
             format!("malformed JSON: {}", strip_position(&e.to_string())),
         )
     })?;
-    // serde_json keeps the last of two equal keys without a word: a file must not have them
-    if let Some(path) = json::duplicate_key(text) {
-        let key = path.rsplit(['.', ']']).next().unwrap_or(&path).to_string();
-        return Err(Error::new(
-            ErrorKind::Format,
-            path.as_str(),
-            format!("\"{key}\" is given twice in the same object"),
-        )
-        .hint("keep one of them: JSON parsers would silently use the last"));
-    }
     Ok(file)
 }
 

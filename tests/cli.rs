@@ -520,14 +520,14 @@ fn a_key_given_twice_is_refused_with_its_path() {
         &twice,
         &["parameters.F", "\"F\" is given twice", "hint: keep one"],
     );
-    // a field of a fixed shape: serde's own message, with the place
+    // a field of a fixed shape
     let twice = cart.replacen(
         r#"{ "name": "O", "type": "pivot","#,
         r#"{ "name": "O", "name": "P", "type": "pivot","#,
         1,
     );
     assert_ne!(twice, cart);
-    bad(&twice, &["joints[0]", "duplicate field `name`"]);
+    bad(&twice, &["joints[0].name", "\"name\" is given twice"]);
     // a named point of a body
     let hanging = read("hanging_bar.json");
     let twice = hanging.replacen(r#""A": ["a", 0]"#, r#""A": ["a", 0], "A": [1, 0]"#, 1);

@@ -243,7 +243,16 @@ impl Problem {
         let mut found: Vec<Solution> = Vec::new();
         let mut first_error = None;
         let total = per.pow(coords.len() as u32);
+        // each guess gets Newton alone (the grid is the fallback), all of them together the
+        // time limit of one solve
+        let search = solve::Search {
+            fallbacks: false,
+            ..solve::Search::default()
+        };
         for k in 0..total {
+            if std::time::Instant::now() >= search.deadline {
+                break;
+            }
             let mut p = self.clone();
             let mut idx = k;
             for (&c, &(lo, hi)) in coords.iter().zip(&ranges) {
@@ -252,7 +261,10 @@ impl Problem {
                 let v = lo + (hi - lo) * (i as f64 + 0.5) / per as f64;
                 p.model.coords[c].guess = Some(expr::Expr::Num(v));
             }
-            match p.solve() {
+            match p
+                .parameter_values()
+                .and_then(|params| solve::solve_with(&p.model, &params, &search))
+            {
                 Ok(s) => {
                     let same = |a: &Solution| {
                         coords.iter().all(|&c| {

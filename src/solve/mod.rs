@@ -132,9 +132,39 @@ fn amplification_warning(eq: &Equilibrium, ev: &Evaluation) -> Option<String> {
 /// # Errors
 /// Any input, counting, assembly, singularity or convergence failure, typed by [`ErrorKind`].
 pub(crate) fn solve(model: &Model, params: &[f64]) -> Result<Solution, Error> {
+    solve_with(model, params, &Search::default())
+}
+
+/// How hard Newton tries for unknown configurations.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Search {
+    /// Whether the maximal-coordinate run and continuation follow a failed Newton run.
+    pub(crate) fallbacks: bool,
+    /// When to stop, whatever the progress.
+    pub(crate) deadline: std::time::Instant,
+}
+
+impl Default for Search {
+    fn default() -> Self {
+        Search {
+            fallbacks: true,
+            deadline: std::time::Instant::now() + newton::TIME_LIMIT,
+        }
+    }
+}
+
+/// [`solve`] with the effort given by `search`.
+///
+/// # Errors
+/// As [`solve`].
+pub(crate) fn solve_with(
+    model: &Model,
+    params: &[f64],
+    search: &Search,
+) -> Result<Solution, Error> {
     let inst = model.instantiate(params)?;
     let eq = Equilibrium::new(model, &inst)?;
-    let (ev, report, warnings) = equilibrium(&eq)?;
+    let (ev, report, warnings) = equilibrium_with(&eq, search)?;
     finish(model, &eq, ev, report, warnings)
 }
 
@@ -146,11 +176,22 @@ pub(crate) fn solve(model: &Model, params: &[f64]) -> Result<Solution, Error> {
 pub(crate) fn equilibrium(
     eq: &Equilibrium,
 ) -> Result<(Evaluation, SolverReport, Vec<String>), Error> {
+    equilibrium_with(eq, &Search::default())
+}
+
+/// [`equilibrium`] with the effort given by `search`.
+///
+/// # Errors
+/// As [`solve`].
+pub(crate) fn equilibrium_with(
+    eq: &Equilibrium,
+    search: &Search,
+) -> Result<(Evaluation, SolverReport, Vec<String>), Error> {
     let mut warnings = Vec::new();
     let (ev, report) = if eq.z_coords.is_empty() {
         linear::solve_linear(eq, &mut warnings)?
     } else {
-        let (ev, report) = newton::solve_newton(eq)?;
+        let (ev, report) = newton::solve_newton(eq, search)?;
         if report.condition_number > NEAR_SINGULAR {
             warnings.push(format!(
                 "the Jacobian of the generalized forces is nearly singular here (condition number {:.3e}): a nearly neutral equilibrium or a position near a singular one; the answer is sensitive to the loads",

@@ -269,9 +269,12 @@ fn continuation(
 /// # Errors
 /// [`ErrorKind::NoConvergence`] when neither Newton nor its fallbacks reach the tolerance,
 /// with the last iterate; errors of the evaluations on the way.
-pub(super) fn solve_newton(eq: &Equilibrium) -> Result<(Evaluation, SolverReport), Error> {
+pub(super) fn solve_newton(
+    eq: &Equilibrium,
+    search: &super::Search,
+) -> Result<(Evaluation, SolverReport), Error> {
     let model = eq.k.model;
-    let deadline = Instant::now() + TIME_LIMIT;
+    let deadline = search.deadline;
     let z0 = DVector::from_vec(eq.z0());
     // Newton with an exact Jacobian converges in a few iterations or not at all: give the
     // direct run a few, and stop it when its residual has not halved in a few more, before the
@@ -289,6 +292,7 @@ pub(super) fn solve_newton(eq: &Equilibrium) -> Result<(Evaluation, SolverReport
     );
     let (run, path) = match direct {
         Ok(r) if r.converged => (r, Path::Direct),
+        first if !search.fallbacks => return Err(not_converged(eq, first?, deadline)),
         first => {
             let warm = match &first {
                 Ok(r) => r.warm.clone(),

@@ -425,6 +425,43 @@ impl<'a> Kinematics<'a> {
         out
     }
 
+    /// The square system made dimensionless, M = W J C (W: 1/L for length rows; C: L for
+    /// position columns), factorized, with W's and C's diagonals: every entry of M is O(1)
+    /// whatever the units, so that the pivot test and the round-off do not depend on them.
+    /// J x = b is then x = C M⁻¹ W b.
+    pub(crate) fn square_lu<S: Scalar>(&self, p: &[S], used: &[usize]) -> Option<SquareLu<S>> {
+        let n = self.dim();
+        let rows = self.system_rows(used);
+        if rows.len() != n {
+            return None;
+        }
+        let (w, c) = self.square_scaling(used);
+        let mut m = Vec::with_capacity(n * n);
+        for (i, r) in rows.iter().enumerate() {
+            for (j, v) in self.row_grad(r, p).into_iter().enumerate() {
+                m.push(v * (w[i] * c[j]));
+            }
+        }
+        Some(SquareLu {
+            lu: DenseLu::new(n, m, PIVOT_TOL)?,
+            w,
+            c,
+        })
+    }
+
+    /// The diagonals of W (row weights: 1/L for length rows) and C (column units: L for
+    /// positions) that make the square system [Φ_p(used); s_p] dimensionless.
+    pub(crate) fn square_scaling(&self, used: &[usize]) -> (Vec<f64>, Vec<f64>) {
+        let l = self.inst.length_scale;
+        let w = self
+            .system_rows(used)
+            .iter()
+            .map(|r| self.weight(r))
+            .collect();
+        let c = (0..self.dim()).map(|j| self.col_scale(j, l)).collect();
+        (w, c)
+    }
+
     /// ∂p/∂q: n columns, each of length `dim`, from J ∂p/∂q = [0; I].
     ///
     /// # Errors
@@ -434,7 +471,7 @@ impl<'a> Kinematics<'a> {
         if used.len() + self.coords.len() != n {
             return None;
         }
-        let lu = DenseLu::new(n, self.square_jacobian(p, used), PIVOT_TOL)?;
+        let lu = self.square_lu(p, used)?;
         let mut cols = Vec::with_capacity(self.coords.len());
         for j in 0..self.coords.len() {
             let mut e = vec![S::from(0.0); n];
@@ -447,10 +484,9 @@ impl<'a> Kinematics<'a> {
     /// One Newton step of position analysis in the scalar type S, from a converged `p`: its
     /// derivative parts are exactly ∂p/∂(whatever q carries derivatives in).
     pub(crate) fn lift<S: Scalar>(&self, p: &[f64], q: &[S], used: &[usize]) -> Option<Vec<S>> {
-        let n = self.dim();
         let ps: Vec<S> = p.iter().map(|&v| S::from(v)).collect();
         let rows = self.system_rows(used);
-        let mut f = Vec::with_capacity(n);
+        let mut f = Vec::with_capacity(rows.len());
         for (i, r) in rows.iter().enumerate() {
             let v = self.row_value(r, &ps);
             f.push(if i >= used.len() {
@@ -459,15 +495,7 @@ impl<'a> Kinematics<'a> {
                 v
             });
         }
-        let jac: Vec<S> = {
-            let mut out = Vec::with_capacity(n * n);
-            for r in &rows {
-                out.extend(self.row_grad(r, &ps));
-            }
-            out
-        };
-        let lu = DenseLu::new(n, jac, PIVOT_TOL)?;
-        let d = lu.solve(&f);
+        let d = self.square_lu(&ps, used)?.solve(&f);
         Some(ps.iter().zip(d).map(|(a, b)| *a - b).collect())
     }
 
@@ -911,4 +939,26 @@ fn count_error(k: &Kinematics, p: &[f64], dof: usize, nc: usize, grubler: i64) -
         ));
     }
     e
+}
+
+/// The factorized dimensionless square system of [`Kinematics::square_lu`].
+pub(crate) struct SquareLu<S> {
+    lu: DenseLu<S>,
+    /// Row weights W.
+    w: Vec<f64>,
+    /// Column units C.
+    c: Vec<f64>,
+}
+
+impl<S: Scalar> SquareLu<S> {
+    /// x with J x = b: x = C M⁻¹ (W b).
+    pub(crate) fn solve(&self, b: &[S]) -> Vec<S> {
+        let wb: Vec<S> = b.iter().zip(&self.w).map(|(v, w)| *v * *w).collect();
+        self.lu
+            .solve(&wb)
+            .into_iter()
+            .zip(&self.c)
+            .map(|(v, c)| v * *c)
+            .collect()
+    }
 }

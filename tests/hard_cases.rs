@@ -514,3 +514,39 @@ fn angles_without_units_and_values_outside_their_range_are_warned_about() {
         s.warnings
     );
 }
+
+// Regression (issue 13, found by fuzz/scaled): the square Jacobian [Φ_p; s_p] was factorized as
+// it stands, its entries spanning a factor L, so the relative pivot test and the round-off of
+// ∂p/∂q depended on the units: this 3-bar chain took 6 Newton iterations at lengths ×1, 8 at
+// ×1e6 and was "singular" at ×1e7. It is now factorized dimensionless (W J C).
+#[test]
+fn a_chain_at_lengths_up_to_1e7_takes_the_same_newton_path() {
+    let base: serde_json::Value = serde_json::from_str(r#"{"bodies":[{"guess":{"angle":2.484375},"length":2.989453125,"mass":4.57890625,"name":"b0","type":"bar"},{"guess":{"angle":2.484375},"length":2.76796875,"mass":4.57890625,"name":"b1","type":"bar"},{"guess":{"angle":2.484375},"length":2.76796875,"mass":4.57890625,"name":"b2","type":"bar"}],"coordinates":[{"body":"b0","guess":2.484375,"name":"q0","type":"angle"},{"body":"b1","guess":2.484375,"name":"q1","type":"angle"},{"body":"b2","guess":2.484375,"name":"q2","type":"angle"}],"joints":[{"at":[0,0],"name":"O","point":"b0.start","type":"pivot"},{"points":["b0.end","b1.start"],"type":"pin"},{"points":["b1.end","b2.start"],"type":"pin"}],"loads":[{"g":9.81,"type":"gravity"},{"point":"b0.end","type":"force","vector":[-49.21875,49.609375]},{"point":"b1.end","type":"force","vector":[19.921875,-26.953125]},{"point":"b2.end","type":"force","vector":[-12.5,37.109375]},{"points":["b2.center",[-3.0,-3.0]],"rest_length":0.0,"stiffness":1.0,"type":"spring"}],"unknowns":["q0","q1","q2"]}"#).unwrap();
+    let scaled = |ls: f64| {
+        let mut v = base.clone();
+        for b in v["bodies"].as_array_mut().unwrap() {
+            b["length"] = (b["length"].as_f64().unwrap() * ls).into();
+        }
+        for l in v["loads"].as_array_mut().unwrap() {
+            if l["type"] == "spring" {
+                l["stiffness"] = (l["stiffness"].as_f64().unwrap() / ls).into();
+                l["rest_length"] = (l["rest_length"].as_f64().unwrap() * ls).into();
+                let g = l["points"][1].clone();
+                l["points"][1] =
+                    serde_json::json!([g[0].as_f64().unwrap() * ls, g[1].as_f64().unwrap() * ls]);
+            }
+        }
+        virtwork::Problem::from_json(&v.to_string())
+            .unwrap()
+            .solve()
+            .unwrap()
+    };
+    let unit = scaled(1.0);
+    for ls in [1e-6, 1e6, 1e7] {
+        let s = scaled(ls);
+        assert_eq!(s.solver.iterations, unit.solver.iterations, "lengths ×{ls}");
+        for (q, v) in &unit.unknowns {
+            common::close(q, s.unknowns[q], *v, 1e-9);
+        }
+    }
+}

@@ -274,12 +274,14 @@ impl<'a> Equilibrium<'a> {
         // magnitude), dQ_j = Ġ·∂p/∂q_j + G·d(∂p/∂q_j), and d(∂p/∂q_j) = −J⁻¹ J̇ ∂p/∂q_j, so
         // G·d(∂p/∂q_j) = −(J⁻ᵀG)·J̇ ∂p/∂q_j. One adjoint solve μ = J⁻ᵀG serves every direction,
         // and J̇, Ġ come from dual numbers at p + ε ṗ: O(dim²) per direction, no solves.
+        // on the dimensionless system M = W J C: J⁻ᵀ G = W M⁻ᵀ (C G)
         let dim = self.k.dim();
         let jac = self.k.square_jacobian(&ev.p, &self.used);
+        let (w, cs) = self.k.square_scaling(&self.used);
         let mut jt = vec![0.0; dim * dim];
         for r in 0..dim {
             for c in 0..dim {
-                jt[c * dim + r] = jac[r * dim + c];
+                jt[c * dim + r] = jac[r * dim + c] * w[r] * cs[c];
             }
         }
         let lu_t = crate::scalar::DenseLu::new(dim, jt, PIVOT_TOL).ok_or_else(singular_here)?;
@@ -292,7 +294,13 @@ impl<'a> Equilibrium<'a> {
                 *a += b;
             }
         }
-        let mu = lu_t.solve(&g);
+        let cg: Vec<f64> = g.iter().zip(&cs).map(|(v, c)| v * c).collect();
+        let mu: Vec<f64> = lu_t
+            .solve(&cg)
+            .into_iter()
+            .zip(&w)
+            .map(|(v, w)| v * w)
+            .collect();
         let zero = vec![0.0; dim];
         for col in 0..n + nu {
             let pdot = if col < n { &ev.dpdq[col] } else { &zero };
@@ -492,8 +500,7 @@ impl<'a> Equilibrium<'a> {
                 *a += b;
             }
         }
-        let Some(lu) = crate::scalar::DenseLu::new(n, k.square_jacobian(&ev.p, used), PIVOT_TOL)
-        else {
+        let Some(lu) = k.square_lu(&ev.p, used) else {
             return Vec::new();
         };
         let mut out = Vec::new();

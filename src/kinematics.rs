@@ -740,7 +740,7 @@ fn open_loop_error(k: &Kinematics, p: &[f64], q: &[f64], dof: usize) -> Error {
     };
     let mut e = Error::new(
         ErrorKind::Assembly,
-        row.map(|r| k.model.joints[k.constraints[r].joint.index()].path.clone())
+        row.map(|r| k.model.joint(k.constraints[r].joint).path.clone())
             .unwrap_or_else(|| "coordinates".to_string()),
         format!(
             "the mechanism cannot be assembled at the given coordinates: {place} (gap {worst:.3e} of the length scale)"
@@ -802,18 +802,13 @@ pub(crate) fn smallest_singular(values: &nalgebra::DVector<f64>) -> (usize, f64)
 /// A null vector of the dimensionless square Jacobian [Φ_p(used); s_p] at p, if it is singular.
 fn square_null_vector(k: &Kinematics, p: &[f64], used: &[usize]) -> Option<Vec<f64>> {
     let n = k.dim();
-    let l = k.inst.length_scale;
-    let rows = k.system_rows(used);
-    if rows.len() != n {
+    if used.len() + k.coords.len() != n {
         return None;
     }
-    let mut m = DMatrix::zeros(n, n);
-    for (i, r) in rows.iter().enumerate() {
-        let w = k.weight(r);
-        for (j, v) in k.row_grad(r, p).iter().enumerate() {
-            m[(i, j)] = v * w * k.col_scale(j, l);
-        }
-    }
+    // the dimensionless square system W J C
+    let (w, c) = k.square_scaling(used);
+    let jac = k.square_jacobian(p, used);
+    let m = DMatrix::from_fn(n, n, |i, j| jac[i * n + j] * w[i] * c[j]);
     // a Jacobian that is not finite here (a zero-length link) counts as singular
     let Some(svd) = crate::scalar::svd(m, false, true) else {
         return Some(vec![0.0; n]);
@@ -823,9 +818,9 @@ fn square_null_vector(k: &Kinematics, p: &[f64], used: &[usize]) -> Option<Vec<f
     if smin > RANK_TOL * smax && !smin.is_nan() {
         return None;
     }
-    // back to p's units: angle columns were scaled by L
+    // back to p's units: p = C p̂
     let vt = svd.v_t?;
-    Some((0..n).map(|j| vt[(i, j)] * k.col_scale(j, l)).collect())
+    Some((0..n).map(|j| vt[(i, j)] * c[j]).collect())
 }
 
 fn count_error(k: &Kinematics, p: &[f64], dof: usize, nc: usize, grubler: i64) -> Error {

@@ -8,7 +8,7 @@
 
 use crate::elements::Action;
 use crate::kinematics::Kinematics;
-use crate::model::{LoadId, PointId};
+use crate::model::LoadId;
 use crate::scalar::Scalar;
 
 /// One row of the virtual-work table: a load, or one part of it (gravity on one body).
@@ -131,11 +131,6 @@ pub(crate) fn generalized_forces<S: Scalar>(table: &[Vec<S>], n: usize) -> Vec<S
     (0..n)
         .map(|j| table.iter().fold(S::from(0.0), |a, row| a + row[j]))
         .collect()
-}
-
-/// The velocity of a point along ∂p/∂q_j: ∂r/∂q_j.
-pub(crate) fn point_velocity(k: &Kinematics, pt: PointId, p: &[f64], col: &[f64]) -> [f64; 2] {
-    k.layout().velocity(pt, p, col)
 }
 
 /// The scale of the terms that make up Q_j: Σ |load| · |∂r/∂q_j| over the loads' points

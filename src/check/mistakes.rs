@@ -34,7 +34,7 @@ pub(super) fn wrong_variants(
                 unit.dpdq
                     .iter()
                     .map(|col| {
-                        let v = virtual_work::point_velocity(&eq.k, pt, &unit.p, col);
+                        let v = eq.k.layout().velocity(pt, &unit.p, col);
                         f[0] * (-v[1]) + f[1] * (-v[0])
                     })
                     .collect(),

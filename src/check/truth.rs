@@ -101,7 +101,7 @@ pub(super) fn truth(model: &Model, params: &[f64], is_base: bool) -> Result<Trut
         .map(|i| {
             ev.dpdq
                 .iter()
-                .map(|col| virtual_work::point_velocity(&eq.k, PointId::new(i), &ev.p, col))
+                .map(|col| eq.k.layout().velocity(PointId::new(i), &ev.p, col))
                 .collect()
         })
         .collect();

@@ -90,7 +90,7 @@ fn unknown_checks(
         let Col::Magnitude(i) = col else {
             continue;
         };
-        let name = &model.loads[(model.magnitude_loads[*i]).index()].name;
+        let name = &model.load(model.magnitude_loads[*i]).name;
         let vw = unknowns.get(name).copied().unwrap_or(ev.u[*i]);
         let ne = (!solved.undetermined[c]).then_some(solved.x[c]);
         let disc = match ne {

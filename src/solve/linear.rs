@@ -7,7 +7,6 @@ use crate::error::{quoted_list, Error, ErrorKind};
 use crate::fmt::fmt_num;
 use crate::solution::{Method, SolverReport};
 use crate::tolerances::{COLLINEAR, EVALUATION_TOL, NULL_LOAD, STILL_POINT};
-use crate::virtual_work;
 use nalgebra::{DMatrix, DVector};
 
 pub(super) fn solve_linear(
@@ -157,7 +156,7 @@ fn singular_linear(
         let (i, _) = crate::kinematics::smallest_singular(&svd.singular_values);
         for (m, v) in vt.row(i).iter().enumerate() {
             if v.abs() > NULL_LOAD {
-                involved.push(model.loads[(model.magnitude_loads[m]).index()].name.clone());
+                involved.push(model.load(model.magnitude_loads[m]).name.clone());
             }
         }
     }
@@ -170,7 +169,7 @@ fn singular_linear(
                 .dpdq
                 .iter()
                 .map(|c| {
-                    let v = virtual_work::point_velocity(&eq.k, pt, &ev.p, c);
+                    let v = eq.k.layout().velocity(pt, &ev.p, c);
                     v[0].hypot(v[1])
                 })
                 .fold(0.0, f64::max);

@@ -10,7 +10,10 @@
 
 mod linear;
 mod newton;
+mod search;
 mod stability;
+
+pub(crate) use search::all_equilibria;
 
 use crate::equilibrium::{Equilibrium, Evaluation};
 use crate::error::Error;

@@ -530,6 +530,27 @@ pub struct Settings {
     /// beside the Newton–Euler value, as `--reaction` does.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub reactions: Vec<String>,
+    /// Which engine solves the problem: `auto` (the default: the dense minimal-coordinate path
+    /// up to 200 bodies, the sparse maximal-coordinate engine above), `reduced` or `maximal`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub engine: Option<Engine>,
+    /// Coordinates whose virtual-work table is shown when the sparse engine solves the problem
+    /// (default: all of them when there are at most 12, else none), as `--displacements` does.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub displacements: Vec<String>,
+}
+
+/// Which engine solves a problem.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum Engine {
+    /// Dense minimal coordinates up to 200 bodies, the sparse engine above.
+    #[default]
+    Auto,
+    /// Newton on the generalized forces Q(q) in minimal coordinates (dense).
+    Reduced,
+    /// Newton in maximal coordinates (poses, multipliers, magnitudes), sparse.
+    Maximal,
 }
 
 /// The JSON Schema of problem files, pretty-printed.

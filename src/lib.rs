@@ -32,6 +32,7 @@
 mod body;
 pub mod check;
 mod elements;
+mod engine;
 mod equilibrium;
 pub mod error;
 pub mod expr;
@@ -42,6 +43,7 @@ mod json;
 mod kinematics;
 mod model;
 mod newton_euler;
+mod notes;
 mod pose;
 pub mod report;
 mod resolve;
@@ -50,6 +52,7 @@ pub mod scalar;
 pub mod solution;
 mod solve;
 mod solver;
+mod sparse;
 mod tolerances;
 mod virtual_work;
 
@@ -59,7 +62,7 @@ use model::Model;
 pub use solution::Solution;
 
 /// Largest problem file accepted, in bytes.
-pub const MAX_FILE_SIZE: usize = 8 * 1024 * 1024;
+pub const MAX_FILE_SIZE: usize = 64 * 1024 * 1024;
 
 /// A validated problem with its parameter values.
 #[derive(Debug, Clone)]

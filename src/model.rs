@@ -11,9 +11,9 @@ use crate::resolve::{check_name, Resolver};
 use crate::tolerances::{DEFAULT_CROSS_CHECK_TOLERANCE, DEFAULT_MAX_ITERATIONS, DEFAULT_TOLERANCE};
 
 /// Most bodies a problem may have (the dense minimal-coordinate solver is O(bodies³)).
-pub(crate) const MAX_BODIES: usize = 200;
+pub(crate) const MAX_BODIES: usize = 200_000;
 /// Most joints, loads or coordinates a problem may have (each).
-pub(crate) const MAX_ITEMS: usize = 1000;
+pub(crate) const MAX_ITEMS: usize = 400_000;
 /// Most parameters.
 pub(crate) const MAX_PARAMETERS: usize = 1000;
 
@@ -136,6 +136,10 @@ pub(crate) struct Model {
     pub(crate) cross_check_tolerance: f64,
     /// Joints whose released-constraint reaction the report shows (`settings.reactions`).
     pub(crate) reactions: Vec<String>,
+    /// Which engine solves it (`settings.engine`).
+    pub(crate) engine: crate::format::Engine,
+    /// Coordinates whose virtual-work table the sparse engine shows (`settings.displacements`).
+    pub(crate) displacements: Vec<String>,
 }
 
 /// The model evaluated at one set of parameter values.
@@ -206,6 +210,7 @@ impl Model {
             points: Vec::new(),
             bodies: Vec::new(),
             body_points: Vec::new(),
+            body_lookup: std::collections::HashMap::new(),
         };
         let params = build_params(&mut b);
         build_bodies(&mut b);
@@ -244,21 +249,7 @@ impl Model {
             }
         }
         let settings = file.settings.clone().unwrap_or_default();
-        for (i, r) in settings.reactions.iter().enumerate() {
-            if !joints.iter().any(|j| &j.name == r) {
-                let hint = format!(
-                    "joints are {}",
-                    quoted_list(joints.iter().map(|j| j.name.as_str()))
-                );
-                b.err(
-                    ErrorKind::Invalid,
-                    &format!("settings.reactions[{i}]"),
-                    format!("unknown joint \"{r}\""),
-                )
-                .hints
-                .push(hint);
-            }
-        }
+        check_names_in_settings(&mut b, &settings, &joints, &coords);
         let tolerance = settings.tolerance.unwrap_or(DEFAULT_TOLERANCE);
         if !(tolerance > 0.0 && tolerance < 1e-2) {
             b.err(
@@ -304,6 +295,8 @@ impl Model {
             max_iterations,
             cross_check_tolerance,
             reactions: settings.reactions.clone(),
+            engine: settings.engine.unwrap_or_default(),
+            displacements: settings.displacements.clone(),
         })
     }
 
@@ -527,6 +520,41 @@ impl Model {
     }
 }
 
+/// The joints and coordinates that `settings` names must exist.
+fn check_names_in_settings(
+    b: &mut Resolver,
+    settings: &format::Settings,
+    joints: &[JointDef],
+    coords: &[CoordDef],
+) {
+    for (i, r) in settings.reactions.iter().enumerate() {
+        if !joints.iter().any(|j| &j.name == r) {
+            let hint = format!(
+                "joints are {}",
+                quoted_list(joints.iter().map(|j| j.name.as_str()))
+            );
+            b.err(
+                ErrorKind::Invalid,
+                &format!("settings.reactions[{i}]"),
+                format!("unknown joint \"{r}\""),
+            )
+            .hints
+            .push(hint);
+        }
+    }
+    for (i, d) in settings.displacements.iter().enumerate() {
+        if !coords.iter().any(|c| &c.name == d) {
+            b.err(
+                ErrorKind::Invalid,
+                &format!("settings.displacements[{i}]"),
+                format!("unknown coordinate \"{d}\""),
+            )
+            .hints
+            .push("list coordinates by the names in \"coordinates\"".to_string());
+        }
+    }
+}
+
 fn build_params(b: &mut Resolver) -> Vec<ParamDef> {
     let mut out = Vec::new();
     let file = b.file;
@@ -596,7 +624,7 @@ fn build_bodies(b: &mut Resolver) {
                 "\"ground\" is reserved for the fixed frame",
             );
         }
-        if b.bodies.iter().any(|o| o.name == name) {
+        if b.body_lookup.contains_key(&name) {
             b.err(
                 ErrorKind::Invalid,
                 &format!("{path}.name"),
@@ -656,6 +684,7 @@ fn build_bodies(b: &mut Resolver) {
             );
         }
         let id = b.bodies.len();
+        b.body_lookup.entry(name.clone()).or_insert(id);
         b.bodies.push(BodyDef {
             name: name.clone(),
             kind,
@@ -717,11 +746,12 @@ fn build_bodies(b: &mut Resolver) {
 fn build_joints(b: &mut Resolver) -> Vec<JointDef> {
     let file = b.file;
     let mut out: Vec<JointDef> = Vec::new();
+    let mut names = std::collections::HashSet::new();
     for (i, j) in file.joints.iter().enumerate() {
         let path = format!("joints[{i}]");
         let (name, kind) = JointKind::from_file(b, j, i);
         check_name(b, &name, &format!("{path}.name"), "joint");
-        if out.iter().any(|o| o.name == name) {
+        if !names.insert(name.clone()) {
             b.err(
                 ErrorKind::Invalid,
                 &format!("{path}.name"),
@@ -744,11 +774,12 @@ fn build_loads(b: &mut Resolver, joints: &[JointDef]) -> Vec<LoadDef> {
         hinges: joints.iter().map(|j| j.kind.hinge()).collect(),
     };
     let mut seen = Vec::new();
+    let mut names = std::collections::HashSet::new();
     for (i, l) in file.loads.iter().enumerate() {
         let path = format!("loads[{i}]");
         let (name, kind) = LoadKind::from_file(b, l, i, &sites, &mut seen);
         check_name(b, &name, &format!("{path}.name"), "load");
-        if out.iter().any(|o| o.name == name) {
+        if !names.insert(name.clone()) {
             b.err(
                 ErrorKind::Invalid,
                 &format!("{path}.name"),
@@ -770,6 +801,7 @@ fn build_loads(b: &mut Resolver, joints: &[JointDef]) -> Vec<LoadDef> {
 fn build_coords(b: &mut Resolver) -> Vec<CoordDef> {
     let file = b.file;
     let mut out: Vec<CoordDef> = Vec::new();
+    let mut names = std::collections::HashSet::new();
     for (i, c) in file.coordinates.iter().enumerate() {
         let path = format!("coordinates[{i}]");
         let kind = match c {
@@ -824,7 +856,7 @@ fn build_coords(b: &mut Resolver) -> Vec<CoordDef> {
         };
         let name = c.name().to_string();
         check_name(b, &name, &format!("{path}.name"), "coordinate");
-        if out.iter().any(|o| o.name == name) {
+        if !names.insert(name.clone()) {
             b.err(
                 ErrorKind::Invalid,
                 &format!("{path}.name"),
@@ -856,9 +888,18 @@ fn build_unknowns(
     let file = b.file;
     let mut out: Vec<(String, UnknownTarget)> = Vec::new();
     let mut mags = Vec::new();
+    let mut listed = std::collections::HashSet::new();
+    let mut coord_at = std::collections::HashMap::new();
+    for (i, c) in coords.iter().enumerate() {
+        coord_at.entry(c.name.clone()).or_insert(i);
+    }
+    let mut load_at = std::collections::HashMap::new();
+    for (i, l) in loads.iter().enumerate() {
+        load_at.entry(l.name.clone()).or_insert(i);
+    }
     for (i, u) in file.unknowns.iter().enumerate() {
         let path = format!("unknowns[{i}]");
-        if out.iter().any(|(n, _)| n == u) {
+        if !listed.insert(u.clone()) {
             b.err(
                 ErrorKind::Invalid,
                 &path,
@@ -866,8 +907,8 @@ fn build_unknowns(
             );
             continue;
         }
-        let ci = coords.iter().position(|c| &c.name == u);
-        let li = loads.iter().position(|l| &l.name == u);
+        let ci = coord_at.get(u).copied();
+        let li = load_at.get(u).copied();
         match (ci, li) {
             (Some(_), Some(_)) => {
                 b.err(

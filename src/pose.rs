@@ -39,6 +39,29 @@ pub(crate) fn unit_and_length<S: Scalar>(d: [S; 2]) -> ([S; 2], S) {
     ([d[0] / n, d[1] / n], n)
 }
 
+/// Where a generalized force (or a gradient) is added up: a dense vector over p, or a
+/// [`SparseGrad`] of (column, value) entries, whose size does not grow with the mechanism.
+pub(crate) trait Accumulate<S> {
+    /// Adds `v` to entry `col`.
+    fn add(&mut self, col: usize, v: S);
+}
+
+impl<S: Scalar> Accumulate<S> for [S] {
+    fn add(&mut self, col: usize, v: S) {
+        self[col] += v;
+    }
+}
+
+/// Sparse entries (column, value); a column may repeat (the entries add up).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct SparseGrad<S>(pub(crate) Vec<(usize, S)>);
+
+impl<S: Scalar> Accumulate<S> for SparseGrad<S> {
+    fn add(&mut self, col: usize, v: S) {
+        self.0.push((col, v));
+    }
+}
+
 /// Where bodies sit in p and where points sit in bodies: enough to place every point.
 #[derive(Debug, Clone)]
 pub(crate) struct Layout {
@@ -150,16 +173,35 @@ impl Layout {
     }
 
     /// Adds the generalized force of a force `f` at point `pt` (f · ∂r/∂p) into `g`.
-    pub(crate) fn add_force<S: Scalar>(&self, g: &mut [S], pt: PointId, f: [S; 2], p: &[S]) {
-        for (col, d) in self.pos_grad(pt, p) {
-            g[col] += f[0] * d[0] + f[1] * d[1];
+    pub(crate) fn add_force<S: Scalar, A: Accumulate<S> + ?Sized>(
+        &self,
+        g: &mut A,
+        pt: PointId,
+        f: [S; 2],
+        p: &[S],
+    ) {
+        let (body, rho) = self.points[pt.index()];
+        let Some(b) = body else {
+            return;
+        };
+        let (o, rotates) = self.bodies[b.index()];
+        g.add(o, f[0]);
+        g.add(o + 1, f[1]);
+        if rotates {
+            let d = rotate_derivative(p[o + 2], rho);
+            g.add(o + 2, f[0] * d[0] + f[1] * d[1]);
         }
     }
 
     /// Adds the generalized force of a couple `m` on body `b` into `g`.
-    pub(crate) fn add_couple<S: Scalar>(&self, g: &mut [S], b: BodyId, m: S) {
+    pub(crate) fn add_couple<S: Scalar, A: Accumulate<S> + ?Sized>(
+        &self,
+        g: &mut A,
+        b: BodyId,
+        m: S,
+    ) {
         if let Some(c) = self.angle_col(b) {
-            g[c] += m;
+            g.add(c, m);
         }
     }
 

@@ -16,6 +16,9 @@ pub(crate) struct Resolver<'a> {
     pub(crate) bodies: Vec<BodyDef>,
     /// per body: named local points
     pub(crate) body_points: Vec<Vec<(String, PointId)>>,
+    /// body name → index (the first body of that name), so that lookups stay O(1) in large
+    /// mechanisms
+    pub(crate) body_lookup: std::collections::HashMap<String, usize>,
 }
 
 pub(crate) fn item_name(name: &Option<String>, kind: &str, i: usize) -> String {
@@ -111,7 +114,7 @@ impl Resolver<'_> {
     }
 
     pub(crate) fn body_index(&self, name: &str) -> Option<usize> {
-        self.bodies.iter().position(|b| b.name == name)
+        self.body_lookup.get(name).copied()
     }
 
     pub(crate) fn body_names_hint(&self) -> String {

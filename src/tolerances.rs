@@ -151,3 +151,11 @@ pub(crate) const STEP_LIMIT_LENGTH: f64 = 0.5;
 /// fraction of (the size of the loads) × L: where every loaded point is at a dead point of its
 /// motion the terms of Q vanish with Q itself.
 pub(crate) const SCALE_FLOOR: f64 = 1e-3;
+
+/// Problems with more bodies than this are solved by the sparse maximal-coordinate engine
+/// (unless `settings.engine` says otherwise): the dense path is O(bodies³).
+pub(crate) const DENSE_BODIES: usize = 200;
+
+/// The sparse engine shows the virtual-work table of at most this many coordinates by default;
+/// beyond, only those asked for (`settings.displacements`, `--displacements`).
+pub(crate) const SHOWN_COORDINATES: usize = 12;

@@ -10,6 +10,7 @@ use crate::elements::Action;
 use crate::kinematics::Kinematics;
 use crate::model::LoadId;
 use crate::scalar::Scalar;
+use indexmap::IndexMap;
 
 /// One row of the virtual-work table: a load, or one part of it (gravity on one body).
 #[derive(Debug, Clone)]
@@ -80,14 +81,39 @@ pub(crate) fn term_force<S: Scalar>(k: &Kinematics, term: &Term, p: &[S], u: &[S
     let mut out = vec![S::from(0.0); k.dim()];
     for action in applied_with(k, term, p, u) {
         match action {
-            Action::Force(pt, f) => g.add_force(&mut out, pt, f, p),
-            Action::Couple(b, m) => g.add_couple(&mut out, b, m),
+            Action::Force(pt, f) => g.add_force(out.as_mut_slice(), pt, f, p),
+            Action::Couple(b, m) => g.add_couple(out.as_mut_slice(), b, m),
         }
     }
     #[cfg(test)]
     if FLIP_TERM.with(|f| f.get()) == Some(term.load.index()) {
         for x in out.iter_mut() {
             *x = -*x;
+        }
+    }
+    out
+}
+
+/// A term's generalized force in maximal coordinates as sparse entries (the columns of the
+/// bodies it acts on): the sparse engine's form of [`term_force`].
+pub(crate) fn term_force_sparse<S: Scalar>(
+    k: &Kinematics,
+    term: &Term,
+    p: &[S],
+    u: &[S],
+) -> crate::pose::SparseGrad<S> {
+    let g = k.layout();
+    let mut out = crate::pose::SparseGrad(Vec::with_capacity(6));
+    for action in applied_with(k, term, p, u) {
+        match action {
+            Action::Force(pt, f) => g.add_force(&mut out, pt, f, p),
+            Action::Couple(b, m) => g.add_couple(&mut out, b, m),
+        }
+    }
+    #[cfg(test)]
+    if FLIP_TERM.with(|f| f.get()) == Some(term.load.index()) {
+        for x in out.0.iter_mut() {
+            x.1 = -x.1;
         }
     }
     out
@@ -154,4 +180,63 @@ pub(crate) fn term_scales(
                 .sum()
         })
         .collect()
+}
+
+/// The virtual-displacement table: for every term, where each load's virtual work is read
+/// (its sites: a point's δx, δy; a body's δφ), per unit δq_j, for the coordinates in `columns`
+/// (name, ∂p/∂q_j).
+pub(crate) fn displacements(
+    k: &Kinematics,
+    terms: &[Term],
+    p: &[f64],
+    columns: &[(&str, &[f64])],
+) -> Vec<crate::solution::Displacement> {
+    use crate::elements::load::Site;
+    let model = k.model;
+    let g = k.layout();
+    let mut out = Vec::new();
+    for term in terms {
+        for site in k.inst.load(term.load).sites(term.part, g) {
+            let mut d = crate::solution::Displacement {
+                load: term.label.clone(),
+                point: String::new(),
+                dx: IndexMap::new(),
+                dy: IndexMap::new(),
+                dphi: IndexMap::new(),
+            };
+            match site {
+                Site::Point(pt) => {
+                    d.point = model.point(pt).label.clone();
+                    for (name, col) in columns {
+                        let v = g.velocity(pt, p, col);
+                        d.dx.insert(name.to_string(), v[0]);
+                        d.dy.insert(name.to_string(), v[1]);
+                    }
+                }
+                Site::Turn {
+                    body,
+                    against,
+                    relative,
+                } => {
+                    let name = |b: crate::ids::BodyId| model.body(b).name.clone();
+                    d.point = if relative {
+                        format!(
+                            "{} relative to {}",
+                            name(body),
+                            against.map_or("ground".to_string(), name)
+                        )
+                    } else {
+                        name(body)
+                    };
+                    for (name, col) in columns {
+                        let turn = |b| g.angle_col(b).map_or(0.0, |c| col[c]);
+                        let w = turn(body) - against.map_or(0.0, turn);
+                        d.dphi.insert(name.to_string(), w);
+                    }
+                }
+            }
+            out.push(d);
+        }
+    }
+    out
 }

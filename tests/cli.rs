@@ -553,12 +553,16 @@ fn every_message_names_the_file_and_the_place_and_says_what_to_do() {
     let dir = std::env::temp_dir().join(format!("virtwork-msg-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let big = dir.join("big.json");
-    std::fs::write(&big, vec![b' '; 9 * 1024 * 1024]).unwrap();
+    let size = virtwork::MAX_FILE_SIZE + 1024 * 1024;
+    std::fs::write(&big, vec![b' '; size]).unwrap();
     let o = run(&["solve", big.to_str().unwrap()], None);
     assert_eq!(o.code, 2);
     assert!(
-        o.stderr
-            .contains("the file is 9437184 bytes (9.0 MiB); at most 8388608"),
+        o.stderr.contains(&format!(
+            "the file is {size} bytes ({:.1} MiB); at most {}",
+            size as f64 / (1024.0 * 1024.0),
+            virtwork::MAX_FILE_SIZE
+        )),
         "{}",
         o.stderr
     );

@@ -284,14 +284,14 @@ fn continuation_rescues_a_poor_start() {
 fn limits_on_size_and_counts() {
     let big = format!(
         "{{\"bodies\": [], \"coordinates\": [], \"description\": \"{}\"}}",
-        "x".repeat(9 * 1024 * 1024)
+        "x".repeat(virtwork::MAX_FILE_SIZE + 1)
     );
     expect(&big, &[], 2, &["at most"]);
-    let bodies: Vec<String> = (0..201)
+    let bodies: Vec<String> = (0..200_001)
         .map(|i| format!(r#"{{"name": "b{i}", "type": "particle"}}"#))
         .collect();
     let many = format!(r#"{{"bodies": [{}], "coordinates": []}}"#, bodies.join(","));
-    expect(&many, &[], 2, &["201 bodies; at most 200"]);
+    expect(&many, &[], 2, &["200001 bodies; at most 200000"]);
 }
 
 #[test]

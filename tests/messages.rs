@@ -348,11 +348,11 @@ fn parameters_and_settings() {
     v["parameters"] = serde_json::Value::Object(many);
     refused(v, "parameters", "at most 1000 parameters");
     let mut v = base();
-    let loads: Vec<serde_json::Value> = (0..1001)
+    let loads: Vec<serde_json::Value> = (0..400_001)
         .map(|_| serde_json::json!({ "type": "couple", "body": "rod", "moment": 0 }))
         .collect();
     v["loads"] = serde_json::Value::Array(loads);
-    refused(v, "loads", "1001 loads; at most 1000");
+    refused(v, "loads", "400001 loads; at most 400000");
 }
 
 #[test]

@@ -7,7 +7,7 @@
 
 use crate::expr::Expr;
 use crate::ids::{BodyId, PointId};
-use crate::pose::{sub, Layout};
+use crate::pose::{sub, Accumulate, Layout, SparseGrad};
 use crate::scalar::Scalar;
 use std::sync::Arc;
 
@@ -82,20 +82,31 @@ impl Row {
     /// The row's gradient at p (dense, length `dim`).
     pub(crate) fn grad<S: Scalar>(&self, g: &Layout, p: &[S]) -> Vec<S> {
         let mut out = vec![S::from(0.0); g.dim()];
+        self.grad_into(g, p, out.as_mut_slice());
+        out
+    }
+
+    /// The row's gradient at p as sparse entries (at most two bodies' columns).
+    pub(crate) fn grad_sparse<S: Scalar>(&self, g: &Layout, p: &[S]) -> SparseGrad<S> {
+        let mut out = SparseGrad(Vec::with_capacity(6));
+        self.grad_into(g, p, &mut out);
+        out
+    }
+
+    /// Adds the row's gradient at p into `out`.
+    fn grad_into<S: Scalar, A: Accumulate<S> + ?Sized>(&self, g: &Layout, p: &[S], out: &mut A) {
         let (one, zero) = (S::from(1.0), S::from(0.0));
         match self {
             Row::Axis { a, b, axis } => {
                 let w = if *axis == 0 { [one, zero] } else { [zero, one] };
-                g.add_force(&mut out, *a, w, p);
-                g.add_force(&mut out, *b, [-w[0], -w[1]], p);
+                g.add_force(out, *a, w, p);
+                g.add_force(out, *b, [-w[0], -w[1]], p);
             }
-            Row::Normal { pt, n, .. } => {
-                g.add_force(&mut out, *pt, [S::from(n[0]), S::from(n[1])], p)
-            }
+            Row::Normal { pt, n, .. } => g.add_force(out, *pt, [S::from(n[0]), S::from(n[1])], p),
             Row::Angle { a, b, .. } => {
-                g.add_couple(&mut out, *b, one);
+                g.add_couple(out, *b, one);
                 if let Some(a) = a {
-                    g.add_couple(&mut out, *a, -one);
+                    g.add_couple(out, *a, -one);
                 }
             }
             Row::Distance { a, b, .. } => {
@@ -103,21 +114,20 @@ impl Row {
                 let n = (d[0] * d[0] + d[1] * d[1]).sqrt();
                 if n.re() > 0.0 {
                     let e = [d[0] / n, d[1] / n];
-                    g.add_force(&mut out, *b, e, p);
-                    g.add_force(&mut out, *a, [-e[0], -e[1]], p);
+                    g.add_force(out, *b, e, p);
+                    g.add_force(out, *a, [-e[0], -e[1]], p);
                 }
             }
             Row::Curve { pt, f } => {
                 let r = g.pos(*pt, p);
                 let x = num_dual::Dual::new(r[0], one);
                 let fp = curve_value(f, g.params(), x).eps;
-                g.add_force(&mut out, *pt, [-fp, one], p);
+                g.add_force(out, *pt, [-fp, one], p);
             }
             Row::Position { pt, axis } => {
                 let w = if *axis == 0 { [one, zero] } else { [zero, one] };
-                g.add_force(&mut out, *pt, w, p);
+                g.add_force(out, *pt, w, p);
             }
         }
-        out
     }
 }

@@ -1,6 +1,8 @@
 //! The free-body system: for every body Σ F = 0 (and Σ M = 0 about its origin), with one column
 //! per joint reaction component (from each joint's unit reactions) and per unknown magnitude,
 //! and the known loads on the right-hand side; solved by scaled least squares with a rank test.
+//! The columns are sparse (a joint touches at most two bodies): a small system is solved by a
+//! dense SVD, which names the components in the null space; a large one by sparse QR.
 
 use crate::elements::joint::Component;
 use crate::elements::Action;
@@ -12,6 +14,10 @@ use crate::model::{BodyKind, Model};
 use crate::pose::{cross, sub};
 use crate::solution::BodyResidual;
 use crate::tolerances::{FREE_BODY_RANK_TOL, NULL_COMPONENT, NULL_PROJECTOR};
+
+/// Above this many entries (equations × reaction components) the free-body system is solved
+/// sparse.
+const DENSE_FREE_BODY: usize = 400 * 400;
 use crate::virtual_work;
 use indexmap::IndexMap;
 use nalgebra::{DMatrix, DVector};
@@ -34,7 +40,10 @@ pub(super) struct System<'a> {
     rows: Vec<usize>,
     neq: usize,
     pub(super) cols: Vec<Col>,
-    colvecs: Vec<Vec<f64>>,
+    /// Each column's entries (row, value).
+    colvecs: Vec<Vec<(usize, f64)>>,
+    /// Whether each row is a moment equation.
+    moment_row: Vec<bool>,
     rhs: Vec<f64>,
     /// Force scale of the problem (the largest load on a body; 1 without loads).
     pub(super) force_scale: f64,
@@ -57,10 +66,15 @@ impl<'a> System<'a> {
         terms: &[virtual_work::Term],
     ) -> System<'a> {
         let mut rows = Vec::with_capacity(model.bodies.len());
+        let mut moment_row = Vec::new();
         let mut neq = 0;
         for b in &model.bodies {
             rows.push(neq);
             neq += b.dim();
+            moment_row.extend([false, false]);
+            if b.kind != BodyKind::Particle {
+                moment_row.push(true);
+            }
         }
         let mut sys = System {
             model,
@@ -70,6 +84,7 @@ impl<'a> System<'a> {
             neq,
             cols: Vec::new(),
             colvecs: Vec::new(),
+            moment_row,
             rhs: vec![0.0; neq],
             force_scale: 0.0,
             l: k.inst.length_scale,
@@ -100,26 +115,41 @@ impl<'a> System<'a> {
             let s = model.load(t.load).unknown.map_or(1.0, |i| ev.u[i]);
             let v = sys.column(&virtual_work::applied(k, t, &ev.p, s));
             if model.load(t.load).unknown.is_none() {
-                for (r, x) in sys.rhs.iter_mut().zip(&v) {
-                    *r -= x;
+                for &(r, x) in &v {
+                    sys.rhs[r] -= x;
                 }
             }
-            for (b, body) in model.bodies.iter().enumerate() {
-                let r = sys.rows[b];
-                force_scale = force_scale.max(v[r].hypot(v[r + 1]));
-                if body.kind != BodyKind::Particle {
-                    force_scale = force_scale.max(v[r + 2].abs() / sys.l);
-                }
+            // the load's force and moment on each body it acts on
+            let mut per_body: Vec<(usize, [f64; 3])> = Vec::new();
+            for &(r, x) in &v {
+                let b = sys.body_of_row(r);
+                let i = match per_body.iter().position(|e| e.0 == b) {
+                    Some(i) => i,
+                    None => {
+                        per_body.push((b, [0.0; 3]));
+                        per_body.len() - 1
+                    }
+                };
+                per_body[i].1[r - sys.rows[b]] += x;
+            }
+            for (_, f) in per_body {
+                force_scale = force_scale.max(f[0].hypot(f[1])).max(f[2].abs() / sys.l);
             }
         }
         sys.force_scale = if force_scale == 0.0 { 1.0 } else { force_scale };
         sys
     }
 
-    /// What the actions contribute to each body's Σ F and Σ M (about its origin).
-    fn column(&self, actions: &[Action]) -> Vec<f64> {
+    /// The body whose equations row `r` is in.
+    fn body_of_row(&self, r: usize) -> usize {
+        self.rows.partition_point(|&start| start <= r) - 1
+    }
+
+    /// What the actions contribute to each body's Σ F and Σ M (about its origin), as entries
+    /// (row, value).
+    fn column(&self, actions: &[Action]) -> Vec<(usize, f64)> {
         let g = self.k.layout();
-        let mut v = vec![0.0; self.neq];
+        let mut v = Vec::with_capacity(3 * actions.len());
         for action in actions {
             match *action {
                 Action::Force(pt, f) => {
@@ -127,30 +157,21 @@ impl<'a> System<'a> {
                         continue; // a force on ground
                     };
                     let row = self.rows[b.index()];
-                    v[row] += f[0];
-                    v[row + 1] += f[1];
+                    v.push((row, f[0]));
+                    v.push((row + 1, f[1]));
                     if g.angle_col(b).is_some() {
                         let arm = sub(g.pos(pt, self.p), g.origin(b, self.p));
-                        v[row + 2] += cross(arm, f);
+                        v.push((row + 2, cross(arm, f)));
                     }
                 }
                 Action::Couple(b, m) => {
                     if g.angle_col(b).is_some() {
-                        v[self.rows[b.index()] + 2] += m;
+                        v.push((self.rows[b.index()] + 2, m));
                     }
                 }
             }
         }
         v
-    }
-
-    /// Whether row `r` is a moment equation.
-    fn is_moment_row(&self, r: usize) -> bool {
-        self.model
-            .bodies
-            .iter()
-            .enumerate()
-            .any(|(b, body)| body.kind != BodyKind::Particle && self.rows[b] + 2 == r)
     }
 
     /// Least squares with moment rows and moment columns scaled by L (dimensionless), and the
@@ -161,7 +182,7 @@ impl<'a> System<'a> {
     pub(super) fn solve(&self) -> Result<Solved, Error> {
         let (neq, nc, l) = (self.neq, self.cols.len(), self.l);
         let row_w: Vec<f64> = (0..neq)
-            .map(|r| if self.is_moment_row(r) { 1.0 / l } else { 1.0 })
+            .map(|r| if self.moment_row[r] { 1.0 / l } else { 1.0 })
             .collect();
         let col_w: Vec<f64> = self
             .cols
@@ -171,13 +192,16 @@ impl<'a> System<'a> {
                 _ => 1.0,
             })
             .collect();
+        let b = DVector::from_iterator(neq, self.rhs.iter().enumerate().map(|(r, v)| v * row_w[r]));
+        if neq.saturating_mul(nc) > DENSE_FREE_BODY {
+            return self.solve_sparse(&row_w, &col_w, b.as_slice());
+        }
         let mut m = DMatrix::zeros(neq, nc);
         for (c, v) in self.colvecs.iter().enumerate() {
-            for r in 0..neq {
-                m[(r, c)] = v[r] * row_w[r] * col_w[c];
+            for &(r, x) in v {
+                m[(r, c)] += x * row_w[r] * col_w[c];
             }
         }
-        let b = DVector::from_iterator(neq, self.rhs.iter().enumerate().map(|(r, v)| v * row_w[r]));
         let Some(svd) = crate::scalar::svd(m, true, true) else {
             return Err(Error::new(
                 ErrorKind::Singular,
@@ -193,12 +217,43 @@ impl<'a> System<'a> {
         Ok(Solved { x, undetermined })
     }
 
+    /// A large system by sparse QR (least squares, full column rank). Where that fails (more
+    /// reaction components than equations, or a rank-deficient system) every column is marked
+    /// as not determined: at this size the free-body check cannot name the redundant ones.
+    fn solve_sparse(&self, row_w: &[f64], col_w: &[f64], b: &[f64]) -> Result<Solved, Error> {
+        let nc = self.cols.len();
+        let mut m =
+            crate::sparse::Triplets::new(self.neq, nc, self.colvecs.iter().map(Vec::len).sum());
+        for (c, v) in self.colvecs.iter().enumerate() {
+            for &(r, x) in v {
+                m.push(r, c, x * row_w[r] * col_w[c]);
+            }
+        }
+        if !m.is_finite() {
+            return Err(Error::new(
+                ErrorKind::Singular,
+                "",
+                "the free-body equations are not finite at this configuration (a zero-length link or spring?)",
+            ));
+        }
+        match crate::sparse::least_squares(&m, b) {
+            Some(xs) => Ok(Solved {
+                x: xs.iter().zip(col_w).map(|(v, w)| v * w).collect(),
+                undetermined: vec![false; nc],
+            }),
+            None => Ok(Solved {
+                x: vec![0.0; nc],
+                undetermined: vec![true; nc],
+            }),
+        }
+    }
+
     /// Each body's residual Σ F, Σ M at the solution, and the largest relative one.
     pub(super) fn body_residuals(&self, x: &[f64]) -> (IndexMap<String, BodyResidual>, f64) {
         let mut total: Vec<f64> = self.rhs.iter().map(|v| -v).collect();
         for (c, v) in self.colvecs.iter().enumerate() {
-            for r in 0..self.neq {
-                total[r] += v[r] * x[c];
+            for &(r, a) in v {
+                total[r] += a * x[c];
             }
         }
         let mut out = IndexMap::new();

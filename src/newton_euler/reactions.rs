@@ -49,18 +49,21 @@ pub(super) fn reactions(
         indeterminate: Vec::new(),
         max_discrepancy: 0.0,
     };
+    // each joint's columns, and its reactions by virtual work, in one pass each
+    let mut cols_of: Vec<Vec<(usize, Component)>> = vec![Vec::new(); model.joints.len()];
+    for (c, col) in sys.cols.iter().enumerate() {
+        if let Col::Reaction(jj, comp) = col {
+            cols_of[jj.index()].push((c, *comp));
+        }
+    }
+    let mut vw_of: Vec<Vec<(Component, f64)>> = vec![Vec::new(); model.joints.len()];
+    for &(jj, c, v) in by_virtual_work {
+        vw_of[jj.index()].push((c, v));
+    }
     for (j, jd) in model.joints.iter().enumerate() {
-        let comps: Vec<(usize, Component)> = sys
-            .cols
-            .iter()
-            .enumerate()
-            .filter_map(|(c, col)| match col {
-                Col::Reaction(jj, comp) if jj.index() == j => Some((c, *comp)),
-                _ => None,
-            })
-            .collect();
+        let comps = &cols_of[j];
         let determined = comps.iter().all(|(c, _)| !solved.undetermined[*c]);
-        for (c, comp) in &comps {
+        for (c, comp) in comps {
             if solved.undetermined[*c] {
                 found
                     .indeterminate
@@ -77,11 +80,7 @@ pub(super) fn reactions(
         let parts = joint.reaction(&value, g, p);
         let mut by_vw = IndexMap::new();
         let mut disc: f64 = 0.0;
-        for (comp, v) in by_virtual_work
-            .iter()
-            .filter(|(jj, _, _)| jj.index() == j)
-            .map(|(_, c, v)| (*c, *v))
-        {
+        for &(comp, v) in &vw_of[j] {
             by_vw.insert(comp.name().to_string(), clean(v, scale_of(comp)));
             if let (true, Some(ne)) = (determined, value(comp)) {
                 disc = disc.max((ne - v).abs() / ne.abs().max(v.abs()).max(scale_of(comp)));

@@ -3,7 +3,6 @@
 //! line between the two points.
 
 use crate::elements::Action;
-use crate::ids::BodyId;
 use crate::kinematics::Kinematics;
 use crate::model::{BodyKind, Model};
 use crate::pose::sub;
@@ -21,32 +20,38 @@ pub(super) fn members(
 ) -> IndexMap<String, f64> {
     let g = k.layout();
     let mut out = IndexMap::new();
+    // one pass over the loads and one over the joints: which bodies are loaded, where each
+    // body is joined, which bodies a joint holds against rotation
+    let nb = model.bodies.len();
+    let mut loaded = vec![false; nb];
+    for t in terms {
+        for b in k.inst.load(t.load).acts_on(t.part, g) {
+            loaded[b.index()] = true;
+        }
+    }
+    let mut ends_of: Vec<Vec<(usize, crate::ids::PointId)>> = vec![Vec::new(); nb];
+    let mut rotation_locked = vec![false; nb];
+    for (j, joint) in k.inst.joints.iter().enumerate() {
+        for pt in model.joints[j].kind.points() {
+            if let Some(b) = g.body_of(pt) {
+                ends_of[b.index()].push((j, pt));
+            }
+        }
+        for a in joint.unit_reactions(g, p).iter().flat_map(|(_, a)| a) {
+            if let Action::Couple(bb, _) = a {
+                rotation_locked[bb.index()] = true;
+            }
+        }
+    }
     for (bi, body) in model.bodies.iter().enumerate() {
-        let b = BodyId::new(bi);
         if body.kind == BodyKind::Particle || k.inst.masses[bi].is_some_and(|(m, _)| m != 0.0) {
             continue;
         }
-        let loaded = terms
-            .iter()
-            .any(|t| k.inst.load(t.load).acts_on(t.part, g).contains(&b));
-        if loaded {
+        if loaded[bi] {
             continue;
         }
-        let mut ends = Vec::new();
-        let mut locks_rotation = false;
-        for (j, joint) in k.inst.joints.iter().enumerate() {
-            for pt in model.joints[j].kind.points() {
-                if g.body_of(pt) == Some(b) {
-                    ends.push((j, pt));
-                }
-            }
-            locks_rotation |= joint
-                .unit_reactions(g, p)
-                .iter()
-                .flat_map(|(_, actions)| actions)
-                .any(|a| matches!(a, Action::Couple(bb, _) if *bb == b));
-        }
-        if locks_rotation || ends.len() != 2 {
+        let ends = &ends_of[bi];
+        if rotation_locked[bi] || ends.len() != 2 {
             continue;
         }
         let d = sub(k.pos(ends[1].1, p), k.pos(ends[0].1, p));

@@ -18,70 +18,13 @@ pub(crate) use search::all_equilibria;
 use crate::equilibrium::{Equilibrium, Evaluation};
 use crate::error::Error;
 use crate::fmt::fmt_num;
-use crate::model::{Model, UnknownTarget};
-use crate::solution::{
-    Displacement, Dof, GeneralizedForce, Pose, Solution, SolverReport, StabilityKind,
-};
+use crate::model::Model;
+use crate::solution::{Dof, GeneralizedForce, Pose, Solution, SolverReport, StabilityKind};
 use crate::virtual_work;
 use indexmap::IndexMap;
 
-use crate::tolerances::{AMPLIFICATION, NEAR_COLLINEAR};
+use crate::tolerances::{AMPLIFICATION, DENSE_BODIES, NEAR_COLLINEAR};
 pub(crate) use crate::tolerances::{NEAR_SINGULAR, SINGULAR};
-
-/// Values that are probably not what the file meant: a parameter outside its declared range,
-/// and a known angle coordinate beyond a full turn (radians are the unit; `30` is 30 rad).
-fn input_warnings(model: &Model, params: &[f64], q: &[f64]) -> Vec<String> {
-    let mut out = Vec::new();
-    // a parameter that gives an angle coordinate its value (`"value": "theta"`) is an angle
-    let is_angle_param = |i: usize| {
-        model
-            .coords
-            .iter()
-            .any(|c| c.is_angle() && matches!(c.value, Some(crate::expr::Expr::Var(s)) if s == i))
-    };
-    for (i, p) in model.params.iter().enumerate() {
-        let Some([lo, hi]) = &p.range else {
-            continue;
-        };
-        let (Ok(lo), Ok(hi)) = (lo.eval(&params[..i]), hi.eval(&params[..i])) else {
-            continue;
-        };
-        let (lo, hi) = (lo.min(hi), lo.max(hi));
-        let v = params[i];
-        let slack = 1e-12 * lo.abs().max(hi.abs());
-        if v < lo - slack || v > hi + slack {
-            let mut w = format!(
-                "parameter \"{}\" = {} lies outside its declared range [{}, {}]",
-                p.name,
-                fmt_num(v),
-                fmt_num(lo),
-                fmt_num(hi)
-            );
-            let in_degrees = v.to_radians();
-            if is_angle_param(i) && in_degrees >= lo - slack && in_degrees <= hi + slack {
-                w.push_str(&format!(
-                    "; angles are in radians: for {} degrees write \"{} deg\"",
-                    fmt_num(v),
-                    fmt_num(v)
-                ));
-            }
-            out.push(w);
-        }
-    }
-    for (c, v) in model.coords.iter().zip(q) {
-        if c.is_angle() && !c.unknown && v.abs() > 2.0 * std::f64::consts::PI {
-            out.push(format!(
-                "the angle \"{}\" is {} rad ({}°), more than a full turn; angles are in radians: for {} degrees write \"{} deg\"",
-                c.name,
-                fmt_num(*v),
-                fmt_num(v.to_degrees()),
-                fmt_num(*v),
-                fmt_num(*v)
-            ));
-        }
-    }
-    out
-}
 
 /// "; O, B and C are nearly collinear" where joints line up near a toggle, else nothing.
 fn near_collinear(eq: &Equilibrium, p: &[f64]) -> String {
@@ -130,6 +73,16 @@ fn amplification_warning(eq: &Equilibrium, ev: &Evaluation) -> Option<String> {
     })
 }
 
+/// Whether the sparse maximal-coordinate engine solves this problem (`settings.engine`; by
+/// default above [`DENSE_BODIES`] bodies).
+pub(crate) fn uses_sparse_engine(model: &Model) -> bool {
+    match model.engine {
+        crate::format::Engine::Auto => model.bodies.len() > DENSE_BODIES,
+        crate::format::Engine::Reduced => false,
+        crate::format::Engine::Maximal => true,
+    }
+}
+
 /// Solves the problem at the parameter values `params`.
 ///
 /// # Errors
@@ -166,6 +119,9 @@ pub(crate) fn solve_with(
     search: &Search,
 ) -> Result<Solution, Error> {
     let inst = model.instantiate(params)?;
+    if uses_sparse_engine(model) {
+        return crate::engine::solve(model, &inst, search.deadline);
+    }
     let eq = Equilibrium::new(model, &inst)?;
     let (ev, report, warnings) = equilibrium_with(&eq, search)?;
     finish(model, &eq, ev, report, warnings)
@@ -223,7 +179,7 @@ fn finish(
     mut warnings: Vec<String>,
 ) -> Result<Solution, Error> {
     let k = &eq.k;
-    warnings.extend(input_warnings(model, &k.inst.params, &ev.q));
+    warnings.extend(crate::notes::input_warnings(model, &k.inst.params, &ev.q));
     let coord_names: Vec<&str> = model.coords.iter().map(|c| c.name.as_str()).collect();
     let unknowns: IndexMap<String, f64> = model
         .unknowns
@@ -231,21 +187,7 @@ fn finish(
         .map(|(n, _)| n.clone())
         .zip(ev.unknown_values(model))
         .collect();
-    let mut slack_tethers = Vec::new();
-    for (name, t) in &model.unknowns {
-        if let UnknownTarget::Load(l) = *t {
-            if model.load(l).kind.pulls_only() {
-                let v = unknowns[name];
-                if v < 0.0 {
-                    slack_tethers.push(name.clone());
-                    warnings.push(format!(
-                        "the tether \"{name}\" would have to push (tension {}): a tether goes slack, so the equilibrium as posed does not exist",
-                        fmt_num(v)
-                    ));
-                }
-            }
-        }
-    }
+    let slack_tethers = crate::notes::slack_tethers(model, &unknowns, &mut warnings);
     let coordinates: IndexMap<String, f64> = model
         .coords
         .iter()
@@ -283,7 +225,12 @@ fn finish(
             },
         );
     }
-    let virtual_displacements = displacements(eq, &ev, &coord_names);
+    let columns: Vec<(&str, &[f64])> = coord_names
+        .iter()
+        .zip(&ev.dpdq)
+        .map(|(n, c)| (*n, c.as_slice()))
+        .collect();
+    let virtual_displacements = virtual_work::displacements(k, &eq.terms, &ev.p, &columns);
     let scale = eq.scale(&ev);
     let stab = stability::stability(eq, &ev, scale);
     if stab.kind == StabilityKind::Unstable && !eq.z_coords.is_empty() {
@@ -345,58 +292,4 @@ fn finish(
         slack_tethers,
         cross_check,
     })
-}
-
-/// The virtual-displacement table: for every term, where each load's virtual work is read
-/// (its sites: a point's δx, δy; a body's δφ), per unit δq_j.
-fn displacements(eq: &Equilibrium, ev: &Evaluation, coord_names: &[&str]) -> Vec<Displacement> {
-    use crate::elements::load::Site;
-    let k = &eq.k;
-    let model = k.model;
-    let g = k.layout();
-    let mut out = Vec::new();
-    for term in &eq.terms {
-        for site in k.inst.load(term.load).sites(term.part, g) {
-            let mut d = Displacement {
-                load: term.label.clone(),
-                point: String::new(),
-                dx: IndexMap::new(),
-                dy: IndexMap::new(),
-                dphi: IndexMap::new(),
-            };
-            match site {
-                Site::Point(pt) => {
-                    d.point = model.point(pt).label.clone();
-                    for (j, col) in ev.dpdq.iter().enumerate() {
-                        let v = g.velocity(pt, &ev.p, col);
-                        d.dx.insert(coord_names[j].to_string(), v[0]);
-                        d.dy.insert(coord_names[j].to_string(), v[1]);
-                    }
-                }
-                Site::Turn {
-                    body,
-                    against,
-                    relative,
-                } => {
-                    let name = |b: crate::ids::BodyId| model.body(b).name.clone();
-                    d.point = if relative {
-                        format!(
-                            "{} relative to {}",
-                            name(body),
-                            against.map_or("ground".to_string(), name)
-                        )
-                    } else {
-                        name(body)
-                    };
-                    for (j, col) in ev.dpdq.iter().enumerate() {
-                        let turn = |b| g.angle_col(b).map_or(0.0, |c| col[c]);
-                        let w = turn(body) - against.map_or(0.0, turn);
-                        d.dphi.insert(coord_names[j].to_string(), w);
-                    }
-                }
-            }
-            out.push(d);
-        }
-    }
-    out
 }

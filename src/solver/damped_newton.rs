@@ -9,20 +9,23 @@
 //! The cost in the [`IterState`] is the residual relative to the problem's own scale
 //! (the problem's [`CostFunction`]); the Executor stops when it reaches the target cost.
 
-use super::ScaledResidual;
+use super::{DenseLu, LinearSolve, ScaledResidual};
 use crate::tolerances::{ARMIJO, STALL_ACCEPT};
 use argmin::core::{
     CostFunction, Error, IterState, Jacobian, Operator, Problem, Solver, State, TerminationReason,
     TerminationStatus, KV,
 };
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
-/// The state the Executor carries.
-pub(crate) type NewtonState = IterState<DVector<f64>, (), DMatrix<f64>, (), DVector<f64>, f64>;
+/// The state the Executor carries, for a Jacobian of type `J`.
+pub(crate) type NewtonStateOf<J> = IterState<DVector<f64>, (), J, (), DVector<f64>, f64>;
 
-/// Settings of the damped Newton method (the iterate lives in the state).
+/// Settings of the damped Newton method (the iterate lives in the state), and the linear solve
+/// of each step: a dense LU ([`DenseLu`]) or a sparse one
+/// (`SparseLu` in `crate::sparse`).
 #[derive(Debug, Clone)]
-pub(crate) struct DampedNewton {
+pub(crate) struct DampedNewton<L = DenseLu> {
+    linear: L,
     armijo: f64,
     max_backtracks: usize,
     /// Accept a stalled iterate whose relative residual is below this.
@@ -36,9 +39,17 @@ pub(crate) struct DampedNewton {
 }
 
 impl DampedNewton {
-    /// Default settings: Armijo constant 1e-4, 40 halvings.
+    /// Default settings: Armijo constant 1e-4, 40 halvings, a dense LU.
     pub(crate) fn new() -> Self {
+        DampedNewton::with_linear(DenseLu)
+    }
+}
+
+impl<L: LinearSolve> DampedNewton<L> {
+    /// Default settings with the linear solve `linear`.
+    pub(crate) fn with_linear(linear: L) -> Self {
         DampedNewton {
+            linear,
             armijo: ARMIJO,
             max_backtracks: 40,
             stall_accept: STALL_ACCEPT,
@@ -63,18 +74,14 @@ impl DampedNewton {
         self.stall_accept = tol;
         Ok(self)
     }
-}
 
-impl DampedNewton {
     /// Stops (with a `SolverExit` reason) when the residual has not halved over `window`
     /// iterations, so that a fallback can take over early; 0 never stops.
     pub(crate) fn with_stall_window(mut self, window: usize) -> Self {
         self.stall_window = window;
         self
     }
-}
 
-impl DampedNewton {
     /// The relative residual after every iteration of the last run.
     pub(crate) fn history(&self) -> &[f64] {
         &self.history
@@ -91,10 +98,11 @@ fn half_sq(r: &DVector<f64>) -> f64 {
     0.5 * r.norm_squared()
 }
 
-impl<O> Solver<O, NewtonState> for DampedNewton
+impl<O, L> Solver<O, NewtonStateOf<L::Matrix>> for DampedNewton<L>
 where
+    L: LinearSolve,
     O: Operator<Param = DVector<f64>, Output = DVector<f64>>
-        + Jacobian<Param = DVector<f64>, Jacobian = DMatrix<f64>>
+        + Jacobian<Param = DVector<f64>, Jacobian = L::Matrix>
         + CostFunction<Param = DVector<f64>, Output = f64>
         + ScaledResidual,
 {
@@ -105,8 +113,8 @@ where
     fn init(
         &mut self,
         problem: &mut Problem<O>,
-        state: NewtonState,
-    ) -> Result<(NewtonState, Option<KV>), Error> {
+        state: NewtonStateOf<L::Matrix>,
+    ) -> Result<(NewtonStateOf<L::Matrix>, Option<KV>), Error> {
         let mut state = state;
         let x = state
             .take_param()
@@ -121,8 +129,8 @@ where
     fn next_iter(
         &mut self,
         problem: &mut Problem<O>,
-        state: NewtonState,
-    ) -> Result<(NewtonState, Option<KV>), Error> {
+        state: NewtonStateOf<L::Matrix>,
+    ) -> Result<(NewtonStateOf<L::Matrix>, Option<KV>), Error> {
         let mut state = state;
         let x = state
             .take_param()
@@ -141,15 +149,14 @@ where
         }
         let jac = problem.jacobian(&x)?;
         let rhs = -&r;
-        let delta = match jac.clone().lu().solve(&rhs) {
+        let delta = match self.linear.solve(&jac, &rhs) {
             Some(d) if d.iter().all(|v| v.is_finite()) => d,
             _ => {
                 self.history.push(cost);
                 let state = state.param(x).residuals(r).cost(cost);
+                let why = problem.problem("singular", |o| Ok(o.singular()))?;
                 return Ok((
-                    state.terminate_with(TerminationReason::SolverExit(
-                        "the Jacobian of the generalized forces is singular here (a neutral equilibrium or a singular position)".to_string(),
-                    )),
+                    state.terminate_with(TerminationReason::SolverExit(why.to_string())),
                     None,
                 ));
             }
@@ -189,7 +196,7 @@ where
         Ok((state.terminate_with(reason), None))
     }
 
-    fn terminate(&mut self, state: &NewtonState) -> TerminationStatus {
+    fn terminate(&mut self, state: &NewtonStateOf<L::Matrix>) -> TerminationStatus {
         if state.get_cost() <= state.get_target_cost() {
             return TerminationStatus::Terminated(TerminationReason::TargetCostReached);
         }
@@ -211,6 +218,7 @@ where
 mod tests {
     use super::*;
     use argmin::core::Executor;
+    use nalgebra::DMatrix;
 
     /// r(x) = [x0² − 2, x0·x1 − 1]: root (√2, 1/√2).
     struct Toy;
@@ -313,7 +321,7 @@ mod tests {
         }
     }
 
-    type Run = argmin::core::OptimizationResult<Line, DampedNewton, NewtonState>;
+    type Run = argmin::core::OptimizationResult<Line, DampedNewton, NewtonStateOf<DMatrix<f64>>>;
 
     fn run(line: Line, solver: DampedNewton, x0: f64, iters: u64, target: f64) -> Run {
         Executor::new(line, solver)

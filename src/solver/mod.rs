@@ -1,11 +1,31 @@
 //! Solvers of our own, written as argmin [`Solver`](argmin::core::Solver)s so that argmin's
 //! Executor, observers and termination drive them: [`DampedNewton`] for a square system
-//! r(x) = 0 with an exact Jacobian.
+//! r(x) = 0 with an exact Jacobian, generic over the [`LinearSolve`] of its steps.
 
 mod damped_newton;
 
 pub(crate) use damped_newton::DampedNewton;
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
+
+/// How a Newton step's linear system J δ = b is solved: dense or sparse, keeping what it may
+/// reuse between steps (a symbolic factorization).
+pub(crate) trait LinearSolve {
+    /// The Jacobian's type.
+    type Matrix;
+    /// δ with J δ = b, or `None` when J is singular (to the solve's own pivot test).
+    fn solve(&mut self, jac: &Self::Matrix, b: &DVector<f64>) -> Option<DVector<f64>>;
+}
+
+/// nalgebra's dense LU with partial pivoting, for small systems.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct DenseLu;
+
+impl LinearSolve for DenseLu {
+    type Matrix = DMatrix<f64>;
+    fn solve(&mut self, jac: &DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
+        jac.clone().lu().solve(b)
+    }
+}
 
 /// A residual that limits its Newton steps (its cost, from argmin's `CostFunction`, is the
 /// residual relative to the scale of the terms that make it up).
@@ -20,5 +40,10 @@ pub(crate) trait ScaledResidual {
     /// When the problem cannot be evaluated at `x`.
     fn accept(&mut self, _x: &DVector<f64>) -> Result<(), argmin::core::Error> {
         Ok(())
+    }
+
+    /// What a singular Jacobian means for this problem, for the stopping reason.
+    fn singular(&self) -> &'static str {
+        "the Jacobian of the generalized forces is singular here (a neutral equilibrium or a singular position)"
     }
 }

@@ -1,0 +1,277 @@
+//! The engine's [`Solution`]: the same contract as the dense path's, read off the sparse
+//! solution. The virtual-work table is given for the coordinates asked (or all of them when
+//! there are few); `solver.condition_number` is 0 (not estimated) and `stability.eigenvalues`
+//! is empty: stability comes from the inertia of the saddle-point matrix.
+
+use super::saddle::Saddle;
+use super::Found;
+use crate::equilibrium::Evaluation;
+use crate::error::{Error, ErrorKind};
+use crate::ids::JointId;
+use crate::kinematics::Kinematics;
+use crate::model::{Model, UnknownTarget};
+use crate::solution::{
+    Dof, GeneralizedForce, Method, Pose, Solution, SolverReport, Stability, StabilityKind,
+};
+use crate::sparse::{saddle_inertia, SparseLu, Triplets};
+use crate::tolerances::NEUTRAL_STIFFNESS;
+use crate::tolerances::SHOWN_COORDINATES;
+use crate::virtual_work::{self, Term};
+use indexmap::IndexMap;
+
+/// Builds the solution.
+///
+/// # Errors
+/// A free-body system that is not finite; ∂p/∂q that cannot be solved for (a singular
+/// parametrization at the answer).
+pub(crate) fn solution(
+    model: &Model,
+    k: &Kinematics,
+    terms: &[Term],
+    sys: &Saddle,
+    found: Found,
+) -> Result<Solution, Error> {
+    let g = k.layout();
+    let p = &found.p;
+    let q: Vec<f64> = k.coords.iter().map(|r| r.value(g, p)).collect();
+    let unknowns: IndexMap<String, f64> = model
+        .unknowns
+        .iter()
+        .map(|(n, t)| {
+            let v = match *t {
+                UnknownTarget::Coordinate(c) => q[c.index()],
+                UnknownTarget::Load(l) => found.u[model.load(l).unknown.unwrap_or(0)],
+            };
+            (n.clone(), v)
+        })
+        .collect();
+    let mut warnings = crate::notes::input_warnings(model, &k.inst.params, &q);
+    let slack_tethers = crate::notes::slack_tethers(model, &unknowns, &mut warnings);
+    let coordinates = model
+        .coords
+        .iter()
+        .zip(&q)
+        .map(|(c, v)| (c.name.clone(), *v))
+        .collect();
+    let shown = shown_coordinates(model);
+    let columns = displacement_columns(k, p, &shown)?;
+    let generalized_forces = generalized_forces(model, k, terms, p, &found.u, &shown, &columns);
+    let named: Vec<(&str, &[f64])> = shown
+        .iter()
+        .zip(&columns)
+        .map(|(&j, c)| (model.coords[j].name.as_str(), c.as_slice()))
+        .collect();
+    let virtual_displacements = virtual_work::displacements(k, terms, p, &named);
+    if shown.len() < model.coords.len() {
+        warnings.push(format!(
+            "the virtual-work table is shown for {} of {} coordinates; ask for others with --displacements NAME,NAME (or \"settings\": {{\"displacements\": [...]}})",
+            shown.len(),
+            model.coords.len()
+        ));
+    }
+    let stability = stability(sys, &found);
+    if stability.kind == StabilityKind::Unstable && model.coords.iter().any(|c| c.unknown) {
+        warnings.push("this equilibrium is unstable (the reduced stiffness has a negative eigenvalue); another guess may lead to a stable one".to_string());
+    }
+    let by_virtual_work: Vec<(JointId, crate::elements::joint::Component, f64)> = k
+        .constraints
+        .iter()
+        .zip(&found.lambda)
+        .map(|(cr, &mu)| {
+            let v = k.inst.joint(cr.joint).released(cr.component, mu, g, p);
+            (cr.joint, cr.component, v)
+        })
+        .collect();
+    let ev = Evaluation {
+        p: found.p.clone(),
+        q: q.clone(),
+        u: found.u.clone(),
+        dpdq: Vec::new(),
+        table: Vec::new(),
+        forces: Vec::new(),
+        scales: Vec::new(),
+        load_size: 0.0,
+    };
+    let cross_check =
+        crate::newton_euler::cross_check(model, k, &ev, &unknowns, &by_virtual_work, 0.0)?;
+    let poses = model
+        .bodies
+        .iter()
+        .map(|b| {
+            let o = b.offset;
+            let angle = if b.dim() == 3 { p[o + 2] } else { 0.0 };
+            (
+                b.name.clone(),
+                Pose {
+                    x: p[o],
+                    y: p[o + 1],
+                    angle,
+                },
+            )
+        })
+        .collect();
+    let dof = model.dim - k.constraints.len();
+    Ok(Solution {
+        title: model.title.clone(),
+        parameters: model
+            .params
+            .iter()
+            .zip(&k.inst.params)
+            .map(|(p, v)| (p.name.clone(), *v))
+            .collect(),
+        unknowns,
+        coordinates,
+        generalized_forces,
+        virtual_displacements,
+        degrees_of_freedom: Dof {
+            count: dof,
+            grubler: dof as i64,
+            redundant: Vec::new(),
+        },
+        solver: SolverReport {
+            method: Method::Newton,
+            iterations: found.iterations,
+            residual: found.cost,
+            relative_residual: found.cost,
+            tolerance: model.tolerance,
+            stopping_reason: format!(
+                "{} (Newton in maximal coordinates: positions, multipliers and magnitudes at once, one sparse LU per step)",
+                found.reason
+            ),
+            history: found.history,
+            condition_number: 0.0,
+        },
+        stability,
+        poses,
+        warnings,
+        slack_tethers,
+        cross_check,
+    })
+}
+
+/// The coordinates whose virtual-work table is shown: those asked, else all when few.
+fn shown_coordinates(model: &Model) -> Vec<usize> {
+    if !model.displacements.is_empty() {
+        return model
+            .displacements
+            .iter()
+            .filter_map(|n| model.coord_index(n))
+            .collect();
+    }
+    if model.coords.len() <= SHOWN_COORDINATES {
+        (0..model.coords.len()).collect()
+    } else {
+        Vec::new()
+    }
+}
+
+/// ∂p/∂q_j for the coordinates `shown`: [Φ_p; s_p] ∂p/∂q_j = e_j, one sparse factorization
+/// and one solve per coordinate.
+fn displacement_columns(
+    k: &Kinematics,
+    p: &[f64],
+    shown: &[usize],
+) -> Result<Vec<Vec<f64>>, Error> {
+    if shown.is_empty() {
+        return Ok(Vec::new());
+    }
+    let g = k.layout();
+    let np = k.dim();
+    let nc = k.constraints.len();
+    let mut a = Triplets::new(np, np, 6 * np);
+    // dimensionless: lengths per L, so that the pivots do not depend on the units
+    for (r, cr) in k.constraints.iter().enumerate() {
+        let w = k.weight(&cr.row);
+        for (c, v) in cr.row.grad_sparse(g, p).0 {
+            a.push(r, c, v * w);
+        }
+    }
+    for (j, row) in k.coords.iter().enumerate() {
+        let w = k.weight(row);
+        for (c, v) in row.grad_sparse(g, p).0 {
+            a.push(nc + j, c, v * w);
+        }
+    }
+    let singular = || {
+        Error::new(
+            ErrorKind::Singular,
+            "coordinates",
+            "the coordinates stop parametrizing the mechanism here (a singular position)",
+        )
+    };
+    let lu = SparseLu::default().factor(&a).ok_or_else(singular)?;
+    let mut out = Vec::with_capacity(shown.len());
+    for &j in shown {
+        let mut e = vec![0.0; np];
+        e[nc + j] = k.weight(&k.coords[j]);
+        out.push(lu.solve(&e).ok_or_else(singular)?);
+    }
+    Ok(out)
+}
+
+/// Q_j with each term's share and the coefficients of the unknown magnitudes.
+fn generalized_forces(
+    model: &Model,
+    k: &Kinematics,
+    terms: &[Term],
+    p: &[f64],
+    u: &[f64],
+    shown: &[usize],
+    columns: &[Vec<f64>],
+) -> IndexMap<String, GeneralizedForce> {
+    let g = k.layout();
+    let mut out = IndexMap::new();
+    let dot = |force: &[(usize, f64)], col: &[f64]| -> f64 {
+        force.iter().map(|&(c, v)| v * col[c]).sum()
+    };
+    let forces: Vec<Vec<(usize, f64)>> = terms
+        .iter()
+        .map(|t| virtual_work::term_force_sparse(k, t, p, u).0)
+        .collect();
+    for (&j, col) in shown.iter().zip(columns) {
+        let mut terms_map = IndexMap::new();
+        let mut coefficients = IndexMap::new();
+        let (mut value, mut scale) = (0.0, 0.0);
+        for (t, term) in terms.iter().enumerate() {
+            let v = dot(&forces[t], col);
+            value += v;
+            *terms_map.entry(term.label.clone()).or_insert(0.0) += v;
+            let s = model.load(term.load).unknown.map_or(1.0, |i| u[i]);
+            scale += k.inst.load(term.load).scale(term.part, g, p, s.abs(), col);
+            if let Some(i) = model.load(term.load).unknown {
+                let mut unit = vec![0.0; u.len()];
+                unit[i] = 1.0;
+                let f = virtual_work::term_force_sparse(k, term, p, &unit).0;
+                coefficients.insert(term.label.clone(), dot(&f, col));
+            }
+        }
+        out.insert(
+            model.coords[j].name.clone(),
+            GeneralizedForce {
+                value,
+                scale,
+                terms: terms_map,
+                coefficients,
+            },
+        );
+    }
+    out
+}
+
+/// Stable, unstable or neutral from the inertia of the saddle-point matrix.
+fn stability(sys: &Saddle, found: &Found) -> Stability {
+    let x = sys.scaled(&found.p, &found.lambda, &found.u);
+    let (h, b) = sys.stiffness_blocks(x.as_slice());
+    let m = b.nrows();
+    let kind = match saddle_inertia(&h, &b, NEUTRAL_STIFFNESS) {
+        Some(i) if i.negative > m => StabilityKind::Unstable,
+        Some(i) if i.negative == m && i.zero == 0 => StabilityKind::Stable,
+        Some(i) if i.negative == m => StabilityKind::Neutral,
+        _ => StabilityKind::Unknown,
+    };
+    let _ = sys.np();
+    Stability {
+        kind,
+        eigenvalues: Vec::new(),
+    }
+}

@@ -1,0 +1,324 @@
+//! The equilibrium equations in maximal coordinates, sparse:
+//!
+//! ```text
+//!   g(p, u) + Φ_p(p)ᵀ λ = 0      every body's generalized applied force balanced
+//!   Φ(p) = 0                     the joints hold
+//!   s_k(p) − q_k = 0             the known coordinates
+//! ```
+//!
+//! in the unknowns x = (p, λ, u): poses, one multiplier per constraint row (the reactions by
+//! virtual work), the unknown magnitudes. The unknown coordinates are read off p afterwards.
+//! The Jacobian is exact and assembled as triplets element by element: each constraint row gives
+//! its gradient (Φ_p and Φ_pᵀ) and λ times its second derivative (the geometric stiffness),
+//! each load term the derivative of its generalized force in the poses it acts on (the load
+//! stiffness) and in its unknown magnitude, each known coordinate its gradient. The second
+//! derivatives come from dual numbers seeded one column at a time on the few columns an
+//! element touches, so the cost is linear in the size of the mechanism.
+//!
+//! Everything is dimensionless: unknowns are scaled (positions by L, multipliers and
+//! magnitudes by the force scale F, or F·L for moments) and equations weighted (forces by 1/F,
+//! moments by 1/(F·L), lengths by 1/L), so the solve, its pivots and its stopping test read
+//! the same in any units.
+
+use crate::kinematics::Kinematics;
+use crate::solver::ScaledResidual;
+use crate::sparse::Triplets;
+use crate::tolerances::{STEP_LIMIT_ANGLE, STEP_LIMIT_LENGTH};
+use crate::virtual_work::{self, Term};
+use argmin::core::{CostFunction, Jacobian, Operator};
+use nalgebra::DVector;
+use num_dual::Dual64;
+
+/// The sparse saddle-point system of one equilibrium problem.
+pub(crate) struct Saddle<'k, 'a> {
+    k: &'k Kinematics<'a>,
+    terms: &'k [Term],
+    /// Known coordinates: (coordinate index, value).
+    known: Vec<(usize, f64)>,
+    np: usize,
+    nc: usize,
+    nu: usize,
+    /// Equation weights (residual r̃ = w ∘ r).
+    row_w: Vec<f64>,
+    /// Unknown scales (x = s ∘ x̃).
+    col_s: Vec<f64>,
+    /// Which p columns are angles.
+    angle: Vec<bool>,
+}
+
+impl<'k, 'a> Saddle<'k, 'a> {
+    /// Sets up the system at the coordinate values `q` (the known ones are held) with the force
+    /// scale `force`.
+    pub(crate) fn new(k: &'k Kinematics<'a>, terms: &'k [Term], q: &[f64], force: f64) -> Self {
+        let model = k.model;
+        let l = k.inst.length_scale;
+        let f = if force > 0.0 && force.is_finite() {
+            force
+        } else {
+            1.0
+        };
+        let np = model.dim;
+        let mut angle = vec![false; np];
+        for b in &model.bodies {
+            if b.dim() == 3 {
+                angle[b.offset + 2] = true;
+            }
+        }
+        let known: Vec<(usize, f64)> = (0..model.coords.len())
+            .filter(|&c| !model.coords[c].unknown)
+            .map(|c| (c, q[c]))
+            .collect();
+        let nc = k.constraints.len();
+        let nu = model.magnitude_loads.len();
+        let mut row_w = Vec::with_capacity(np + nc + known.len());
+        let mut col_s = Vec::with_capacity(np + nc + nu);
+        for &a in &angle {
+            row_w.push(if a { 1.0 / (f * l) } else { 1.0 / f });
+            col_s.push(if a { 1.0 } else { l });
+        }
+        for cr in &k.constraints {
+            row_w.push(k.weight(&cr.row));
+            col_s.push(if cr.row.is_length() { f } else { f * l });
+        }
+        for &(c, _) in &known {
+            row_w.push(k.weight(&k.coords[c]));
+        }
+        for &load in &model.magnitude_loads {
+            let moment = model.load(load).kind.magnitude_is_moment();
+            col_s.push(if moment { f * l } else { f });
+        }
+        Saddle {
+            k,
+            terms,
+            known,
+            np,
+            nc,
+            nu,
+            row_w,
+            col_s,
+            angle,
+        }
+    }
+
+    /// Number of unknowns (and of equations, when the problem is well posed).
+    pub(crate) fn len(&self) -> usize {
+        self.np + self.nc + self.nu
+    }
+
+    /// Number of equations.
+    pub(crate) fn equations(&self) -> usize {
+        self.np + self.nc + self.known.len()
+    }
+
+    /// The scaled unknowns x̃ for (p, λ, u).
+    pub(crate) fn scaled(&self, p: &[f64], lambda: &[f64], u: &[f64]) -> DVector<f64> {
+        let x = p.iter().chain(lambda).chain(u);
+        DVector::from_iterator(self.len(), x.zip(&self.col_s).map(|(v, s)| v / s))
+    }
+
+    /// (p, λ, u) from the scaled unknowns.
+    pub(crate) fn split(&self, xs: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let x: Vec<f64> = xs.iter().zip(&self.col_s).map(|(v, s)| v * s).collect();
+        let (p, rest) = x.split_at(self.np);
+        let (lambda, u) = rest.split_at(self.nc);
+        (p.to_vec(), lambda.to_vec(), u.to_vec())
+    }
+
+    /// The unweighted residual.
+    fn residual(&self, p: &[f64], lambda: &[f64], u: &[f64]) -> Vec<f64> {
+        let k = self.k;
+        let g = k.layout();
+        let mut out = vec![0.0; self.equations()];
+        for t in self.terms {
+            for (c, v) in virtual_work::term_force_sparse(k, t, p, u).0 {
+                out[c] += v;
+            }
+        }
+        for (r, cr) in k.constraints.iter().enumerate() {
+            out[self.np + r] = cr.row.value(g, p);
+            for (c, v) in cr.row.grad_sparse(g, p).0 {
+                out[c] += lambda[r] * v;
+            }
+        }
+        for (i, &(c, q)) in self.known.iter().enumerate() {
+            out[self.np + self.nc + i] = k.coords[c].value(g, p) - q;
+        }
+        out
+    }
+
+    /// The unweighted Jacobian.
+    fn jacobian_raw(&self, p: &[f64], lambda: &[f64], u: &[f64]) -> Triplets {
+        let k = self.k;
+        let g = k.layout();
+        let (np, nc) = (self.np, self.nc);
+        let n = self.len();
+        let mut t = Triplets::new(self.equations(), n, 24 * (nc + self.terms.len()) + 8);
+        let mut pd: Vec<Dual64> = p.iter().map(|&v| Dual64::from(v)).collect();
+        let mut ud: Vec<Dual64> = u.iter().map(|&v| Dual64::from(v)).collect();
+        let mut cols: Vec<usize> = Vec::with_capacity(8);
+        let distinct = |cols: &mut Vec<usize>, entries: &[(usize, f64)]| {
+            cols.clear();
+            cols.extend(entries.iter().map(|e| e.0));
+            cols.sort_unstable();
+            cols.dedup();
+        };
+        for (r, cr) in k.constraints.iter().enumerate() {
+            let grad = cr.row.grad_sparse(g, p).0;
+            for &(c, v) in &grad {
+                t.push(np + r, c, v);
+                t.push(c, np + r, v);
+            }
+            distinct(&mut cols, &grad);
+            for &c in &cols {
+                pd[c].eps = 1.0;
+                for (c2, dv) in cr.row.grad_sparse(g, &pd).0 {
+                    t.push(c2, c, lambda[r] * dv.eps);
+                }
+                pd[c].eps = 0.0;
+            }
+        }
+        for term in self.terms {
+            let force = virtual_work::term_force_sparse(k, term, p, u).0;
+            distinct(&mut cols, &force);
+            for &c in &cols {
+                pd[c].eps = 1.0;
+                for (c2, dv) in virtual_work::term_force_sparse(k, term, &pd, &ud).0 {
+                    t.push(c2, c, dv.eps);
+                }
+                pd[c].eps = 0.0;
+            }
+            if let Some(m) = k.model.load(term.load).unknown {
+                ud[m].eps = 1.0;
+                for (c2, dv) in virtual_work::term_force_sparse(k, term, &pd, &ud).0 {
+                    t.push(c2, np + nc + m, dv.eps);
+                }
+                ud[m].eps = 0.0;
+            }
+        }
+        for (i, &(c, _)) in self.known.iter().enumerate() {
+            for (col, v) in k.coords[c].grad_sparse(g, p).0 {
+                t.push(np + nc + i, col, v);
+            }
+        }
+        t
+    }
+
+    /// The weighted (dimensionless) Jacobian in the scaled unknowns.
+    pub(crate) fn scaled_jacobian(&self, xs: &[f64]) -> Triplets {
+        let (p, lambda, u) = self.split(xs);
+        let mut j = self.jacobian_raw(&p, &lambda, &u);
+        j.scale(&self.row_w, &self.col_s);
+        j
+    }
+
+    /// The weighted residual at the scaled unknowns.
+    pub(crate) fn scaled_residual(&self, xs: &[f64]) -> Vec<f64> {
+        let (p, lambda, u) = self.split(xs);
+        let mut r = self.residual(&p, &lambda, &u);
+        for (v, w) in r.iter_mut().zip(&self.row_w) {
+            *v *= w;
+        }
+        r
+    }
+
+    /// The starting point at the poses p: the multipliers and magnitudes that balance the loads
+    /// best there (sparse least squares), or zeros when that fails.
+    pub(crate) fn start(&self, p: &[f64]) -> DVector<f64> {
+        let zeros_l = vec![0.0; self.nc];
+        let zeros_u = vec![0.0; self.nu];
+        let x0 = self.scaled(p, &zeros_l, &zeros_u);
+        let j = self.scaled_jacobian(x0.as_slice());
+        let r = self.scaled_residual(x0.as_slice());
+        let np = self.np;
+        let mut a = Triplets::new(np, self.nc + self.nu, 8 * self.nc);
+        for (row, col, v) in j.entries() {
+            if row < np && col >= np {
+                a.push(row, col - np, v);
+            }
+        }
+        let rhs: Vec<f64> = r[..np].iter().map(|v| -v).collect();
+        let mut x = x0;
+        if let Some(sol) = crate::sparse::least_squares(&a, &rhs) {
+            for (i, v) in sol.into_iter().enumerate() {
+                x[np + i] = v;
+            }
+        }
+        x
+    }
+
+    /// The dimensionless stiffness blocks at the scaled unknowns: H = −sym(∂r̃_p/∂p̃) and
+    /// B = ∂r̃_Φ/∂p̃, for the inertia test of stability (loads held at their values).
+    pub(crate) fn stiffness_blocks(&self, xs: &[f64]) -> (Triplets, Triplets) {
+        let j = self.scaled_jacobian(xs);
+        let np = self.np;
+        // the p block is w_i K_ij s_j with w_i = s_i/(F·L) (positions: 1/F and L, angles:
+        // 1/(F·L) and 1): a congruence of K times a positive number, as is the constraint block
+        // (positive row weights), so the inertia is K's
+        let mut h = Triplets::new(np, np, 16 * self.nc);
+        let mut b = Triplets::new(self.nc, np, 6 * self.nc);
+        for (row, col, v) in j.entries() {
+            if row < np && col < np {
+                h.push(row, col, -v);
+            } else if row >= np && row < np + self.nc && col < np {
+                b.push(row - np, col, v);
+            }
+        }
+        (h, b)
+    }
+
+    /// How many p columns there are.
+    pub(crate) fn np(&self) -> usize {
+        self.np
+    }
+}
+
+impl Operator for Saddle<'_, '_> {
+    type Param = DVector<f64>;
+    type Output = DVector<f64>;
+    fn apply(&self, x: &Self::Param) -> Result<Self::Output, argmin::core::Error> {
+        Ok(DVector::from_vec(self.scaled_residual(x.as_slice())))
+    }
+}
+
+impl Jacobian for Saddle<'_, '_> {
+    type Param = DVector<f64>;
+    type Jacobian = Triplets;
+    fn jacobian(&self, x: &Self::Param) -> Result<Triplets, argmin::core::Error> {
+        Ok(self.scaled_jacobian(x.as_slice()))
+    }
+}
+
+impl CostFunction for Saddle<'_, '_> {
+    type Param = DVector<f64>;
+    type Output = f64;
+    /// The force balance relative to the largest force in the system (a load or a reaction),
+    /// the joints and coordinates relative to the length scale.
+    fn cost(&self, x: &Self::Param) -> Result<f64, argmin::core::Error> {
+        let r = self.scaled_residual(x.as_slice());
+        let forces = x.as_slice()[self.np..]
+            .iter()
+            .fold(1.0f64, |a, v| a.max(v.abs()));
+        let balance = r[..self.np].iter().fold(0.0f64, |a, v| a.max(v.abs())) / forces;
+        let rest = r[self.np..].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let c = balance.max(rest);
+        Ok(if c.is_finite() { c } else { f64::INFINITY })
+    }
+}
+
+impl ScaledResidual for Saddle<'_, '_> {
+    fn step_limits(&self) -> DVector<f64> {
+        let mut lim = DVector::from_element(self.len(), f64::INFINITY);
+        for (i, &a) in self.angle.iter().enumerate() {
+            lim[i] = if a {
+                STEP_LIMIT_ANGLE
+            } else {
+                STEP_LIMIT_LENGTH
+            };
+        }
+        lim
+    }
+
+    fn singular(&self) -> &'static str {
+        "the equilibrium equations in maximal coordinates are singular here (a singular position, redundant joints, or a neutral equilibrium)"
+    }
+}

@@ -1,0 +1,225 @@
+//! Sparse linear algebra for the maximal-coordinate engine: matrices assembled as triplets
+//! (each joint's and load's entries where they fall), a sparse LU (faer's, with its symbolic
+//! analysis kept between Newton steps of the same pattern) as the [`LinearSolve`] of the Newton
+//! steps, and sparse least squares (through the augmented system, by the same LU) for starting
+//! multipliers and the free-body equations.
+//!
+//! faer, not nalgebra-sparse: a Newton step on the saddle-point matrix needs an LU (the matrix
+//! is indefinite and, with follower loads, not symmetric), which nalgebra-sparse lacks.
+
+use crate::solver::LinearSolve;
+use faer::linalg::solvers::Solve;
+use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
+use faer::sparse::{SparseColMat, Triplet};
+use nalgebra::DVector;
+
+/// A sparse matrix as (row, column, value) entries; repeated positions add up.
+#[derive(Debug, Clone)]
+pub(crate) struct Triplets {
+    nrows: usize,
+    ncols: usize,
+    entries: Vec<Triplet<usize, usize, f64>>,
+}
+
+impl Triplets {
+    /// An empty `nrows` × `ncols` matrix with room for `cap` entries.
+    pub(crate) fn new(nrows: usize, ncols: usize, cap: usize) -> Self {
+        Triplets {
+            nrows,
+            ncols,
+            entries: Vec::with_capacity(cap),
+        }
+    }
+
+    /// Adds `v` at (r, c). Zeros are kept: the pattern stays the same from step to step.
+    pub(crate) fn push(&mut self, r: usize, c: usize, v: f64) {
+        debug_assert!(r < self.nrows && c < self.ncols);
+        self.entries.push(Triplet::new(r, c, v));
+    }
+
+    /// Number of rows.
+    pub(crate) fn nrows(&self) -> usize {
+        self.nrows
+    }
+
+    /// The entries.
+    pub(crate) fn entries(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        self.entries.iter().map(|t| (t.row, t.col, t.val))
+    }
+
+    /// Scales row r by `rows[r]` and column c by `cols[c]`.
+    pub(crate) fn scale(&mut self, rows: &[f64], cols: &[f64]) {
+        for t in &mut self.entries {
+            t.val *= rows[t.row] * cols[t.col];
+        }
+    }
+
+    /// Whether every entry is finite.
+    pub(crate) fn is_finite(&self) -> bool {
+        self.entries.iter().all(|t| t.val.is_finite())
+    }
+
+    /// A x.
+    pub(crate) fn mul(&self, x: &[f64]) -> Vec<f64> {
+        let mut y = vec![0.0; self.nrows];
+        for t in &self.entries {
+            y[t.row] += t.val * x[t.col];
+        }
+        y
+    }
+
+    /// The compressed-column form, or `None` when it cannot be built.
+    pub(crate) fn to_csc(&self) -> Option<SparseColMat<usize, f64>> {
+        SparseColMat::try_new_from_triplets(self.nrows, self.ncols, &self.entries).ok()
+    }
+}
+
+/// Solves a square sparse system by faer's LU with partial pivoting, keeping the symbolic
+/// analysis (ordering, elimination structure) while the pattern stays the same.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct SparseLu {
+    symbolic: Option<(Vec<usize>, Vec<usize>, SymbolicLu<usize>)>,
+}
+
+impl SparseLu {
+    /// The numeric factorization of `a` (square), reusing the symbolic one when the pattern is
+    /// the same. `None` when the factorization fails.
+    pub(crate) fn factor(&mut self, a: &Triplets) -> Option<Factored> {
+        if a.nrows != a.ncols || !a.is_finite() {
+            return None;
+        }
+        let csc = a.to_csc()?;
+        let same = matches!(&self.symbolic, Some((cp, ri, _))
+            if cp.as_slice() == csc.symbolic().col_ptr() && ri.as_slice() == csc.symbolic().row_idx());
+        if !same {
+            let sym = SymbolicLu::try_new(csc.symbolic()).ok()?;
+            self.symbolic = Some((
+                csc.symbolic().col_ptr().to_vec(),
+                csc.symbolic().row_idx().to_vec(),
+                sym,
+            ));
+        }
+        let (_, _, sym) = self.symbolic.as_ref()?;
+        let lu = Lu::try_new_with_symbolic(sym.clone(), csc.as_ref()).ok()?;
+        Some(Factored {
+            lu,
+            a: a.clone(),
+            n: a.nrows,
+        })
+    }
+}
+
+/// A factorized square matrix.
+pub(crate) struct Factored {
+    lu: Lu<usize, f64>,
+    a: Triplets,
+    n: usize,
+}
+
+impl Factored {
+    /// x with A x = b, refined once against the residual; `None` when it is not finite or does
+    /// not solve the system to 1e-8 of |b| (a numerically singular A).
+    pub(crate) fn solve(&self, b: &[f64]) -> Option<Vec<f64>> {
+        let mut x = b.to_vec();
+        self.lu
+            .solve_in_place(faer::MatMut::from_column_major_slice_mut(&mut x, self.n, 1));
+        // one step of iterative refinement
+        let ax = self.a.mul(&x);
+        let mut r: Vec<f64> = b.iter().zip(&ax).map(|(b, a)| b - a).collect();
+        self.lu
+            .solve_in_place(faer::MatMut::from_column_major_slice_mut(&mut r, self.n, 1));
+        for (x, d) in x.iter_mut().zip(&r) {
+            *x += d;
+        }
+        if !x.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let ax = self.a.mul(&x);
+        let bn = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let rn = b
+            .iter()
+            .zip(&ax)
+            .fold(0.0f64, |m, (b, a)| m.max((b - a).abs()));
+        (rn <= 1e-8 * bn.max(f64::MIN_POSITIVE)).then_some(x)
+    }
+}
+
+impl LinearSolve for SparseLu {
+    type Matrix = Triplets;
+    fn solve(&mut self, jac: &Triplets, b: &DVector<f64>) -> Option<DVector<f64>> {
+        let f = self.factor(jac)?;
+        f.solve(b.as_slice()).map(DVector::from_vec)
+    }
+}
+
+/// The least-squares solution of A x ≈ b for a tall A of full column rank, or `None` when A
+/// is rank-deficient (or not finite). Solved through the augmented system
+///
+/// ```text
+///   [ I   A ] [ r ]   [ b ]
+///   [ Aᵀ  0 ] [ x ] = [ 0 ]
+/// ```
+///
+/// by the sparse LU: its fill stays that of A's pattern (faer's simplicial QR fills in far more
+/// on long chains).
+pub(crate) fn least_squares(a: &Triplets, b: &[f64]) -> Option<Vec<f64>> {
+    let (m, n) = (a.nrows, a.ncols);
+    if n == 0 {
+        return Some(Vec::new());
+    }
+    if m < n || !a.is_finite() {
+        return None;
+    }
+    let mut k = Triplets::new(m + n, m + n, m + 2 * a.entries.len());
+    for i in 0..m {
+        k.push(i, i, 1.0);
+    }
+    for t in &a.entries {
+        k.push(t.row, m + t.col, t.val);
+        k.push(m + t.col, t.row, t.val);
+    }
+    let mut rhs = b.to_vec();
+    rhs.resize(m + n, 0.0);
+    let f = SparseLu::default().factor(&k)?;
+    let sol = f.solve(&rhs)?;
+    Some(sol[m..].to_vec())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lu_solves_a_saddle_point_system_and_refuses_a_singular_one() {
+        // [[2, 1], [1, 0]] x = [3, 1] → x = [1, 1]
+        let mut a = Triplets::new(2, 2, 4);
+        a.push(0, 0, 2.0);
+        a.push(0, 1, 1.0);
+        a.push(1, 0, 1.0);
+        a.push(1, 1, 0.0);
+        let x = SparseLu::default()
+            .solve(&a, &DVector::from_vec(vec![3.0, 1.0]))
+            .unwrap();
+        assert!((x[0] - 1.0).abs() < 1e-15 && (x[1] - 1.0).abs() < 1e-15);
+        let mut s = Triplets::new(2, 2, 4);
+        s.push(0, 0, 1.0);
+        s.push(0, 1, 2.0);
+        s.push(1, 0, 2.0);
+        s.push(1, 1, 4.0);
+        assert!(SparseLu::default()
+            .solve(&s, &DVector::from_vec(vec![1.0, 0.0]))
+            .is_none());
+    }
+
+    #[test]
+    fn least_squares_fits_a_line() {
+        // y = 1 + 2 t through (0, 1), (1, 3), (2, 5)
+        let mut a = Triplets::new(3, 2, 6);
+        for (r, t) in [0.0, 1.0, 2.0].iter().enumerate() {
+            a.push(r, 0, 1.0);
+            a.push(r, 1, *t);
+        }
+        let x = least_squares(&a, &[1.0, 3.0, 5.0]).unwrap();
+        assert!((x[0] - 1.0).abs() < 1e-14 && (x[1] - 2.0).abs() < 1e-14);
+    }
+}

@@ -14,7 +14,7 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 
 /// The problem file for `n` links (n ≥ 3).
-fn chain(n: usize) -> String {
+pub fn chain(n: usize) -> String {
     let (total, span) = (1.5f64, 1.0f64);
     let s = total / n as f64;
     let alpha = (span / total).acos();

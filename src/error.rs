@@ -104,9 +104,19 @@ impl std::error::Error for Error {}
 
 /// Lists names for a hint: `"OB", "BC", "cart"`.
 pub fn quoted_list<'a>(names: impl IntoIterator<Item = &'a str>) -> String {
-    let v: Vec<String> = names.into_iter().map(|n| format!("\"{n}\"")).collect();
+    // a message about a large mechanism names a dozen, not ten thousand
+    const SHOWN: usize = 12;
+    let mut names = names.into_iter();
+    let v: Vec<String> = names
+        .by_ref()
+        .take(SHOWN)
+        .map(|n| format!("\"{n}\""))
+        .collect();
+    let rest = names.count();
     if v.is_empty() {
         "(none)".to_string()
+    } else if rest > 0 {
+        format!("{}, … and {rest} more", v.join(", "))
     } else {
         v.join(", ")
     }

@@ -269,6 +269,32 @@ impl Problem {
         &self.file
     }
 
+    /// Asks for the virtual-work table (∂r/∂q, each load's term, Q) of these coordinates, as
+    /// `settings.displacements` does: the sparse engine gives it only for the coordinates asked
+    /// when there are more than 12. The dense path always gives every coordinate's.
+    ///
+    /// # Errors
+    /// [`ErrorKind::Invalid`] for a name that is not a coordinate.
+    pub fn show_displacements(&mut self, names: &[String]) -> Result<(), Error> {
+        for n in names {
+            if self.model.coord_index(n).is_none() {
+                return Err(Error::new(
+                    ErrorKind::Invalid,
+                    "",
+                    format!("unknown coordinate \"{n}\""),
+                )
+                .hint(format!(
+                    "coordinates are {}",
+                    error::quoted_list(self.model.coords.iter().map(|c| c.name.as_str()))
+                )));
+            }
+            if !self.model.displacements.contains(n) {
+                self.model.displacements.push(n.clone());
+            }
+        }
+        Ok(())
+    }
+
     /// What the text report shows: the angle coordinates (in degrees too), and the joints whose
     /// released-constraint reaction it shows: `extra`, then those of `settings.reactions`.
     ///

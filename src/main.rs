@@ -40,6 +40,10 @@ enum Command {
         /// guesses over a full turn, each distinct equilibrium listed with its stability.
         #[arg(long)]
         all: bool,
+        /// The coordinates whose virtual-work table to show, comma-separated: a mechanism of
+        /// more than 12 coordinates solved by the sparse engine shows only those asked.
+        #[arg(long, value_name = "NAME,NAME", value_delimiter = ',')]
+        displacements: Vec<String>,
     },
     /// Check students' answers (numbers or formulas in the parameters) against the solver.
     ///
@@ -275,10 +279,17 @@ fn run(cli: Cli) -> Result<u8, Error> {
             reaction,
             guess,
             all,
+            displacements,
         } => {
             let text = read_input(&file)?;
             let mut problem = Problem::from_json(&text).map_err(|e| in_file(e, &file))?;
             apply_sets(&mut problem, &set)?;
+            problem
+                .show_displacements(&displacements)
+                .map_err(|mut e| {
+                    e.path = "--displacements".to_string();
+                    e
+                })?;
             for g in &guess {
                 let (name, v) = parse_set(g).map_err(|mut e| {
                     e.path = "--guess".to_string();

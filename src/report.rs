@@ -133,7 +133,12 @@ fn unknowns(o: &mut String, sol: &Solution, opts: &ReportOptions) {
 
 /// The virtual displacements of the loads' points, per unit δq.
 fn displacements(o: &mut String, sol: &Solution) {
-    let coords: Vec<&String> = sol.coordinates.keys().collect();
+    // the coordinates whose table the solution carries (all of them, but for a large mechanism
+    // solved by the sparse engine only those asked)
+    let coords: Vec<&String> = sol.generalized_forces.keys().collect();
+    if coords.is_empty() {
+        return;
+    }
     // virtual displacements
     if !sol.virtual_displacements.is_empty() {
         let _ = writeln!(o, "\nVirtual displacements (per unit δq)");
@@ -178,7 +183,12 @@ fn displacements(o: &mut String, sol: &Solution) {
 
 /// Each load's term in each Q_j, their sums and scales.
 fn virtual_work(o: &mut String, sol: &Solution) {
-    let coords: Vec<&String> = sol.coordinates.keys().collect();
+    // the coordinates whose table the solution carries (all of them, but for a large mechanism
+    // solved by the sparse engine only those asked)
+    let coords: Vec<&String> = sol.generalized_forces.keys().collect();
+    if coords.is_empty() {
+        return;
+    }
     // virtual work table
     let _ = writeln!(
         o,
@@ -247,10 +257,16 @@ fn solver(o: &mut String, sol: &Solution) {
             let _ = writeln!(o, "  {}", s.stopping_reason);
         }
     }
+    // the sparse engine does not estimate a condition number (0)
+    let condition = if s.condition_number > 0.0 {
+        format!("; condition number {:.3e}", s.condition_number)
+    } else {
+        String::new()
+    };
     let _ = writeln!(
         o,
-        "  final residual {:.3e} (relative {:.3e}, tolerance {:.1e}); condition number {:.3e}",
-        s.residual, s.relative_residual, s.tolerance, s.condition_number
+        "  final residual {:.3e} (relative {:.3e}, tolerance {:.1e}){condition}",
+        s.residual, s.relative_residual, s.tolerance
     );
     let dof = &sol.degrees_of_freedom;
     let _ = write!(o, "  degrees of freedom: {}", dof.count);
@@ -269,12 +285,21 @@ fn solver(o: &mut String, sol: &Solution) {
         .iter()
         .map(|v| format!("{v:.4e}"))
         .collect();
-    let _ = writeln!(
-        o,
-        "  equilibrium: {} (reduced stiffness eigenvalues {})",
-        sol.stability.kind,
-        ev.join(", ")
-    );
+    if ev.is_empty() {
+        // the sparse engine counts the signs of the saddle-point matrix's pivots instead
+        let _ = writeln!(
+            o,
+            "  equilibrium: {} (from the inertia of the saddle-point matrix)",
+            sol.stability.kind
+        );
+    } else {
+        let _ = writeln!(
+            o,
+            "  equilibrium: {} (reduced stiffness eigenvalues {})",
+            sol.stability.kind,
+            ev.join(", ")
+        );
+    }
     if s.method == Method::Newton {
         let _ = writeln!(
             o,

@@ -312,3 +312,98 @@ proptest! {
         prop_assert!(got.cross_check.agrees, "cross-check at lengths 1e{k}, forces 1e{f}\n{text}");
     }
 }
+
+/// The same problem with `settings.engine` set, and (for unknown angles) every body's and
+/// coordinate's guess moved to `angles` (radians, per bar).
+fn with_engine(problem: &Value, engine: &str, angles: Option<&[f64]>) -> Value {
+    let mut v = problem.clone();
+    v["settings"] = json!({ "engine": engine });
+    if let Some(a) = angles {
+        for (i, b) in v["bodies"].as_array_mut().unwrap().iter_mut().enumerate() {
+            b["guess"] = json!({ "angle": a[i] });
+        }
+        for c in v["coordinates"].as_array_mut().unwrap() {
+            if c.get("guess").is_some() {
+                let bar: usize = c["body"].as_str().unwrap()[1..].parse().unwrap();
+                c["guess"] = json!(a[bar]);
+            }
+        }
+    }
+    v
+}
+
+proptest! {
+    // The sparse maximal-coordinate engine against the dense minimal-coordinate path: the same
+    // configuration, every reaction and the same stability, to 1e-9. For unknown angles the
+    // engine starts 1e-3 rad from the dense answer (both must find the same equilibrium, not
+    // merely an equilibrium).
+    #![proptest_config(ProptestConfig {
+        cases: 96,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5ba2_5e00),
+        failure_persistence: None,
+        .. ProptestConfig::default()
+    })]
+
+    #[test]
+    fn the_sparse_engine_agrees_with_the_dense_path(m in mech(), newton in any::<bool>()) {
+        let mode = if newton { Mode::Angles } else { Mode::Couples };
+        let (base, dof) = to_json_scaled(&m, 1.0, 1.0, mode);
+        prop_assume!(dof > 0);
+        let Some(dense) = solve(&with_engine(&base, "reduced", None))? else {
+            return Err(TestCaseError::reject("not a fair case for the dense path"));
+        };
+        // a neutral equilibrium with free coordinates is a continuum: any nearby configuration
+        // is one too
+        let eig = &dense.stability.eigenvalues;
+        let top = eig.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        prop_assume!(!(newton && eig.iter().any(|v| v.abs() <= 1e-6 * top)));
+        let n = m.lengths.len();
+        let near: Vec<f64> = (0..n).map(|i| dense.poses[&format!("b{i}")].angle + 1e-3).collect();
+        let problem = with_engine(&base, "maximal", newton.then_some(near.as_slice()));
+        let text = problem.to_string();
+        let sparse = virtwork::Problem::from_json(&text)
+            .and_then(|p| p.solve())
+            .map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
+        let total: f64 = m.lengths.iter().sum();
+        // the size of the loads as drawn (a spring can be at its rest length at equilibrium,
+        // where the forces, and the cross-check's force scale, vanish)
+        let drawn = m.loads.iter().fold(0.0f64, |a, l| a.max(match l {
+            LoadSpec::Force { fx, fy, .. } => fx.hypot(*fy),
+            LoadSpec::Couple { m, .. } => m.abs() / total,
+            LoadSpec::Spring { k, .. } => k * total,
+            LoadSpec::Mass { m: mass, .. } => mass * m.gravity,
+        }));
+        for (b, want) in &dense.poses {
+            let got = &sparse.poses[b];
+            prop_assert!((got.x - want.x).abs() <= 1e-9 * total && (got.y - want.y).abs() <= 1e-9 * total
+                && (got.angle - want.angle).abs() <= 1e-9,
+                "{b}: dense {want:?}, sparse {got:?}\n{text}");
+        }
+        let fs = dense.cross_check.force_scale.max(drawn);
+        for (name, w) in &dense.unknowns {
+            let g = sparse.unknowns[name];
+            let scale = if name.starts_with('U') { fs * total } else { 1.0 };
+            prop_assert!((g - w).abs() <= 1e-9 * w.abs().max(scale), "{name}: dense {w}, sparse {g}\n{text}");
+        }
+        for (j, want) in &dense.cross_check.reactions {
+            let got = &sparse.cross_check.reactions[j];
+            for (c, w) in &want.components {
+                let g = got.components[c];
+                let scale = if c == "moment" { fs * total } else { fs };
+                prop_assert!((g - w).abs() <= 1e-9 * w.abs().max(scale), "{j}.{c}: dense {w}, sparse {g}\n{text}");
+            }
+            for (c, w) in &want.by_virtual_work {
+                let g = got.by_virtual_work[c];
+                let scale = if c == "moment" { fs * total } else { fs };
+                prop_assert!((g - w).abs() <= 1e-9 * w.abs().max(scale),
+                    "{j}.{c} by virtual work: dense {w}, sparse (multiplier) {g}\n{text}");
+            }
+        }
+        prop_assert_eq!(sparse.stability.kind, dense.stability.kind, "stability\n{}", text);
+        // where every load vanishes at equilibrium (a spring at its rest length) the check's
+        // force scale is round-off and so are its discrepancies, on either path
+        if dense.cross_check.force_scale > 1e-9 * drawn {
+            prop_assert!(sparse.cross_check.agrees, "cross-check\n{text}");
+        }
+    }
+}

@@ -1,0 +1,256 @@
+//! The sparse maximal-coordinate engine (issue 9): the closed hanging chain against the
+//! discrete catenary at growing sizes, the bundled problems against the dense path, the
+//! virtual-work table for the coordinates asked, and its errors.
+
+mod common;
+
+#[allow(dead_code)]
+#[path = "../examples/chain.rs"]
+mod chain_example;
+
+use serde_json::{json, Value};
+use virtwork::{ErrorKind, Problem, Solution};
+
+/// The chain of examples/chain.rs: total length 1.5, span 1, weight 1 per unit length.
+const TOTAL: f64 = 1.5;
+const SPAN: f64 = 1.0;
+
+/// The discrete catenary computed independently of the solver: tan φ_k = (k − (N+1)/2)·w/H
+/// with w = s the weight of a link, H by bisection on the span Σ s cos φ_k = D.
+fn catenary(n: usize) -> (Vec<f64>, f64) {
+    let s = TOTAL / n as f64;
+    let angles = |h: f64| -> Vec<f64> {
+        (1..=n)
+            .map(|k| ((k as f64 - (n as f64 + 1.0) / 2.0) * s / h).atan())
+            .collect()
+    };
+    let span = |h: f64| angles(h).iter().map(|p| s * p.cos()).sum::<f64>();
+    let (mut lo, mut hi) = (1e-12, 1e6);
+    for _ in 0..400 {
+        let mid = 0.5 * (lo + hi);
+        if span(mid) < SPAN {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let h = 0.5 * (lo + hi);
+    (angles(h), h)
+}
+
+/// The problem text with `settings` added (as text: a round trip through `Value` would sort
+/// the parameters, whose order matters).
+fn with_settings(text: &str, settings: Value) -> String {
+    assert!(!text.contains("\"settings\""));
+    let at = text.find('{').unwrap() + 1;
+    format!("{}\"settings\": {settings},{}", &text[..at], &text[at..])
+}
+
+fn solve_text(text: &str) -> Solution {
+    Problem::from_json(text)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .solve()
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn the_closed_chain_is_the_discrete_catenary_at_every_size() {
+    let mut iterations = Vec::new();
+    for n in [10usize, 100, 1000] {
+        // 1000 links take the sparse engine by themselves; the smaller ones are sent to it
+        let text = with_settings(&chain_example::chain(n), json!({ "engine": "maximal" }));
+        let sol = solve_text(&text);
+        let (exact, h) = catenary(n);
+        let s = TOTAL / n as f64;
+        let (mut x, mut y, mut worst) = (0.0f64, 0.0f64, 0.0f64);
+        for (k, phi) in exact.iter().enumerate() {
+            let pose = &sol.poses[&format!("L{k}")];
+            worst = worst.max((pose.x - x).abs()).max((pose.y - y).abs());
+            x += s * phi.cos();
+            y += s * phi.sin();
+        }
+        assert!(
+            worst <= 1e-12 * TOTAL,
+            "N = {n}: a joint is {worst:.3e} from the catenary"
+        );
+        // the horizontal force H at both supports, the vertical ones carry half the weight each
+        let r = &sol.cross_check.reactions;
+        common::close(&format!("N = {n}: A.fx"), -r["A"].fx, h, 1e-10);
+        common::close(&format!("N = {n}: B.fx"), r["B"].fx, h, 1e-10);
+        common::close(&format!("N = {n}: A.fy"), r["A"].fy, TOTAL / 2.0, 1e-10);
+        // the multipliers are the reactions by virtual work
+        common::close(
+            &format!("N = {n}: A.x by virtual work"),
+            -r["A"].by_virtual_work["x"],
+            h,
+            1e-10,
+        );
+        assert_eq!(sol.stability.kind, "stable", "N = {n}");
+        assert!(sol.cross_check.agrees, "N = {n}");
+        assert!(
+            sol.solver.iterations <= 12,
+            "N = {n}: {} iterations",
+            sol.solver.iterations
+        );
+        iterations.push(sol.solver.iterations);
+    }
+    // the iteration count does not grow with the size
+    assert!(
+        iterations.windows(2).all(|w| w[1] <= w[0] + 1),
+        "iterations {iterations:?}"
+    );
+}
+
+#[test]
+fn the_bundled_problems_agree_between_the_engines() {
+    for name in common::BUNDLED {
+        let path = format!("{}/problems/{name}", env!("CARGO_MANIFEST_DIR"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        let dense = solve_text(&with_settings(&text, json!({ "engine": "reduced" })));
+        let sparse = solve_text(&with_settings(&text, json!({ "engine": "maximal" })));
+        let fs = dense.cross_check.force_scale;
+        for (u, want) in &dense.unknowns {
+            common::close(&format!("{name}: {u}"), sparse.unknowns[u], *want, 1e-9);
+        }
+        for (b, want) in &dense.poses {
+            let got = &sparse.poses[b];
+            assert!(
+                (got.x - want.x).abs() <= 1e-9 && (got.y - want.y).abs() <= 1e-9,
+                "{name}: {b} at {got:?}, dense {want:?}"
+            );
+        }
+        for (j, want) in &dense.cross_check.reactions {
+            let got = &sparse.cross_check.reactions[j];
+            for (c, w) in &want.components {
+                let g = got.components[c];
+                assert!(
+                    (g - w).abs() <= 1e-9 * w.abs().max(fs),
+                    "{name}: {j}.{c} {g}, dense {w}"
+                );
+            }
+            for (c, w) in &want.by_virtual_work {
+                let g = got.by_virtual_work[c];
+                assert!(
+                    (g - w).abs() <= 1e-9 * w.abs().max(fs),
+                    "{name}: {j}.{c} by virtual work {g}, dense {w}"
+                );
+            }
+        }
+        for (q, want) in &dense.generalized_forces {
+            let got = &sparse.generalized_forces[q];
+            for (t, w) in &want.terms {
+                let g = got.terms[t];
+                assert!(
+                    (g - w).abs() <= 1e-9 * want.scale.max(1e-300),
+                    "{name}: the term of {t} in Q_{q}: {g}, dense {w}"
+                );
+            }
+        }
+        assert_eq!(
+            sparse.virtual_displacements.len(),
+            dense.virtual_displacements.len(),
+            "{name}"
+        );
+        for (a, b) in sparse
+            .virtual_displacements
+            .iter()
+            .zip(&dense.virtual_displacements)
+        {
+            for (q, w) in &b.dx {
+                assert!(
+                    (a.dx[q] - w).abs() <= 1e-9,
+                    "{name}: δx of {} per δ{q}",
+                    b.point
+                );
+            }
+            for (q, w) in &b.dy {
+                assert!(
+                    (a.dy[q] - w).abs() <= 1e-9,
+                    "{name}: δy of {} per δ{q}",
+                    b.point
+                );
+            }
+        }
+        assert_eq!(sparse.stability.kind, dense.stability.kind, "{name}");
+        assert!(sparse.cross_check.agrees, "{name}");
+    }
+}
+
+#[test]
+fn the_virtual_work_table_is_given_for_the_coordinates_asked() {
+    let text = chain_example::chain(20);
+    let dense = solve_text(&with_settings(&text, json!({ "engine": "reduced" })));
+    // 18 coordinates: more than the engine shows by default
+    let sparse = solve_text(&with_settings(&text, json!({ "engine": "maximal" })));
+    assert!(sparse.generalized_forces.is_empty());
+    assert!(sparse
+        .warnings
+        .iter()
+        .any(|w| w.contains("shown for 0 of 18 coordinates") && w.contains("--displacements")));
+    let asked = solve_text(&with_settings(
+        &text,
+        json!({ "engine": "maximal", "displacements": ["phi5", "phi11"] }),
+    ));
+    let names: Vec<&String> = asked.generalized_forces.keys().collect();
+    assert_eq!(names, ["phi5", "phi11"]);
+    for q in ["phi5", "phi11"] {
+        let (got, want) = (&asked.generalized_forces[q], &dense.generalized_forces[q]);
+        // at equilibrium Q vanishes; its scale and every term are the dense path's
+        common::close(&format!("scale of Q_{q}"), got.scale, want.scale, 1e-9);
+        assert!(got.value.abs() <= 1e-10 * got.scale);
+        for (t, w) in &want.terms {
+            assert!(
+                (got.terms[t] - w).abs() <= 1e-9 * want.scale,
+                "{t} in Q_{q}"
+            );
+        }
+    }
+    for (a, b) in asked
+        .virtual_displacements
+        .iter()
+        .zip(&dense.virtual_displacements)
+    {
+        assert_eq!(a.dx.len(), 2);
+        for q in ["phi5", "phi11"] {
+            assert!((a.dx[q] - b.dx[q]).abs() <= 1e-9 && (a.dy[q] - b.dy[q]).abs() <= 1e-9);
+        }
+    }
+    let e = Problem::from_json(&with_settings(&text, json!({ "displacements": ["phi99"] })))
+        .unwrap_err();
+    assert_eq!(e.kind, ErrorKind::Invalid);
+    assert!(e.to_string().contains("settings.displacements[0]"), "{e}");
+}
+
+#[test]
+fn counting_errors_name_what_to_do() {
+    // one unknown fewer than the degrees of freedom
+    let mut v: Value = serde_json::from_str(&chain_example::chain(300)).unwrap();
+    v["unknowns"].as_array_mut().unwrap().pop();
+    v["coordinates"][297]["value"] = json!(0.5);
+    let e = Problem::from_json(&v.to_string())
+        .unwrap()
+        .solve()
+        .unwrap_err();
+    assert_eq!(e.kind, ErrorKind::IllPosed);
+    let text = e.to_string();
+    assert!(
+        text.contains("298 degrees of freedom but 297 unknowns") && text.contains("hint:"),
+        "{text}"
+    );
+    // a joint too many: the first link pinned to ground at its end too
+    let mut v: Value = serde_json::from_str(&chain_example::chain(300)).unwrap();
+    v["joints"]
+        .as_array_mut()
+        .unwrap()
+        .push(json!({ "name": "X", "type": "pivot", "point": "L0.end", "at": [0.005, 0] }));
+    let e = Problem::from_json(&v.to_string())
+        .unwrap()
+        .solve()
+        .unwrap_err();
+    assert_eq!(e.kind, ErrorKind::IllPosed);
+    let text = e.to_string();
+    assert!(
+        text.contains("296 degrees of freedom but 298 coordinates") && text.contains("hint:"),
+        "{text}"
+    );
+}

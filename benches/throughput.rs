@@ -4,6 +4,10 @@
 //! least a second has passed and reports the rate. The checker target from issue 4 is
 //! ≥ 5,000 submissions per second per core on the tethered cart with 20 draws each.
 
+#[allow(dead_code)]
+#[path = "../examples/chain.rs"]
+mod chain_example;
+
 use indexmap::IndexMap;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -106,6 +110,7 @@ fn main() {
             },
         );
     }
+    closed_chains();
     let p = load("tethered_cart.json");
     let t0 = Instant::now();
     let checker = Checker::new(&p, None).expect("checker");
@@ -156,4 +161,70 @@ fn main() {
         "target: ≥ 5000 submissions/s per core — {}",
         if per_s >= 5000.0 { "met" } else { "NOT met" }
     );
+}
+
+/// The best of `reps` runs of `f`, in seconds, with its result.
+fn best_of<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
+    let mut best = f64::INFINITY;
+    let mut out = None;
+    for _ in 0..reps.max(1) {
+        let t = Instant::now();
+        let v = f();
+        best = best.min(t.elapsed().as_secs_f64());
+        out = Some(v);
+    }
+    // reps ≥ 1: the loop ran
+    (best, out.expect("at least one run"))
+}
+
+/// The closed hanging chain of REFERENCE-PROBLEMS §7 (examples/chain.rs) by the sparse engine:
+/// solve + cross-check + stability, then end to end as the CLI runs it (parse, solve, JSON).
+fn closed_chains() {
+    println!("closed hanging chain (§7), sparse engine: solve + cross-check + stability");
+    let mut times = Vec::new();
+    for n in [10usize, 100, 1_000, 10_000, 100_000] {
+        let text = chain_example::chain(n);
+        let text = text.replacen('{', r#"{"settings": {"engine": "maximal"},"#, 1);
+        let p = Problem::from_json(&text).expect("chain");
+        let reps = if n <= 1_000 {
+            20
+        } else if n <= 10_000 {
+            5
+        } else {
+            2
+        };
+        let (t, sol) = best_of(reps, || p.solve().expect("solves"));
+        println!(
+            "  N = {n:>6}: {:>10.3} ms  ({} iterations, {}, cross-check {})",
+            t * 1e3,
+            sol.solver.iterations,
+            sol.stability.kind,
+            if sol.cross_check.agrees {
+                "agrees"
+            } else {
+                "DISAGREES"
+            }
+        );
+        times.push((n as f64, t));
+        if n == 10_000 {
+            let (t, len) = best_of(3, || {
+                let p = Problem::from_json(&text).expect("chain");
+                let sol = p.solve().expect("solves");
+                serde_json::to_string(&sol).expect("json").len()
+            });
+            println!(
+                "  N = {n:>6} end to end (parse + solve + JSON, {:.1} MB out): {:.3} ms",
+                len as f64 / 1e6,
+                t * 1e3
+            );
+        }
+    }
+    let at = |n: f64| {
+        times
+            .iter()
+            .find(|(m, _)| *m == n)
+            .map_or(f64::NAN, |x| x.1)
+    };
+    let exponent = (at(1e5) / at(1e3)).ln() / (1e5f64 / 1e3).ln();
+    println!("  cost exponent over N = 10³ … 10⁵: {exponent:.2}");
 }

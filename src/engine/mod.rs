@@ -25,7 +25,7 @@ use crate::kinematics::Kinematics;
 use crate::model::{Instance, Model};
 use crate::solution::Solution;
 use crate::solver::DampedNewton;
-use crate::sparse::SparseLu;
+use crate::sparse::SaddleSolve;
 use crate::tolerances::STALL_ACCEPT_CAP;
 use crate::virtual_work;
 use argmin::core::{Executor, State, TerminationReason};
@@ -41,6 +41,8 @@ pub(crate) struct Found {
     pub(crate) cost: f64,
     pub(crate) history: Vec<f64>,
     pub(crate) reason: String,
+    /// The Newton steps' linear solve, with its analysis of the saddle-point pattern.
+    pub(crate) linear: SaddleSolve,
 }
 
 /// Solves the problem at the instance `inst` with the sparse engine.
@@ -130,7 +132,8 @@ fn newton<'k, 'a>(
     deadline: Instant,
 ) -> Result<(Found, Saddle<'k, 'a>), Error> {
     let x0 = sys.start(p0);
-    let solver = DampedNewton::with_linear(SparseLu::default())
+    let (group, ngroups) = sys.groups();
+    let solver = DampedNewton::with_linear(SaddleSolve::new(model.dim, group, ngroups))
         .with_stall_accept((model.tolerance * 1e3).min(STALL_ACCEPT_CAP))
         .map_err(|e| Error::new(ErrorKind::NoConvergence, "settings", e.to_string()))?;
     let left = deadline.saturating_duration_since(Instant::now());
@@ -190,14 +193,16 @@ fn newton<'k, 'a>(
         return Err(e);
     }
     let (p, lambda, u) = sys.split(x.as_slice());
+    let history = res.solver.history().to_vec();
     let found = Found {
         p,
         lambda,
         u,
         iterations,
         cost,
-        history: res.solver.history().to_vec(),
+        history,
         reason,
+        linear: res.solver.into_linear(),
     };
     Ok((found, sys))
 }

@@ -13,7 +13,7 @@ use crate::model::{Model, UnknownTarget};
 use crate::solution::{
     Dof, GeneralizedForce, Method, Pose, Solution, SolverReport, Stability, StabilityKind,
 };
-use crate::sparse::{saddle_inertia, SparseLu, Triplets};
+use crate::sparse::{SaddleSolve, SparseLu, Triplets};
 use crate::tolerances::NEUTRAL_STIFFNESS;
 use crate::tolerances::SHOWN_COORDINATES;
 use crate::virtual_work::{self, Term};
@@ -29,7 +29,7 @@ pub(crate) fn solution(
     k: &Kinematics,
     terms: &[Term],
     sys: &Saddle,
-    found: Found,
+    mut found: Found,
 ) -> Result<Solution, Error> {
     let g = k.layout();
     let p = &found.p;
@@ -69,7 +69,7 @@ pub(crate) fn solution(
             model.coords.len()
         ));
     }
-    let stability = stability(sys, &found);
+    let stability = stability(sys, &found.p, &found.lambda, &found.u, &mut found.linear);
     if stability.kind == StabilityKind::Unstable && model.coords.iter().any(|c| c.unknown) {
         warnings.push("this equilibrium is unstable (the reduced stiffness has a negative eigenvalue); another guess may lead to a stable one".to_string());
     }
@@ -199,7 +199,8 @@ fn displacement_columns(
             "the coordinates stop parametrizing the mechanism here (a singular position)",
         )
     };
-    let lu = SparseLu::default().factor(&a).ok_or_else(singular)?;
+    let mut slu = SparseLu::default();
+    let lu = slu.factor(&a).ok_or_else(singular)?;
     let mut out = Vec::with_capacity(shown.len());
     for &j in shown {
         let mut e = vec![0.0; np];
@@ -258,18 +259,27 @@ fn generalized_forces(
     out
 }
 
-/// Stable, unstable or neutral from the inertia of the saddle-point matrix.
-fn stability(sys: &Saddle, found: &Found) -> Stability {
-    let x = sys.scaled(&found.p, &found.lambda, &found.u);
-    let (h, b) = sys.stiffness_blocks(x.as_slice());
-    let m = b.nrows();
-    let kind = match saddle_inertia(&h, &b, NEUTRAL_STIFFNESS) {
-        Some(i) if i.negative > m => StabilityKind::Unstable,
-        Some(i) if i.negative == m && i.zero == 0 => StabilityKind::Stable,
-        Some(i) if i.negative == m => StabilityKind::Neutral,
+/// Stable, unstable or neutral from the inertia of the saddle-point matrix [[K, Bᵀ], [B, 0]]
+/// (K = −the stiffness): stable iff it has exactly as many positive eigenvalues as B has rows
+/// and none zero.
+fn stability(
+    sys: &Saddle,
+    p: &[f64],
+    lambda: &[f64],
+    u: &[f64],
+    linear: &mut SaddleSolve,
+) -> Stability {
+    let x = sys.scaled(p, lambda, u);
+    let j = sys.saddle_block(x.as_slice());
+    let m = sys.constraint_rows();
+    // the Newton steps' solve has analyzed this pattern when the problem is a pure
+    // configuration problem
+    let kind = match linear.inertia(&j, NEUTRAL_STIFFNESS) {
+        Some(i) if i.positive > m => StabilityKind::Unstable,
+        Some(i) if i.positive == m && i.zero == 0 => StabilityKind::Stable,
+        Some(i) if i.positive == m => StabilityKind::Neutral,
         _ => StabilityKind::Unknown,
     };
-    let _ = sys.np();
     Stability {
         kind,
         eigenvalues: Vec::new(),

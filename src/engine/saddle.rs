@@ -238,7 +238,8 @@ impl<'k, 'a> Saddle<'k, 'a> {
         }
         let rhs: Vec<f64> = r[..np].iter().map(|v| -v).collect();
         let mut x = x0;
-        if let Some(sol) = crate::sparse::least_squares(&a, &rhs) {
+        let (group, ngroups) = self.groups();
+        if let Some(sol) = crate::sparse::least_squares(&a, &rhs, group, ngroups) {
             for (i, v) in sol.into_iter().enumerate() {
                 x[np + i] = v;
             }
@@ -246,29 +247,38 @@ impl<'k, 'a> Saddle<'k, 'a> {
         x
     }
 
-    /// The dimensionless stiffness blocks at the scaled unknowns: H = −sym(∂r̃_p/∂p̃) and
-    /// B = ∂r̃_Φ/∂p̃, for the inertia test of stability (loads held at their values).
-    pub(crate) fn stiffness_blocks(&self, xs: &[f64]) -> (Triplets, Triplets) {
+    /// The leading block [[K, Bᵀ], [B, 0]] of the dimensionless Jacobian at the scaled
+    /// unknowns (positions and multipliers; loads held at their values), K = ∂(g + Φ_pᵀλ)/∂p:
+    /// the matrix whose inertia says whether the equilibrium is stable. Scaling is a
+    /// congruence here (w_i = s_i/(F·L) on the position block, positive weights on the rows
+    /// of B), so the inertia is the unscaled matrix's.
+    pub(crate) fn saddle_block(&self, xs: &[f64]) -> Triplets {
         let j = self.scaled_jacobian(xs);
-        let np = self.np;
-        // the p block is w_i K_ij s_j with w_i = s_i/(F·L) (positions: 1/F and L, angles:
-        // 1/(F·L) and 1): a congruence of K times a positive number, as is the constraint block
-        // (positive row weights), so the inertia is K's
-        let mut h = Triplets::new(np, np, 16 * self.nc);
-        let mut b = Triplets::new(self.nc, np, 6 * self.nc);
-        for (row, col, v) in j.entries() {
-            if row < np && col < np {
-                h.push(row, col, -v);
-            } else if row >= np && row < np + self.nc && col < np {
-                b.push(row - np, col, v);
+        let m = self.np + self.nc;
+        let mut out = Triplets::new(m, m, j.entries().count());
+        for (r, c, v) in j.entries() {
+            if r < m && c < m {
+                out.push(r, c, v);
             }
         }
-        (h, b)
+        out
     }
 
-    /// How many p columns there are.
-    pub(crate) fn np(&self) -> usize {
-        self.np
+    /// The group (body) of each position column, and the number of bodies.
+    pub(crate) fn groups(&self) -> (Vec<usize>, usize) {
+        let model = self.k.model;
+        let mut group = vec![0; self.np];
+        for (b, body) in model.bodies.iter().enumerate() {
+            for g in group.iter_mut().skip(body.offset).take(body.dim()) {
+                *g = b;
+            }
+        }
+        (group, model.bodies.len())
+    }
+
+    /// The number of constraint rows.
+    pub(crate) fn constraint_rows(&self) -> usize {
+        self.nc
     }
 }
 

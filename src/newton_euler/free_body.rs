@@ -17,7 +17,7 @@ use crate::tolerances::{FREE_BODY_RANK_TOL, NULL_COMPONENT, NULL_PROJECTOR};
 
 /// Above this many entries (equations × reaction components) the free-body system is solved
 /// sparse.
-const DENSE_FREE_BODY: usize = 400 * 400;
+const DENSE_FREE_BODY: usize = 150 * 100;
 use crate::virtual_work;
 use indexmap::IndexMap;
 use nalgebra::{DMatrix, DVector};
@@ -236,7 +236,8 @@ impl<'a> System<'a> {
                 "the free-body equations are not finite at this configuration (a zero-length link or spring?)",
             ));
         }
-        match crate::sparse::least_squares(&m, b) {
+        let group: Vec<usize> = (0..self.neq).map(|r| self.body_of_row(r)).collect();
+        match crate::sparse::least_squares(&m, b, group, self.rows.len()) {
             Some(xs) => Ok(Solved {
                 x: xs.iter().zip(col_w).map(|(v, w)| v * w).collect(),
                 undetermined: vec![false; nc],

@@ -82,6 +82,11 @@ impl<L: LinearSolve> DampedNewton<L> {
         self
     }
 
+    /// The linear solve, with what it kept (a factorization's analysis).
+    pub(crate) fn into_linear(self) -> L {
+        self.linear
+    }
+
     /// The relative residual after every iteration of the last run.
     pub(crate) fn history(&self) -> &[f64] {
         &self.history

@@ -10,7 +10,7 @@
 use crate::solver::LinearSolve;
 use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
-use faer::sparse::{SparseColMat, Triplet};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, Triplet};
 use nalgebra::DVector;
 
 /// A sparse matrix as (row, column, value) entries; repeated positions add up.
@@ -31,6 +31,14 @@ impl Triplets {
         }
     }
 
+    /// Empties it for an `nrows` × `ncols` matrix, keeping its storage.
+    pub(crate) fn reset(&mut self, nrows: usize, ncols: usize, cap: usize) {
+        self.nrows = nrows;
+        self.ncols = ncols;
+        self.entries.clear();
+        self.entries.reserve(cap);
+    }
+
     /// Adds `v` at (r, c). Zeros are kept: the pattern stays the same from step to step.
     pub(crate) fn push(&mut self, r: usize, c: usize, v: f64) {
         debug_assert!(r < self.nrows && c < self.ncols);
@@ -40,6 +48,11 @@ impl Triplets {
     /// Number of rows.
     pub(crate) fn nrows(&self) -> usize {
         self.nrows
+    }
+
+    /// Number of columns.
+    pub(crate) fn ncols(&self) -> usize {
+        self.ncols
     }
 
     /// The entries.
@@ -67,56 +80,126 @@ impl Triplets {
         }
         y
     }
+}
 
-    /// The compressed-column form, or `None` when it cannot be built.
-    pub(crate) fn to_csc(&self) -> Option<SparseColMat<usize, f64>> {
-        SparseColMat::try_new_from_triplets(self.nrows, self.ncols, &self.entries).ok()
+/// A fixed sparsity pattern: the compressed-column structure of a sequence of triplet
+/// positions, where each triplet lands in it, and faer's symbolic LU of it. The engine emits
+/// its triplets in the same order at every Newton step, so the pattern is built (and the
+/// triplets sorted) once and each step only adds values into place.
+#[derive(Debug, Clone)]
+struct Pattern {
+    positions: Vec<(usize, usize)>,
+    symbolic: SymbolicSparseColMat<usize>,
+    slot: Vec<usize>,
+    lu: SymbolicLu<usize>,
+}
+
+impl Pattern {
+    fn new(a: &Triplets) -> Option<Pattern> {
+        let n = a.entries.len();
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_unstable_by_key(|&i| (a.entries[i].col, a.entries[i].row));
+        let mut col_ptr = vec![0usize; a.ncols + 1];
+        let mut row_idx = Vec::with_capacity(n);
+        let mut slot = vec![0usize; n];
+        let mut last = None;
+        for &i in &order {
+            let (r, c) = (a.entries[i].row, a.entries[i].col);
+            if last != Some((r, c)) {
+                row_idx.push(r);
+                col_ptr[c + 1] += 1;
+                last = Some((r, c));
+            }
+            slot[i] = row_idx.len() - 1;
+        }
+        for c in 0..a.ncols {
+            col_ptr[c + 1] += col_ptr[c];
+        }
+        let symbolic = SymbolicSparseColMat::new_checked(a.nrows, a.ncols, col_ptr, None, row_idx);
+        let lu = SymbolicLu::try_new(symbolic.as_ref()).ok()?;
+        Some(Pattern {
+            positions: a.entries.iter().map(|t| (t.row, t.col)).collect(),
+            symbolic,
+            slot,
+            lu,
+        })
+    }
+
+    /// Whether `a` has this pattern's triplet positions, in order.
+    fn matches(&self, a: &Triplets) -> bool {
+        a.entries.len() == self.positions.len()
+            && a.entries
+                .iter()
+                .zip(&self.positions)
+                .all(|(t, &(r, c))| t.row == r && t.col == c)
+    }
+
+    /// The compressed values of `a` (repeated positions added).
+    fn values(&self, a: &Triplets) -> Vec<f64> {
+        let mut v = vec![0.0; self.symbolic.row_idx().len()];
+        for (t, &s) in a.entries.iter().zip(&self.slot) {
+            v[s] += t.val;
+        }
+        v
     }
 }
 
-/// Solves a square sparse system by faer's LU with partial pivoting, keeping the symbolic
-/// analysis (ordering, elimination structure) while the pattern stays the same.
+/// Solves a square sparse system by faer's LU with partial pivoting, keeping the pattern and
+/// its symbolic analysis (ordering, elimination structure) while the triplets' positions stay
+/// the same.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct SparseLu {
-    symbolic: Option<(Vec<usize>, Vec<usize>, SymbolicLu<usize>)>,
+    pattern: Option<Pattern>,
 }
 
 impl SparseLu {
     /// The numeric factorization of `a` (square), reusing the symbolic one when the pattern is
     /// the same. `None` when the factorization fails.
-    pub(crate) fn factor(&mut self, a: &Triplets) -> Option<Factored> {
+    pub(crate) fn factor(&mut self, a: &Triplets) -> Option<Factored<'_>> {
         if a.nrows != a.ncols || !a.is_finite() {
             return None;
         }
-        let csc = a.to_csc()?;
-        let same = matches!(&self.symbolic, Some((cp, ri, _))
-            if cp.as_slice() == csc.symbolic().col_ptr() && ri.as_slice() == csc.symbolic().row_idx());
-        if !same {
-            let sym = SymbolicLu::try_new(csc.symbolic()).ok()?;
-            self.symbolic = Some((
-                csc.symbolic().col_ptr().to_vec(),
-                csc.symbolic().row_idx().to_vec(),
-                sym,
-            ));
+        if !self.pattern.as_ref().is_some_and(|p| p.matches(a)) {
+            self.pattern = Some(Pattern::new(a)?);
         }
-        let (_, _, sym) = self.symbolic.as_ref()?;
-        let lu = Lu::try_new_with_symbolic(sym.clone(), csc.as_ref()).ok()?;
+        let pattern = self.pattern.as_ref()?;
+        let values = pattern.values(a);
+        let lu = Lu::try_new_with_symbolic(
+            pattern.lu.clone(),
+            SparseColMatRef::new(pattern.symbolic.as_ref(), &values),
+        )
+        .ok()?;
         Some(Factored {
             lu,
-            a: a.clone(),
+            pattern,
+            values,
             n: a.nrows,
         })
     }
 }
 
 /// A factorized square matrix.
-pub(crate) struct Factored {
+pub(crate) struct Factored<'p> {
     lu: Lu<usize, f64>,
-    a: Triplets,
+    pattern: &'p Pattern,
+    values: Vec<f64>,
     n: usize,
 }
 
-impl Factored {
+impl Factored<'_> {
+    /// A x, from the compressed values.
+    fn mul(&self, x: &[f64]) -> Vec<f64> {
+        let s = &self.pattern.symbolic;
+        let (col_ptr, row_idx) = (s.col_ptr(), s.row_idx());
+        let mut y = vec![0.0; self.n];
+        for c in 0..self.n {
+            for k in col_ptr[c]..col_ptr[c + 1] {
+                y[row_idx[k]] += self.values[k] * x[c];
+            }
+        }
+        y
+    }
+
     /// x with A x = b, refined once against the residual; `None` when it is not finite or does
     /// not solve the system to 1e-8 of |b| (a numerically singular A).
     pub(crate) fn solve(&self, b: &[f64]) -> Option<Vec<f64>> {
@@ -124,7 +207,7 @@ impl Factored {
         self.lu
             .solve_in_place(faer::MatMut::from_column_major_slice_mut(&mut x, self.n, 1));
         // one step of iterative refinement
-        let ax = self.a.mul(&x);
+        let ax = self.mul(&x);
         let mut r: Vec<f64> = b.iter().zip(&ax).map(|(b, a)| b - a).collect();
         self.lu
             .solve_in_place(faer::MatMut::from_column_major_slice_mut(&mut r, self.n, 1));
@@ -134,7 +217,7 @@ impl Factored {
         if !x.iter().all(|v| v.is_finite()) {
             return None;
         }
-        let ax = self.a.mul(&x);
+        let ax = self.mul(&x);
         let bn = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let rn = b
             .iter()
@@ -160,14 +243,20 @@ impl LinearSolve for SparseLu {
 ///   [ Aᵀ  0 ] [ x ] = [ 0 ]
 /// ```
 ///
-/// by the sparse LU: its fill stays that of A's pattern (faer's simplicial QR fills in far more
-/// on long chains).
-pub(crate) fn least_squares(a: &Triplets, b: &[f64]) -> Option<Vec<f64>> {
+/// by our L D Lᵀ with A's rows grouped by `group` (`ngroups` groups: a body's equations),
+/// faer's LU where that fails. Its fill stays that of A's pattern (faer's simplicial QR fills
+/// in far more on long chains).
+pub(crate) fn least_squares(
+    a: &Triplets,
+    b: &[f64],
+    group: Vec<usize>,
+    ngroups: usize,
+) -> Option<Vec<f64>> {
     let (m, n) = (a.nrows, a.ncols);
     if n == 0 {
         return Some(Vec::new());
     }
-    if m < n || !a.is_finite() {
+    if m < n || !a.is_finite() || group.len() != m {
         return None;
     }
     let mut k = Triplets::new(m + n, m + n, m + 2 * a.entries.len());
@@ -180,9 +269,9 @@ pub(crate) fn least_squares(a: &Triplets, b: &[f64]) -> Option<Vec<f64>> {
     }
     let mut rhs = b.to_vec();
     rhs.resize(m + n, 0.0);
-    let f = SparseLu::default().factor(&k)?;
-    let sol = f.solve(&rhs)?;
-    Some(sol[m..].to_vec())
+    let mut solve = super::SaddleSolve::positive(m, group, ngroups);
+    let sol = solve.solve(&k, &DVector::from_vec(rhs))?;
+    Some(sol.as_slice()[m..].to_vec())
 }
 
 #[cfg(test)]
@@ -219,7 +308,7 @@ mod tests {
             a.push(r, 0, 1.0);
             a.push(r, 1, *t);
         }
-        let x = least_squares(&a, &[1.0, 3.0, 5.0]).unwrap();
+        let x = least_squares(&a, &[1.0, 3.0, 5.0], vec![0, 1, 2], 3).unwrap();
         assert!((x[0] - 1.0).abs() < 1e-14 && (x[1] - 2.0).abs() < 1e-14);
     }
 }

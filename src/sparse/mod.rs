@@ -1,10 +1,11 @@
 //! Sparse linear algebra, the engine's and the free-body check's: matrices as triplets, a
-//! sparse LU (faer's) as the Newton steps' [`LinearSolve`](crate::solver::LinearSolve), least
-//! squares through the augmented system, and the inertia of a saddle-point matrix (our own
-//! LDLᵀ) for stability at scale.
+//! sparse LU (faer's) with its pattern kept between Newton steps, least squares through the
+//! augmented system, and our own L D Lᵀ for symmetric saddle-point matrices — the engine's
+//! Newton steps and the inertia that stability at scale is read from.
 
-mod inertia;
+mod ldlt;
 mod lu;
+mod saddle;
 
-pub(crate) use inertia::saddle_inertia;
 pub(crate) use lu::{least_squares, SparseLu, Triplets};
+pub(crate) use saddle::SaddleSolve;

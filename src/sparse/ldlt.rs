@@ -1,0 +1,392 @@
+//! A sparse L D Lᵀ factorization of our own for symmetric saddle-point matrices
+//!
+//! ```text
+//!   [ A   Bᵀ ]
+//!   [ B   0  ]
+//! ```
+//!
+//! without pivoting, in a fixed elimination order that eliminates every row of B after the
+//! positions it touches ([`block_order`]): the first block is grouped (a body's pose), the
+//! groups are ordered by faer's approximate minimum degree on their graph (two groups are
+//! adjacent when a row of B, or an entry of A, joins them), and each row of B follows the last
+//! group it touches. Up-looking over the elimination tree; the symbolic analysis (order, tree,
+//! where each input entry lands) is done once per pattern and reused.
+//!
+//! The counts of positive, negative and zero pivots are the matrix's inertia (Sylvester's law):
+//! what the engine reads stability from.
+
+use super::lu::Triplets;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::amd;
+use faer::sparse::SymbolicSparseColMat;
+
+/// The number of positive, negative and (numerically) zero eigenvalues.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Inertia {
+    pub(crate) positive: usize,
+    pub(crate) negative: usize,
+    pub(crate) zero: usize,
+}
+
+const NONE: usize = usize::MAX;
+
+/// The elimination order of an n = `nfirst` + (rows of B) matrix: the first-block nodes grouped
+/// by `group` (`ngroups` groups), groups in minimum-degree order on the graph of `edges`
+/// (first-block pairs joined by A) and of `touches` (for each row of B, the first-block nodes
+/// it touches), each row of B after the last group it touches.
+pub(crate) fn block_order(
+    group: &[usize],
+    ngroups: usize,
+    edges: impl Iterator<Item = (usize, usize)>,
+    touches: &[Vec<usize>],
+) -> Option<Vec<usize>> {
+    let nfirst = group.len();
+    // the group graph, symmetric with its diagonal: adjacency lists deduplicated by a marker
+    let mut adjacent: Vec<Vec<usize>> = vec![Vec::new(); ngroups];
+    let mut join = |a: usize, b: usize| {
+        if a != b {
+            adjacent[a].push(b);
+            adjacent[b].push(a);
+        }
+    };
+    for (a, b) in edges {
+        join(group[a], group[b]);
+    }
+    for t in touches {
+        for w in t.windows(2) {
+            join(group[w[0]], group[w[1]]);
+        }
+        if let (Some(&first), Some(&last)) = (t.first(), t.last()) {
+            join(group[first], group[last]);
+        }
+    }
+    let mut col_ptr = Vec::with_capacity(ngroups + 1);
+    let mut row_idx = Vec::new();
+    col_ptr.push(0);
+    for (g, list) in adjacent.iter_mut().enumerate() {
+        list.push(g);
+        list.sort_unstable();
+        list.dedup();
+        row_idx.extend_from_slice(list);
+        col_ptr.push(row_idx.len());
+    }
+    let nnz = row_idx.len();
+    let sym = SymbolicSparseColMat::new_checked(ngroups, ngroups, col_ptr, None, row_idx);
+    let mut perm = vec![0usize; ngroups];
+    let mut perm_inv = vec![0usize; ngroups];
+    let mut buf = MemBuffer::try_new(amd::order_scratch::<usize>(ngroups, nnz)).ok()?;
+    amd::order(
+        &mut perm,
+        &mut perm_inv,
+        sym.as_ref(),
+        amd::Control::default(),
+        MemStack::new(&mut buf),
+    )
+    .ok()?;
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); ngroups];
+    for (node, &g) in group.iter().enumerate() {
+        members[g].push(node);
+    }
+    let mut after: Vec<Vec<usize>> = vec![Vec::new(); ngroups];
+    let mut free = Vec::new();
+    for (i, t) in touches.iter().enumerate() {
+        match t.iter().map(|&c| perm_inv[group[c]]).max() {
+            Some(last) => after[last].push(nfirst + i),
+            None => free.push(nfirst + i),
+        }
+    }
+    let mut order = Vec::with_capacity(nfirst + touches.len());
+    for &g in &perm {
+        order.extend(members[g].iter().copied());
+        order.extend(after[perm_inv[g]].iter().copied());
+    }
+    order.extend(free);
+    (order.len() == nfirst + touches.len()).then_some(order)
+}
+
+/// L D Lᵀ of a symmetric matrix in a fixed order: the symbolic part, then the numbers.
+#[derive(Debug, Clone)]
+pub(crate) struct Ldlt {
+    n: usize,
+    /// Position in the order of each original index.
+    pinv: Vec<usize>,
+    /// The input triplets' positions this analysis was made for.
+    positions: Vec<(usize, usize)>,
+    /// Where each input triplet lands in the permuted upper triangle (`NONE`: the lower one).
+    slot: Vec<usize>,
+    /// The permuted upper triangle, column by column.
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    parent: Vec<usize>,
+    lp: Vec<usize>,
+    // the numbers
+    li: Vec<usize>,
+    lx: Vec<f64>,
+    d: Vec<f64>,
+}
+
+impl Ldlt {
+    /// The symbolic analysis of the symmetric matrix `a` (both triangles given) in `order`.
+    pub(crate) fn analyze(a: &Triplets, order: &[usize]) -> Option<Ldlt> {
+        let n = a.nrows();
+        if order.len() != n {
+            return None;
+        }
+        let mut pinv = vec![NONE; n];
+        for (new, &old) in order.iter().enumerate() {
+            *pinv.get_mut(old)? = new;
+        }
+        if pinv.contains(&NONE) {
+            return None;
+        }
+        let positions: Vec<(usize, usize)> = a.entries().map(|(r, c, _)| (r, c)).collect();
+        // the permuted upper triangle by columns (a bucket per column, each sorted by row)
+        let mut count = vec![0usize; n + 1];
+        for &(r, c) in &positions {
+            let (r, c) = (pinv[r], pinv[c]);
+            if r <= c {
+                count[c + 1] += 1;
+            }
+        }
+        for c in 0..n {
+            count[c + 1] += count[c];
+        }
+        let mut next = count.clone();
+        let mut bucket = vec![(0usize, 0usize); count[n]];
+        for (i, &(r, c)) in positions.iter().enumerate() {
+            let (r, c) = (pinv[r], pinv[c]);
+            if r <= c {
+                bucket[next[c]] = (r, i);
+                next[c] += 1;
+            }
+        }
+        let mut slot = vec![NONE; positions.len()];
+        let mut col_ptr = vec![0usize; n + 1];
+        let mut row_idx = Vec::with_capacity(bucket.len());
+        for c in 0..n {
+            let col = &mut bucket[count[c]..count[c + 1]];
+            col.sort_unstable();
+            let mut last = NONE;
+            for &(r, i) in col.iter() {
+                if r != last {
+                    row_idx.push(r);
+                    last = r;
+                }
+                slot[i] = row_idx.len() - 1;
+            }
+            col_ptr[c + 1] = row_idx.len();
+        }
+        // elimination tree and column counts
+        let mut parent = vec![NONE; n];
+        let mut flag = vec![NONE; n];
+        let mut lnz = vec![0usize; n];
+        for k in 0..n {
+            flag[k] = k;
+            for &i0 in &row_idx[col_ptr[k]..col_ptr[k + 1]] {
+                let mut i = i0;
+                while i < k && flag[i] != k {
+                    if parent[i] == NONE {
+                        parent[i] = k;
+                    }
+                    lnz[i] += 1;
+                    flag[i] = k;
+                    i = parent[i];
+                }
+            }
+        }
+        let mut lp = vec![0usize; n + 1];
+        for k in 0..n {
+            lp[k + 1] = lp[k] + lnz[k];
+        }
+        let total = lp[n];
+        Some(Ldlt {
+            n,
+            pinv,
+            positions,
+            slot,
+            col_ptr,
+            row_idx,
+            parent,
+            lp,
+            li: vec![0; total],
+            lx: vec![0.0; total],
+            d: vec![0.0; n],
+        })
+    }
+
+    /// Whether `a`'s triplets start with the positions this analysis was made for (J_ρ is J
+    /// followed by the ρBᵀB entries: the same J pattern).
+    pub(crate) fn matches_prefix(&self, a: &Triplets) -> bool {
+        a.nrows() == self.n
+            && a.entries().count() <= self.positions.len()
+            && a.entries()
+                .zip(&self.positions)
+                .all(|((r, c, _), &(pr, pc))| r == pr && c == pc)
+    }
+
+    /// Whether `a` has the triplet positions this analysis was made for.
+    pub(crate) fn matches(&self, a: &Triplets) -> bool {
+        a.nrows() == self.n
+            && a.entries().count() == self.positions.len()
+            && a.entries()
+                .zip(&self.positions)
+                .all(|((r, c, _), &(pr, pc))| r == pr && c == pc)
+    }
+
+    /// Factorizes `a` (the pattern analyzed) and returns its inertia; a pivot below
+    /// `zero_tol` times the largest entry counts as zero and is kept at exactly zero. `None`
+    /// when the factorization breaks down (a later step would divide by such a pivot).
+    pub(crate) fn factor(&mut self, a: &Triplets, zero_tol: f64) -> Option<Inertia> {
+        let n = self.n;
+        let mut vals = vec![0.0; self.row_idx.len()];
+        let mut scale: f64 = 0.0;
+        for ((_, _, v), &s) in a.entries().zip(&self.slot) {
+            scale = scale.max(v.abs());
+            if s != NONE {
+                vals[s] += v;
+            }
+        }
+        if !scale.is_finite() {
+            return None;
+        }
+        let tiny = zero_tol * scale.max(f64::MIN_POSITIVE);
+        let mut y = vec![0.0f64; n];
+        let mut pattern = vec![0usize; n];
+        let mut flag = vec![NONE; n];
+        let mut filled = vec![0usize; n];
+        let mut zero = 0;
+        for k in 0..n {
+            let mut top = n;
+            flag[k] = k;
+            let (lo, hi) = (self.col_ptr[k], self.col_ptr[k + 1]);
+            for (&i0, &v) in self.row_idx[lo..hi].iter().zip(&vals[lo..hi]) {
+                y[i0] += v;
+                let mut len = 0;
+                let mut i = i0;
+                while i < k && flag[i] != k {
+                    pattern[len] = i;
+                    len += 1;
+                    flag[i] = k;
+                    i = self.parent[i];
+                }
+                while len > 0 {
+                    top -= 1;
+                    len -= 1;
+                    pattern[top] = pattern[len];
+                }
+            }
+            let mut dk = y[k];
+            y[k] = 0.0;
+            for &i in &pattern[top..n] {
+                let yi = y[i];
+                y[i] = 0.0;
+                let start = self.lp[i];
+                for q in start..start + filled[i] {
+                    y[self.li[q]] -= self.lx[q] * yi;
+                }
+                if self.d[i] == 0.0 {
+                    if yi.abs() <= tiny {
+                        continue;
+                    }
+                    return None;
+                }
+                let l_ki = yi / self.d[i];
+                dk -= l_ki * yi;
+                self.li[start + filled[i]] = k;
+                self.lx[start + filled[i]] = l_ki;
+                filled[i] += 1;
+            }
+            if !dk.is_finite() {
+                return None;
+            }
+            if dk.abs() <= tiny {
+                dk = 0.0;
+                zero += 1;
+            }
+            self.d[k] = dk;
+        }
+        // entries of L that a skipped zero pivot left unwritten
+        for (i, &f) in filled.iter().enumerate() {
+            for q in self.lp[i] + f..self.lp[i + 1] {
+                self.li[q] = i;
+                self.lx[q] = 0.0;
+            }
+        }
+        let positive = self.d.iter().filter(|&&v| v > 0.0).count();
+        let negative = self.d.iter().filter(|&&v| v < 0.0).count();
+        Some(Inertia {
+            positive,
+            negative,
+            zero,
+        })
+    }
+
+    /// x with A x = b (after [`Ldlt::factor`] without zero pivots).
+    pub(crate) fn solve(&self, b: &[f64]) -> Option<Vec<f64>> {
+        let n = self.n;
+        let mut x = vec![0.0; n];
+        for (old, &new) in self.pinv.iter().enumerate() {
+            x[new] = b[old];
+        }
+        // L y = b
+        for j in 0..n {
+            let xj = x[j];
+            for q in self.lp[j]..self.lp[j + 1] {
+                x[self.li[q]] -= self.lx[q] * xj;
+            }
+        }
+        for (v, d) in x.iter_mut().zip(&self.d) {
+            if *d == 0.0 {
+                return None;
+            }
+            *v /= d;
+        }
+        // Lᵀ x = y
+        for j in (0..n).rev() {
+            let mut s = x[j];
+            for q in self.lp[j]..self.lp[j + 1] {
+                s -= self.lx[q] * x[self.li[q]];
+            }
+            x[j] = s;
+        }
+        let mut out = vec![0.0; n];
+        for (old, &new) in self.pinv.iter().enumerate() {
+            out[old] = x[new];
+        }
+        out.iter().all(|v| v.is_finite()).then_some(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn solves_a_saddle_point_system_and_counts_its_inertia() {
+        // A = diag(2, 3), B = [1, 1]: K = [[2, 0, 1], [0, 3, 1], [1, 1, 0]]
+        let mut k = Triplets::new(3, 3, 8);
+        for (r, c, v) in [
+            (0, 0, 2.0),
+            (1, 1, 3.0),
+            (0, 2, 1.0),
+            (2, 0, 1.0),
+            (1, 2, 1.0),
+            (2, 1, 1.0),
+        ] {
+            k.push(r, c, v);
+        }
+        let order = block_order(&[0, 1], 2, std::iter::empty(), &[vec![0, 1]]).unwrap();
+        assert_eq!(order.last(), Some(&2));
+        let mut f = Ldlt::analyze(&k, &order).unwrap();
+        assert!(f.matches(&k));
+        let i = f.factor(&k, 1e-14).unwrap();
+        assert_eq!((i.positive, i.negative, i.zero), (2, 1, 0));
+        // K x = [3, 4, 2] → x = [1, 1, −0] ... check by multiplying back
+        let b = [3.0, 4.0, 2.0];
+        let x = f.solve(&b).unwrap();
+        let kx = k.mul(&x);
+        for (a, b) in kx.iter().zip(&b) {
+            assert!((a - b).abs() < 1e-14, "{kx:?}");
+        }
+    }
+}

@@ -8,6 +8,10 @@
 #[path = "../examples/chain.rs"]
 mod chain_example;
 
+#[allow(dead_code)]
+#[path = "../examples/scissor.rs"]
+mod scissor_example;
+
 use indexmap::IndexMap;
 use std::hint::black_box;
 use std::time::{Duration, Instant};

@@ -8,6 +8,10 @@ mod common;
 #[path = "../examples/chain.rs"]
 mod chain_example;
 
+#[allow(dead_code)]
+#[path = "../examples/scissor.rs"]
+mod scissor_example;
+
 use serde_json::{json, Value};
 use virtwork::{ErrorKind, Problem, Solution};
 
@@ -253,4 +257,39 @@ fn counting_errors_name_what_to_do() {
         text.contains("296 degrees of freedom but 298 coordinates") && text.contains("hint:"),
         "{text}"
     );
+}
+
+#[test]
+fn a_scissor_lift_of_many_loops_needs_p_equal_to_n_w_cot_theta() {
+    // P = N W cot θ by virtual work (δh = 2Na cos θ δθ, δx_B = −2a sin θ δθ), whatever a
+    for n in [1usize, 4, 25, 300] {
+        let text = scissor_example::scissor(n);
+        let p = Problem::from_json(&text).unwrap();
+        let maximal =
+            Problem::from_json(&with_settings(&text, json!({ "engine": "maximal" }))).unwrap();
+        for params in common::parameter_sets(&p, 4, 7 + n as u64) {
+            let get = |name: &str| params[p.parameter_index(name).unwrap()];
+            let want = n as f64 * get("W") / get("theta").tan();
+            let sparse = maximal.solve_at(&params).unwrap();
+            common::close(
+                &format!("{n} stages, sparse: P"),
+                sparse.unknowns["P"],
+                want,
+                1e-10,
+            );
+            assert!(sparse.cross_check.agrees, "{n} stages");
+            let ne = sparse.cross_check.unknowns["P"].newton_euler.unwrap();
+            common::close(&format!("{n} stages: P by Newton–Euler"), ne, want, 1e-9);
+            if n <= 25 {
+                let dense = p.solve_at(&params).unwrap();
+                common::close(
+                    &format!("{n} stages, dense: P"),
+                    dense.unknowns["P"],
+                    want,
+                    1e-10,
+                );
+                assert_eq!(sparse.stability.kind, dense.stability.kind, "{n} stages");
+            }
+        }
+    }
 }

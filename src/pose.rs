@@ -193,6 +193,28 @@ impl Layout {
         }
     }
 
+    /// Adds the generalized force of a force `f` along axis `axis` (0: x, 1: y) at point `pt`
+    /// into `g`: [`Layout::add_force`] without the other axis's structural zero.
+    pub(crate) fn add_axis_force<S: Scalar, A: Accumulate<S> + ?Sized>(
+        &self,
+        g: &mut A,
+        pt: PointId,
+        axis: usize,
+        f: S,
+        p: &[S],
+    ) {
+        let (body, rho) = self.points[pt.index()];
+        let Some(b) = body else {
+            return;
+        };
+        let (o, rotates) = self.bodies[b.index()];
+        g.add(o + axis, f);
+        if rotates {
+            let d = rotate_derivative(p[o + 2], rho);
+            g.add(o + 2, f * d[axis]);
+        }
+    }
+
     /// Adds the generalized force of a couple `m` on body `b` into `g`.
     pub(crate) fn add_couple<S: Scalar, A: Accumulate<S> + ?Sized>(
         &self,

@@ -102,12 +102,25 @@ pub(crate) fn term_force_sparse<S: Scalar>(
     p: &[S],
     u: &[S],
 ) -> crate::pose::SparseGrad<S> {
-    let g = k.layout();
     let mut out = crate::pose::SparseGrad(Vec::with_capacity(6));
+    term_force_sparse_into(k, term, p, u, &mut out);
+    out
+}
+
+/// [`term_force_sparse`] into `out` (emptied first).
+pub(crate) fn term_force_sparse_into<S: Scalar>(
+    k: &Kinematics,
+    term: &Term,
+    p: &[S],
+    u: &[S],
+    out: &mut crate::pose::SparseGrad<S>,
+) {
+    let g = k.layout();
+    out.0.clear();
     for action in applied_with(k, term, p, u) {
         match action {
-            Action::Force(pt, f) => g.add_force(&mut out, pt, f, p),
-            Action::Couple(b, m) => g.add_couple(&mut out, b, m),
+            Action::Force(pt, f) => g.add_force(out, pt, f, p),
+            Action::Couple(b, m) => g.add_couple(out, b, m),
         }
     }
     #[cfg(test)]
@@ -116,7 +129,6 @@ pub(crate) fn term_force_sparse<S: Scalar>(
             x.1 = -x.1;
         }
     }
-    out
 }
 
 /// A term's potential energy V (every load here is conservative): the independent route that

@@ -74,14 +74,10 @@ fuzz_target!(|data: &[u8]| {
     let (ls, fs) = (10f64.powi(k), 10f64.powi(m));
     let (base, newton) = mechanism(&mut Bytes(&data[2..], 0), 1.0, 1.0);
     let Some(want) = solve(&base) else { return };
-    // Known, left for the sparse maximal-coordinate engine (issue 9): the fallbacks after a
-    // failed Newton run (maximal coordinates, continuation) weigh forces against moments by the
-    // length scale, so whether they rescue a bad guess depends on the units (found by this
-    // target: a 3-bar chain from a poor guess converges at lengths 1, not at lengths 1e-4).
-    // Compare only what Newton on Q, or the linear solve, found directly.
-    if want.solver.stopping_reason.contains("maximal coordinates")
-        || want.solver.stopping_reason.contains("continuation")
-    {
+    // The fallback in maximal coordinates is the sparse engine's, dimensionless (issue 9); the
+    // continuation's stages weigh forces against moments by the length scale, so whether it
+    // rescues a bad guess still depends on the units: compare all but what it found.
+    if want.solver.stopping_reason.contains("continuation") {
         return;
     }
     let (scaled, _) = mechanism(&mut Bytes(&data[2..], 0), ls, fs);

@@ -93,14 +93,20 @@ impl Row {
         out
     }
 
+    /// The row's gradient at p as sparse entries, into `out` (emptied first): no allocation
+    /// once `out` has room.
+    pub(crate) fn grad_sparse_into<S: Scalar>(&self, g: &Layout, p: &[S], out: &mut SparseGrad<S>) {
+        out.0.clear();
+        self.grad_into(g, p, out);
+    }
+
     /// Adds the row's gradient at p into `out`.
     fn grad_into<S: Scalar, A: Accumulate<S> + ?Sized>(&self, g: &Layout, p: &[S], out: &mut A) {
-        let (one, zero) = (S::from(1.0), S::from(0.0));
+        let one = S::from(1.0);
         match self {
             Row::Axis { a, b, axis } => {
-                let w = if *axis == 0 { [one, zero] } else { [zero, one] };
-                g.add_force(out, *a, w, p);
-                g.add_force(out, *b, [-w[0], -w[1]], p);
+                g.add_axis_force(out, *a, *axis, one, p);
+                g.add_axis_force(out, *b, *axis, -one, p);
             }
             Row::Normal { pt, n, .. } => g.add_force(out, *pt, [S::from(n[0]), S::from(n[1])], p),
             Row::Angle { a, b, .. } => {
@@ -124,10 +130,7 @@ impl Row {
                 let fp = curve_value(f, g.params(), x).eps;
                 g.add_force(out, *pt, [-fp, one], p);
             }
-            Row::Position { pt, axis } => {
-                let w = if *axis == 0 { [one, zero] } else { [zero, one] };
-                g.add_force(out, *pt, w, p);
-            }
+            Row::Position { pt, axis } => g.add_axis_force(out, *pt, *axis, one, p),
         }
     }
 }

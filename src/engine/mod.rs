@@ -60,6 +60,26 @@ pub(crate) fn solve(model: &Model, inst: &Instance, deadline: Instant) -> Result
     report::solution(model, &k, &terms, &sys, found)
 }
 
+/// Newton in maximal coordinates from the poses `p0`, the known coordinates held at their
+/// values in `q`: the fallback of the minimal-coordinate path when Newton on Q(q) fails there
+/// (its closure amplifies every step on long closed chains; this iteration has no position
+/// analysis). Dimensionless like the engine, so whether it rescues a guess does not depend on
+/// the units.
+///
+/// # Errors
+/// [`ErrorKind::NoConvergence`] when it does not converge by the deadline.
+pub(crate) fn maximal_newton(
+    k: &Kinematics,
+    terms: &[virtual_work::Term],
+    q: &[f64],
+    p0: &[f64],
+    deadline: Instant,
+) -> Result<Found, Error> {
+    let force = force_scale(k, terms, p0);
+    let sys = Saddle::new(k, terms, q, force);
+    newton(sys, p0, k.model, deadline).map(|(found, _)| found)
+}
+
 /// The degrees of freedom (joints as independent rows) against the unknowns and coordinates.
 fn count(model: &Model, k: &Kinematics) -> Result<(), Error> {
     let (np, nc) = (model.dim, k.constraints.len());
@@ -131,9 +151,10 @@ fn newton<'k, 'a>(
     model: &Model,
     deadline: Instant,
 ) -> Result<(Found, Saddle<'k, 'a>), Error> {
-    let x0 = sys.start(p0);
     let (group, ngroups) = sys.groups();
-    let solver = DampedNewton::with_linear(SaddleSolve::new(model.dim, group, ngroups))
+    let mut linear = SaddleSolve::new(model.dim, group, ngroups);
+    let x0 = sys.start(p0, &mut linear);
+    let solver = DampedNewton::with_linear(linear)
         .with_stall_accept((model.tolerance * 1e3).min(STALL_ACCEPT_CAP))
         .map_err(|e| Error::new(ErrorKind::NoConvergence, "settings", e.to_string()))?;
     let left = deadline.saturating_duration_since(Instant::now());

@@ -21,8 +21,9 @@
 //! the same in any units.
 
 use crate::kinematics::Kinematics;
+use crate::pose::SparseGrad;
 use crate::solver::ScaledResidual;
-use crate::sparse::Triplets;
+use crate::sparse::{SaddleSolve, Triplets};
 use crate::tolerances::{STEP_LIMIT_ANGLE, STEP_LIMIT_LENGTH};
 use crate::virtual_work::{self, Term};
 use argmin::core::{CostFunction, Jacobian, Operator};
@@ -129,14 +130,17 @@ impl<'k, 'a> Saddle<'k, 'a> {
         let k = self.k;
         let g = k.layout();
         let mut out = vec![0.0; self.equations()];
+        let mut grad = SparseGrad(Vec::with_capacity(8));
         for t in self.terms {
-            for (c, v) in virtual_work::term_force_sparse(k, t, p, u).0 {
+            virtual_work::term_force_sparse_into(k, t, p, u, &mut grad);
+            for &(c, v) in &grad.0 {
                 out[c] += v;
             }
         }
         for (r, cr) in k.constraints.iter().enumerate() {
             out[self.np + r] = cr.row.value(g, p);
-            for (c, v) in cr.row.grad_sparse(g, p).0 {
+            cr.row.grad_sparse_into(g, p, &mut grad);
+            for &(c, v) in &grad.0 {
                 out[c] += lambda[r] * v;
             }
         }
@@ -146,16 +150,22 @@ impl<'k, 'a> Saddle<'k, 'a> {
         out
     }
 
-    /// The unweighted Jacobian.
+    /// The unweighted Jacobian. Its triplets come in the same order at every call (the
+    /// factorizations keep their analysis of the pattern), every position's diagonal included.
     fn jacobian_raw(&self, p: &[f64], lambda: &[f64], u: &[f64]) -> Triplets {
         let k = self.k;
         let g = k.layout();
         let (np, nc) = (self.np, self.nc);
         let n = self.len();
-        let mut t = Triplets::new(self.equations(), n, 24 * (nc + self.terms.len()) + 8);
+        let mut t = Triplets::new(self.equations(), n, 48 * (nc + self.terms.len()) + np + 8);
+        for c in 0..np {
+            t.push(c, c, 0.0);
+        }
         let mut pd: Vec<Dual64> = p.iter().map(|&v| Dual64::from(v)).collect();
         let mut ud: Vec<Dual64> = u.iter().map(|&v| Dual64::from(v)).collect();
         let mut cols: Vec<usize> = Vec::with_capacity(8);
+        let mut grad = SparseGrad(Vec::with_capacity(8));
+        let mut dgrad = SparseGrad(Vec::with_capacity(8));
         let distinct = |cols: &mut Vec<usize>, entries: &[(usize, f64)]| {
             cols.clear();
             cols.extend(entries.iter().map(|e| e.0));
@@ -163,40 +173,44 @@ impl<'k, 'a> Saddle<'k, 'a> {
             cols.dedup();
         };
         for (r, cr) in k.constraints.iter().enumerate() {
-            let grad = cr.row.grad_sparse(g, p).0;
-            for &(c, v) in &grad {
+            cr.row.grad_sparse_into(g, p, &mut grad);
+            for &(c, v) in &grad.0 {
                 t.push(np + r, c, v);
                 t.push(c, np + r, v);
             }
-            distinct(&mut cols, &grad);
+            distinct(&mut cols, &grad.0);
             for &c in &cols {
                 pd[c].eps = 1.0;
-                for (c2, dv) in cr.row.grad_sparse(g, &pd).0 {
+                cr.row.grad_sparse_into(g, &pd, &mut dgrad);
+                for &(c2, dv) in &dgrad.0 {
                     t.push(c2, c, lambda[r] * dv.eps);
                 }
                 pd[c].eps = 0.0;
             }
         }
         for term in self.terms {
-            let force = virtual_work::term_force_sparse(k, term, p, u).0;
-            distinct(&mut cols, &force);
+            virtual_work::term_force_sparse_into(k, term, p, u, &mut grad);
+            distinct(&mut cols, &grad.0);
             for &c in &cols {
                 pd[c].eps = 1.0;
-                for (c2, dv) in virtual_work::term_force_sparse(k, term, &pd, &ud).0 {
+                virtual_work::term_force_sparse_into(k, term, &pd, &ud, &mut dgrad);
+                for &(c2, dv) in &dgrad.0 {
                     t.push(c2, c, dv.eps);
                 }
                 pd[c].eps = 0.0;
             }
             if let Some(m) = k.model.load(term.load).unknown {
                 ud[m].eps = 1.0;
-                for (c2, dv) in virtual_work::term_force_sparse(k, term, &pd, &ud).0 {
+                virtual_work::term_force_sparse_into(k, term, &pd, &ud, &mut dgrad);
+                for &(c2, dv) in &dgrad.0 {
                     t.push(c2, np + nc + m, dv.eps);
                 }
                 ud[m].eps = 0.0;
             }
         }
         for (i, &(c, _)) in self.known.iter().enumerate() {
-            for (col, v) in k.coords[c].grad_sparse(g, p).0 {
+            k.coords[c].grad_sparse_into(g, p, &mut grad);
+            for &(col, v) in &grad.0 {
                 t.push(np + nc + i, col, v);
             }
         }
@@ -222,14 +236,35 @@ impl<'k, 'a> Saddle<'k, 'a> {
     }
 
     /// The starting point at the poses p: the multipliers and magnitudes that balance the loads
-    /// best there (sparse least squares), or zeros when that fails.
-    pub(crate) fn start(&self, p: &[f64]) -> DVector<f64> {
+    /// best there (sparse least squares), or zeros when that fails. Without unknown magnitudes
+    /// or known coordinates the least squares go through `linear`, the Newton steps' solve, on
+    /// the Jacobian's own pattern (its position block replaced by I), so they share its
+    /// analysis.
+    pub(crate) fn start(&self, p: &[f64], linear: &mut SaddleSolve) -> DVector<f64> {
         let zeros_l = vec![0.0; self.nc];
         let zeros_u = vec![0.0; self.nu];
         let x0 = self.scaled(p, &zeros_l, &zeros_u);
         let j = self.scaled_jacobian(x0.as_slice());
         let r = self.scaled_residual(x0.as_slice());
         let np = self.np;
+        let mut x = x0;
+        if self.nu == 0 && self.known.is_empty() {
+            // [[I, Bᵀ], [B, 0]] [y; λ] = [−g; 0]: λ minimizes |g + Bᵀλ|
+            let mut m = Triplets::new(j.nrows(), j.ncols(), j.entries().count());
+            for (row, col, v) in j.entries() {
+                let v = match (row < np, col < np) {
+                    (true, true) => f64::from(u8::from(row == col)),
+                    _ => v,
+                };
+                m.push(row, col, v);
+            }
+            let mut rhs: Vec<f64> = r[..np].iter().map(|v| -v).collect();
+            rhs.resize(j.nrows(), 0.0);
+            if let Some(sol) = linear.least_squares(&m, &rhs) {
+                x.as_mut_slice()[np..].copy_from_slice(&sol[np..]);
+            }
+            return x;
+        }
         let mut a = Triplets::new(np, self.nc + self.nu, 8 * self.nc);
         for (row, col, v) in j.entries() {
             if row < np && col >= np {
@@ -237,7 +272,6 @@ impl<'k, 'a> Saddle<'k, 'a> {
             }
         }
         let rhs: Vec<f64> = r[..np].iter().map(|v| -v).collect();
-        let mut x = x0;
         let (group, ngroups) = self.groups();
         if let Some(sol) = crate::sparse::least_squares(&a, &rhs, group, ngroups) {
             for (i, v) in sol.into_iter().enumerate() {

@@ -4,15 +4,13 @@
 //! [`Equilibrium`] holds no state that changes: every evaluation says where its position
 //! analysis starts. The problems argmin's Executor runs are their own types, each owning what
 //! it carries from one iterate to the next: [`Reduced`] (Newton on Q(z) = 0, with its warm
-//! start), [`Homotopy`] (a continuation stage wrapping it) and [`MaximalSystem`] (positions,
-//! multipliers and magnitudes at once).
+//! start) and [`Homotopy`] (a continuation stage wrapping it). Positions, multipliers and
+//! magnitudes at once are the sparse engine's ([`crate::engine`]).
 
 mod homotopy;
-mod maximal;
 mod reduced;
 
 pub(crate) use homotopy::Homotopy;
-pub(crate) use maximal::MaximalSystem;
 pub(crate) use reduced::Reduced;
 
 use crate::elements::joint::Component;

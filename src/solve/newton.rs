@@ -2,7 +2,7 @@
 //! fallbacks when it fails from the guess — Newton in maximal coordinates (positions,
 //! multipliers and magnitudes at once), then continuation by a Newton homotopy.
 
-use crate::equilibrium::{Equilibrium, Evaluation, Homotopy, MaximalSystem, Reduced};
+use crate::equilibrium::{Equilibrium, Evaluation, Homotopy, Reduced};
 use crate::error::{Error, ErrorKind};
 use crate::fmt::fmt_num;
 use crate::model::Model;
@@ -10,7 +10,6 @@ use crate::solution::{Method, SolverReport};
 use crate::solver::{DampedNewton, ScaledResidual};
 use crate::tolerances::STALL_ACCEPT_CAP;
 use crate::tolerances::{CONTINUATION_STAGE_TOL, NEWTON_DIRECT_ITERATIONS, NEWTON_STALL_WINDOW};
-use crate::virtual_work;
 use argmin::core::{CostFunction, Executor, Jacobian, Operator, State, TerminationReason};
 use nalgebra::{DMatrix, DVector};
 use std::time::Instant;
@@ -159,8 +158,9 @@ fn homotopy_stage(
     })
 }
 
-/// Newton's method in maximal coordinates (p, λ, u), handed back to minimal coordinates: the
-/// fallback when Newton on Q(q) fails. `warm` is where the minimal-coordinate run ended.
+/// Newton's method in maximal coordinates (p, λ, u) by the sparse engine, handed back to
+/// minimal coordinates: the fallback when Newton on Q(q) fails. `warm` is where the
+/// minimal-coordinate run ended.
 fn maximal_run(
     eq: &Equilibrium,
     z0: &DVector<f64>,
@@ -169,47 +169,44 @@ fn maximal_run(
 ) -> Result<Run, Error> {
     let model = eq.k.model;
     let ev0 = eq.evaluate(z0.as_slice(), warm)?;
-    let known: Vec<usize> = (0..model.coords.len())
-        .filter(|&c| !model.coords[c].unknown)
-        .collect();
-    let ones = vec![1.0; eq.nu()];
-    let force_scale = eq
-        .terms
-        .iter()
-        .map(|t| {
-            virtual_work::term_force(&eq.k, t, &ev0.p, &ones)
-                .iter()
-                .fold(0.0f64, |a, v| a.max(v.abs()))
-        })
-        .fold(0.0f64, f64::max);
-    let sys = MaximalSystem::new(eq, &ev0.q, &known, force_scale);
-    let x0 = sys.start(&ev0.p);
-    let out = run_damped(
-        sys,
-        x0,
-        (model.tolerance, model.max_iterations, 0),
-        model,
-        deadline,
-    )?;
-    let (p, u) = out.problem.split(&out.x);
+    let found = crate::engine::maximal_newton(&eq.k, &eq.terms, &ev0.q, &ev0.p, deadline)?;
     // back to minimal coordinates: read the unknown coordinates off p, then re-evaluate Q
     let mut z = z0.clone();
     for &(zi, c) in &eq.z_coords {
-        z[zi] = eq.k.row_value(&eq.k.coords[c], &p);
+        z[zi] = eq.k.row_value(&eq.k.coords[c], &found.p);
     }
     for &(zi, m) in &eq.z_mags {
-        z[zi] = u[m];
+        z[zi] = found.u[m];
     }
-    let ev = eq.evaluate(z.as_slice(), &p)?;
-    let converged = eq.relative(&ev) <= (model.tolerance * 1e3).max(model.tolerance);
-    Ok(Run {
+    let ev = eq.evaluate(z.as_slice(), &found.p)?;
+    if eq.relative(&ev) <= (model.tolerance * 1e3).max(model.tolerance) {
+        return Ok(Run {
+            z,
+            iters: found.iterations,
+            reason: Some(TerminationReason::TargetCostReached),
+            history: found.history,
+            converged: true,
+            warm: found.p,
+        });
+    }
+    // the joints hold there to round-off in maximal coordinates, which a long closed chain's
+    // position analysis amplifies in Q: finish with Newton on Q(q) from that point
+    let mut polish = newton_run(
+        eq,
         z,
-        iters: out.iters,
-        reason: out.reason,
-        history: out.history,
-        converged,
-        warm: p,
-    })
+        found.p,
+        (
+            model.tolerance,
+            NEWTON_DIRECT_ITERATIONS,
+            NEWTON_STALL_WINDOW,
+        ),
+        deadline,
+    )?;
+    polish.iters += found.iterations;
+    let mut history = found.history;
+    history.append(&mut polish.history);
+    polish.history = history;
+    Ok(polish)
 }
 
 /// How the equilibrium was reached, for the stopping reason.

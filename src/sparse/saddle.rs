@@ -145,6 +145,15 @@ impl SaddleSolve {
         })
     }
 
+    /// The solution of the symmetric saddle-point system `m` x = b whose first block is
+    /// positive definite (least squares: I), on the pattern this solve has analyzed.
+    pub(crate) fn least_squares(&mut self, m: &Triplets, b: &[f64]) -> Option<Vec<f64>> {
+        let sign = std::mem::replace(&mut self.sign, 1.0);
+        let x = self.solve(m, &DVector::from_column_slice(b));
+        self.sign = sign;
+        x.map(|x| x.as_slice().to_vec())
+    }
+
     /// x = T J_ρ⁻¹ Tᵀ b.
     fn ldlt_solve(&self, aug: &Augmented, b: &[f64]) -> Option<Vec<f64>> {
         let np = self.np;

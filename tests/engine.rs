@@ -293,3 +293,36 @@ fn a_scissor_lift_of_many_loops_needs_p_equal_to_n_w_cot_theta() {
         }
     }
 }
+
+#[test]
+fn continuation_rescues_a_poor_start_in_maximal_coordinates() {
+    // the rod held nearly horizontal by a large side force (θ = atan(P/(W/2)) = atan 100),
+    // Newton capped at 4 iterations: the direct run from the hanging guess cannot get there,
+    // the homotopy from the guess does
+    let path = format!("{}/problems/rod_pivot.json", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(path).unwrap();
+    let text = with_settings(&text, json!({ "engine": "maximal", "max_iterations": 4 }));
+    let mut p = Problem::from_json(&text).unwrap();
+    p.set_parameter("W", 1.0).unwrap();
+    p.set_parameter("P", 50.0).unwrap();
+    let sol = p.solve().unwrap();
+    common::close("theta", sol.unknowns["theta"], 100f64.atan(), 1e-12);
+    assert!(
+        sol.solver.stopping_reason.contains("continuation"),
+        "{}",
+        sol.solver.stopping_reason
+    );
+    assert!(sol.cross_check.agrees);
+    // the chain started from a V twice as deep as its links allow (past vertical): neither
+    // Newton nor continuation gets there, and the message says what was tried and what to do
+    let folded = chain_example::chain(300).replace("0.8410686705679303", "1.6821373411358606");
+    let e = Problem::from_json(&folded).unwrap().solve().unwrap_err();
+    assert_eq!(e.kind, ErrorKind::NoConvergence);
+    let text = e.to_string();
+    assert!(
+        text.contains("did not converge")
+            && text.contains("continuation")
+            && text.contains("hint: give guesses closer"),
+        "{text}"
+    );
+}

@@ -25,10 +25,13 @@ use crate::kinematics::Kinematics;
 use crate::model::{Instance, Model};
 use crate::solution::Solution;
 use crate::solver::DampedNewton;
+use crate::solver::ScaledResidual;
 use crate::sparse::SaddleSolve;
 use crate::tolerances::STALL_ACCEPT_CAP;
+use crate::tolerances::{CONTINUATION_STAGE_TOL, NEWTON_DIRECT_ITERATIONS, NEWTON_STALL_WINDOW};
 use crate::virtual_work;
-use argmin::core::{Executor, State, TerminationReason};
+use argmin::core::{CostFunction, Executor, Jacobian, Operator, State, TerminationReason};
+use nalgebra::DVector;
 use saddle::Saddle;
 use std::time::Instant;
 
@@ -144,27 +147,42 @@ fn force_scale(k: &Kinematics, terms: &[virtual_work::Term], p: &[f64]) -> f64 {
     f
 }
 
-/// Damped Newton with a sparse LU from the guess p0 (multipliers by least squares there).
-fn newton<'k, 'a>(
-    sys: Saddle<'k, 'a>,
-    p0: &[f64],
+/// One run of the damped Newton solver through argmin's Executor.
+struct Run<O> {
+    problem: O,
+    x: DVector<f64>,
+    cost: f64,
+    converged: bool,
+    reason: String,
+    iterations: u64,
+    history: Vec<f64>,
+    linear: SaddleSolve,
+}
+
+/// Runs DampedNewton with the linear solve `linear` on `problem` from `x0` to the target `tol`,
+/// for at most `max_iters` iterations, stopping when the residual has not halved in
+/// `stall_window` iterations (0: never) or at the deadline.
+fn run<O>(
+    problem: O,
+    x0: DVector<f64>,
+    linear: SaddleSolve,
+    (tol, max_iters, stall_window): (f64, u64, usize),
     model: &Model,
     deadline: Instant,
-) -> Result<(Found, Saddle<'k, 'a>), Error> {
-    let (group, ngroups) = sys.groups();
-    let mut linear = SaddleSolve::new(model.dim, group, ngroups);
-    let x0 = sys.start(p0, &mut linear);
+) -> Result<Run<O>, Error>
+where
+    O: Operator<Param = DVector<f64>, Output = DVector<f64>>
+        + Jacobian<Param = DVector<f64>, Jacobian = crate::sparse::Triplets>
+        + CostFunction<Param = DVector<f64>, Output = f64>
+        + ScaledResidual,
+{
     let solver = DampedNewton::with_linear(linear)
         .with_stall_accept((model.tolerance * 1e3).min(STALL_ACCEPT_CAP))
-        .map_err(|e| Error::new(ErrorKind::NoConvergence, "settings", e.to_string()))?;
+        .map_err(|e| Error::new(ErrorKind::NoConvergence, "settings", e.to_string()))?
+        .with_stall_window(stall_window);
     let left = deadline.saturating_duration_since(Instant::now());
-    let tol = model.tolerance;
-    let mut res = Executor::new(sys, solver)
-        .configure(|s| {
-            s.param(x0.clone())
-                .max_iters(model.max_iterations)
-                .target_cost(tol)
-        })
+    let mut res = Executor::new(problem, solver)
+        .configure(|s| s.param(x0.clone()).max_iters(max_iters).target_cost(tol))
         .timeout(left.max(std::time::Duration::from_millis(1)))
         .run()
         .map_err(|e| {
@@ -174,7 +192,7 @@ fn newton<'k, 'a>(
                 format!("Newton's method in maximal coordinates failed: {e}"),
             )
         })?;
-    let sys = res.problem.take_problem().ok_or_else(|| {
+    let problem = res.problem.take_problem().ok_or_else(|| {
         Error::new(
             ErrorKind::NoConvergence,
             "",
@@ -189,41 +207,206 @@ fn newton<'k, 'a>(
         .unwrap_or(x0);
     let cost = state.get_best_cost();
     let stop = state.get_termination_reason();
-    let reason = stop.map_or_else(|| "stopped".to_string(), |r| r.text().to_string());
-    let iterations = state.get_iter();
     // reached the target, or round-off (the line search could not lower the residual) near it
     let reached = matches!(
         stop,
         Some(TerminationReason::TargetCostReached) | Some(TerminationReason::SolverConverged)
     );
-    let converged = reached && cost.is_finite() && cost <= tol * 1e3;
-    if !converged {
-        let mut e = Error::new(
-            ErrorKind::NoConvergence,
-            "unknowns",
-            format!(
-                "Newton's method in maximal coordinates did not converge ({reason}) after {iterations} iterations: relative residual {}",
-                fmt_num(cost)
-            ),
-        );
-        if Instant::now() >= deadline {
-            e = e.hint("it ran out of time; give better guesses for the bodies' angles");
-        } else {
-            e = e.hint("give guesses closer to the answer (each body's \"guess\", or --guess NAME=VALUE for a coordinate)");
+    Ok(Run {
+        problem,
+        converged: reached && cost.is_finite() && cost <= tol.max(model.tolerance) * 1e3,
+        reason: stop.map_or_else(|| "stopped".to_string(), |r| r.text().to_string()),
+        iterations: state.get_iter(),
+        cost,
+        x,
+        history: res.solver.history().to_vec(),
+        linear: res.solver.into_linear(),
+    })
+}
+
+/// Damped Newton with a sparse factorization per step from the guess p0 (multipliers by least
+/// squares there); when it stalls, continuation (a Newton homotopy from the guess).
+fn newton<'k, 'a>(
+    sys: Saddle<'k, 'a>,
+    p0: &[f64],
+    model: &Model,
+    deadline: Instant,
+) -> Result<(Found, Saddle<'k, 'a>), Error> {
+    let (group, ngroups) = sys.groups();
+    let mut linear = SaddleSolve::new(model.dim, group, ngroups);
+    let x0 = sys.start(p0, &mut linear);
+    let tol = model.tolerance;
+    let direct = run(
+        sys,
+        x0.clone(),
+        linear,
+        (
+            tol,
+            model.max_iterations.min(NEWTON_DIRECT_ITERATIONS),
+            NEWTON_STALL_WINDOW,
+        ),
+        model,
+        deadline,
+    )?;
+    let (sys, done) = if direct.converged {
+        strip(direct)
+    } else {
+        let (sys, failed) = strip(direct);
+        match continuation(&sys, x0, failed.linear.clone(), model, deadline)? {
+            Some(r) => (sys, r),
+            None => return Err(not_converged(&failed, deadline)),
         }
-        return Err(e);
-    }
-    let (p, lambda, u) = sys.split(x.as_slice());
-    let history = res.solver.history().to_vec();
+    };
+    let (p, lambda, u) = sys.split(done.x.as_slice());
     let found = Found {
         p,
         lambda,
         u,
-        iterations,
-        cost,
-        history,
-        reason,
-        linear: res.solver.into_linear(),
+        iterations: done.iterations,
+        cost: done.cost,
+        history: done.history,
+        reason: done.reason,
+        linear: done.linear,
     };
     Ok((found, sys))
+}
+
+/// The run's problem, and the run without it.
+fn strip<O>(r: Run<O>) -> (O, Run<()>) {
+    let rest = Run {
+        problem: (),
+        x: r.x,
+        cost: r.cost,
+        converged: r.converged,
+        reason: r.reason,
+        iterations: r.iterations,
+        history: r.history,
+        linear: r.linear,
+    };
+    (r.problem, rest)
+}
+
+/// Continuation: r(x) − (1 − t) r(x0) = 0 for t from 0 to 1, each stage from the last, halving
+/// the increment when a stage fails. The run that reached t = 1, or `None`.
+fn continuation(
+    sys: &Saddle,
+    x0: DVector<f64>,
+    mut linear: SaddleSolve,
+    model: &Model,
+    deadline: Instant,
+) -> Result<Option<Run<()>>, Error> {
+    let r0 = DVector::from_vec(sys.scaled_residual(x0.as_slice()));
+    let (mut t, mut step, mut x) = (0.0f64, 0.25f64, x0);
+    let (mut iterations, mut stages) = (0u64, 0usize);
+    let mut history = Vec::new();
+    while t < 1.0 && step >= 1.0 / 1024.0 && Instant::now() < deadline {
+        let target = (t + step).min(1.0);
+        let tol = if target >= 1.0 {
+            model.tolerance
+        } else {
+            CONTINUATION_STAGE_TOL
+        };
+        let stage = Offset {
+            sys,
+            r0: &r0,
+            keep: 1.0 - target,
+        };
+        let r = run(
+            stage,
+            x.clone(),
+            linear,
+            (
+                tol,
+                model.max_iterations.min(NEWTON_DIRECT_ITERATIONS),
+                NEWTON_STALL_WINDOW,
+            ),
+            model,
+            deadline,
+        )?;
+        linear = r.linear.clone();
+        iterations += r.iterations;
+        if r.converged {
+            stages += 1;
+            t = target;
+            history.extend_from_slice(&r.history);
+            step *= 1.5;
+            if t >= 1.0 {
+                let reason = format!(
+                    "{}, by continuation in {stages} stages (a Newton homotopy from the guess, after Newton from it stalled)",
+                    r.reason
+                );
+                let (_, r) = strip(r);
+                return Ok(Some(Run {
+                    reason,
+                    iterations,
+                    history,
+                    ..r
+                }));
+            }
+            x = r.x;
+        } else {
+            step *= 0.5;
+        }
+    }
+    Ok(None)
+}
+
+/// One continuation stage: the residual minus the part `keep` of the residual at the guess.
+struct Offset<'s, 'k, 'a> {
+    sys: &'s Saddle<'k, 'a>,
+    r0: &'s DVector<f64>,
+    keep: f64,
+}
+
+impl Operator for Offset<'_, '_, '_> {
+    type Param = DVector<f64>;
+    type Output = DVector<f64>;
+    fn apply(&self, x: &Self::Param) -> Result<Self::Output, argmin::core::Error> {
+        Ok(self.sys.apply(x)? - self.r0 * self.keep)
+    }
+}
+
+impl Jacobian for Offset<'_, '_, '_> {
+    type Param = DVector<f64>;
+    type Jacobian = crate::sparse::Triplets;
+    fn jacobian(&self, x: &Self::Param) -> Result<Self::Jacobian, argmin::core::Error> {
+        self.sys.jacobian(x)
+    }
+}
+
+impl CostFunction for Offset<'_, '_, '_> {
+    type Param = DVector<f64>;
+    type Output = f64;
+    fn cost(&self, x: &Self::Param) -> Result<f64, argmin::core::Error> {
+        let r = self.apply(x)?;
+        Ok(self.sys.cost_of(x.as_slice(), r.as_slice()))
+    }
+}
+
+impl ScaledResidual for Offset<'_, '_, '_> {
+    fn step_limits(&self) -> DVector<f64> {
+        self.sys.step_limits()
+    }
+    fn singular(&self) -> &'static str {
+        self.sys.singular()
+    }
+}
+
+/// The error of a run that did not converge.
+fn not_converged(r: &Run<()>, deadline: Instant) -> Error {
+    let e = Error::new(
+        ErrorKind::NoConvergence,
+        "unknowns",
+        format!(
+            "Newton's method in maximal coordinates did not converge ({}) after {} iterations: relative residual {}; continuation from the guess did not reach it either",
+            r.reason,
+            r.iterations,
+            fmt_num(r.cost)
+        ),
+    );
+    if Instant::now() >= deadline {
+        e.hint("it ran out of time; give better guesses for the bodies' angles")
+    } else {
+        e.hint("give guesses closer to the answer (each body's \"guess\", or --guess NAME=VALUE for a coordinate)")
+    }
 }

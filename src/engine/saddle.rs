@@ -310,6 +310,21 @@ impl<'k, 'a> Saddle<'k, 'a> {
         (group, model.bodies.len())
     }
 
+    /// The cost of the weighted residual `r` at the scaled unknowns `xs`: the force balance
+    /// relative to the largest force in the system (a load or a reaction), the joints and
+    /// coordinates relative to the length scale.
+    pub(crate) fn cost_of(&self, xs: &[f64], r: &[f64]) -> f64 {
+        let forces = xs[self.np..].iter().fold(1.0f64, |a, v| a.max(v.abs()));
+        let balance = r[..self.np].iter().fold(0.0f64, |a, v| a.max(v.abs())) / forces;
+        let rest = r[self.np..].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let c = balance.max(rest);
+        if c.is_finite() {
+            c
+        } else {
+            f64::INFINITY
+        }
+    }
+
     /// The number of constraint rows.
     pub(crate) fn constraint_rows(&self) -> usize {
         self.nc
@@ -339,13 +354,7 @@ impl CostFunction for Saddle<'_, '_> {
     /// the joints and coordinates relative to the length scale.
     fn cost(&self, x: &Self::Param) -> Result<f64, argmin::core::Error> {
         let r = self.scaled_residual(x.as_slice());
-        let forces = x.as_slice()[self.np..]
-            .iter()
-            .fold(1.0f64, |a, v| a.max(v.abs()));
-        let balance = r[..self.np].iter().fold(0.0f64, |a, v| a.max(v.abs())) / forces;
-        let rest = r[self.np..].iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        let c = balance.max(rest);
-        Ok(if c.is_finite() { c } else { f64::INFINITY })
+        Ok(self.cost_of(x.as_slice(), &r))
     }
 }
 

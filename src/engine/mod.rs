@@ -59,7 +59,7 @@ pub(crate) fn solve(model: &Model, inst: &Instance, deadline: Instant) -> Result
     let p0 = k.initial_guess();
     let force = force_scale(&k, &terms, &p0);
     let sys = Saddle::new(&k, &terms, &inst.coords, force);
-    let (found, sys) = newton(sys, &p0, model, deadline)?;
+    let (found, sys) = newton(sys, &p0, model, deadline, true)?;
     report::solution(model, &k, &terms, &sys, found)
 }
 
@@ -80,7 +80,8 @@ pub(crate) fn maximal_newton(
 ) -> Result<Found, Error> {
     let force = force_scale(k, terms, p0);
     let sys = Saddle::new(k, terms, q, force);
-    newton(sys, p0, k.model, deadline).map(|(found, _)| found)
+    // the minimal-coordinate path has its own continuation to follow
+    newton(sys, p0, k.model, deadline, false).map(|(found, _)| found)
 }
 
 /// The degrees of freedom (joints as independent rows) against the unknowns and coordinates.
@@ -225,12 +226,14 @@ where
 }
 
 /// Damped Newton with a sparse factorization per step from the guess p0 (multipliers by least
-/// squares there); when it stalls, continuation (a Newton homotopy from the guess).
+/// squares there); when it stalls and `continue_on_stall`, continuation (a Newton homotopy from
+/// the guess).
 fn newton<'k, 'a>(
     sys: Saddle<'k, 'a>,
     p0: &[f64],
     model: &Model,
     deadline: Instant,
+    continue_on_stall: bool,
 ) -> Result<(Found, Saddle<'k, 'a>), Error> {
     let (group, ngroups) = sys.groups();
     let mut linear = SaddleSolve::new(model.dim, group, ngroups);
@@ -252,9 +255,12 @@ fn newton<'k, 'a>(
         strip(direct)
     } else {
         let (sys, failed) = strip(direct);
+        if !continue_on_stall {
+            return Err(not_converged(&failed, deadline, false));
+        }
         match continuation(&sys, x0, failed.linear.clone(), model, deadline)? {
             Some(r) => (sys, r),
-            None => return Err(not_converged(&failed, deadline)),
+            None => return Err(not_converged(&failed, deadline, true)),
         }
     };
     let (p, lambda, u) = sys.split(done.x.as_slice());
@@ -392,16 +398,21 @@ impl ScaledResidual for Offset<'_, '_, '_> {
     }
 }
 
-/// The error of a run that did not converge.
-fn not_converged(r: &Run<()>, deadline: Instant) -> Error {
+/// The error of a run that did not converge (`continued`: continuation was tried too).
+fn not_converged(r: &Run<()>, deadline: Instant, continued: bool) -> Error {
     let e = Error::new(
         ErrorKind::NoConvergence,
         "unknowns",
         format!(
-            "Newton's method in maximal coordinates did not converge ({}) after {} iterations: relative residual {}; continuation from the guess did not reach it either",
+            "Newton's method in maximal coordinates did not converge ({}) after {} iterations: relative residual {}{}",
             r.reason,
             r.iterations,
-            fmt_num(r.cost)
+            fmt_num(r.cost),
+            if continued {
+                "; continuation from the guess did not reach it either"
+            } else {
+                ""
+            }
         ),
     );
     if Instant::now() >= deadline {

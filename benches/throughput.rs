@@ -231,4 +231,16 @@ fn closed_chains() {
     };
     let exponent = (at(1e5) / at(1e3)).ln() / (1e5f64 / 1e3).ln();
     println!("  cost exponent over N = 10³ … 10⁵: {exponent:.2}");
+    // many closed loops, one degree of freedom, an unknown actuator force: P = N W cot θ
+    for n in [100usize, 1_000] {
+        let p = Problem::from_json(&scissor_example::scissor(n)).expect("scissor");
+        let (t, sol) = best_of(5, || p.solve().expect("solves"));
+        let want = n as f64 * 100.0 / 50f64.to_radians().tan();
+        println!(
+            "  scissor lift, {n} stages ({} bars, {n} loops): {:>10.3} ms  (P relative error {:.1e})",
+            2 * n,
+            t * 1e3,
+            (sol.unknowns["P"] - want).abs() / want
+        );
+    }
 }

@@ -531,7 +531,8 @@ pub struct Settings {
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub reactions: Vec<String>,
     /// Which engine solves the problem: `auto` (the default: the dense minimal-coordinate path
-    /// up to 200 bodies, the sparse maximal-coordinate engine above), `reduced` or `maximal`.
+    /// up to 40 bodies, the sparse maximal-coordinate engine above, the dense path taking over
+    /// up to 200 bodies what the engine refuses), `reduced` or `maximal`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub engine: Option<Engine>,
     /// Coordinates whose virtual-work table is shown when the sparse engine solves the problem
@@ -544,7 +545,8 @@ pub struct Settings {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Engine {
-    /// Dense minimal coordinates up to 200 bodies, the sparse engine above.
+    /// Dense minimal coordinates up to 40 bodies, the sparse engine above (the dense path
+    /// taking over, up to 200 bodies, what the engine refuses).
     #[default]
     Auto,
     /// Newton on the generalized forces Q(q) in minimal coordinates (dense).

@@ -153,8 +153,13 @@ pub(crate) const STEP_LIMIT_LENGTH: f64 = 0.5;
 pub(crate) const SCALE_FLOOR: f64 = 1e-3;
 
 /// Problems with more bodies than this are solved by the sparse maximal-coordinate engine
-/// (unless `settings.engine` says otherwise): the dense path is O(bodies³).
-pub(crate) const DENSE_BODIES: usize = 200;
+/// (unless `settings.engine` says otherwise): the dense path is O(bodies³) (a closed chain of
+/// 30 links takes it 0.1 s, the engine 6 ms).
+pub(crate) const DENSE_BODIES: usize = 40;
+
+/// Up to this many bodies a problem the engine refuses as singular or ill-posed (redundant
+/// joints, which the dense path names), or cannot converge on, is handed to the dense path.
+pub(crate) const DENSE_FALLBACK_BODIES: usize = 200;
 
 /// The sparse engine shows the virtual-work table of at most this many coordinates by default;
 /// beyond, only those asked for (`settings.displacements`, `--displacements`).

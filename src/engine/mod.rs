@@ -13,7 +13,8 @@
 //! shown), and the Newton–Euler cross-check is the same independent free-body solution as
 //! everywhere, solved sparse. Nothing here is quadratic in the number of bodies.
 //!
-//! Problems with more than [`crate::tolerances::DENSE_BODIES`] bodies are solved here;
+//! Problems with more than [`crate::tolerances::DENSE_BODIES`] bodies are solved here (up to
+//! [`crate::tolerances::DENSE_FALLBACK_BODIES`] the dense path takes over what it refuses);
 //! `settings.engine` chooses for any problem.
 
 mod report;

@@ -23,7 +23,8 @@ use crate::solution::{Dof, GeneralizedForce, Pose, Solution, SolverReport, Stabi
 use crate::virtual_work;
 use indexmap::IndexMap;
 
-use crate::tolerances::{AMPLIFICATION, DENSE_BODIES, NEAR_COLLINEAR};
+use crate::error::ErrorKind;
+use crate::tolerances::{AMPLIFICATION, DENSE_BODIES, DENSE_FALLBACK_BODIES, NEAR_COLLINEAR};
 pub(crate) use crate::tolerances::{NEAR_SINGULAR, SINGULAR};
 
 /// "; O, B and C are nearly collinear" where joints line up near a toggle, else nothing.
@@ -120,7 +121,18 @@ pub(crate) fn solve_with(
 ) -> Result<Solution, Error> {
     let inst = model.instantiate(params)?;
     if uses_sparse_engine(model) {
-        return crate::engine::solve(model, &inst, search.deadline);
+        match crate::engine::solve(model, &inst, search.deadline) {
+            // the dense path names redundant joints and has its own fallbacks: let it try
+            // where it is affordable and the engine was not asked for by name
+            Err(e)
+                if model.engine == crate::format::Engine::Auto
+                    && model.bodies.len() <= DENSE_FALLBACK_BODIES
+                    && matches!(
+                        e.kind,
+                        ErrorKind::Singular | ErrorKind::IllPosed | ErrorKind::NoConvergence
+                    ) => {}
+            other => return other,
+        }
     }
     let eq = Equilibrium::new(model, &inst)?;
     let (ev, report, warnings) = equilibrium_with(&eq, search)?;

@@ -485,6 +485,32 @@ impl Model {
     }
 
     /// A body.
+    /// Parameter name → value.
+    pub(crate) fn parameter_map(&self, values: &[f64]) -> indexmap::IndexMap<String, f64> {
+        self.params
+            .iter()
+            .zip(values)
+            .map(|(p, v)| (p.name.clone(), *v))
+            .collect()
+    }
+
+    /// Every body's pose (x, y, angle; a particle's angle 0) at p, by name.
+    pub(crate) fn poses(&self, p: &[f64]) -> indexmap::IndexMap<String, crate::solution::Pose> {
+        self.bodies
+            .iter()
+            .map(|b| {
+                let o = b.offset;
+                let angle = if b.dim() == 3 { p[o + 2] } else { 0.0 };
+                let pose = crate::solution::Pose {
+                    x: p[o],
+                    y: p[o + 1],
+                    angle,
+                };
+                (b.name.clone(), pose)
+            })
+            .collect()
+    }
+
     pub(crate) fn body(&self, b: BodyId) -> &BodyDef {
         &self.bodies[b.index()]
     }

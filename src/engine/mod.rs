@@ -25,13 +25,12 @@ use crate::fmt::fmt_num;
 use crate::kinematics::Kinematics;
 use crate::model::{Instance, Model};
 use crate::solution::Solution;
-use crate::solver::DampedNewton;
 use crate::solver::ScaledResidual;
 use crate::sparse::SaddleSolve;
 use crate::tolerances::STALL_ACCEPT_CAP;
 use crate::tolerances::{CONTINUATION_STAGE_TOL, NEWTON_DIRECT_ITERATIONS, NEWTON_STALL_WINDOW};
 use crate::virtual_work;
-use argmin::core::{CostFunction, Executor, Jacobian, Operator, State, TerminationReason};
+use argmin::core::{CostFunction, Jacobian, Operator};
 use nalgebra::DVector;
 use saddle::Saddle;
 use std::time::Instant;
@@ -149,7 +148,7 @@ fn force_scale(k: &Kinematics, terms: &[virtual_work::Term], p: &[f64]) -> f64 {
     f
 }
 
-/// One run of the damped Newton solver through argmin's Executor.
+/// One run of the damped Newton solver: where it ended and whether that is converged.
 struct Run<O> {
     problem: O,
     x: DVector<f64>,
@@ -168,7 +167,7 @@ fn run<O>(
     problem: O,
     x0: DVector<f64>,
     linear: SaddleSolve,
-    (tol, max_iters, stall_window): (f64, u64, usize),
+    budget: (f64, u64, usize),
     model: &Model,
     deadline: Instant,
 ) -> Result<Run<O>, Error>
@@ -178,52 +177,34 @@ where
         + CostFunction<Param = DVector<f64>, Output = f64>
         + ScaledResidual,
 {
-    let solver = DampedNewton::with_linear(linear)
-        .with_stall_accept((model.tolerance * 1e3).min(STALL_ACCEPT_CAP))
-        .map_err(|e| Error::new(ErrorKind::NoConvergence, "settings", e.to_string()))?
-        .with_stall_window(stall_window);
-    let left = deadline.saturating_duration_since(Instant::now());
-    let mut res = Executor::new(problem, solver)
-        .configure(|s| s.param(x0.clone()).max_iters(max_iters).target_cost(tol))
-        .timeout(left.max(std::time::Duration::from_millis(1)))
-        .run()
-        .map_err(|e| {
-            Error::new(
-                ErrorKind::NoConvergence,
-                "",
-                format!("Newton's method in maximal coordinates failed: {e}"),
-            )
-        })?;
-    let problem = res.problem.take_problem().ok_or_else(|| {
-        Error::new(
-            ErrorKind::NoConvergence,
-            "",
-            "the Executor did not hand the problem back",
-        )
-    })?;
-    let state = &res.state;
-    let x = state
-        .get_best_param()
-        .or_else(|| state.get_param())
-        .cloned()
-        .unwrap_or(x0);
-    let cost = state.get_best_cost();
-    let stop = state.get_termination_reason();
-    // reached the target, or round-off (the line search could not lower the residual) near it
-    let reached = matches!(
-        stop,
-        Some(TerminationReason::TargetCostReached) | Some(TerminationReason::SolverConverged)
-    );
+    let tol = budget.0;
+    let stall_accept = (model.tolerance * 1e3).min(STALL_ACCEPT_CAP);
+    let out = crate::solver::run(problem, x0, linear, budget, stall_accept, deadline)?;
     Ok(Run {
-        problem,
-        converged: reached && cost.is_finite() && cost <= tol.max(model.tolerance) * 1e3,
-        reason: stop.map_or_else(|| "stopped".to_string(), |r| r.text().to_string()),
-        iterations: state.get_iter(),
-        cost,
-        x,
-        history: res.solver.history().to_vec(),
-        linear: res.solver.into_linear(),
+        converged: out.reached()
+            && out.cost.is_finite()
+            && out.cost <= tol.max(model.tolerance) * 1e3,
+        reason: out
+            .reason
+            .as_ref()
+            .map_or_else(|| "stopped".to_string(), |r| r.text().to_string()),
+        problem: out.problem,
+        iterations: out.iters,
+        cost: out.cost,
+        x: out.x,
+        history: out.history,
+        linear: out.linear,
     })
+}
+
+/// The iteration budget of one run: the tolerance, a few iterations (Newton with an exact
+/// Jacobian converges in a few or not at all), the stall window.
+fn budget(model: &Model, tol: f64) -> (f64, u64, usize) {
+    (
+        tol,
+        model.max_iterations.min(NEWTON_DIRECT_ITERATIONS),
+        NEWTON_STALL_WINDOW,
+    )
 }
 
 /// Damped Newton with a sparse factorization per step from the guess p0 (multipliers by least
@@ -240,18 +221,7 @@ fn newton<'k, 'a>(
     let mut linear = SaddleSolve::new(model.dim, group, ngroups);
     let x0 = sys.start(p0, &mut linear);
     let tol = model.tolerance;
-    let direct = run(
-        sys,
-        x0.clone(),
-        linear,
-        (
-            tol,
-            model.max_iterations.min(NEWTON_DIRECT_ITERATIONS),
-            NEWTON_STALL_WINDOW,
-        ),
-        model,
-        deadline,
-    )?;
+    let direct = run(sys, x0.clone(), linear, budget(model, tol), model, deadline)?;
     let (sys, done) = if direct.converged {
         strip(direct)
     } else {
@@ -322,11 +292,7 @@ fn continuation(
             stage,
             x.clone(),
             linear,
-            (
-                tol,
-                model.max_iterations.min(NEWTON_DIRECT_ITERATIONS),
-                NEWTON_STALL_WINDOW,
-            ),
+            budget(model, tol),
             model,
             deadline,
         )?;

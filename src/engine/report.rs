@@ -11,7 +11,7 @@ use crate::ids::JointId;
 use crate::kinematics::Kinematics;
 use crate::model::{Model, UnknownTarget};
 use crate::solution::{
-    Dof, GeneralizedForce, Method, Pose, Solution, SolverReport, Stability, StabilityKind,
+    Dof, GeneralizedForce, Method, Solution, SolverReport, Stability, StabilityKind,
 };
 use crate::sparse::{SaddleSolve, SparseLu, Triplets};
 use crate::tolerances::NEUTRAL_STIFFNESS;
@@ -94,31 +94,11 @@ pub(crate) fn solution(
     };
     let cross_check =
         crate::newton_euler::cross_check(model, k, &ev, &unknowns, &by_virtual_work, 0.0)?;
-    let poses = model
-        .bodies
-        .iter()
-        .map(|b| {
-            let o = b.offset;
-            let angle = if b.dim() == 3 { p[o + 2] } else { 0.0 };
-            (
-                b.name.clone(),
-                Pose {
-                    x: p[o],
-                    y: p[o + 1],
-                    angle,
-                },
-            )
-        })
-        .collect();
+    let poses = model.poses(p);
     let dof = model.dim - k.constraints.len();
     Ok(Solution {
         title: model.title.clone(),
-        parameters: model
-            .params
-            .iter()
-            .zip(&k.inst.params)
-            .map(|(p, v)| (p.name.clone(), *v))
-            .collect(),
+        parameters: model.parameter_map(&k.inst.params),
         unknowns,
         coordinates,
         generalized_forces,

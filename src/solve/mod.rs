@@ -19,7 +19,7 @@ use crate::equilibrium::{Equilibrium, Evaluation};
 use crate::error::Error;
 use crate::fmt::fmt_num;
 use crate::model::Model;
-use crate::solution::{Dof, GeneralizedForce, Pose, Solution, SolverReport, StabilityKind};
+use crate::solution::{Dof, GeneralizedForce, Solution, SolverReport, StabilityKind};
 use crate::virtual_work;
 use indexmap::IndexMap;
 
@@ -248,21 +248,7 @@ fn finish(
     if stab.kind == StabilityKind::Unstable && !eq.z_coords.is_empty() {
         warnings.push("this equilibrium is unstable (the reduced stiffness has a negative eigenvalue); another guess may lead to a stable one".to_string());
     }
-    let poses = model
-        .bodies
-        .iter()
-        .map(|b| {
-            let o = b.offset;
-            (
-                b.name.clone(),
-                Pose {
-                    x: ev.p[o],
-                    y: ev.p[o + 1],
-                    angle: if b.dim() == 3 { ev.p[o + 2] } else { 0.0 },
-                },
-            )
-        })
-        .collect();
+    let poses = model.poses(&ev.p);
     let dof = Dof {
         count: eq.assembly.dof,
         grubler: eq.assembly.grubler,
@@ -286,12 +272,7 @@ fn finish(
     )?;
     Ok(Solution {
         title: model.title.clone(),
-        parameters: model
-            .params
-            .iter()
-            .zip(&k.inst.params)
-            .map(|(p, v)| (p.name.clone(), *v))
-            .collect(),
+        parameters: model.parameter_map(&k.inst.params),
         unknowns,
         coordinates,
         generalized_forces,

@@ -7,10 +7,10 @@ use crate::error::{Error, ErrorKind};
 use crate::fmt::fmt_num;
 use crate::model::Model;
 use crate::solution::{Method, SolverReport};
-use crate::solver::{DampedNewton, ScaledResidual};
+use crate::solver::{DenseLu, Outcome, ScaledResidual};
 use crate::tolerances::STALL_ACCEPT_CAP;
 use crate::tolerances::{CONTINUATION_STAGE_TOL, NEWTON_DIRECT_ITERATIONS, NEWTON_STALL_WINDOW};
-use argmin::core::{CostFunction, Executor, Jacobian, Operator, State, TerminationReason};
+use argmin::core::{CostFunction, Jacobian, Operator, TerminationReason};
 use nalgebra::{DMatrix, DVector};
 use std::time::Instant;
 
@@ -28,70 +28,24 @@ struct Run {
     warm: Vec<f64>,
 }
 
-/// What a run of the damped Newton solver through argmin's Executor ends with.
-struct Outcome<O> {
-    /// The problem, handed back by the Executor (with what it carried).
-    problem: O,
-    /// The best iterate.
-    x: DVector<f64>,
-    iters: u64,
-    reason: Option<TerminationReason>,
-    history: Vec<f64>,
-}
-
-/// Runs [`DampedNewton`] on `problem` from `x0`, stopping at the relative residual `tol`, after
-/// `max_iters`, when the residual has not halved in `stall_window` iterations (0: never), or
-/// at the deadline.
+/// Runs [`DampedNewton`] with a dense LU on `problem` from `x0`, stopping at the relative
+/// residual `tol`, after `max_iters`, when the residual has not halved in `stall_window`
+/// iterations (0: never), or at the deadline.
 fn run_damped<O>(
     problem: O,
     x0: DVector<f64>,
-    (tol, max_iters, stall_window): (f64, u64, usize),
+    budget: (f64, u64, usize),
     model: &Model,
     deadline: Instant,
-) -> Result<Outcome<O>, Error>
+) -> Result<Outcome<O, DenseLu>, Error>
 where
     O: Operator<Param = DVector<f64>, Output = DVector<f64>>
         + Jacobian<Param = DVector<f64>, Jacobian = DMatrix<f64>>
         + CostFunction<Param = DVector<f64>, Output = f64>
         + ScaledResidual,
 {
-    let solver = DampedNewton::new()
-        .with_stall_accept((model.tolerance * 1e3).min(STALL_ACCEPT_CAP))
-        .map_err(|e| Error::new(ErrorKind::NoConvergence, "settings", e.to_string()))?
-        .with_stall_window(stall_window);
-    let left = deadline.saturating_duration_since(Instant::now());
-    let mut res = Executor::new(problem, solver)
-        .configure(|s| s.param(x0.clone()).max_iters(max_iters).target_cost(tol))
-        .timeout(left.max(std::time::Duration::from_millis(1)))
-        .run()
-        .map_err(|e| match e.downcast_ref::<Error>() {
-            Some(inner) => inner.clone(),
-            None => Error::new(
-                ErrorKind::NoConvergence,
-                "",
-                format!("Newton's method failed: {e}"),
-            ),
-        })?;
-    let x = res
-        .state
-        .get_best_param()
-        .or_else(|| res.state.get_param())
-        .cloned()
-        .unwrap_or(x0);
-    let problem = res.problem.take_problem().ok_or_else(|| {
-        Error::new(
-            ErrorKind::NoConvergence,
-            "",
-            "the Executor did not hand the problem back",
-        )
-    })?;
-    Ok(Outcome {
-        problem,
-        x,
-        iters: res.state.get_iter(),
-        reason: res.state.get_termination_reason().cloned(),
-        history: res.solver.history().to_vec(),
-    })
+    let stall_accept = (model.tolerance * 1e3).min(STALL_ACCEPT_CAP);
+    crate::solver::run(problem, x0, DenseLu, budget, stall_accept, deadline)
 }
 
 /// Whether a run stopped because it reached its target (or round-off) with the residual `rel`.

@@ -3,9 +3,11 @@
 //! r(x) = 0 with an exact Jacobian, generic over the [`LinearSolve`] of its steps.
 
 mod damped_newton;
+mod run;
 
 pub(crate) use damped_newton::DampedNewton;
 use nalgebra::{DMatrix, DVector};
+pub(crate) use run::{run, Outcome};
 
 /// How a Newton step's linear system J δ = b is solved: dense or sparse, keeping what it may
 /// reuse between steps (a symbolic factorization).

@@ -74,12 +74,8 @@ fuzz_target!(|data: &[u8]| {
     let (ls, fs) = (10f64.powi(k), 10f64.powi(m));
     let (base, newton) = mechanism(&mut Bytes(&data[2..], 0), 1.0, 1.0);
     let Some(want) = solve(&base) else { return };
-    // The fallback in maximal coordinates is the sparse engine's, dimensionless (issue 9); the
-    // continuation's stages weigh forces against moments by the length scale, so whether it
-    // rescues a bad guess still depends on the units: compare all but what it found.
-    if want.solver.stopping_reason.contains("continuation") {
-        return;
-    }
+    // Whatever path found the answer (Newton on Q, the linear solve, the sparse engine as the
+    // fallback, continuation), the same problem in other units must solve the same way.
     let (scaled, _) = mechanism(&mut Bytes(&data[2..], 0), ls, fs);
     let got = solve(&scaled)
         .unwrap_or_else(|| panic!("solves at unit scale, not at lengths 1e{k}, forces 1e{m}: {scaled}"));

@@ -15,6 +15,7 @@
 //! The counts of positive, negative and zero pivots are the matrix's inertia (Sylvester's law):
 //! what the engine reads stability from.
 
+#[cfg(test)]
 use super::lu::Triplets;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::amd;
@@ -127,8 +128,19 @@ pub(crate) struct Ldlt {
 
 impl Ldlt {
     /// The symbolic analysis of the symmetric matrix `a` (both triangles given) in `order`.
+    #[cfg(test)]
     pub(crate) fn analyze(a: &Triplets, order: &[usize]) -> Option<Ldlt> {
-        let n = a.nrows();
+        let positions: Vec<(usize, usize)> = a.entries().map(|(r, c, _)| (r, c)).collect();
+        Ldlt::analyze_positions(a.nrows(), positions, order)
+    }
+
+    /// The symbolic analysis of an `n` × `n` symmetric matrix whose entries (both triangles,
+    /// repeats adding up) come at `positions`, in `order`.
+    pub(crate) fn analyze_positions(
+        n: usize,
+        positions: Vec<(usize, usize)>,
+        order: &[usize],
+    ) -> Option<Ldlt> {
         if order.len() != n {
             return None;
         }
@@ -136,10 +148,9 @@ impl Ldlt {
         for (new, &old) in order.iter().enumerate() {
             *pinv.get_mut(old)? = new;
         }
-        if pinv.contains(&NONE) {
+        if pinv.contains(&NONE) || positions.iter().any(|&(r, c)| r >= n || c >= n) {
             return None;
         }
-        let positions: Vec<(usize, usize)> = a.entries().map(|(r, c, _)| (r, c)).collect();
         // the permuted upper triangle by columns (a bucket per column, each sorted by row)
         let mut count = vec![0usize; n + 1];
         for &(r, c) in &positions {
@@ -214,33 +225,36 @@ impl Ldlt {
         })
     }
 
-    /// Whether `a`'s triplets start with the positions this analysis was made for (J_ρ is J
-    /// followed by the ρBᵀB entries: the same J pattern).
-    pub(crate) fn matches_prefix(&self, a: &Triplets) -> bool {
-        a.nrows() == self.n
-            && a.entries().count() <= self.positions.len()
-            && a.entries()
-                .zip(&self.positions)
-                .all(|((r, c, _), &(pr, pc))| r == pr && c == pc)
-    }
-
     /// Whether `a` has the triplet positions this analysis was made for.
+    #[cfg(test)]
     pub(crate) fn matches(&self, a: &Triplets) -> bool {
         a.nrows() == self.n
             && a.entries().count() == self.positions.len()
-            && a.entries()
+            && a
+                .entries()
                 .zip(&self.positions)
                 .all(|((r, c, _), &(pr, pc))| r == pr && c == pc)
     }
 
-    /// Factorizes `a` (the pattern analyzed) and returns its inertia; a pivot below
-    /// `zero_tol` times the largest entry counts as zero and is kept at exactly zero. `None`
-    /// when the factorization breaks down (a later step would divide by such a pivot).
+    /// Factorizes the matrix with the triplets `a` (the pattern analyzed).
+    #[cfg(test)]
     pub(crate) fn factor(&mut self, a: &Triplets, zero_tol: f64) -> Option<Inertia> {
+        let vals: Vec<f64> = a.entries().map(|(_, _, v)| v).collect();
+        self.factor_values(&vals, zero_tol)
+    }
+
+    /// Factorizes the matrix whose entry values come in `values`, in the order of the analyzed
+    /// positions, and returns its inertia; a pivot below `zero_tol` times the largest entry
+    /// counts as zero and is kept at exactly zero. `None` when the factorization breaks down (a
+    /// later step would divide by such a pivot) or the values do not fit the analysis.
+    pub(crate) fn factor_values(&mut self, values: &[f64], zero_tol: f64) -> Option<Inertia> {
         let n = self.n;
+        if values.len() != self.positions.len() {
+            return None;
+        }
         let mut vals = vec![0.0; self.row_idx.len()];
         let mut scale: f64 = 0.0;
-        for ((_, _, v), &s) in a.entries().zip(&self.slot) {
+        for (v, &s) in values.iter().zip(&self.slot) {
             scale = scale.max(v.abs());
             if s != NONE {
                 vals[s] += v;

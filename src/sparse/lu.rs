@@ -31,14 +31,6 @@ impl Triplets {
         }
     }
 
-    /// Empties it for an `nrows` × `ncols` matrix, keeping its storage.
-    pub(crate) fn reset(&mut self, nrows: usize, ncols: usize, cap: usize) {
-        self.nrows = nrows;
-        self.ncols = ncols;
-        self.entries.clear();
-        self.entries.reserve(cap);
-    }
-
     /// Adds `v` at (r, c). Zeros are kept: the pattern stays the same from step to step.
     pub(crate) fn push(&mut self, r: usize, c: usize, v: f64) {
         debug_assert!(r < self.nrows && c < self.ncols);

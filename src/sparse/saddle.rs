@@ -25,20 +25,33 @@ pub(crate) struct SaddleSolve {
     ngroups: usize,
     /// The sign of the ρBᵀB term.
     sign: f64,
-    /// Whether the pattern the factorization was analyzed for was found symmetric (the loads'
-    /// kinds, not their values, decide it: checked once per pattern).
-    symmetric: Option<bool>,
-    /// J_ρ's storage, reused from step to step.
-    buffer: Triplets,
-    ldlt: Option<Ldlt>,
+    /// What is known about the last pattern seen.
+    plan: Option<Plan>,
     lu: SparseLu,
 }
 
-/// J_ρ with the rows of B and ρ (signed).
-struct Augmented {
-    j: Triplets,
-    b: Vec<Vec<(usize, f64)>>,
-    rho: f64,
+/// A saddle-point pattern, analyzed once: J's triplet positions, where B's entries are among
+/// them, and (when J is symmetric) the L D Lᵀ analysis of J_ρ, whose entries are J's followed
+/// by ρ·b_i·b_j for every pair of entries (i, j) of each row of B.
+#[derive(Debug, Clone)]
+struct Plan {
+    positions: Vec<(usize, usize)>,
+    /// Per row of B: (column, index among J's entries) of its entries.
+    brows: Vec<Vec<(usize, usize)>>,
+    /// Indices among J's entries of the position block's diagonal.
+    diag: Vec<usize>,
+    /// The L D Lᵀ analysis of J_ρ; `None` when J is not symmetric (or not of the saddle form).
+    ldlt: Option<Ldlt>,
+}
+
+impl Plan {
+    fn matches(&self, jac: &Triplets) -> bool {
+        jac.entries().count() == self.positions.len()
+            && jac
+                .entries()
+                .zip(&self.positions)
+                .all(|((r, c, _), &(pr, pc))| r == pr && c == pc)
+    }
 }
 
 impl SaddleSolve {
@@ -50,9 +63,7 @@ impl SaddleSolve {
             group,
             ngroups,
             sign: -1.0,
-            symmetric: None,
-            buffer: Triplets::new(0, 0, 0),
-            ldlt: None,
+            plan: None,
             lu: SparseLu::default(),
         }
     }
@@ -65,84 +76,92 @@ impl SaddleSolve {
         }
     }
 
-    /// J_ρ, when `jac` has the saddle form (square, zero lower-right block) and is symmetric.
-    fn augmented(&mut self, jac: &Triplets, rho_factor: f64) -> Option<Augmented> {
-        let (n, np) = (jac.nrows(), self.np);
-        if jac.ncols() != n || n < np {
-            return None;
+    /// The plan of `jac`'s pattern: the last one when it matches, else a new analysis.
+    fn plan(&mut self, jac: &Triplets) -> Option<&Plan> {
+        if !self.plan.as_ref().is_some_and(|p| p.matches(jac)) {
+            self.plan = Some(self.analyze(jac));
         }
-        let m = n - np;
-        let mut b: Vec<Vec<(usize, f64)>> = vec![Vec::new(); m];
-        let mut diag: f64 = 0.0;
-        for (r, c, v) in jac.entries() {
-            if r >= np {
-                if c >= np {
-                    return None;
-                }
-                b[r - np].push((c, v));
-            } else if r == c {
-                diag = diag.max(v.abs());
-            }
-        }
-        let known = self.ldlt.as_ref().is_some_and(|f| f.matches_prefix(jac));
-        let symmetric = match self.symmetric {
-            Some(s) if known => s,
-            _ => {
-                let s = is_symmetric(jac);
-                self.symmetric = Some(s);
-                s
-            }
-        };
-        if !symmetric {
-            return None;
-        }
-        let rho = diag.max(1.0) * rho_factor * self.sign;
-        let extra: usize = b.iter().map(|row| row.len() * row.len()).sum();
-        let mut j = std::mem::replace(&mut self.buffer, Triplets::new(0, 0, 0));
-        j.reset(n, n, jac.entries().count() + extra);
-        for (r, c, v) in jac.entries() {
-            j.push(r, c, v);
-        }
-        for row in &b {
-            for &(c1, v1) in row {
-                for &(c2, v2) in row {
-                    j.push(c1, c2, rho * v1 * v2);
-                }
-            }
-        }
-        Some(Augmented { j, b, rho })
+        self.plan.as_ref()
     }
 
-    /// Factorizes J_ρ (analyzing its pattern when it is new) and returns J's inertia.
-    fn factor(&mut self, aug: &Augmented, zero_tol: f64) -> Option<Inertia> {
-        if !self.ldlt.as_ref().is_some_and(|f| f.matches(&aug.j)) {
-            let touches: Vec<Vec<usize>> = aug
-                .b
-                .iter()
-                .map(|row| row.iter().map(|&(c, _)| c).collect())
-                .collect();
-            let edges = aug
-                .j
-                .entries()
-                .filter(|&(r, c, _)| r < self.np && c < self.np)
-                .map(|(r, c, _)| (r, c));
-            let order = block_order(&self.group, self.ngroups, edges, &touches)?;
-            self.ldlt = Some(Ldlt::analyze(&aug.j, &order)?);
+    /// Analyzes `jac`'s pattern.
+    fn analyze(&self, jac: &Triplets) -> Plan {
+        let (n, np) = (jac.nrows(), self.np);
+        let positions: Vec<(usize, usize)> = jac.entries().map(|(r, c, _)| (r, c)).collect();
+        let mut plan = Plan {
+            brows: Vec::new(),
+            diag: Vec::new(),
+            ldlt: None,
+            positions,
+        };
+        if jac.ncols() != n || n < np {
+            return plan;
         }
-        self.ldlt.as_mut()?.factor(&aug.j, zero_tol)
+        let mut brows: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n - np];
+        for (i, &(r, c)) in plan.positions.iter().enumerate() {
+            if r >= np {
+                if c >= np {
+                    return plan;
+                }
+                brows[r - np].push((c, i));
+            } else if r == c {
+                plan.diag.push(i);
+            }
+        }
+        plan.brows = brows;
+        if !is_symmetric(jac) {
+            return plan;
+        }
+        let mut all = plan.positions.clone();
+        for row in &plan.brows {
+            for &(c1, _) in row {
+                for &(c2, _) in row {
+                    all.push((c1, c2));
+                }
+            }
+        }
+        let touches: Vec<Vec<usize>> = plan
+            .brows
+            .iter()
+            .map(|row| row.iter().map(|&(c, _)| c).collect())
+            .collect();
+        let edges = all.iter().copied().filter(|&(r, c)| r < np && c < np);
+        plan.ldlt = block_order(&self.group, self.ngroups, edges, &touches)
+            .and_then(|order| Ldlt::analyze_positions(n, all, &order));
+        plan
+    }
+
+    /// Factorizes J_ρ for `jac` with ρ = `rho_factor` × its diagonal's size (signed) and returns
+    /// ρ and J's inertia; `None` without a symmetric saddle pattern or when it breaks down.
+    fn factor(&mut self, jac: &Triplets, rho_factor: f64, zero_tol: f64) -> Option<(f64, Inertia)> {
+        let sign = self.sign;
+        self.plan(jac)?;
+        let plan = self.plan.as_mut()?;
+        let ldlt = plan.ldlt.as_mut()?;
+        let mut values: Vec<f64> = jac.entries().map(|(_, _, v)| v).collect();
+        let diag = plan.diag.iter().fold(0.0f64, |a, &i| a.max(values[i].abs()));
+        let rho = diag.max(1.0) * rho_factor * sign;
+        let extra: usize = plan.brows.iter().map(|row| row.len() * row.len()).sum();
+        values.reserve(extra);
+        for row in &plan.brows {
+            for &(_, i1) in row {
+                for &(_, i2) in row {
+                    values.push(rho * values[i1] * values[i2]);
+                }
+            }
+        }
+        let inertia = ldlt.factor_values(&values, zero_tol)?;
+        Some((rho, inertia))
     }
 
     /// The inertia of the saddle-point matrix `jac` (its loads held), or `None` when it is not
-    /// of the saddle form or the factorization breaks down.
+    /// of the symmetric saddle form or the factorization breaks down.
     pub(crate) fn inertia(&mut self, jac: &Triplets, zero_tol: f64) -> Option<Inertia> {
         // a pivot can vanish by coincidence where K is indefinite: another ρ changes the
         // pivots, not the count
-        [1.0, 10.0, 0.1, 100.0].iter().find_map(|&f| {
-            let aug = self.augmented(jac, f)?;
-            let i = self.factor(&aug, zero_tol);
-            self.buffer = aug.j;
-            i
-        })
+        [1.0, 10.0, 0.1, 100.0]
+            .iter()
+            .find_map(|&f| self.factor(jac, f, zero_tol).map(|(_, i)| i))
     }
 
     /// The solution of the symmetric saddle-point system `m` x = b whose first block is
@@ -154,34 +173,34 @@ impl SaddleSolve {
         x.map(|x| x.as_slice().to_vec())
     }
 
-    /// x = T J_ρ⁻¹ Tᵀ b.
-    fn ldlt_solve(&self, aug: &Augmented, b: &[f64]) -> Option<Vec<f64>> {
+    /// x = T J_ρ⁻¹ Tᵀ b with the factorization of J_ρ (ρ as factorized).
+    fn ldlt_solve(&self, jac: &Triplets, rho: f64, b: &[f64]) -> Option<Vec<f64>> {
+        let plan = self.plan.as_ref()?;
         let np = self.np;
-        let half = 0.5 * aug.rho;
+        let half = 0.5 * rho;
+        let values: Vec<f64> = jac.entries().map(|(_, _, v)| v).collect();
         let mut tb = b.to_vec();
-        for (i, row) in aug.b.iter().enumerate() {
+        for (i, row) in plan.brows.iter().enumerate() {
             let bl = b[np + i];
-            for &(c, v) in row {
-                tb[c] += half * v * bl;
+            for &(c, k) in row {
+                tb[c] += half * values[k] * bl;
             }
         }
-        let mut y = self.ldlt.as_ref()?.solve(&tb)?;
-        for (i, row) in aug.b.iter().enumerate() {
-            let by: f64 = row.iter().map(|&(c, v)| v * y[c]).sum();
+        let mut y = plan.ldlt.as_ref()?.solve(&tb)?;
+        for (i, row) in plan.brows.iter().enumerate() {
+            let by: f64 = row.iter().map(|&(c, k)| values[k] * y[c]).sum();
             y[np + i] += half * by;
         }
         Some(y)
     }
-}
 
-impl SaddleSolve {
     /// J x = b through J_ρ, refined once; `None` where the factorization breaks down or the
     /// refined solution does not hold to 1e-8.
-    fn refined(&mut self, aug: &Augmented, jac: &Triplets, b: &[f64]) -> Option<Vec<f64>> {
-        self.factor(aug, 0.0)?;
-        let mut x = self.ldlt_solve(aug, b)?;
+    fn refined(&mut self, jac: &Triplets, b: &[f64]) -> Option<Vec<f64>> {
+        let (rho, _) = self.factor(jac, 1.0, 0.0)?;
+        let mut x = self.ldlt_solve(jac, rho, b)?;
         let (r, _) = residual(jac, &x, b);
-        let d = self.ldlt_solve(aug, &r)?;
+        let d = self.ldlt_solve(jac, rho, &r)?;
         for (x, d) in x.iter_mut().zip(&d) {
             *x += d;
         }
@@ -225,12 +244,8 @@ impl LinearSolve for SaddleSolve {
     type Matrix = Triplets;
     fn solve(&mut self, jac: &Triplets, b: &DVector<f64>) -> Option<DVector<f64>> {
         let b = b.as_slice();
-        if let Some(aug) = self.augmented(jac, 1.0) {
-            let x = self.refined(&aug, jac, b);
-            self.buffer = aug.j;
-            if let Some(x) = x {
-                return Some(DVector::from_vec(x));
-            }
+        if let Some(x) = self.refined(jac, b) {
+            return Some(DVector::from_vec(x));
         }
         let f = self.lu.factor(jac)?;
         f.solve(b).map(DVector::from_vec)

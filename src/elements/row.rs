@@ -55,6 +55,12 @@ impl Row {
         !matches!(self, Row::Angle { .. })
     }
 
+    /// Whether its gradient changes with the bodies' positions, not only with their angles
+    /// (a distance and a curve do; lines, axes and angles are linear in the positions).
+    pub(crate) fn curved_in_positions(&self) -> bool {
+        matches!(self, Row::Distance { .. } | Row::Curve { .. })
+    }
+
     /// The row's value at p.
     pub(crate) fn value<S: Scalar>(&self, g: &Layout, p: &[S]) -> S {
         match self {

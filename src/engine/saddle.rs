@@ -166,9 +166,17 @@ impl<'k, 'a> Saddle<'k, 'a> {
         let mut cols: Vec<usize> = Vec::with_capacity(8);
         let mut grad = SparseGrad(Vec::with_capacity(8));
         let mut dgrad = SparseGrad(Vec::with_capacity(8));
-        let distinct = |cols: &mut Vec<usize>, entries: &[(usize, f64)]| {
+        // the columns an element's gradient depends on: its angles, and its positions where it
+        // is curved in them (the second derivative in a position is zero otherwise)
+        let angle = &self.angle;
+        let distinct = |cols: &mut Vec<usize>, entries: &[(usize, f64)], positions: bool| {
             cols.clear();
-            cols.extend(entries.iter().map(|e| e.0));
+            cols.extend(
+                entries
+                    .iter()
+                    .map(|e| e.0)
+                    .filter(|&c| positions || angle[c]),
+            );
             cols.sort_unstable();
             cols.dedup();
         };
@@ -178,7 +186,7 @@ impl<'k, 'a> Saddle<'k, 'a> {
                 t.push(np + r, c, v);
                 t.push(c, np + r, v);
             }
-            distinct(&mut cols, &grad.0);
+            distinct(&mut cols, &grad.0, cr.row.curved_in_positions());
             for &c in &cols {
                 pd[c].eps = 1.0;
                 cr.row.grad_sparse_into(g, &pd, &mut dgrad);
@@ -190,7 +198,8 @@ impl<'k, 'a> Saddle<'k, 'a> {
         }
         for term in self.terms {
             virtual_work::term_force_sparse_into(k, term, p, u, &mut grad);
-            distinct(&mut cols, &grad.0);
+            let moves = k.inst.load(term.load).moves_with_positions();
+            distinct(&mut cols, &grad.0, moves);
             for &c in &cols {
                 pd[c].eps = 1.0;
                 virtual_work::term_force_sparse_into(k, term, &pd, &ud, &mut dgrad);
@@ -373,5 +382,81 @@ impl ScaledResidual for Saddle<'_, '_> {
 
     fn singular(&self) -> &'static str {
         "the equilibrium equations in maximal coordinates are singular here (a singular position, redundant joints, or a neutral equilibrium)"
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Problem;
+
+    /// Every bundled problem plus a spring and a tether on a pendulum (loads whose force moves
+    /// with the positions), each at its guess moved off the answer with multipliers drawn: the
+    /// assembled Jacobian against central differences of the residual, entry by entry.
+    #[test]
+    fn the_sparse_jacobian_is_the_derivative_of_the_residual() {
+        let dir = format!("{}/problems", env!("CARGO_MANIFEST_DIR"));
+        let mut texts: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| std::fs::read_to_string(e.unwrap().path()).unwrap())
+            .collect();
+        texts.push(
+            r#"{"bodies": [{"name": "rod", "type": "bar", "length": 2, "guess": {"angle": -1.2}},
+                           {"name": "bob", "type": "particle", "guess": {"x": 1.5, "y": -1.9}}],
+                "joints": [{"name": "O", "type": "pivot", "point": "rod.start", "at": [0, 0]},
+                           {"name": "L", "type": "link", "points": ["rod.end", "bob"], "length": 0.7}],
+                "loads": [{"name": "s", "type": "spring", "points": ["rod.center", [1, 1]], "stiffness": 30, "rest_length": 0.4},
+                          {"name": "T", "type": "tether", "point": "bob", "anchor": [-2, 0.5], "tension": 7},
+                          {"name": "P", "type": "force", "point": "bob", "vector": [3, -2]}],
+                "coordinates": [{"name": "a", "type": "angle", "body": "rod", "guess": -1.2},
+                                {"name": "b", "type": "x", "point": "bob", "value": 1.5}],
+                "unknowns": ["a"]}"#
+                .to_string(),
+        );
+        let mut checked = 0;
+        for text in &texts {
+            let problem = Problem::from_json(text).unwrap();
+            checked += 1;
+            let model = problem.model();
+            let inst = model
+                .instantiate(&problem.parameter_values().unwrap())
+                .unwrap();
+            let k = Kinematics::new(model, &inst);
+            let terms = virtual_work::terms(&k);
+            let p0 = k.initial_guess();
+            let sys = Saddle::new(&k, &terms, &inst.coords, 10.0);
+            let n = sys.len();
+            let x: Vec<f64> = (0..n)
+                .map(|i| {
+                    let wiggle = 0.05 * ((i as f64) * 1.7).sin();
+                    if i < p0.len() {
+                        p0[i] / sys.col_s[i] + wiggle
+                    } else {
+                        0.3 + wiggle
+                    }
+                })
+                .collect();
+            let j = sys.scaled_jacobian(&x);
+            let mut dense = vec![vec![0.0; n]; sys.equations()];
+            for (r, c, v) in j.entries() {
+                dense[r][c] += v;
+            }
+            for c in 0..n {
+                let h = 1e-6;
+                let (mut xp, mut xm) = (x.clone(), x.clone());
+                xp[c] += h;
+                xm[c] -= h;
+                let (rp, rm) = (sys.scaled_residual(&xp), sys.scaled_residual(&xm));
+                for r in 0..sys.equations() {
+                    let fd = (rp[r] - rm[r]) / (2.0 * h);
+                    assert!(
+                        (fd - dense[r][c]).abs() <= 1e-6 * (1.0 + fd.abs()),
+                        "∂r{r}/∂x{c}: assembled {}, central difference {fd}\n{text}",
+                        dense[r][c]
+                    );
+                }
+            }
+        }
+        assert!(checked >= 9, "{checked} problems checked");
     }
 }

@@ -230,8 +230,7 @@ impl Ldlt {
     pub(crate) fn matches(&self, a: &Triplets) -> bool {
         a.nrows() == self.n
             && a.entries().count() == self.positions.len()
-            && a
-                .entries()
+            && a.entries()
                 .zip(&self.positions)
                 .all(|((r, c, _), &(pr, pc))| r == pr && c == pc)
     }

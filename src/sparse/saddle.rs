@@ -139,7 +139,10 @@ impl SaddleSolve {
         let plan = self.plan.as_mut()?;
         let ldlt = plan.ldlt.as_mut()?;
         let mut values: Vec<f64> = jac.entries().map(|(_, _, v)| v).collect();
-        let diag = plan.diag.iter().fold(0.0f64, |a, &i| a.max(values[i].abs()));
+        let diag = plan
+            .diag
+            .iter()
+            .fold(0.0f64, |a, &i| a.max(values[i].abs()));
         let rho = diag.max(1.0) * rho_factor * sign;
         let extra: usize = plan.brows.iter().map(|row| row.len() * row.len()).sum();
         values.reserve(extra);

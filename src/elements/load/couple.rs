@@ -77,6 +77,8 @@ impl LoadDefKind for Couple {
 }
 
 impl LoadKind for CoupleNum {
+    const MOVES_WITH_POSITIONS: bool = false;
+
     fn applied<S: Scalar>(&self, _part: usize, _g: &Layout, _p: &[S], s: S) -> Vec<Action<S>> {
         vec![Action::Couple(self.body, s * self.moment)]
     }

@@ -137,6 +137,8 @@ impl LoadDefKind for Force {
 }
 
 impl LoadKind for ForceNum {
+    const MOVES_WITH_POSITIONS: bool = false;
+
     fn applied<S: Scalar>(&self, _part: usize, _g: &Layout, _p: &[S], s: S) -> Vec<Action<S>> {
         vec![Action::Force(self.point, [s * self.f[0], s * self.f[1]])]
     }

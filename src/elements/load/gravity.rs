@@ -56,6 +56,8 @@ impl LoadDefKind for Gravity {
 }
 
 impl LoadKind for GravityNum {
+    const MOVES_WITH_POSITIONS: bool = false;
+
     fn parts(&self) -> Vec<Option<BodyId>> {
         self.masses.iter().map(|(b, _, _)| Some(*b)).collect()
     }

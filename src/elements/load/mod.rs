@@ -55,6 +55,10 @@ pub(crate) struct JointSites<'a> {
 /// What every load kind's numeric instance answers. `part` is always below the length of
 /// [`LoadKind::parts`].
 pub(crate) trait LoadKind {
+    /// Whether what it applies changes with the bodies' positions, not only with their angles
+    /// (a spring's or a tether's force does; a fixed force, gravity and couples do not): the
+    /// sparse engine differentiates its generalized force in the positions only when it does.
+    const MOVES_WITH_POSITIONS: bool = true;
     /// Its rows of the virtual-work table: `None` for a load that is one row; for gravity the
     /// body of each row.
     fn parts(&self) -> Vec<Option<BodyId>> {
@@ -209,6 +213,13 @@ macro_rules! load_kinds {
 
         impl Load {
             /// See [`LoadKind::parts`].
+            /// See [`LoadKind::MOVES_WITH_POSITIONS`].
+            pub(crate) fn moves_with_positions(&self) -> bool {
+                match self {
+                    $(Load::$variant(_) => <<$module::$ty as LoadDefKind>::Num as LoadKind>::MOVES_WITH_POSITIONS,)*
+                }
+            }
+
             pub(crate) fn parts(&self) -> Vec<Option<BodyId>> {
                 match self {
                     $(Load::$variant(l) => l.parts(),)*

@@ -120,6 +120,8 @@ impl TorsionSpringNum {
 }
 
 impl LoadKind for TorsionSpringNum {
+    const MOVES_WITH_POSITIONS: bool = false;
+
     fn applied<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], _s: S) -> Vec<Action<S>> {
         let m = -(self.relative(g, p) - self.rest) * self.k;
         let mut out = vec![Action::Couple(self.b, m)];

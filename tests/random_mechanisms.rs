@@ -407,3 +407,51 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    // The sparse engine is dimensionless by construction (unknowns scaled by L and the load
+    // scale, equations weighted by their units): a mechanism at lengths 10^k and forces 10^m
+    // takes the same Newton iterations to the same answers (scaled).
+    #![proptest_config(ProptestConfig {
+        cases: 48,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5ca1_e009),
+        failure_persistence: None,
+        .. ProptestConfig::default()
+    })]
+
+    #[test]
+    fn the_sparse_engine_gives_the_same_answers_in_any_units(
+        m in mech(),
+        k in -6i32..=6,
+        f in -6i32..=6,
+        newton in any::<bool>(),
+    ) {
+        let mode = if newton { Mode::Angles } else { Mode::Couples };
+        let (base, dof) = to_json_scaled(&m, 1.0, 1.0, mode);
+        prop_assume!(dof > 0);
+        let solve_maximal = |v: &Value| {
+            let text = with_engine(v, "maximal", None).to_string();
+            virtwork::Problem::from_json(&text).and_then(|p| p.solve())
+        };
+        let Ok(want) = solve_maximal(&base) else {
+            return Err(TestCaseError::reject("not solved at unit scale"));
+        };
+        prop_assume!(want.stability.kind != "neutral");
+        let (ls, fs) = (10f64.powi(k), 10f64.powi(f));
+        let (scaled, _) = to_json_scaled(&m, ls, fs, mode);
+        let text = scaled.to_string();
+        let got = solve_maximal(&scaled).map_err(|e| {
+            TestCaseError::fail(format!("solves at unit scale, not at lengths 1e{k}, forces 1e{f}: {e}\n{text}"))
+        })?;
+        for (name, w) in &want.unknowns {
+            let g = got.unknowns[name];
+            let unit = if name.starts_with('U') { fs * ls } else { 1.0 };
+            let scale = if name.starts_with('U') { want.cross_check.force_scale.max(1.0) } else { 1.0 };
+            prop_assert!((g / unit - w).abs() <= 1e-8 * w.abs().max(scale),
+                "{name}: {w} at unit scale, {} at lengths 1e{k}, forces 1e{f}\n{text}", g / unit);
+        }
+        prop_assert_eq!(got.solver.iterations, want.solver.iterations,
+            "iterations at lengths 1e{}, forces 1e{}\n{}", k, f, text);
+        prop_assert_eq!(got.stability.kind, want.stability.kind, "stability\n{}", text);
+    }
+}

@@ -198,10 +198,12 @@ fn virtual_work(o: &mut String, sol: &Solution) {
     for c in &coords {
         header.push(format!("Q_{c}"));
     }
+    // every term's label once, in the order met (a set keeps this linear in the terms)
     let mut labels: Vec<String> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
     for g in sol.generalized_forces.values() {
         for k in g.terms.keys() {
-            if !labels.contains(k) {
+            if seen.insert(k.as_str()) {
                 labels.push(k.clone());
             }
         }

@@ -36,6 +36,15 @@ pub struct Solution {
     pub slack_tethers: Vec<String>,
     /// The Newton–Euler cross-check.
     pub cross_check: CrossCheck,
+    /// How many coordinates' virtual-work tables the solution leaves out (the sparse engine
+    /// gives them only for the coordinates asked when there are more than 12: `--displacements`
+    /// or `settings.displacements`); absent when none is left out.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub displacements_left_out: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// One generalized force.

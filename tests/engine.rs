@@ -187,6 +187,7 @@ fn the_virtual_work_table_is_given_for_the_coordinates_asked() {
     // 18 coordinates: more than the engine shows by default
     let sparse = solve_text(&with_settings(&text, json!({ "engine": "maximal" })));
     assert!(sparse.generalized_forces.is_empty());
+    assert_eq!(sparse.displacements_left_out, 18);
     assert!(sparse
         .warnings
         .iter()
@@ -197,6 +198,8 @@ fn the_virtual_work_table_is_given_for_the_coordinates_asked() {
     ));
     let names: Vec<&String> = asked.generalized_forces.keys().collect();
     assert_eq!(names, ["phi5", "phi11"]);
+    assert_eq!(asked.displacements_left_out, 16);
+    assert_eq!(dense.displacements_left_out, 0);
     for q in ["phi5", "phi11"] {
         let (got, want) = (&asked.generalized_forces[q], &dense.generalized_forces[q]);
         // at equilibrium Q vanishes; its scale and every term are the dense path's

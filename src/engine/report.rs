@@ -126,17 +126,24 @@ pub(crate) fn solution(
         warnings,
         slack_tethers,
         cross_check,
+        displacements_left_out: model.coords.len().saturating_sub(shown.len()),
     })
 }
 
 /// The coordinates whose virtual-work table is shown: those asked, else all when few.
 fn shown_coordinates(model: &Model) -> Vec<usize> {
     if !model.displacements.is_empty() {
-        return model
+        let mut shown: Vec<usize> = Vec::new();
+        for j in model
             .displacements
             .iter()
             .filter_map(|n| model.coord_index(n))
-            .collect();
+        {
+            if !shown.contains(&j) {
+                shown.push(j);
+            }
+        }
+        return shown;
     }
     if model.coords.len() <= SHOWN_COORDINATES {
         (0..model.coords.len()).collect()

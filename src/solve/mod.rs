@@ -284,5 +284,6 @@ fn finish(
         warnings,
         slack_tethers,
         cross_check,
+        displacements_left_out: 0,
     })
 }

@@ -329,3 +329,54 @@ fn continuation_rescues_a_poor_start_in_maximal_coordinates() {
         "{text}"
     );
 }
+
+#[test]
+fn a_chain_file_from_the_example_solves_through_the_cli() {
+    // what a user runs: `cargo run --example chain -- N > chain.json; virtwork solve chain.json --json`
+    use std::io::Write;
+    let text = chain_example::chain(2000);
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_virtwork"))
+        .args(["solve", "-", "--json", "--displacements", "phi7"])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(text.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let sol: Solution = serde_json::from_slice(&out.stdout).unwrap();
+    let (exact, h) = catenary(2000);
+    common::close("phi7", sol.unknowns["phi7"], exact[7], 1e-10);
+    common::close("B.fx", sol.cross_check.reactions["B"].fx, h, 1e-10);
+    assert_eq!(sol.stability.kind, "stable");
+    assert!(sol.cross_check.agrees);
+    assert_eq!(sol.generalized_forces.keys().collect::<Vec<_>>(), ["phi7"]);
+    assert_eq!(sol.displacements_left_out, 1997);
+    let e = std::process::Command::new(env!("CARGO_BIN_EXE_virtwork"))
+        .args([
+            "solve",
+            "problems/rod_pivot.json",
+            "--displacements",
+            "nope",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert_eq!(e.status.code(), Some(2));
+    let msg = String::from_utf8_lossy(&e.stderr);
+    assert!(
+        msg.contains("--displacements") && msg.contains("unknown coordinate \"nope\""),
+        "{msg}"
+    );
+}

@@ -149,8 +149,7 @@ fn force_scale(k: &Kinematics, terms: &[virtual_work::Term], p: &[f64]) -> f64 {
 }
 
 /// One run of the damped Newton solver: where it ended and whether that is converged.
-struct Run<O> {
-    problem: O,
+struct Run {
     x: DVector<f64>,
     cost: f64,
     converged: bool,
@@ -162,7 +161,7 @@ struct Run<O> {
 
 /// Runs DampedNewton with the linear solve `linear` on `problem` from `x0` to the target `tol`,
 /// for at most `max_iters` iterations, stopping when the residual has not halved in
-/// `stall_window` iterations (0: never) or at the deadline.
+/// `stall_window` iterations (0: never) or at the deadline. The problem comes back beside it.
 fn run<O>(
     problem: O,
     x0: DVector<f64>,
@@ -170,7 +169,7 @@ fn run<O>(
     budget: (f64, u64, usize),
     model: &Model,
     deadline: Instant,
-) -> Result<Run<O>, Error>
+) -> Result<(O, Run), Error>
 where
     O: Operator<Param = DVector<f64>, Output = DVector<f64>>
         + Jacobian<Param = DVector<f64>, Jacobian = crate::sparse::Triplets>
@@ -180,7 +179,7 @@ where
     let tol = budget.0;
     let stall_accept = (model.tolerance * 1e3).min(STALL_ACCEPT_CAP);
     let out = crate::solver::run(problem, x0, linear, budget, stall_accept, deadline)?;
-    Ok(Run {
+    let run = Run {
         converged: out.reached()
             && out.cost.is_finite()
             && out.cost <= tol.max(model.tolerance) * 1e3,
@@ -188,13 +187,13 @@ where
             .reason
             .as_ref()
             .map_or_else(|| "stopped".to_string(), |r| r.text().to_string()),
-        problem: out.problem,
         iterations: out.iters,
         cost: out.cost,
         x: out.x,
         history: out.history,
         linear: out.linear,
-    })
+    };
+    Ok((out.problem, run))
 }
 
 /// The iteration budget of one run: the tolerance, a few iterations (Newton with an exact
@@ -221,17 +220,15 @@ fn newton<'k, 'a>(
     let mut linear = SaddleSolve::new(model.dim, group, ngroups);
     let x0 = sys.start(p0, &mut linear);
     let tol = model.tolerance;
-    let direct = run(sys, x0.clone(), linear, budget(model, tol), model, deadline)?;
-    let (sys, done) = if direct.converged {
-        strip(direct)
+    let (sys, direct) = run(sys, x0.clone(), linear, budget(model, tol), model, deadline)?;
+    let done = if direct.converged {
+        direct
+    } else if !continue_on_stall {
+        return Err(not_converged(&direct, deadline, false));
     } else {
-        let (sys, failed) = strip(direct);
-        if !continue_on_stall {
-            return Err(not_converged(&failed, deadline, false));
-        }
-        match continuation(&sys, x0, failed.linear.clone(), model, deadline)? {
-            Some(r) => (sys, r),
-            None => return Err(not_converged(&failed, deadline, true)),
+        match continuation(&sys, x0, direct.linear.clone(), model, deadline)? {
+            Some(r) => r,
+            None => return Err(not_converged(&direct, deadline, true)),
         }
     };
     let (p, lambda, u) = sys.split(done.x.as_slice());
@@ -248,21 +245,6 @@ fn newton<'k, 'a>(
     Ok((found, sys))
 }
 
-/// The run's problem, and the run without it.
-fn strip<O>(r: Run<O>) -> (O, Run<()>) {
-    let rest = Run {
-        problem: (),
-        x: r.x,
-        cost: r.cost,
-        converged: r.converged,
-        reason: r.reason,
-        iterations: r.iterations,
-        history: r.history,
-        linear: r.linear,
-    };
-    (r.problem, rest)
-}
-
 /// Continuation: r(x) − (1 − t) r(x0) = 0 for t from 0 to 1, each stage from the last, halving
 /// the increment when a stage fails. The run that reached t = 1, or `None`.
 fn continuation(
@@ -271,7 +253,7 @@ fn continuation(
     mut linear: SaddleSolve,
     model: &Model,
     deadline: Instant,
-) -> Result<Option<Run<()>>, Error> {
+) -> Result<Option<Run>, Error> {
     let r0 = DVector::from_vec(sys.scaled_residual(x0.as_slice()));
     let (mut t, mut step, mut x) = (0.0f64, 0.25f64, x0);
     let (mut iterations, mut stages) = (0u64, 0usize);
@@ -288,7 +270,7 @@ fn continuation(
             r0: &r0,
             keep: 1.0 - target,
         };
-        let r = run(
+        let (_, r) = run(
             stage,
             x.clone(),
             linear,
@@ -296,7 +278,6 @@ fn continuation(
             model,
             deadline,
         )?;
-        linear = r.linear.clone();
         iterations += r.iterations;
         if r.converged {
             stages += 1;
@@ -308,7 +289,6 @@ fn continuation(
                     "{}, by continuation in {stages} stages (a Newton homotopy from the guess, after Newton from it stalled)",
                     r.reason
                 );
-                let (_, r) = strip(r);
                 return Ok(Some(Run {
                     reason,
                     iterations,
@@ -320,6 +300,8 @@ fn continuation(
         } else {
             step *= 0.5;
         }
+        // the next stage keeps the factorization's analysis
+        linear = r.linear;
     }
     Ok(None)
 }
@@ -366,7 +348,7 @@ impl ScaledResidual for Offset<'_, '_, '_> {
 }
 
 /// The error of a run that did not converge (`continued`: continuation was tried too).
-fn not_converged(r: &Run<()>, deadline: Instant, continued: bool) -> Error {
+fn not_converged(r: &Run, deadline: Instant, continued: bool) -> Error {
     let e = Error::new(
         ErrorKind::NoConvergence,
         "unknowns",

@@ -209,12 +209,26 @@ fn generalized_forces(
 ) -> IndexMap<String, GeneralizedForce> {
     let g = k.layout();
     let mut out = IndexMap::new();
+    if shown.is_empty() {
+        return out; // no term's force is needed
+    }
     let dot = |force: &[(usize, f64)], col: &[f64]| -> f64 {
         force.iter().map(|&(c, v)| v * col[c]).sum()
     };
     let forces: Vec<Vec<(usize, f64)>> = terms
         .iter()
         .map(|t| virtual_work::term_force_sparse(k, t, p, u).0)
+        .collect();
+    // the generalized force per unit magnitude of each term whose magnitude is unknown
+    let unit_forces: Vec<Option<Vec<(usize, f64)>>> = terms
+        .iter()
+        .map(|t| {
+            model.load(t.load).unknown.map(|i| {
+                let mut unit = vec![0.0; u.len()];
+                unit[i] = 1.0;
+                virtual_work::term_force_sparse(k, t, p, &unit).0
+            })
+        })
         .collect();
     for (&j, col) in shown.iter().zip(columns) {
         let mut terms_map = IndexMap::new();
@@ -226,11 +240,8 @@ fn generalized_forces(
             *terms_map.entry(term.label.clone()).or_insert(0.0) += v;
             let s = model.load(term.load).unknown.map_or(1.0, |i| u[i]);
             scale += k.inst.load(term.load).scale(term.part, g, p, s.abs(), col);
-            if let Some(i) = model.load(term.load).unknown {
-                let mut unit = vec![0.0; u.len()];
-                unit[i] = 1.0;
-                let f = virtual_work::term_force_sparse(k, term, p, &unit).0;
-                coefficients.insert(term.label.clone(), dot(&f, col));
+            if let Some(f) = &unit_forces[t] {
+                coefficients.insert(term.label.clone(), dot(f, col));
             }
         }
         out.insert(

@@ -131,21 +131,28 @@ impl SaddleSolve {
         plan
     }
 
-    /// Factorizes J_ρ for `jac` with ρ = `rho_factor` × its diagonal's size (signed) and returns
-    /// ρ and J's inertia; `None` without a symmetric saddle pattern or when it breaks down.
-    fn factor(&mut self, jac: &Triplets, rho_factor: f64, zero_tol: f64) -> Option<(f64, Inertia)> {
+    /// Factorizes J_ρ for `jac`, whose entries' values are `j` (in order), with ρ =
+    /// `rho_factor` × its diagonal's size (signed) and returns ρ and J's inertia; `None` without
+    /// a symmetric saddle pattern or when it breaks down.
+    fn factor(
+        &mut self,
+        jac: &Triplets,
+        j: &[f64],
+        rho_factor: f64,
+        zero_tol: f64,
+    ) -> Option<(f64, Inertia)> {
         let sign = self.sign;
         self.plan(jac)?;
         let plan = self.plan.as_mut()?;
         let ldlt = plan.ldlt.as_mut()?;
-        let mut values: Vec<f64> = jac.entries().map(|(_, _, v)| v).collect();
+        let extra: usize = plan.brows.iter().map(|row| row.len() * row.len()).sum();
+        let mut values = Vec::with_capacity(j.len() + extra);
+        values.extend_from_slice(j);
         let diag = plan
             .diag
             .iter()
             .fold(0.0f64, |a, &i| a.max(values[i].abs()));
         let rho = diag.max(1.0) * rho_factor * sign;
-        let extra: usize = plan.brows.iter().map(|row| row.len() * row.len()).sum();
-        values.reserve(extra);
         for row in &plan.brows {
             for &(_, i1) in row {
                 for &(_, i2) in row {
@@ -162,9 +169,10 @@ impl SaddleSolve {
     pub(crate) fn inertia(&mut self, jac: &Triplets, zero_tol: f64) -> Option<Inertia> {
         // a pivot can vanish by coincidence where K is indefinite: another ρ changes the
         // pivots, not the count
+        let j = values_of(jac);
         [1.0, 10.0, 0.1, 100.0]
             .iter()
-            .find_map(|&f| self.factor(jac, f, zero_tol).map(|(_, i)| i))
+            .find_map(|&f| self.factor(jac, &j, f, zero_tol).map(|(_, i)| i))
     }
 
     /// The solution of the symmetric saddle-point system `m` x = b whose first block is
@@ -176,12 +184,12 @@ impl SaddleSolve {
         x.map(|x| x.as_slice().to_vec())
     }
 
-    /// x = T J_ρ⁻¹ Tᵀ b with the factorization of J_ρ (ρ as factorized).
-    fn ldlt_solve(&self, jac: &Triplets, rho: f64, b: &[f64]) -> Option<Vec<f64>> {
+    /// x = T J_ρ⁻¹ Tᵀ b with the factorization of J_ρ (ρ as factorized), J's entry values
+    /// `values`.
+    fn ldlt_solve(&self, values: &[f64], rho: f64, b: &[f64]) -> Option<Vec<f64>> {
         let plan = self.plan.as_ref()?;
         let np = self.np;
         let half = 0.5 * rho;
-        let values: Vec<f64> = jac.entries().map(|(_, _, v)| v).collect();
         let mut tb = b.to_vec();
         for (i, row) in plan.brows.iter().enumerate() {
             let bl = b[np + i];
@@ -200,15 +208,21 @@ impl SaddleSolve {
     /// J x = b through J_ρ, refined once; `None` where the factorization breaks down or the
     /// refined solution does not hold to 1e-8.
     fn refined(&mut self, jac: &Triplets, b: &[f64]) -> Option<Vec<f64>> {
-        let (rho, _) = self.factor(jac, 1.0, 0.0)?;
-        let mut x = self.ldlt_solve(jac, rho, b)?;
+        let j = values_of(jac);
+        let (rho, _) = self.factor(jac, &j, 1.0, 0.0)?;
+        let mut x = self.ldlt_solve(&j, rho, b)?;
         let (r, _) = residual(jac, &x, b);
-        let d = self.ldlt_solve(jac, rho, &r)?;
+        let d = self.ldlt_solve(&j, rho, &r)?;
         for (x, d) in x.iter_mut().zip(&d) {
             *x += d;
         }
         (residual(jac, &x, b).1 <= 1e-8).then_some(x)
     }
+}
+
+/// The values of `jac`'s entries, in order.
+fn values_of(jac: &Triplets) -> Vec<f64> {
+    jac.entries().map(|(_, _, v)| v).collect()
 }
 
 /// Whether J equals its transpose to round-off (a conservative load's stiffness is symmetric;

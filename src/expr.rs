@@ -646,6 +646,81 @@ impl Expr {
         })
     }
 
+    /// Evaluates at `n` points at once: `cols[i]` holds slot i's value at every point (a slot
+    /// without a column is undefined). Where [`Expr::eval`] would fail the value is not finite
+    /// (NaN or infinite), so one pass over the points replaces n tree walks; [`Expr::eval`] at a
+    /// point whose value is not finite gives the reason.
+    pub fn eval_many(&self, cols: &[&[f64]], n: usize) -> Vec<f64> {
+        let un = |a: &Expr, f: &dyn Fn(f64) -> f64| -> Vec<f64> {
+            let mut v = a.eval_many(cols, n);
+            v.iter_mut().for_each(|x| *x = f(*x));
+            v
+        };
+        let bin = |a: &Expr, b: &Expr, f: &dyn Fn(f64, f64) -> f64| -> Vec<f64> {
+            let mut x = a.eval_many(cols, n);
+            let y = b.eval_many(cols, n);
+            x.iter_mut().zip(&y).for_each(|(x, y)| *x = f(*x, *y));
+            x
+        };
+        match self {
+            Expr::Num(v) => vec![*v; n],
+            Expr::Var(i) => match cols.get(*i) {
+                Some(c) if c.len() == n => c.to_vec(),
+                _ => vec![f64::NAN; n],
+            },
+            Expr::Neg(a) => un(a, &|x| -x),
+            Expr::Add(a, b) => bin(a, b, &|x, y| x + y),
+            Expr::Sub(a, b) => bin(a, b, &|x, y| x - y),
+            Expr::Mul(a, b) => bin(a, b, &|x, y| x * y),
+            Expr::Div(a, b) => bin(a, b, &|x, y| if y == 0.0 { f64::NAN } else { x / y }),
+            Expr::Pow(a, b) => bin(a, b, &|x, y| {
+                if x == 0.0 && y < 0.0 {
+                    f64::NAN
+                } else if y.fract() == 0.0 && y.abs() <= 1024.0 {
+                    x.powi(y as i32)
+                } else if x < 0.0 {
+                    f64::NAN
+                } else {
+                    x.powf(y)
+                }
+            }),
+            Expr::Call(f, args) => {
+                let Some(first) = args.first() else {
+                    return vec![f64::NAN; n];
+                };
+                let g = |x: f64| -> f64 {
+                    match f {
+                        Func::Sin => x.sin(),
+                        Func::Cos => x.cos(),
+                        Func::Tan => x.tan(),
+                        Func::Cot => x.cos() / x.sin(),
+                        Func::Sec => x.cos().recip(),
+                        Func::Csc => x.sin().recip(),
+                        Func::Asin => x.asin(),
+                        Func::Acos => x.acos(),
+                        Func::Atan => x.atan(),
+                        Func::Sqrt => x.sqrt(),
+                        Func::Exp => x.exp(),
+                        Func::Ln if x <= 0.0 => f64::NAN,
+                        Func::Ln => x.ln(),
+                        Func::Abs => x.abs(),
+                        Func::Atan2 => f64::NAN,
+                    }
+                };
+                match (f, args.get(1)) {
+                    (Func::Atan2, Some(second)) => bin(first, second, &|y, x| {
+                        if y == 0.0 && x == 0.0 {
+                            f64::NAN
+                        } else {
+                            y.atan2(x)
+                        }
+                    }),
+                    _ => un(first, &g),
+                }
+            }
+        }
+    }
+
     /// True when the expression uses no slot (a constant).
     pub fn is_constant(&self) -> bool {
         match self {

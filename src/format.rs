@@ -91,7 +91,9 @@ pub struct Exercise {
     /// The quantities asked (default: every unknown, 1 point each).
     #[serde(default)]
     pub quantities: Vec<Quantity>,
-    /// Random parameter draws for formula answers (default 20, at least 20).
+    /// Random parameter draws a formula is graded at, beside the file's point and the ranges'
+    /// corners (default 135, at least 20): a formula wrong on a fraction p of the ranges passes
+    /// with probability (1 − p)^draws.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub draws: Option<usize>,
     /// Seed of the draws (default 1).
@@ -103,6 +105,38 @@ pub struct Exercise {
     /// Default tolerance for numeric answers (default relative 0.001).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tolerance: Option<Tolerance>,
+    /// What Gradescope shows, and when.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gradescope: Option<GradescopeOptions>,
+}
+
+/// When Gradescope shows a part of the results (its own four values).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Visibility {
+    /// Never to the student.
+    Hidden,
+    /// After the assignment's due date.
+    AfterDueDate,
+    /// After the grades are published.
+    AfterPublished,
+    /// At once.
+    Visible,
+}
+
+/// What Gradescope shows of the results.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct GradescopeOptions {
+    /// The results as a whole (Gradescope's `visibility`; default visible).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub visibility: Option<Visibility>,
+    /// The autograder's own output (`stdout_visibility`; default hidden).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stdout_visibility: Option<Visibility>,
+    /// The counterexamples of wrong formulas, as tests of their own (default visible).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub counterexamples: Option<Visibility>,
 }
 
 /// One quantity asked.
@@ -117,6 +151,11 @@ pub struct Quantity {
     /// Tolerance for a numeric answer (default: the exercise's).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tolerance: Option<Tolerance>,
+    /// The answer's field name in PrairieLearn's `submitted_answers` (HTML-safe, such as `dyB`
+    /// for `dy_B/dtheta`); default: the name with every character other than a letter, a
+    /// digit or `_` left out (`dy_Bdtheta`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub input: Option<String>,
 }
 
 /// A parameter: a value alone, or with a range.

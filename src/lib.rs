@@ -87,6 +87,8 @@ impl Problem {
     /// assert!(err.message.contains("oops"));
     /// ```
     pub fn from_json(text: &str) -> Result<Problem, Error> {
+        // a byte-order mark (as Windows editors write) is not part of the JSON
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         if text.len() > MAX_FILE_SIZE {
             return Err(Error::new(
                 ErrorKind::Limit,

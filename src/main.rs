@@ -53,20 +53,30 @@ enum Command {
         file: String,
         /// An answer: NAME = ANSWER, e.g. 'R = F/(2*tan(theta))' or 'x = 0.1' (repeatable).
         /// Steps: 'dy_B/dtheta = l*cos(theta)', 'Q_theta = ...', 'V = ...', 'equilibrium = lhs = rhs'.
-        #[arg(long, value_name = "NAME = ANSWER")]
+        #[arg(long, value_name = "NAME = ANSWER", conflicts_with_all = ["answers", "submissions"])]
         answer: Vec<String>,
-        /// A JSON file of answers: {"R": "F/(2*tan(theta))", "x": "0.1"}.
-        #[arg(long, value_name = "FILE")]
+        /// A JSON file of answers: {"R": "F/(2*tan(theta))", "x": "0.1"} (at most 1 MiB).
+        #[arg(long, value_name = "FILE", conflicts_with = "submissions")]
         answers: Option<String>,
-        /// Grade many students: a JSON-lines file, one {"id": ..., "answers": {...}} per line.
+        /// Grade many students: a JSON-lines file, one {"id": ..., "answers": {...}} per line,
+        /// graded on every core and written in input order as it goes (`-`: standard input).
         #[arg(long, value_name = "FILE")]
         submissions: Option<String>,
         /// An exercise file (quantities, points, tolerances) instead of the problem's own section.
         #[arg(long, value_name = "FILE")]
         exercise: Option<String>,
+        /// A file holding the course secret the graded draws are drawn with (default: the
+        /// environment variable VIRTWORK_SECRET; without either, anyone with the problem file
+        /// can compute them).
+        #[arg(long, value_name = "FILE")]
+        secret_file: Option<String>,
         /// Print JSON (same as --format json).
-        #[arg(long)]
+        #[arg(long, conflicts_with_all = ["format", "csv"])]
         json: bool,
+        /// With --submissions: a CSV gradebook (id, score, max_score, a column per quantity,
+        /// error).
+        #[arg(long, requires = "submissions", conflicts_with = "format")]
+        csv: bool,
         /// Output format (default: text for one submission, JSON lines for --submissions).
         #[arg(long, value_enum)]
         format: Option<Format>,
@@ -77,8 +87,31 @@ enum Command {
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
     },
+    /// Grade inside a course platform's autograder: read the submission where the platform
+    /// puts it and always write its results file (graders/ has the scripts).
+    ///
+    /// Exit codes: 0 when the results file was written (whatever the submission); 1 when it
+    /// could not be.
+    Grade {
+        /// The platform.
+        #[arg(value_enum)]
+        platform: Platform,
+        /// The platform's root folder (default: VIRTWORK_AUTOGRADER_ROOT or /autograder for
+        /// Gradescope, VIRTWORK_GRADE_ROOT or /grade for PrairieLearn).
+        #[arg(long, value_name = "DIR")]
+        root: Option<String>,
+    },
     /// Print the JSON Schema of problem files.
     Schema,
+}
+
+/// The course platforms `grade` runs in.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Platform {
+    /// Gradescope's autograder (/autograder/submission → /autograder/results/results.json).
+    Gradescope,
+    /// PrairieLearn's external grader (/grade/data/data.json → /grade/results/results.json).
+    Prairielearn,
 }
 
 /// Output formats of `check`.
@@ -251,7 +284,9 @@ fn run(cli: Cli) -> Result<u8, Error> {
             answers,
             submissions,
             exercise,
+            secret_file,
             json,
+            csv,
             format,
             output,
             set,
@@ -263,10 +298,36 @@ fn run(cli: Cli) -> Result<u8, Error> {
                 answers,
                 submissions,
                 exercise,
+                secret_file,
                 format,
+                csv,
                 output,
                 set,
             })
+        }
+        Command::Grade { platform, root } => {
+            let (var, default) = match platform {
+                Platform::Gradescope => ("VIRTWORK_AUTOGRADER_ROOT", "/autograder"),
+                Platform::Prairielearn => ("VIRTWORK_GRADE_ROOT", "/grade"),
+            };
+            let root = root.map_or_else(
+                || check::platform::root_from_env(var, default),
+                std::path::PathBuf::from,
+            );
+            let written = match platform {
+                Platform::Gradescope => check::platform::run_gradescope(&root),
+                Platform::Prairielearn => check::platform::run_prairielearn(&root),
+            };
+            match written {
+                Ok(path) => {
+                    eprintln!("wrote {}", path.display());
+                    Ok(0)
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    Ok(1)
+                }
+            }
         }
         Command::Schema => {
             emit(&format!("{}\n", virtwork::format::schema_json()));
@@ -388,42 +449,28 @@ struct CheckArgs {
     answers: Option<String>,
     submissions: Option<String>,
     exercise: Option<String>,
+    secret_file: Option<String>,
     /// `None`: text for one submission, JSON lines for a batch.
     format: Option<Format>,
+    csv: bool,
     output: Option<String>,
     set: Vec<String>,
 }
 
-fn json_error(path: &str, e: serde_json::Error) -> Error {
-    Error::new(
-        ErrorKind::Json,
-        format!("{path}: line {}, column {}", e.line(), e.column()),
-        format!("not valid here: {e}"),
-    )
-}
-
-fn render(format: Format, r: &check::CheckReport) -> String {
+fn render(format: Format, r: &check::CheckReport, c: &check::Checker) -> String {
     let pretty = |v: &serde_json::Value| serde_json::to_string_pretty(v).unwrap_or_default() + "\n";
     match format {
         Format::Text => check::text(r),
         Format::Json => serde_json::to_string_pretty(r).unwrap_or_default() + "\n",
-        Format::Gradescope => pretty(&check::gradescope(r)),
+        Format::Gradescope => pretty(&check::gradescope(r, c.gradescope_options())),
         Format::Prairielearn => pretty(&check::prairielearn(r)),
-    }
-}
-
-fn render_batch(format: Format, b: &check::BatchReport) -> String {
-    match format {
-        Format::Text => b.to_text(),
-        Format::Json => b.to_json_lines(),
-        Format::Gradescope => b.to_gradescope_lines(),
-        Format::Prairielearn => b.to_prairielearn_lines(),
     }
 }
 
 fn read_exercise(path: &str) -> Result<virtwork::format::Exercise, Error> {
     let t = read_input(path)?;
-    let mut de = serde_json::Deserializer::from_str(&t);
+    let t = check::limits::strip_bom(&t);
+    let mut de = serde_json::Deserializer::from_str(t);
     serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let p = e.path().to_string();
         Error::new(
@@ -434,6 +481,63 @@ fn read_exercise(path: &str) -> Result<virtwork::format::Exercise, Error> {
     })
 }
 
+/// An answers file: at most 1 MiB of JSON.
+fn read_answers(path: &str) -> Result<check::Submission, Error> {
+    let limit = check::limits::MAX_ANSWERS_FILE;
+    let mut bytes = Vec::new();
+    let res = if path == "-" {
+        std::io::stdin()
+            .take(limit as u64 + 1)
+            .read_to_end(&mut bytes)
+    } else {
+        std::fs::File::open(path).and_then(|f| f.take(limit as u64 + 1).read_to_end(&mut bytes))
+    };
+    res.map_err(|e| {
+        Error::new(
+            ErrorKind::Invalid,
+            label(path),
+            format!("cannot read the answers file: {e}"),
+        )
+    })?;
+    if bytes.len() > limit {
+        return Err(Error::new(
+            ErrorKind::Limit,
+            label(path),
+            format!("the answers file is larger than {limit} bytes (1 MiB)"),
+        )
+        .hint("an answers file holds a few answers: {\"R\": \"F/(2*tan(theta))\"}; grade many students with --submissions"));
+    }
+    let text = String::from_utf8(bytes).map_err(|e| {
+        Error::new(
+            ErrorKind::Format,
+            label(path),
+            format!(
+                "not UTF-8 text (an invalid byte at byte {})",
+                e.utf8_error().valid_up_to() + 1
+            ),
+        )
+    })?;
+    check::Submission::from_json(&text, &label(path))
+}
+
+/// The course secret: `--secret-file`, else VIRTWORK_SECRET.
+fn read_secret(path: Option<&str>) -> Result<Option<Vec<u8>>, Error> {
+    match path {
+        Some(p) => std::fs::read(p)
+            .map(|b| Some(b.trim_ascii().to_vec()))
+            .map_err(|e| {
+                Error::new(
+                    ErrorKind::Invalid,
+                    p,
+                    format!("cannot read the secret: {e}"),
+                )
+            }),
+        None => Ok(std::env::var("VIRTWORK_SECRET")
+            .ok()
+            .map(String::into_bytes)),
+    }
+}
+
 fn check(a: CheckArgs) -> Result<u8, Error> {
     let text = read_input(&a.file)?;
     let mut problem = Problem::from_json(&text).map_err(|e| in_file(e, &a.file))?;
@@ -442,44 +546,80 @@ fn check(a: CheckArgs) -> Result<u8, Error> {
         Some(path) => Some(read_exercise(path)?),
         None => problem.file().exercise.clone(),
     };
-    let checker =
+    let mut checker =
         check::Checker::new(&problem, exercise.as_ref()).map_err(|e| in_file(e, &a.file))?;
-    let out = if let Some(path) = &a.submissions {
-        let f = std::fs::File::open(path).map_err(|e| {
-            Error::new(
-                ErrorKind::Invalid,
-                path.as_str(),
-                format!("cannot read the file: {e}"),
-            )
-        })?;
-        let batch = check::grade_batch(&checker, std::io::BufReader::new(f), path)?;
-        render_batch(a.format.unwrap_or(Format::Json), &batch)
-    } else {
-        let mut answers = indexmap::IndexMap::new();
-        if let Some(path) = &a.answers {
-            let t = read_input(path)?;
-            let v: serde_json::Value = serde_json::from_str(&t).map_err(|e| json_error(path, e))?;
-            answers.extend(check::answers_from_json(&v, path)?);
-        }
-        for s in &a.answer {
-            let (n, v) = parse_answer(s)?;
-            answers.insert(n, v);
-        }
-        if answers.is_empty() {
-            return Err(Error::new(ErrorKind::Invalid, "check", "no answers given")
-                .hint("give --answer 'NAME = ANSWER', --answers FILE.json or --submissions FILE.jsonl"));
-        }
-        render(a.format.unwrap_or(Format::Text), &checker.check(&answers))
+    if let Some(secret) = read_secret(a.secret_file.as_deref())? {
+        checker = checker.with_secret(&secret);
+    }
+    let mut sink: Box<dyn std::io::Write> = match &a.output {
+        Some(path) => Box::new(std::io::BufWriter::new(
+            std::fs::File::create(path).map_err(|e| {
+                Error::new(
+                    ErrorKind::Invalid,
+                    path.as_str(),
+                    format!("cannot write: {e}"),
+                )
+            })?,
+        )),
+        None => Box::new(std::io::BufWriter::new(std::io::stdout().lock())),
     };
-    match &a.output {
-        Some(path) => std::fs::write(path, &out).map_err(|e| {
-            Error::new(
-                ErrorKind::Invalid,
-                path.as_str(),
-                format!("cannot write: {e}"),
-            )
-        })?,
-        None => emit(&out),
+    if let Some(path) = &a.submissions {
+        let format = match (a.csv, a.format.unwrap_or(Format::Json)) {
+            (true, _) => check::BatchFormat::Csv,
+            (_, Format::Json) => check::BatchFormat::Json,
+            (_, Format::Text) => check::BatchFormat::Text,
+            (_, Format::Gradescope) => check::BatchFormat::Gradescope,
+            (_, Format::Prairielearn) => check::BatchFormat::Prairielearn,
+        };
+        let input: Box<dyn std::io::BufRead> = if path == "-" {
+            Box::new(std::io::BufReader::new(std::io::stdin()))
+        } else {
+            Box::new(std::io::BufReader::new(std::fs::File::open(path).map_err(
+                |e| {
+                    Error::new(
+                        ErrorKind::Invalid,
+                        path.as_str(),
+                        format!("cannot read the file: {e}"),
+                    )
+                },
+            )?))
+        };
+        let written = check::grade_stream(&checker, input, &label(path), format, &mut sink);
+        return match written {
+            Ok(_) => Ok(0),
+            Err(e) if e.message.contains("Broken pipe") => Ok(0),
+            Err(e) => Err(e),
+        };
+    }
+    let mut sub = match &a.answers {
+        Some(path) => read_answers(path)?,
+        None => check::Submission::new(),
+    };
+    for s in &a.answer {
+        let (n, v) = parse_answer(s)?;
+        sub.push(n, v);
+    }
+    if sub.is_empty() {
+        return Err(
+            Error::new(ErrorKind::Invalid, "check", "no answers given").hint(
+                "give --answer 'NAME = ANSWER', --answers FILE.json or --submissions FILE.jsonl",
+            ),
+        );
+    }
+    let out = render(
+        a.format.unwrap_or(Format::Text),
+        &checker.check_submission(&sub),
+        &checker,
+    );
+    if a.output.is_some() {
+        sink.write_all(out.as_bytes())
+            .and_then(|()| sink.flush())
+            .map_err(|e| {
+                Error::new(ErrorKind::Invalid, "--output", format!("cannot write: {e}"))
+            })?;
+    } else {
+        drop(sink);
+        emit(&out);
     }
     Ok(0)
 }

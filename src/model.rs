@@ -99,6 +99,8 @@ pub(crate) struct ParamDef {
     pub(crate) value: Expr,
     /// Range [lo, hi], over earlier parameters.
     pub(crate) range: Option<[Expr; 2]>,
+    /// Written in degrees (`"30 deg"`): the checker shows its values in degrees.
+    pub(crate) in_degrees: bool,
 }
 
 /// What an unknown is.
@@ -604,10 +606,17 @@ fn build_params(b: &mut Resolver) -> Vec<ParamDef> {
             }),
             _ => None,
         };
+        let in_degrees = match p.value() {
+            format::Value::Expr(t) => t
+                .split(|c: char| !(c.is_alphanumeric() || c == '_'))
+                .any(|w| w == "deg"),
+            format::Value::Number(_) => false,
+        };
         out.push(ParamDef {
             name: name.clone(),
             value,
             range,
+            in_degrees,
         });
     }
     out

@@ -120,10 +120,16 @@ pub(crate) const STALL_ACCEPT: f64 = 1e-10;
 /// The cap on the stall acceptance: 1000 times the tolerance, but at most this.
 pub(crate) const STALL_ACCEPT_CAP: f64 = 1e-9;
 
-/// The checker: a value below this fraction of the largest right value across the draws (or
-/// of the scale of Q at a sample) compares as zero, so that round-off of a vanishing value is
-/// not a wrong answer.
-pub(crate) const CHECK_ZERO_FLOOR: f64 = 1e-9;
+/// The checker: a value below this fraction of its quantity's own scale at the draw (the
+/// loads' size for a magnitude, the length scale for a length, 1 rad for an angle, the size of
+/// the terms of Q_j for Q_j) compares as zero, so that round-off of a vanishing value (Q at the
+/// equilibrium) is not a wrong answer. With the formula tolerance 1e-6 two values then agree
+/// when they differ by less than 1e-12 of the scale.
+pub(crate) const CHECK_ZERO_FLOOR: f64 = 1e-6;
+
+/// The checker: a student's equation determines the equilibrium as Q_j = 0 does when its
+/// gradient in the coordinates and magnitudes is parallel to Q_j's to within this (1 − |cos|).
+pub(crate) const EQUATION_PARALLEL: f64 = 1e-6;
 
 /// The checker: a student's equation holds at the equilibrium when its value there is below
 /// this fraction of its largest value at the samples.

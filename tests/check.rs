@@ -17,7 +17,11 @@ fn grade(c: &Checker, name: &str, answer: &str) -> virtwork::check::AnswerResult
     let mut a = IndexMap::new();
     a.insert(name.to_string(), answer.to_string());
     let r = c.check(&a);
-    r.answers.into_iter().find(|x| x.name == name).unwrap()
+    // a quantity the exercise asks is graded as asked; any other, as a step on its own
+    match r.answers.into_iter().find(|x| x.name == name) {
+        Some(x) => x,
+        None => c.check_one(name, answer, 1.0, virtwork::check::NUMBER_TOL),
+    }
 }
 
 #[track_caller]
@@ -139,7 +143,7 @@ fn steps_are_checked_by_their_invariant() {
         &c,
         "equilibrium",
         "F*l*cos(theta) = R*l*sin(theta)",
-        "not the equilibrium equation",
+        "does not hold at the equilibrium",
     );
     // two coordinates: Q per coordinate, V, and the equations by name
     let c = checker("two_bar_pendulum.json");
@@ -188,7 +192,13 @@ fn each_kind_of_mistake_is_found_and_named() {
         &c,
         "R",
         "F/(2*tan(theta*pi/180))",
-        "treats the angles as degrees",
+        "converts the angles from degrees (×π/180), but they are already in radians",
+    );
+    wrong(
+        &c,
+        "R",
+        "F/(2*tan(theta*180/pi))",
+        "converts the angles to degrees (×180/π), but the functions take radians",
     );
     wrong(&c, "R", "-7.806", "degrees taken as radians");
     wrong(&c, "R", "173.2", "twice the correct value");
@@ -241,6 +251,7 @@ fn numeric_tolerance_modes() {
             name: "R".into(),
             points: Some(2.0),
             tolerance: Some(t),
+            input: None,
         }],
         ..Default::default()
     };
@@ -263,16 +274,25 @@ fn numeric_tolerance_modes() {
 }
 
 #[test]
-fn draws_are_reported_and_at_least_twenty() {
+fn draws_are_solved_when_a_formula_needs_them_and_reported() {
     let c = checker("tethered_cart.json");
-    let info = c.draw_info();
-    assert!(info.used >= 20);
+    // a number is compared at the file's point only: no draw is solved for it
+    assert_eq!(grade(&c, "R", "86.6").verdict, Verdict::Correct);
+    assert_eq!(c.draw_info().used, 0);
     let r = grade(&c, "R", "F/(2*tan(theta))");
+    let info = c.draw_info();
+    assert_eq!(info.used, virtwork::check::DEFAULT_DRAWS);
+    assert_eq!(info.corners, 8); // three ranged parameters
     assert!(
-        r.feedback.contains("20 random parameter draws"),
+        r.feedback
+            .contains("8 corners of the ranges and 135 random parameter draws"),
         "{}",
         r.feedback
     );
+    // the default number of draws follows from the detection guarantee: p = 5 % caught with
+    // 99.9 %, (1 − 0.05)^135 < 0.001 ≤ (1 − 0.05)^134
+    assert_eq!(virtwork::check::draws_for(0.05, 0.999), 135);
+    assert!(0.95f64.powi(135) < 1e-3 && 0.95f64.powi(134) > 1e-3);
 }
 
 fn cli(args: &[&str]) -> (i32, String, String) {
@@ -303,9 +323,13 @@ fn cli_json_has_answers_with_verdict_score_feedback() {
         "--answer",
         "R = F/(2*tan(theta))",
         "--answer",
-        "dy_B/dtheta = l*sin(theta)",
+        "dx_C/dtheta = -l*sin(theta)",
         "--answer",
         "Q_theta = (",
+        "--answer",
+        "dy_B/dtheta = l*cos(theta)",
+        "--exercise",
+        &fixture("cart_exercise.json"),
         "--json",
     ]);
     assert_eq!(code, 0, "{err}");
@@ -314,15 +338,22 @@ fn cli_json_has_answers_with_verdict_score_feedback() {
     assert_eq!(answers.len(), 3);
     let by = |n: &str| answers.iter().find(|a| a["name"] == n).unwrap().clone();
     assert_eq!(by("R")["verdict"], "correct");
-    assert_eq!(by("R")["score"], 1.0);
-    assert_eq!(by("dy_B/dtheta")["verdict"], "incorrect");
-    assert!(by("dy_B/dtheta")["counterexample"]["expected"].is_number());
+    assert_eq!(by("R")["score"], 4.0);
+    assert_eq!(by("dx_C/dtheta")["verdict"], "incorrect");
+    assert!(by("dx_C/dtheta")["counterexample"]["expected"].is_number());
     assert_eq!(by("Q_theta")["verdict"], "invalid");
     for a in answers {
         assert!(a["feedback"].is_string());
     }
-    assert_eq!(v["score"], 1.0);
-    assert_eq!(v["max_score"], 3.0);
+    // dy_B/dtheta is not asked: checked, reported apart, scoring nothing
+    assert_eq!(v["extra"][0]["name"], "dy_B/dtheta");
+    assert_eq!(v["extra"][0]["verdict"], "correct");
+    assert!(v["extra"][0]["feedback"]
+        .as_str()
+        .unwrap()
+        .contains("not part of this exercise"));
+    assert_eq!(v["score"], 4.0);
+    assert_eq!(v["max_score"], 7.0);
 }
 
 #[test]
@@ -331,7 +362,14 @@ fn cli_answers_file_and_exit_codes() {
     std::fs::create_dir_all(&dir).unwrap();
     let answers = dir.join("answers.json");
     std::fs::write(&answers, r#"{"R": "F*cot(theta)/2", "dx_C/dtheta": -1}"#).unwrap();
-    let (code, out, err) = cli(&["check", &cart(), "--answers", answers.to_str().unwrap()]);
+    let (code, out, err) = cli(&[
+        "check",
+        &cart(),
+        "--exercise",
+        &fixture("cart_exercise.json"),
+        "--answers",
+        answers.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("R: correct"), "{out}");
     assert!(out.contains("dx_C/dtheta: correct"), "{out}"); // −2 l sin 30° = −1 at l = 1
@@ -385,12 +423,19 @@ fn gradescope_results_json_field_by_field() {
     // https://gradescope-autograders.readthedocs.io/en/latest/specs/ : score, output, tests[]
     assert_eq!(v["score"].as_f64(), Some(4.0));
     assert!(v["output"].is_string());
+    assert_eq!(v["visibility"], "visible");
+    assert_eq!(v["stdout_visibility"], "hidden");
     let tests = v["tests"].as_array().unwrap();
-    assert_eq!(tests.len(), 3);
+    assert_eq!(tests.len(), 4);
     assert_eq!(tests[0]["name"], "R");
     assert_eq!(tests[0]["score"].as_f64(), Some(4.0));
     assert_eq!(tests[0]["max_score"].as_f64(), Some(4.0));
     assert_eq!(tests[0]["status"], "passed");
+    // never "correct: correct: …"
+    assert!(!tests[0]["output"]
+        .as_str()
+        .unwrap()
+        .contains("correct: correct"));
     assert_eq!(tests[1]["name"], "dx_C/dtheta");
     assert_eq!(tests[1]["score"].as_f64(), Some(0.0));
     assert_eq!(tests[1]["max_score"].as_f64(), Some(1.0));
@@ -399,13 +444,25 @@ fn gradescope_results_json_field_by_field() {
         .as_str()
         .unwrap()
         .starts_with("incorrect"));
-    assert_eq!(tests[2]["max_score"].as_f64(), Some(2.0));
-    assert!(tests[2]["output"].as_str().unwrap().starts_with("invalid"));
+    // the counterexample is a test of its own, with the exercise's visibility (default visible)
+    assert_eq!(tests[2]["name"], "dx_C/dtheta: counterexample");
+    assert_eq!(tests[2]["visibility"], "visible");
+    assert!(tests[2].get("score").is_none());
+    assert_eq!(tests[3]["max_score"].as_f64(), Some(2.0));
+    assert!(tests[3]["output"].as_str().unwrap().starts_with("invalid"));
     for t in tests {
         let keys: Vec<&str> = t.as_object().unwrap().keys().map(String::as_str).collect();
         for k in &keys {
             assert!(
-                ["name", "score", "max_score", "status", "output"].contains(k),
+                [
+                    "name",
+                    "score",
+                    "max_score",
+                    "status",
+                    "output",
+                    "visibility"
+                ]
+                .contains(k),
                 "unexpected field {k}"
             );
         }
@@ -535,6 +592,17 @@ fn the_exercise_can_be_a_section_of_the_problem_file() {
     assert_eq!(v["answers"][1]["name"], "V");
     assert_eq!(v["answers"][1]["feedback"], "no answer given");
     assert_eq!(v["max_score"], 5.0);
+    // a number needs no draws: none were solved
+    assert_eq!(v["draws"]["used"], 0);
+    let (code, out, err) = cli(&[
+        "check",
+        file.to_str().unwrap(),
+        "--answer",
+        "R = F/(2*tan(theta))",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["draws"]["used"], 30);
 }
 
@@ -594,11 +662,11 @@ fn batch_grading_in_the_library_bounds_each_line() {
     assert_eq!(b.lines[0].result.as_ref().unwrap().score, 1.0);
     let long = b.lines[1].result.as_ref().unwrap_err();
     assert!(
-        long.contains("subs.jsonl: line 3") && long.contains("at most"),
+        long.contains("subs.jsonl: line 3") && long.contains("longer than"),
         "{long}"
     );
     let bad = b.lines[2].result.as_ref().unwrap_err();
-    assert!(bad.contains("line 4: not JSON"), "{bad}");
+    assert!(bad.contains("line 4: not a submission"), "{bad}");
     assert_eq!(b.summary.graded, 1);
     assert_eq!(b.summary.quantities["R"].correct, 1);
 }

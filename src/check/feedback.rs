@@ -77,11 +77,25 @@ impl Checker {
                     .zip(truths)
                     .map(|(w, t)| w / t.params[pi])
                     .collect();
+                // the right answer's own exponent in p says whether p belongs above or below
+                let k = self.consistent_exponent(target, pi);
                 if same(got, &extra) {
-                    return Some(format!("your {name} has an extra factor {}", p.name));
+                    return Some(match k {
+                        Some(k) if k < -0.5 => format!(
+                            "your {name} is missing the division by {0}: divide by {0}",
+                            p.name
+                        ),
+                        _ => format!("your {name} has an extra factor {}", p.name),
+                    });
                 }
                 if same(got, &missing) {
-                    return Some(format!("your {name} is missing a factor {}", p.name));
+                    return Some(match k {
+                        Some(k) if k > 0.5 => format!("your {name} is missing a factor {}", p.name),
+                        _ => format!(
+                            "your {name} divides by {0} once too often: multiply by {0}",
+                            p.name
+                        ),
+                    });
                 }
             }
             // a constant factor, whatever it is
@@ -104,23 +118,25 @@ impl Checker {
         expr: &Expr,
         want: &[f64],
     ) -> Option<String> {
+        let shown = &self.shown().truths;
         let floor = want.iter().fold(0.0f64, |a, v| a.max(v.abs())) * CHECK_ZERO_FLOOR;
-        if self.angle_params.iter().any(|&a| a) {
+        if self.angle_params.iter().any(|&a| a) && self.depends_on_angles(target) {
+            // g(θ·f) = right(θ): with f = π/180 the student's formula takes θ in degrees, so it
+            // converts the angles to degrees itself; with f = 180/π it converts from degrees
             for (factor, words) in [
                 (
-                    180.0 / std::f64::consts::PI,
-                    "treats the angles as degrees, but they are in radians",
+                    std::f64::consts::PI / 180.0,
+                    "converts the angles to degrees (×180/π), but the functions take radians",
                 ),
                 (
-                    std::f64::consts::PI / 180.0,
-                    "converts the angles from degrees, but they are already in radians",
+                    180.0 / std::f64::consts::PI,
+                    "converts the angles from degrees (×π/180), but they are already in radians",
                 ),
             ] {
-                let g: Option<Vec<f64>> = self
-                    .draws
+                let g: Option<Vec<f64>> = shown
                     .iter()
                     .map(|t| {
-                        let mut v = self.vars(t, None);
+                        let mut v = t.param_vars(&self.model);
                         for (i, a) in self.angle_params.iter().enumerate() {
                             if *a {
                                 v[i] *= factor;
@@ -147,22 +163,49 @@ impl Checker {
             if &t == expr {
                 continue;
             }
-            if let Ok(g) = self.eval_at_draws(&t, &self.draws) {
-                if g.iter()
-                    .zip(want)
-                    .all(|(x, y)| close(*x, *y, self.formula_tol, floor))
-                {
-                    return Some(format!(
-                        "in your {name}, {words}{}",
-                        self.displacement_hint(target)
-                    ));
-                }
+            let g = self.values_at(&t, self.shown());
+            if g.iter()
+                .zip(want)
+                .all(|(x, y)| close(*x, *y, self.formula_tol, floor))
+            {
+                return Some(format!(
+                    "in your {name}, {words}{}",
+                    self.displacement_hint(target)
+                ));
             }
         }
         None
     }
 
-    /// (c): how the answer scales with each parameter, against how the right answer does.
+    /// The right answer's exponent ∂ln|u|/∂ln p in parameter `pi`, where it is the same (to
+    /// 0.02) at every shown draw it was measured at.
+    pub(super) fn consistent_exponent(&self, target: &Target, pi: usize) -> Option<f64> {
+        let Target::Unknown(i) = target else {
+            return None;
+        };
+        let ks: Vec<f64> = self.exponents().iter().map(|e| e[*i][pi]).collect();
+        let first = *ks.first()?;
+        (ks.iter().all(|k| k.is_finite() && (k - first).abs() < 0.02)).then_some(first)
+    }
+
+    /// Whether the right answer depends on an angle parameter (at the shown draws): only then
+    /// can degrees and radians be mixed up in it.
+    fn depends_on_angles(&self, target: &Target) -> bool {
+        let Target::Unknown(i) = target else {
+            return true;
+        };
+        self.exponents().iter().any(|e| {
+            e[*i]
+                .iter()
+                .zip(&self.angle_params)
+                .any(|(k, &a)| a && !(k.is_finite() && k.abs() < 1e-6))
+        })
+    }
+
+    /// (c): how the answer varies with each parameter, against how the right answer does. A
+    /// clause is said only where it holds at every shown draw measured: the two values of one
+    /// sign, the student's exponent off the right one's at each, and the words about the right
+    /// answer true at each ("does not depend on L" only where it does not at every one).
     pub(super) fn explain_scaling(
         &self,
         target: &Target,
@@ -172,36 +215,64 @@ impl Checker {
         let Target::Unknown(i) = target else {
             return None;
         };
-        let t = &self.draws[0];
+        let shown = &self.shown().truths;
+        let exps = self.exponents();
+        let draws: Vec<(&Truth, &Vec<Vec<f64>>)> = shown.iter().zip(exps).collect();
+        if draws.is_empty() {
+            return None;
+        }
+        let mut negative = false;
+        for (t, _) in &draws {
+            let got = expr.eval::<f64>(&t.param_vars(&self.model)).ok()?;
+            let want = t.unknowns[*i];
+            if got == 0.0 || want == 0.0 || got.signum() != want.signum() {
+                return None; // of opposite signs, "grows" and "falls" say nothing true
+            }
+            negative = want < 0.0;
+        }
         let mut parts = Vec::new();
         for (pi, p) in self.model.params.iter().enumerate() {
-            let kt = self.exponents[*i][pi];
-            if !kt.is_finite() || t.params[pi] == 0.0 {
+            let mut pairs = Vec::with_capacity(draws.len());
+            for (t, e) in &draws {
+                let kt = e[*i][pi];
+                let x = t.params[pi];
+                if !kt.is_finite() || x == 0.0 {
+                    break;
+                }
+                let Some(ks) = student_exponent(expr, &t.param_vars(&self.model), pi) else {
+                    break;
+                };
+                // an angle has no scale: compare ∂ln|u|/∂θ, not the log-log slope
+                if self.angle_params[pi] {
+                    pairs.push((ks / x, kt / x));
+                } else {
+                    pairs.push((ks, kt));
+                }
+            }
+            if pairs.len() < draws.len() {
                 continue;
             }
             if self.angle_params[pi] {
-                // compare ∂ln|u|/∂θ (not log-log: an angle has no scale)
-                let Some(ks) = student_exponent(expr, &self.vars(t, None), pi) else {
-                    continue;
-                };
-                let (ks, kt) = (ks / t.params[pi], kt / t.params[pi]);
-                if (ks - kt).abs() > 0.05 * kt.abs().max(0.1) {
+                if pairs
+                    .iter()
+                    .all(|(ks, kt)| (ks - kt).abs() > 0.05 * kt.abs().max(0.1))
+                {
                     parts.push(format!(
                         "your {name} varies with {} differently from the right answer; check the trigonometric factors of the virtual displacements",
                         p.name
                     ));
                 }
-                continue;
-            }
-            let Some(ks) = student_exponent(expr, &self.vars(t, None), pi) else {
-                continue;
-            };
-            if (ks - kt).abs() > 0.05 {
-                parts.push(format!(
-                    "your {name} {} but should {}",
-                    describe_exponent(&p.name, ks, true),
-                    describe_exponent(&p.name, kt, false)
-                ));
+            } else if pairs.iter().all(|(ks, kt)| (ks - kt).abs() > 0.05) {
+                let ks: Vec<f64> = pairs.iter().map(|x| x.0).collect();
+                let kt: Vec<f64> = pairs.iter().map(|x| x.1).collect();
+                if let (Some(a), Some(b)) = (
+                    describe_exponents(&p.name, &ks, true, negative),
+                    describe_exponents(&p.name, &kt, false, negative),
+                ) {
+                    if a != b {
+                        parts.push(format!("your {name} {a} but should {b}"));
+                    }
+                }
             }
             if parts.len() == 2 {
                 break;
@@ -246,10 +317,25 @@ impl Checker {
             .iter()
             .zip(&t.params)
             .filter(|(p, _)| self.model.coord_index(&p.name).is_none())
-            .map(|(p, v)| format!("{} = {}", p.name, fmt_num(*v)))
+            .map(|(p, v)| {
+                if p.in_degrees {
+                    format!("{} = {}°", p.name, fmt_num(v.to_degrees()))
+                } else {
+                    format!("{} = {}", p.name, fmt_num(*v))
+                }
+            })
             .collect();
         for (c, v) in self.model.coords.iter().zip(&s.q) {
-            parts.push(format!("{} = {}", c.name, fmt_num(*v)));
+            if c.is_angle() {
+                parts.push(format!(
+                    "{} = {} rad ({}°)",
+                    c.name,
+                    fmt_num(*v),
+                    fmt_num(v.to_degrees())
+                ));
+            } else {
+                parts.push(format!("{} = {}", c.name, fmt_num(*v)));
+            }
         }
         for (m, v) in self.model.magnitude_loads.iter().zip(&s.u) {
             parts.push(format!("{} = {}", self.model.load(*m).name, fmt_num(*v)));
@@ -266,12 +352,32 @@ pub(super) fn capitalize(s: &str) -> String {
     }
 }
 
-pub(super) fn describe_exponent(p: &str, k: f64, present: bool) -> String {
-    let (grow, fall, none) = if present {
-        ("grows with", "falls with", "does not depend on")
-    } else {
-        ("grow with", "fall with", "not depend on")
+/// How a value varies with p, from its exponents ∂ln|u|/∂ln p at several draws: a power where
+/// they agree, a direction where only their signs do, nothing where not even those agree.
+/// `present`: "grows with" (the student's) or "grow with" (after "should"); `negative`: the
+/// values are negative, so the words are about the magnitude.
+pub(super) fn describe_exponents(
+    p: &str,
+    ks: &[f64],
+    present: bool,
+    negative: bool,
+) -> Option<String> {
+    let (grow, fall, none) = match (present, negative) {
+        (true, false) => ("grows with", "falls with", "does not depend on"),
+        (false, false) => ("grow with", "fall with", "not depend on"),
+        (true, true) => (
+            "grows in magnitude with",
+            "falls in magnitude with",
+            "does not depend on",
+        ),
+        (false, true) => (
+            "grow in magnitude with",
+            "fall in magnitude with",
+            "not depend on",
+        ),
     };
+    let first = *ks.first()?;
+    let agree = ks.iter().all(|k| (k - first).abs() < 0.02);
     let round = |k: f64| {
         let r = (k * 2.0).round() / 2.0;
         if (k - r).abs() < 0.02 {
@@ -280,19 +386,28 @@ pub(super) fn describe_exponent(p: &str, k: f64, present: bool) -> String {
             format!("{k:.2}")
         }
     };
-    if k.abs() < 0.05 {
-        format!("{none} {p}")
-    } else if k > 0.0 {
-        if (k - 1.0).abs() < 0.02 {
+    if ks.iter().all(|k| k.abs() < 0.05) {
+        return Some(format!("{none} {p}"));
+    }
+    if ks.iter().all(|&k| k >= 0.05) {
+        return Some(if !agree {
+            format!("{grow} {p}")
+        } else if (first - 1.0).abs() < 0.02 {
             format!("{grow} {p} (in proportion)")
         } else {
-            format!("{grow} {p} (like {p}^{})", round(k))
-        }
-    } else if (k + 1.0).abs() < 0.02 {
-        format!("{fall} {p} as 1/{p}")
-    } else {
-        format!("{fall} {p} as 1/{p}^{}", round(-k))
+            format!("{grow} {p} (like {p}^{})", round(first))
+        });
     }
+    if ks.iter().all(|&k| k <= -0.05) {
+        return Some(if !agree {
+            format!("{fall} {p}")
+        } else if (first + 1.0).abs() < 0.02 {
+            format!("{fall} {p} as 1/{p}")
+        } else {
+            format!("{fall} {p} as 1/{p}^{}", round(-first))
+        });
+    }
+    None
 }
 
 pub(super) fn student_exponent(expr: &Expr, vars: &[f64], pi: usize) -> Option<f64> {
@@ -325,5 +440,93 @@ pub(super) fn swap_funcs(e: &Expr, a: Func, b: Func) -> Expr {
             };
             Expr::Call(g2, args.iter().map(|x| swap_funcs(x, a, b)).collect())
         }
+    }
+}
+
+impl Checker {
+    /// (d) For an unknown configuration: is the student's value another equilibrium (or the
+    /// right one a whole number of turns away)? Checked at up to five draws; `formula` says
+    /// "at every draw shown" instead of "here".
+    pub(super) fn other_equilibrium(
+        &self,
+        target: &Target,
+        name: &str,
+        got: &[f64],
+        truths: &[Truth],
+        formula: bool,
+    ) -> Option<String> {
+        let Target::Unknown(i) = target else {
+            return None;
+        };
+        if self.model.unknowns.len() != 1 || self.model.coords.len() != 1 {
+            return None;
+        }
+        let UnknownTarget::Coordinate(c) = self.model.unknowns[*i].1 else {
+            return None;
+        };
+        let c = c.index();
+        let angle = self.model.coords[c].is_angle();
+        let turn = 2.0 * std::f64::consts::PI;
+        let pairs: Vec<(&Truth, f64)> = truths.iter().zip(got.iter().copied()).take(5).collect();
+        if pairs.is_empty() || pairs.iter().any(|(_, g)| !g.is_finite()) {
+            return None;
+        }
+        if angle {
+            let k: Vec<f64> = pairs
+                .iter()
+                .map(|(t, g)| (g - t.unknowns[*i]) / turn)
+                .collect();
+            if k.iter()
+                .all(|x| (x - x.round()).abs() < 1e-6 && x.round() != 0.0)
+            {
+                return Some(format!(
+                    "your {name} is the right position {} full turn(s) (2π each) away: give the angle the exercise's guess points to",
+                    fmt_num(k[0].round().abs())
+                ));
+            }
+        }
+        // (stiffness of the student's equilibrium, of the right one) at each draw
+        let mut stiff = Vec::with_capacity(pairs.len());
+        for (t, g) in &pairs {
+            let inst = self.model.instantiate(&t.params).ok()?;
+            let eq = Equilibrium::new_near(&self.model, &inst, &t.q, &t.p).ok()?;
+            let mut q = t.q.clone();
+            q[c] = *g;
+            let ev = eq.evaluate_at(&q, &t.samples[0].u, &t.p).ok()?;
+            let scale = ev.scales[c];
+            if scale.is_nan() || scale <= 0.0 || ev.forces[c].abs() > 1e-6 * scale {
+                return None; // not an equilibrium
+            }
+            let d = eq.derivatives(&ev).ok()?;
+            let right = t.dq.get(c).and_then(|row| row.get(c)).copied()?;
+            stiff.push((-d[(c, c)], -right));
+        }
+        let stable = |k: f64| k > 0.0;
+        let (theirs, right) = stiff[0];
+        if stiff
+            .iter()
+            .any(|(a, b)| stable(*a) != stable(theirs) || stable(*b) != stable(right))
+        {
+            return None;
+        }
+        let word = |k: f64| if stable(k) { "stable" } else { "unstable" };
+        let at = if formula {
+            "at every draw shown"
+        } else {
+            "here"
+        };
+        Some(match (stable(theirs), stable(right)) {
+            (false, true) => format!(
+                "your {name} is an equilibrium too ({at}), but an unstable one: a small displacement from it grows. The exercise asks for the stable equilibrium"
+            ),
+            (true, false) => format!(
+                "your {name} is an equilibrium too ({at}), the stable one; the exercise asks for the unstable equilibrium its guess selects"
+            ),
+            _ => format!(
+                "your {name} is an equilibrium too ({at}, {}), but not the one the exercise asks for: it asks for the equilibrium its guess selects, which is {} as well",
+                word(theirs),
+                word(right)
+            ),
+        })
     }
 }

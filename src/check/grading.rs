@@ -1,8 +1,21 @@
 //! Grading one answer: a number against the value at the file's parameters, a formula at every
-//! draw, a step by its invariant; and the tolerances.
+//! graded draw, a step by its invariant; and the tolerances.
 
 use super::*;
-use crate::tolerances::{CHECK_ZERO_FLOOR, EQUATION_HOLDS};
+use crate::tolerances::{CHECK_ZERO_FLOOR, EQUATION_HOLDS, EQUATION_PARALLEL};
+
+type Assessed = (Verdict, String, Option<Counterexample>);
+
+/// Where a formula fails among the graded points, in words that do not give the point away.
+fn where_graded(set: &DrawSet, i: usize) -> &'static str {
+    if i == 0 {
+        "at the file's own parameters"
+    } else if i <= set.corners {
+        "at a corner of the parameters' ranges (each parameter at an end of its range)"
+    } else {
+        "at some of the random parameter draws graded (which are not shown)"
+    }
+}
 
 impl Checker {
     pub(super) fn assess(
@@ -11,12 +24,11 @@ impl Checker {
         name: &str,
         answer: &str,
         tol: Tolerance,
-    ) -> (Verdict, String, Option<Counterexample>) {
+    ) -> Assessed {
         if answer.is_empty() {
             let (v, m) = invalid("the answer is empty");
             return (v, m, None);
         }
-        let step = target.is_step_formula();
         let text = match target {
             Target::Equation(_) => match answer.split_once('=') {
                 Some((l, r)) if !r.contains('=') => format!("({l}) - ({r})"),
@@ -28,11 +40,13 @@ impl Checker {
             },
             _ => answer.to_string(),
         };
+        // in steps (and a virtual displacement is one) a coordinate's name is the coordinate
+        let step = !matches!(target, Target::Unknown(_));
         let expr = match self.parse(&text, step) {
             Ok(e) => e,
             Err(m) => return (Verdict::Invalid, m, None),
         };
-        if step {
+        if target.is_step_formula() {
             let (v, m) = self.assess_step(target, name, &expr);
             return (v, m, None);
         }
@@ -48,7 +62,7 @@ impl Checker {
         name: &str,
         expr: &Expr,
         tol: Tolerance,
-    ) -> (Verdict, String, Option<Counterexample>) {
+    ) -> Assessed {
         let got = match expr.eval::<f64>(&[]) {
             Ok(v) => v,
             Err(e) => {
@@ -60,7 +74,7 @@ impl Checker {
         if number_matches(got, want, tol) {
             return (
                 Verdict::Correct,
-                format!("correct: {name} = {}", fmt_num(want)),
+                format!("{name} = {} ({})", fmt_num(want), describe_tol(tol)),
                 None,
             );
         }
@@ -69,67 +83,74 @@ impl Checker {
             fmt_num(got),
             describe_tol(tol)
         );
-        if let Some(why) = self.explain_values(
-            target,
-            name,
-            &[got],
-            &[want],
-            std::slice::from_ref(&self.base),
-            Some(tol),
-        ) {
+        let base = std::slice::from_ref(&self.base);
+        let why = self
+            .explain_values(target, name, &[got], &[want], base, Some(tol))
+            .or_else(|| self.other_equilibrium(target, name, &[got], base, false))
+            .or_else(|| match (self.degrees_as_radians(), target) {
+                (Some(t), Target::Unknown(_)) if number_matches(got, self.expected(target, t), tol) => {
+                    Some("your value is what the formula gives with the angles' degrees taken as radians: set your calculator to degrees (or convert)".to_string())
+                }
+                _ => None,
+            });
+        if let Some(why) = why {
             fb = format!("{fb}: {why}");
-        } else if let (Some(t), Target::Unknown(_)) = (&self.degrees_as_radians, target) {
-            if number_matches(got, self.expected(target, t), tol) {
-                fb = format!("{fb}: your value is what the formula gives with the angles' degrees taken as radians: set your calculator to degrees (or convert)");
-            }
         }
         (Verdict::Incorrect, fb, None)
     }
 
-    pub(super) fn eval_at_draws(
-        &self,
-        expr: &Expr,
-        truths: &[Truth],
-    ) -> Result<Vec<f64>, (usize, String)> {
-        truths
-            .iter()
-            .enumerate()
-            .map(|(d, t)| {
-                expr.eval::<f64>(&self.vars(t, None))
-                    .map_err(|e| (d, e.to_string()))
-            })
-            .collect()
+    /// The student's values at a set of draws (non-finite where the formula is undefined).
+    pub(super) fn values_at(&self, expr: &Expr, set: &DrawSet) -> Vec<f64> {
+        expr.eval_many(&set.cols(), set.truths.len())
     }
 
-    pub(super) fn assess_formula(
-        &self,
-        target: &Target,
-        name: &str,
-        expr: &Expr,
-    ) -> (Verdict, String, Option<Counterexample>) {
-        let want: Vec<f64> = self
-            .draws
-            .iter()
-            .map(|t| self.expected(target, t))
-            .collect();
-        let got = match self.eval_at_draws(expr, &self.draws) {
-            Ok(g) => g,
-            Err((d, why)) => {
-                let ce = Counterexample {
-                    parameters: self.param_map(&self.draws[d].params),
-                    expected: want[d],
-                    got: f64::NAN,
-                };
-                return (
-                    Verdict::Invalid,
-                    format!("the formula is undefined ({why}) at a draw where {name} is defined"),
-                    Some(ce),
-                );
+    /// Why the formula is undefined at a draw (its equilibrium values in the slots).
+    fn undefined_why(&self, expr: &Expr, t: &Truth) -> String {
+        match expr.eval::<f64>(&t.sample_vars(&t.samples[0])) {
+            Err(e) => e.to_string(),
+            Ok(_) => "the value is not a finite number".to_string(),
+        }
+    }
+
+    pub(super) fn assess_formula(&self, target: &Target, name: &str, expr: &Expr) -> Assessed {
+        let set = match self.graded() {
+            Ok(s) => s,
+            Err(e) => {
+                let (v, m) = invalid(format!(
+                    "formula answers cannot be graded in this exercise ({}); ask the instructor",
+                    e.message
+                ));
+                return (v, m, None);
             }
         };
-        let floor = want.iter().fold(0.0f64, |a, v| a.max(v.abs())) * CHECK_ZERO_FLOOR;
-        let bad = (0..want.len()).find(|&d| !close(got[d], want[d], self.formula_tol, floor));
-        let Some(d) = bad else {
+        let got = self.values_at(expr, set);
+        let tol = self.formula_tol;
+        let mut bad = None;
+        for (i, t) in set.truths.iter().enumerate() {
+            let want = self.expected(target, t);
+            if !got[i].is_finite() {
+                let why = self.undefined_why(expr, t);
+                let at = self.shown_undefined(expr, target).map_or_else(
+                    || where_graded(set, i).to_string(),
+                    |ce| format!("at {}", self.describe_params_map(&ce.parameters)),
+                );
+                return (
+                    Verdict::Invalid,
+                    format!("the formula is undefined ({why}) {at}, where {name} is defined"),
+                    None,
+                );
+            }
+            if !close(
+                got[i],
+                want,
+                tol,
+                CHECK_ZERO_FLOOR * self.scale_of(target, t),
+            ) {
+                bad = Some(i);
+                break;
+            }
+        }
+        let Some(i) = bad else {
             let info = self.draw_info();
             let skipped = if info.skipped > 0 {
                 format!(" ({} skipped: {})", info.skipped, info.reasons.join("; "))
@@ -139,35 +160,135 @@ impl Checker {
             return (
                 Verdict::Correct,
                 format!(
-                    "correct: agrees with the solver at {} random parameter draws{skipped}",
-                    info.used
+                    "agrees with the solver at the file's parameters, {} corners of the ranges and {} random parameter draws{skipped}",
+                    info.corners, info.used
                 ),
                 None,
             );
         };
-        let ce = Counterexample {
-            parameters: self.param_map(&self.draws[d].params),
-            expected: want[d],
-            got: got[d],
+        // what is shown comes from the shown draws only
+        let shown = self.shown();
+        let sgot = self.values_at(expr, shown);
+        let swant: Vec<f64> = shown
+            .truths
+            .iter()
+            .map(|t| self.expected(target, t))
+            .collect();
+        let differs = (0..swant.len()).find(|&d| {
+            !close(
+                sgot[d],
+                swant[d],
+                tol,
+                CHECK_ZERO_FLOOR * self.scale_of(target, &shown.truths[d]),
+            )
+        });
+        let (mut fb, ce) = match differs {
+            Some(d) => {
+                let ce = Counterexample {
+                    parameters: self.param_map(&shown.truths[d].params),
+                    expected: swant[d],
+                    got: sgot[d],
+                };
+                (
+                    format!(
+                        "{name} is not right: at {} the right value is {}, yours is {}",
+                        self.describe_params(&shown.truths[d].params),
+                        fmt_num(swant[d]),
+                        fmt_num(sgot[d])
+                    ),
+                    Some(ce),
+                )
+            }
+            None => (
+                format!("{name} is not right {}", where_graded(set, i)),
+                None,
+            ),
         };
-        let mut fb = format!(
-            "{name} is not right: at {} the right value is {}, yours is {}",
-            ce.parameters
-                .iter()
-                .map(|(k, v)| format!("{k} = {}", fmt_num(*v)))
-                .collect::<Vec<_>>()
-                .join(", "),
-            fmt_num(want[d]),
-            fmt_num(got[d])
-        );
-        let why = self
-            .explain_values(target, name, &got, &want, &self.draws, None)
-            .or_else(|| self.explain_transforms(target, name, expr, &want))
-            .or_else(|| self.explain_scaling(target, name, expr));
-        if let Some(w) = why {
-            fb = format!("{fb}. {}", capitalize(&w));
+        if differs.is_some() {
+            let why = self
+                .explain_values(target, name, &sgot, &swant, &shown.truths, None)
+                .or_else(|| self.other_equilibrium(target, name, &sgot, &shown.truths, true))
+                .or_else(|| self.explain_transforms(target, name, expr, &swant))
+                .or_else(|| self.explain_scaling(target, name, expr));
+            if let Some(w) = why {
+                fb = format!("{fb}. {}", capitalize(&w));
+            }
+        } else if shown.truths.is_empty() {
+            // nothing to show
+        } else {
+            fb.push_str(", though it agrees at the draws shown in feedback: it is wrong in part of the ranges only");
         }
-        (Verdict::Incorrect, fb, Some(ce))
+        (Verdict::Incorrect, fb, ce)
+    }
+
+    /// A shown draw where the formula is undefined, as a counterexample.
+    fn shown_undefined(&self, expr: &Expr, target: &Target) -> Option<Counterexample> {
+        let shown = self.shown();
+        let got = self.values_at(expr, shown);
+        let d = got.iter().position(|v| !v.is_finite())?;
+        Some(Counterexample {
+            parameters: self.param_map(&shown.truths[d].params),
+            expected: self.expected(target, &shown.truths[d]),
+            got: f64::NAN,
+        })
+    }
+
+    fn describe_params_map(&self, m: &IndexMap<String, f64>) -> String {
+        m.iter()
+            .zip(&self.model.params)
+            .map(|((k, v), p)| {
+                if p.in_degrees {
+                    format!("{k} = {}°", fmt_num(*v))
+                } else {
+                    format!("{k} = {}", fmt_num(*v))
+                }
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    /// Whether a step holds at one draw: `Ok(None)` when it does, `Ok(Some(sample))` at the
+    /// first sample where it does not, `Err` where it is undefined.
+    fn step_fails(
+        &self,
+        target: &Target,
+        expr: &Expr,
+        t: &Truth,
+    ) -> Result<Option<usize>, crate::expr::EvalError> {
+        let nc = self.model.coords.len();
+        let np = self.n_params();
+        let tol = self.formula_tol;
+        if let Target::Equation(j) = target {
+            return Ok((!self.equation_holds(expr, t, *j)?).then_some(0));
+        }
+        for (k, s) in t.samples.iter().enumerate() {
+            let vars = t.sample_vars(s);
+            let ok = match target {
+                Target::Q(j) => {
+                    let v = expr.eval::<f64>(&vars)?;
+                    close(v, s.forces[*j], tol, s.scales[*j] * CHECK_ZERO_FLOOR)
+                }
+                Target::V => {
+                    // −∂V/∂q_j must equal Q_j for every coordinate
+                    let mut all = true;
+                    for j in 0..nc {
+                        let dv: Vec<Dual64> = vars
+                            .iter()
+                            .enumerate()
+                            .map(|(k, &x)| Dual64::new(x, if k == np + j { 1.0 } else { 0.0 }))
+                            .collect();
+                        let v = expr.eval(&dv)?;
+                        all &= close(-v.eps, s.forces[j], tol, s.scales[j] * CHECK_ZERO_FLOOR);
+                    }
+                    all
+                }
+                _ => true,
+            };
+            if !ok {
+                return Ok(Some(k));
+            }
+        }
+        Ok(None)
     }
 
     pub(super) fn assess_step(
@@ -176,99 +297,85 @@ impl Checker {
         name: &str,
         expr: &Expr,
     ) -> (Verdict, String) {
-        let nc = self.model.coords.len();
-        let np = self.n_params();
-        for t in &self.draws {
-            for s in &t.samples {
-                let vars = self.vars(t, Some(s));
-                let ok = match target {
-                    Target::Q(j) => match expr.eval::<f64>(&vars) {
-                        Ok(v) => close(
-                            v,
-                            s.forces[*j],
-                            self.formula_tol,
-                            s.scales[*j] * CHECK_ZERO_FLOOR,
-                        ),
-                        Err(e) => {
-                            return (Verdict::Invalid, format!("{name} is undefined here ({e})"))
-                        }
-                    },
-                    Target::V => {
-                        // −∂V/∂q_j must equal Q_j for every coordinate
-                        let mut all = true;
-                        for j in 0..nc {
-                            let dv: Vec<Dual64> = vars
-                                .iter()
-                                .enumerate()
-                                .map(|(k, &x)| Dual64::new(x, if k == np + j { 1.0 } else { 0.0 }))
-                                .collect();
-                            match expr.eval(&dv) {
-                                Ok(v) => {
-                                    all &= close(
-                                        -v.eps,
-                                        s.forces[j],
-                                        self.formula_tol,
-                                        s.scales[j] * CHECK_ZERO_FLOOR,
-                                    )
-                                }
-                                Err(e) => {
-                                    return (Verdict::Invalid, format!("V is undefined here ({e})"))
-                                }
-                            }
-                        }
-                        all
-                    }
-                    Target::Equation(j) => {
-                        if !std::ptr::eq(s, &t.samples[0]) {
-                            continue; // the whole draw is judged at once, below
-                        }
-                        match self.equation_holds(expr, t, *j) {
-                            Ok(ok) => ok,
-                            Err(e) => {
-                                return (
-                                    Verdict::Invalid,
-                                    format!("the equation is undefined here ({e})"),
-                                )
-                            }
-                        }
-                    }
-                    _ => true,
-                };
-                if !ok {
-                    let what = match target {
-                        Target::Q(j) => format!(
-                            "{name} does not match the generalized force: at {} it is {}, yours gives {}",
-                            self.describe_state(t, s),
-                            fmt_num(s.forces[*j]),
-                            fmt_num(expr.eval::<f64>(&vars).unwrap_or(f64::NAN))
-                        ),
-                        Target::V => format!(
-                            "−∂V/∂q of your V does not equal the generalized forces (at {}); check each load's potential: m g y, ½ k s², −F·r",
-                            self.describe_state(t, s)
-                        ),
-                        _ => format!(
-                            "your equation is not the equilibrium equation of {} up to a constant factor (at {})",
-                            self.model.coords[match target { Target::Equation(j) => *j, _ => 0 }].name,
-                            self.describe_state(t, s)
-                        ),
-                    };
-                    return (Verdict::Incorrect, what);
+        let set = match self.graded() {
+            Ok(s) => s,
+            Err(e) => {
+                return invalid(format!(
+                    "steps cannot be graded in this exercise ({}); ask the instructor",
+                    e.message
+                ))
+            }
+        };
+        let mut failed = None;
+        for (i, t) in set.truths.iter().enumerate() {
+            match self.step_fails(target, expr, t) {
+                Err(e) => {
+                    return invalid(format!(
+                        "{name} is undefined {} ({e})",
+                        where_graded(set, i)
+                    ))
                 }
+                Ok(Some(_)) => {
+                    failed = Some(i);
+                    break;
+                }
+                Ok(None) => {}
             }
         }
-        (
-            Verdict::Correct,
-            format!(
-                "correct: {name} agrees with the solver's derivation at {} draws",
-                self.draws.len()
+        let Some(i) = failed else {
+            return (
+                Verdict::Correct,
+                format!(
+                    "{name} agrees with the solver's derivation at the file's parameters, {} corners and {} random draws",
+                    set.corners, set.random
+                ),
+            );
+        };
+        // describe a failing state from the shown draws
+        let shown = self.shown();
+        let found = shown
+            .truths
+            .iter()
+            .find_map(|t| match self.step_fails(target, expr, t) {
+                Ok(Some(k)) => Some((t, k)),
+                _ => None,
+            });
+        let Some((t, k)) = found else {
+            return (
+                Verdict::Incorrect,
+                format!(
+                    "{name} does not match the solver's derivation {}",
+                    where_graded(set, i)
+                ),
+            );
+        };
+        let s = &t.samples[k];
+        let what = match target {
+            Target::Q(j) => format!(
+                "{name} does not match the generalized force: at {} it is {}, yours gives {}",
+                self.describe_state(t, s),
+                fmt_num(s.forces[*j]),
+                fmt_num(expr.eval::<f64>(&t.sample_vars(s)).unwrap_or(f64::NAN))
             ),
-        )
+            Target::V => format!(
+                "−∂V/∂q of your V does not equal the generalized forces (at {}); check each load's potential: m g y, ½ k s², −F·r",
+                self.describe_state(t, s)
+            ),
+            Target::Equation(j) => format!(
+                "your equation does not hold at the equilibrium, or does not determine it as the equilibrium equation of {} does (at {})",
+                self.model.coords[*j].name,
+                self.describe_state(t, s)
+            ),
+            _ => format!("{name} does not match"),
+        };
+        (Verdict::Incorrect, what)
     }
 
-    /// An equation g = 0 is the equilibrium equation of coordinate j up to a nonzero factor
-    /// (which may depend on the configuration) when it holds at the equilibrium, does not vanish
-    /// where Q_j does not, and, at the equilibrium configuration with other magnitudes, is
-    /// proportional to Q_j by one factor.
+    /// An equation g = 0 is the equilibrium equation of coordinate j (up to any nonzero factor,
+    /// which may depend on the unknowns) when it holds at the equilibrium and determines it as
+    /// Q_j = 0 does: its gradient in the coordinates and magnitudes is Q_j's times a nonzero
+    /// number, so it does not vanish identically nor to second order, and is not mixed with
+    /// another coordinate's equation.
     pub(super) fn equation_holds(
         &self,
         expr: &Expr,
@@ -278,34 +385,75 @@ impl Checker {
         let g: Vec<f64> = t
             .samples
             .iter()
-            .map(|s| expr.eval::<f64>(&self.vars(t, Some(s))))
+            .map(|s| expr.eval::<f64>(&t.sample_vars(s)))
             .collect::<Result<_, _>>()?;
         let gmax = g.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        if gmax == 0.0 {
+        if gmax == 0.0 || !gmax.is_finite() {
             return Ok(false); // identically zero: not an equation
         }
         if g[0].abs() > EQUATION_HOLDS * gmax {
             return Ok(false); // does not hold at the equilibrium
         }
-        let mut ratio: Option<f64> = None;
-        for (s, gv) in t.samples.iter().zip(&g).skip(1) {
-            let q = s.forces[j];
-            if q.abs() <= CHECK_ZERO_FLOOR * s.scales[j] {
-                continue;
-            }
-            if gv.abs() <= CHECK_ZERO_FLOOR * gmax || !gv.is_finite() {
-                return Ok(false);
-            }
-            if s.u_only {
-                let r = gv / q;
-                match ratio {
-                    None => ratio = Some(r),
-                    Some(r0) if !close(r, r0, self.formula_tol, 0.0) => return Ok(false),
-                    _ => {}
-                }
-            }
+        let Some(b) = t.dq.get(j) else {
+            return Ok(true);
+        };
+        // the gradient of g at the equilibrium in every coordinate and magnitude, scaled
+        let np = self.n_params();
+        let nc = self.model.coords.len();
+        let vars = t.sample_vars(&t.samples[0]);
+        let zscale = self.z_scales(t);
+        let mut a = Vec::with_capacity(b.len());
+        for (z, scale) in zscale.iter().enumerate().take(b.len()) {
+            let d: Vec<Dual64> = vars
+                .iter()
+                .enumerate()
+                .map(|(k, &x)| Dual64::new(x, if k == np + z { 1.0 } else { 0.0 }))
+                .collect();
+            a.push(expr.eval(&d)?.eps * scale);
         }
-        Ok(true)
+        let b: Vec<f64> = b.iter().zip(&zscale).map(|(v, s)| v * s).collect();
+        let dot: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+        let na = a.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let nb = b.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if nb == 0.0 {
+            return Ok(true); // Q_j itself is degenerate here: holding is all that can be asked
+        }
+        if na == 0.0 || !na.is_finite() {
+            return Ok(false);
+        }
+        // it must move with an unknown: its derivative in the asked quantity is not zero
+        let unknown_part: f64 = self
+            .model
+            .unknowns
+            .iter()
+            .map(|(_, u)| match *u {
+                UnknownTarget::Coordinate(c) => a[c.index()].abs(),
+                UnknownTarget::Load(li) => {
+                    self.model.load(li).unknown.map_or(0.0, |m| a[nc + m].abs())
+                }
+            })
+            .sum();
+        Ok(unknown_part > 1e-9 * na && 1.0 - (dot / (na * nb)).abs() <= EQUATION_PARALLEL)
+    }
+
+    /// The size of each coordinate and magnitude at a draw (for comparing gradients).
+    fn z_scales(&self, t: &Truth) -> Vec<f64> {
+        let mut out: Vec<f64> = self
+            .model
+            .coords
+            .iter()
+            .map(|c| if c.is_angle() { 1.0 } else { t.length })
+            .collect();
+        for &li in &self.model.magnitude_loads {
+            let s = self
+                .model
+                .unknowns
+                .iter()
+                .position(|(_, u)| *u == UnknownTarget::Load(li))
+                .map_or(1.0, |i| t.unknown_scales[i]);
+            out.push(s);
+        }
+        out
     }
 }
 

@@ -6,8 +6,6 @@ use crate::tolerances::{CHECK_SKIP_CONDITION, EXPONENT_STEP};
 /// A configuration sample for checking Q, V and the equilibrium equation.
 #[derive(Debug, Clone)]
 pub(super) struct Sample {
-    /// Only the magnitudes differ from the equilibrium (the configuration is the equilibrium's).
-    pub(super) u_only: bool,
     pub(super) q: Vec<f64>,
     pub(super) u: Vec<f64>,
     pub(super) forces: Vec<f64>,
@@ -21,16 +19,47 @@ pub(super) struct Truth {
     pub(super) params: Vec<f64>,
     /// Unknown values, in `Model::unknowns` order.
     pub(super) unknowns: Vec<f64>,
+    /// The size each unknown is judged against when it is near zero: 1 rad for an angle, the
+    /// length scale for a length, the loads' size (in the magnitude's own unit) for a magnitude.
+    pub(super) unknown_scales: Vec<f64>,
+    /// The length scale.
+    pub(super) length: f64,
+    /// The equilibrium: maximal coordinates and every coordinate's value.
+    pub(super) p: Vec<f64>,
+    pub(super) q: Vec<f64>,
     /// ∂r/∂q_j of every model point: `[point][coord]`.
     pub(super) velocity: Vec<Vec<[f64; 2]>>,
+    /// ∂Q_j/∂(q, u) at the equilibrium: `[j][coordinates, then magnitudes]`.
+    pub(super) dq: Vec<Vec<f64>>,
+    /// The equilibrium first, then configurations and magnitudes around it.
     pub(super) samples: Vec<Sample>,
     /// Derivation-based wrong answers: (sentence, unknown values).
     pub(super) variants: Vec<(String, Vec<f64>)>,
 }
 
+impl Truth {
+    /// Slot values for a formula in the parameters only (coordinates and magnitudes undefined).
+    pub(super) fn param_vars(&self, model: &Model) -> Vec<f64> {
+        let mut v = self.params.clone();
+        v.extend(std::iter::repeat_n(
+            f64::NAN,
+            model.coords.len() + model.magnitude_loads.len(),
+        ));
+        v
+    }
+
+    /// Slot values at a sample: parameters, its coordinates, its magnitudes.
+    pub(super) fn sample_vars(&self, s: &Sample) -> Vec<f64> {
+        let mut v = self.params.clone();
+        v.extend(&s.q);
+        v.extend(&s.u);
+        v
+    }
+}
+
 /// Parameters that are angles: written with `deg`, or giving an angle coordinate's value.
 pub(super) fn angle_parameters(model: &Model) -> Vec<bool> {
-    let mut out = vec![false; model.params.len()];
+    let mut out: Vec<bool> = model.params.iter().map(|p| p.in_degrees).collect();
     for c in &model.coords {
         if c.is_angle() {
             if let Some(Expr::Var(i)) = &c.value {
@@ -51,24 +80,61 @@ pub(super) fn draw_params(
     angles: &[bool],
     rng: &mut Rng,
 ) -> Result<Vec<f64>, Error> {
+    fill_params(model, given, |i, lo_hi| match lo_hi {
+        Some((lo, hi)) => rng.uniform(lo, hi),
+        None if angles[i] => given[i] + rng.uniform(-10f64.to_radians(), 10f64.to_radians()),
+        None => given[i] * rng.uniform(0.5, 1.5),
+    })
+}
+
+/// One corner of the parameters' ranges: bit k of `corner` picks the upper end of the k-th
+/// ranged parameter. Parameters without a range keep their value.
+pub(super) fn corner_params(model: &Model, given: &[f64], corner: u64) -> Result<Vec<f64>, Error> {
+    let mut k = 0;
+    fill_params(model, given, |i, lo_hi| match lo_hi {
+        Some((lo, hi)) => {
+            let up = corner >> (k % 64) & 1 == 1;
+            k += 1;
+            if up {
+                hi
+            } else {
+                lo
+            }
+        }
+        None => given[i],
+    })
+}
+
+/// The parameters on the way from `from` to `to` (t from 0 to 1): the free ones interpolated,
+/// the computed ones computed.
+pub(super) fn between(model: &Model, from: &[f64], to: &[f64], t: f64) -> Result<Vec<f64>, Error> {
+    fill_params(model, from, |i, _| from[i] + t * (to[i] - from[i]))
+}
+
+/// Fills the parameters in order: `free(i, range)` gives each free parameter's value (the
+/// range evaluated at the values so far), a computed one is evaluated.
+fn fill_params(
+    model: &Model,
+    _given: &[f64],
+    mut free: impl FnMut(usize, Option<(f64, f64)>) -> f64,
+) -> Result<Vec<f64>, Error> {
+    let undefined = |name: &str, e: crate::expr::EvalError| {
+        Error::new(
+            ErrorKind::Expression,
+            format!("parameters.{name}"),
+            e.to_string(),
+        )
+    };
     let mut values: Vec<f64> = Vec::with_capacity(model.params.len());
     for (i, p) in model.params.iter().enumerate() {
         let v = match &p.range {
             Some([lo, hi]) => {
-                let lo = lo
-                    .eval(&values)
-                    .map_err(|e| Error::new(ErrorKind::Expression, "", e.to_string()))?;
-                let hi = hi
-                    .eval(&values)
-                    .map_err(|e| Error::new(ErrorKind::Expression, "", e.to_string()))?;
-                rng.uniform(lo.min(hi), lo.max(hi))
+                let lo = lo.eval(&values).map_err(|e| undefined(&p.name, e))?;
+                let hi = hi.eval(&values).map_err(|e| undefined(&p.name, e))?;
+                free(i, Some((lo.min(hi), lo.max(hi))))
             }
-            None if angles[i] => given[i] + rng.uniform(-10f64.to_radians(), 10f64.to_radians()),
-            None if p.value.is_constant() => given[i] * rng.uniform(0.5, 1.5),
-            None => p
-                .value
-                .eval(&values)
-                .map_err(|e| Error::new(ErrorKind::Expression, "", e.to_string()))?,
+            None if p.value.is_constant() => free(i, None),
+            None => p.value.eval(&values).map_err(|e| undefined(&p.name, e))?,
         };
         values.push(v);
     }
@@ -84,10 +150,72 @@ pub(super) fn skip_reason(e: &Error) -> String {
     }
 }
 
-/// Solves one draw and records everything the checks need.
-pub(super) fn truth(model: &Model, params: &[f64], is_base: bool) -> Result<Truth, Error> {
+/// Solves one draw, by continuation from a solved one (`from`) where the file's guesses do not
+/// lead to the equilibrium: the parameters move from `from`'s to the draw's in 1, 4 or 16
+/// steps, each solve starting from the last.
+pub(super) fn truth_from(model: &Model, params: &[f64], from: &Truth) -> Result<Truth, Error> {
+    let first = match truth(model, params, false, None) {
+        Ok(t) => return Ok(t),
+        Err(e)
+            if model
+                .unknowns
+                .iter()
+                .all(|(_, t)| !matches!(t, UnknownTarget::Coordinate(_))) =>
+        {
+            return Err(e)
+        }
+        Err(e) => e,
+    };
+    'steps: for steps in [1usize, 4, 16] {
+        let mut at = (from.q.clone(), from.p.clone());
+        for s in 1..=steps {
+            let t = s as f64 / steps as f64;
+            let Ok(p) = between(model, &from.params, params, t) else {
+                continue 'steps;
+            };
+            if s == steps {
+                if let Ok(found) = truth(model, params, false, Some((&at.0, &at.1))) {
+                    return Ok(found);
+                }
+                continue 'steps;
+            }
+            match solve_only(model, &p, Some((&at.0, &at.1))) {
+                Some(next) => at = next,
+                None => continue 'steps,
+            }
+        }
+    }
+    Err(first)
+}
+
+/// The equilibrium's coordinates and positions at `params`, nothing else.
+fn solve_only(
+    model: &Model,
+    params: &[f64],
+    near: Option<(&[f64], &[f64])>,
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    let inst = model.instantiate(params).ok()?;
+    let eq = match near {
+        Some((q, p)) => Equilibrium::new_near(model, &inst, q, p).ok()?,
+        None => Equilibrium::new(model, &inst).ok()?,
+    };
+    let (ev, _, _) = equilibrium(&eq).ok()?;
+    Some((ev.q, ev.p))
+}
+
+/// Solves one draw and records everything the checks need; `near` starts the solve from a
+/// known configuration (coordinates, positions) instead of the file's guesses.
+pub(super) fn truth(
+    model: &Model,
+    params: &[f64],
+    is_base: bool,
+    near: Option<(&[f64], &[f64])>,
+) -> Result<Truth, Error> {
     let inst = model.instantiate(params)?;
-    let eq = Equilibrium::new(model, &inst)?;
+    let eq = match near {
+        Some((q, p)) => Equilibrium::new_near(model, &inst, q, p)?,
+        None => Equilibrium::new(model, &inst)?,
+    };
     let (ev, report, _) = equilibrium(&eq)?;
     if !is_base && report.condition_number > CHECK_SKIP_CONDITION {
         return Err(Error::new(
@@ -97,6 +225,8 @@ pub(super) fn truth(model: &Model, params: &[f64], is_base: bool) -> Result<Trut
         ));
     }
     let unknowns = ev.unknown_values(model);
+    let l = inst.length_scale;
+    let unknown_scales = unknown_scales(model, &eq, &ev);
     let velocity: Vec<Vec<[f64; 2]>> = (0..model.points.len())
         .map(|i| {
             ev.dpdq
@@ -105,6 +235,12 @@ pub(super) fn truth(model: &Model, params: &[f64], is_base: bool) -> Result<Trut
                 .collect()
         })
         .collect();
+    let dq = match eq.derivatives(&ev) {
+        Ok(m) => (0..m.nrows())
+            .map(|j| m.row(j).iter().copied().collect())
+            .collect(),
+        Err(_) => Vec::new(),
+    };
     // samples: the equilibrium, and configurations and magnitudes around it
     let mut rng = Rng::new(
         params
@@ -112,15 +248,12 @@ pub(super) fn truth(model: &Model, params: &[f64], is_base: bool) -> Result<Trut
             .fold(17u64, |h, v| h.rotate_left(7) ^ v.to_bits()),
     );
     let mut samples = Vec::new();
-    let l = inst.length_scale;
-    let n_samples = if ev.u.is_empty() { 3 } else { 5 };
-    for k in 0..n_samples {
-        let u_only = k >= 3;
+    for k in 0..3 {
         let q: Vec<f64> =
             ev.q.iter()
                 .zip(&model.coords)
                 .map(|(v, c)| {
-                    if k == 0 || u_only {
+                    if k == 0 {
                         *v
                     } else if c.is_angle() {
                         v + rng.uniform(-0.15, 0.15)
@@ -141,7 +274,6 @@ pub(super) fn truth(model: &Model, params: &[f64], is_base: bool) -> Result<Trut
                 .collect();
         match eq.evaluate_at(&q, &u, &ev.p) {
             Ok(e) => samples.push(Sample {
-                u_only,
                 q,
                 u,
                 forces: e.forces,
@@ -164,16 +296,59 @@ pub(super) fn truth(model: &Model, params: &[f64], is_base: bool) -> Result<Trut
     Ok(Truth {
         params: params.to_vec(),
         unknowns,
+        unknown_scales,
+        length: l,
+        p: ev.p.clone(),
+        q: ev.q.clone(),
         velocity,
+        dq,
         samples,
         variants,
     })
 }
 
-/// ∂ln|u_i|/∂ln p_k of the right answers at one draw, by central differences of re-solves.
-pub(super) fn truth_exponents(model: &Model, params: &[f64], unknowns: &[f64]) -> Vec<Vec<f64>> {
+/// The size each unknown is judged against near zero (see [`Truth::unknown_scales`]).
+fn unknown_scales(
+    model: &Model,
+    eq: &Equilibrium,
+    ev: &crate::equilibrium::Evaluation,
+) -> Vec<f64> {
+    let l = eq.k.inst.length_scale;
+    model
+        .unknowns
+        .iter()
+        .map(|(_, t)| match *t {
+            UnknownTarget::Coordinate(c) => {
+                if model.coords[c.index()].is_angle() {
+                    1.0
+                } else {
+                    l
+                }
+            }
+            UnknownTarget::Load(li) => {
+                // the size of one unit of this magnitude, in the loads' measure (Σ|f| + Σ|M|/L)
+                let unit: f64 = eq
+                    .terms
+                    .iter()
+                    .filter(|t| t.load == li)
+                    .map(|t| eq.load_size_of(t, &ev.p, 1.0))
+                    .sum();
+                if unit > 0.0 && ev.load_size > 0.0 {
+                    ev.load_size / unit
+                } else {
+                    1.0
+                }
+            }
+        })
+        .collect()
+}
+
+/// ∂ln|u_i|/∂ln p_k of the right answers at one draw, by central differences of re-solves
+/// started from the draw's own equilibrium.
+pub(super) fn truth_exponents(model: &Model, t: &Truth) -> Vec<Vec<f64>> {
     let h = EXPONENT_STEP;
-    let mut out = vec![vec![f64::NAN; params.len()]; unknowns.len()];
+    let params = &t.params;
+    let mut out = vec![vec![f64::NAN; params.len()]; t.unknowns.len()];
     for k in 0..params.len() {
         if params[k] == 0.0 {
             continue;
@@ -183,14 +358,14 @@ pub(super) fn truth_exponents(model: &Model, params: &[f64], unknowns: &[f64]) -
             p[k] *= f;
             // only the answers are needed here, not the samples and variants of a draw
             let inst = model.instantiate(&p).ok()?;
-            let eq = Equilibrium::new(model, &inst).ok()?;
+            let eq = Equilibrium::new_near(model, &inst, &t.q, &t.p).ok()?;
             let (ev, _, _) = equilibrium(&eq).ok()?;
             Some(ev.unknown_values(model))
         };
         let (Some(up), Some(down)) = (at(1.0 + h), at(1.0 - h)) else {
             continue;
         };
-        for i in 0..unknowns.len() {
+        for i in 0..t.unknowns.len() {
             if up[i] != 0.0 && down[i] != 0.0 && up[i].signum() == down[i].signum() {
                 out[i][k] =
                     (up[i].abs().ln() - down[i].abs().ln()) / ((1.0 + h).ln() - (1.0 - h).ln());

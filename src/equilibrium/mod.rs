@@ -85,7 +85,35 @@ impl<'a> Equilibrium<'a> {
     pub(crate) fn new(model: &'a Model, inst: &'a Instance) -> Result<Self, Error> {
         let k = Kinematics::new(model, inst);
         let p0 = k.initial_guess();
-        let assembly = assemble_checked(&k, &inst.coords, &p0)?;
+        Self::assembled_from(k, &inst.coords, &p0)
+    }
+
+    /// Sets up the problem starting from a known configuration instead of the file's guesses:
+    /// the unknown coordinates start at their values in `q` (the known ones are the instance's)
+    /// and the position analysis at `p` — continuation from a nearby solution.
+    ///
+    /// # Errors
+    /// As [`Equilibrium::new`].
+    pub(crate) fn new_near(
+        model: &'a Model,
+        inst: &'a Instance,
+        q: &[f64],
+        p: &[f64],
+    ) -> Result<Self, Error> {
+        let k = Kinematics::new(model, inst);
+        let q0: Vec<f64> = inst
+            .coords
+            .iter()
+            .zip(&model.coords)
+            .zip(q)
+            .map(|((given, c), near)| if c.unknown { *near } else { *given })
+            .collect();
+        Self::assembled_from(k, &q0, p)
+    }
+
+    fn assembled_from(k: Kinematics<'a>, q0: &[f64], p0: &[f64]) -> Result<Self, Error> {
+        let model = k.model;
+        let assembly = assemble_checked(&k, q0, p0)?;
         let terms = virtual_work::terms(&k);
         let mut z_coords = Vec::new();
         let mut z_mags = Vec::new();

@@ -1,15 +1,8 @@
-//! The readable report of a graded submission.
+//! The readable report of a graded submission. Every string it echoes is already escaped
+//! (names, answers and feedback carry no control characters).
 
-use crate::check::{CheckReport, Verdict};
+use crate::check::{verdict_word, CheckReport};
 use crate::fmt::fmt_num;
-
-pub(super) fn verdict_word(v: Verdict) -> &'static str {
-    match v {
-        Verdict::Correct => "correct",
-        Verdict::Incorrect => "incorrect",
-        Verdict::Invalid => "invalid",
-    }
-}
 
 /// The text report.
 pub fn text(r: &CheckReport) -> String {
@@ -24,23 +17,31 @@ pub fn text(r: &CheckReport) -> String {
             a.feedback
         ));
     }
+    for e in &r.extra {
+        o.push_str(&format!("{}: not scored\n  {}\n", e.name, e.feedback));
+    }
+    for n in &r.notes {
+        o.push_str(&format!("note: {n}\n"));
+    }
     o.push_str(&format!(
         "score: {} of {}\n",
         fmt_num(r.score),
         fmt_num(r.max_score)
     ));
     let d = &r.draws;
-    o.push_str(&format!(
-        "formulas checked at {} random parameter draws",
-        d.used
-    ));
-    if d.skipped > 0 {
+    if d.used > 0 {
         o.push_str(&format!(
-            "; {} skipped ({})",
-            d.skipped,
-            d.reasons.join("; ")
+            "formulas graded at the file's parameters, {} corners of the ranges and {} random parameter draws",
+            d.corners, d.used
         ));
+        if d.skipped > 0 {
+            o.push_str(&format!(
+                "; {} skipped ({})",
+                d.skipped,
+                d.reasons.join("; ")
+            ));
+        }
+        o.push('\n');
     }
-    o.push('\n');
     o
 }

@@ -606,12 +606,15 @@ fn build_params(b: &mut Resolver) -> Vec<ParamDef> {
             }),
             _ => None,
         };
-        let in_degrees = match p.value() {
+        // written in degrees: its value, or its range, uses `deg`
+        let has_deg = |v: &format::Value| match v {
             format::Value::Expr(t) => t
                 .split(|c: char| !(c.is_alphanumeric() || c == '_'))
                 .any(|w| w == "deg"),
             format::Value::Number(_) => false,
         };
+        let in_degrees = has_deg(p.value())
+            || matches!(p, format::Parameter::Full(s) if s.range.as_ref().is_some_and(|r| r.iter().any(has_deg)));
         out.push(ParamDef {
             name: name.clone(),
             value,

@@ -221,7 +221,12 @@ fn each_kind_of_mistake_is_found_and_named() {
         "your R grows with a (in proportion) but should fall with a as 1/a",
     );
     let c = checker("rod_pivot.json");
-    wrong(&c, "theta", "atan(P/W)", "should grow with P");
+    wrong(
+        &c,
+        "theta",
+        "atan(W/(2*P))",
+        "your theta falls with P but should grow with P",
+    );
 }
 
 #[test]

@@ -16,29 +16,57 @@ impl Checker {
         truths: &[Truth],
         tol: Option<Tolerance>,
     ) -> Option<String> {
-        let same = |a: &[f64], b: &[f64]| -> bool {
-            a.iter().zip(b).all(|(x, y)| match tol {
-                Some(t) => number_matches(*x, *y, t),
-                None => close(*x, *y, SAME_ANSWER, 0.0),
-            })
+        // values near zero compare against the quantity's own scale at each draw
+        let floors: Vec<f64> = truths
+            .iter()
+            .map(|t| CHECK_ZERO_FLOOR * self.scale_of(target, t))
+            .collect();
+        // a[k] against b[k] at draws from `from` on
+        let same = |a: &[f64], b: &[f64], from: usize| -> bool {
+            a.iter()
+                .zip(b)
+                .zip(&floors[from..])
+                .all(|((x, y), floor)| match tol {
+                    Some(t) => number_matches(*x, *y, t) || (x - y).abs() <= *floor,
+                    None => close(*x, *y, SAME_ANSWER, *floor),
+                })
         };
         let scaled = |c: f64| -> Vec<f64> { want.iter().map(|w| w * c).collect() };
         let hint = self.displacement_hint(target);
         // derivation-based wrong answers first: they name the mistake
         if let Target::Unknown(i) = target {
             if let Some(first) = truths.first() {
-                for (k, (sentence, _)) in first.variants.iter().enumerate() {
+                for (sentence, _) in &first.variants {
+                    // the same mistake at every draw (a variant that did not solve at one is
+                    // missing there, so they are matched by their sentence)
                     let vals: Vec<f64> = truths
                         .iter()
-                        .map(|t| t.variants.get(k).map_or(f64::NAN, |v| v.1[*i]))
+                        .map(|t| {
+                            t.variants
+                                .iter()
+                                .find(|v| v.0 == *sentence)
+                                .map_or(f64::NAN, |v| v.1[*i])
+                        })
                         .collect();
-                    if same(got, &vals) && !same(got, want) {
+                    // a variant's Newton solve may miss at a draw or land on another root
+                    // there: the mistake is named where it matches at nine in ten of the draws
+                    // it solved at, and those are at least half of them
+                    let defined: Vec<usize> =
+                        (0..vals.len()).filter(|&d| vals[d].is_finite()).collect();
+                    let matching = defined
+                        .iter()
+                        .filter(|&&d| same(&got[d..=d], &vals[d..=d], d))
+                        .count();
+                    let enough = 2 * defined.len() >= vals.len()
+                        && 10 * matching >= 9 * defined.len()
+                        && !defined.is_empty();
+                    if enough && !(0..want.len()).all(|d| same(&got[d..=d], &want[d..=d], d)) {
                         return Some(format!("your {name} is what you get when {sentence}"));
                     }
                 }
             }
         }
-        if same(got, &scaled(-1.0)) {
+        if same(got, &scaled(-1.0), 0) {
             return Some(format!(
                 "your {name} has the wrong sign; check the signs of the virtual-work terms{hint}"
             ));
@@ -49,18 +77,18 @@ impl Checker {
             (-2.0, "minus twice"),
             (-0.5, "minus half"),
         ] {
-            if same(got, &scaled(c)) {
+            if same(got, &scaled(c), 0) {
                 return Some(format!("your {name} is {words} the correct value{hint}"));
             }
         }
         let deg = std::f64::consts::PI / 180.0;
-        if same(got, &scaled(1.0 / deg)) || same(got, &scaled(deg)) {
+        if same(got, &scaled(1.0 / deg), 0) || same(got, &scaled(deg), 0) {
             return Some(format!(
                 "your {name} is off by a factor of 180/π: degrees and radians are mixed"
             ));
         }
         let recip: Vec<f64> = want.iter().map(|w| 1.0 / w).collect();
-        if same(got, &recip) {
+        if same(got, &recip, 0) {
             return Some(format!(
                 "your {name} is the reciprocal of the correct value: it is upside down"
             ));
@@ -79,7 +107,7 @@ impl Checker {
                     .collect();
                 // the right answer's own exponent in p says whether p belongs above or below
                 let k = self.consistent_exponent(target, pi);
-                if same(got, &extra) {
+                if same(got, &extra, 0) {
                     return Some(match k {
                         Some(k) if k < -0.5 => format!(
                             "your {name} is missing the division by {0}: divide by {0}",
@@ -88,7 +116,7 @@ impl Checker {
                         _ => format!("your {name} has an extra factor {}", p.name),
                     });
                 }
-                if same(got, &missing) {
+                if same(got, &missing, 0) {
                     return Some(match k {
                         Some(k) if k > 0.5 => format!("your {name} is missing a factor {}", p.name),
                         _ => format!(
@@ -100,7 +128,7 @@ impl Checker {
             }
             // a constant factor, whatever it is
             let r0 = got[0] / want[0];
-            if r0.is_finite() && r0 != 0.0 && same(got, &scaled(r0)) {
+            if r0.is_finite() && r0 != 0.0 && same(got, &scaled(r0), 0) {
                 return Some(format!(
                     "your {name} is {} times the correct value: a constant factor is off{hint}",
                     fmt_num(r0)
@@ -255,6 +283,14 @@ impl Checker {
             if self.angle_params[pi] {
                 if pairs
                     .iter()
+                    .all(|(ks, kt)| kt.abs() < 1e-6 && ks.abs() > 1e-3)
+                {
+                    parts.push(format!(
+                        "your {name} depends on {}, but the right answer does not",
+                        p.name
+                    ));
+                } else if pairs
+                    .iter()
                     .all(|(ks, kt)| (ks - kt).abs() > 0.05 * kt.abs().max(0.1))
                 {
                     parts.push(format!(
@@ -265,13 +301,27 @@ impl Checker {
             } else if pairs.iter().all(|(ks, kt)| (ks - kt).abs() > 0.05) {
                 let ks: Vec<f64> = pairs.iter().map(|x| x.0).collect();
                 let kt: Vec<f64> = pairs.iter().map(|x| x.1).collect();
-                if let (Some(a), Some(b)) = (
+                // said where the directions differ, or where both follow one power each
+                let direction = |k: &[f64]| -> i8 {
+                    if k.iter().all(|k| k.abs() < 0.05) {
+                        0
+                    } else if k.iter().all(|&k| k >= 0.05) {
+                        1
+                    } else if k.iter().all(|&k| k <= -0.05) {
+                        -1
+                    } else {
+                        2
+                    }
+                };
+                let power = |k: &[f64]| k.iter().all(|x| (x - k[0]).abs() < 0.02);
+                let (ds, dt) = (direction(&ks), direction(&kt));
+                let telling = ds != 2 && dt != 2 && (ds != dt || (power(&ks) && power(&kt)));
+                if let (true, Some(a), Some(b)) = (
+                    telling,
                     describe_exponents(&p.name, &ks, true, negative),
                     describe_exponents(&p.name, &kt, false, negative),
                 ) {
-                    if a != b {
-                        parts.push(format!("your {name} {a} but should {b}"));
-                    }
+                    parts.push(format!("your {name} {a} but should {b}"));
                 }
             }
             if parts.len() == 2 {
@@ -453,14 +503,12 @@ impl Checker {
         name: &str,
         got: &[f64],
         truths: &[Truth],
-        formula: bool,
+        tol: Option<Tolerance>,
     ) -> Option<String> {
+        let formula = tol.is_none();
         let Target::Unknown(i) = target else {
             return None;
         };
-        if self.model.unknowns.len() != 1 || self.model.coords.len() != 1 {
-            return None;
-        }
         let UnknownTarget::Coordinate(c) = self.model.unknowns[*i].1 else {
             return None;
         };
@@ -485,17 +533,27 @@ impl Checker {
                 ));
             }
         }
-        // (stiffness of the student's equilibrium, of the right one) at each draw
+        if self.model.unknowns.len() != 1 || self.model.coords.len() != 1 {
+            return None; // another equilibrium is judged with one coordinate only
+        }
+        // (stiffness of the student's equilibrium, of the right one) at each draw: Newton from
+        // the student's value finds the equilibrium there, if there is one
         let mut stiff = Vec::with_capacity(pairs.len());
         for (t, g) in &pairs {
             let inst = self.model.instantiate(&t.params).ok()?;
-            let eq = Equilibrium::new_near(&self.model, &inst, &t.q, &t.p).ok()?;
             let mut q = t.q.clone();
             q[c] = *g;
-            let ev = eq.evaluate_at(&q, &t.samples[0].u, &t.p).ok()?;
-            let scale = ev.scales[c];
-            if scale.is_nan() || scale <= 0.0 || ev.forces[c].abs() > 1e-6 * scale {
-                return None; // not an equilibrium
+            let eq = Equilibrium::new_near(&self.model, &inst, &q, &t.p).ok()?;
+            let (ev, _, _) = equilibrium(&eq).ok()?;
+            let root = ev.q[c];
+            let scale = if angle { 1.0 } else { t.length };
+            let same_as_theirs = match tol {
+                Some(tol) => number_matches(*g, root, tol),
+                None => close(*g, root, self.formula_tol, CHECK_ZERO_FLOOR * scale),
+            };
+            if !same_as_theirs || close(root, t.unknowns[*i], SAME_ANSWER, CHECK_ZERO_FLOOR * scale)
+            {
+                return None; // not an equilibrium, or the right one after all
             }
             let d = eq.derivatives(&ev).ok()?;
             let right = t.dq.get(c).and_then(|row| row.get(c)).copied()?;

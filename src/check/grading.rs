@@ -6,6 +6,19 @@ use crate::tolerances::{CHECK_ZERO_FLOOR, EQUATION_HOLDS, EQUATION_PARALLEL};
 
 type Assessed = (Verdict, String, Option<Counterexample>);
 
+/// Why an equation is not the equilibrium equation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum EqFault {
+    /// It does not hold at the equilibrium.
+    NotHolding,
+    /// It holds everywhere.
+    Identity,
+    /// It holds, but its gradient vanishes there (it does not determine the unknown).
+    Degenerate,
+    /// It holds, but its gradient is not Q_j's: another equation is mixed in.
+    Mixed,
+}
+
 /// Where a formula fails among the graded points, in words that do not give the point away.
 fn where_graded(set: &DrawSet, i: usize) -> &'static str {
     if i == 0 {
@@ -86,7 +99,7 @@ impl Checker {
         let base = std::slice::from_ref(&self.base);
         let why = self
             .explain_values(target, name, &[got], &[want], base, Some(tol))
-            .or_else(|| self.other_equilibrium(target, name, &[got], base, false))
+            .or_else(|| self.other_equilibrium(target, name, &[got], base, Some(tol)))
             .or_else(|| match (self.degrees_as_radians(), target) {
                 (Some(t), Target::Unknown(_)) if number_matches(got, self.expected(target, t), tol) => {
                     Some("your value is what the formula gives with the angles' degrees taken as radians: set your calculator to degrees (or convert)".to_string())
@@ -207,7 +220,7 @@ impl Checker {
         if differs.is_some() {
             let why = self
                 .explain_values(target, name, &sgot, &swant, &shown.truths, None)
-                .or_else(|| self.other_equilibrium(target, name, &sgot, &shown.truths, true))
+                .or_else(|| self.other_equilibrium(target, name, &sgot, &shown.truths, None))
                 .or_else(|| self.explain_transforms(target, name, expr, &swant))
                 .or_else(|| self.explain_scaling(target, name, expr));
             if let Some(w) = why {
@@ -259,7 +272,7 @@ impl Checker {
         let np = self.n_params();
         let tol = self.formula_tol;
         if let Target::Equation(j) = target {
-            return Ok((!self.equation_holds(expr, t, *j)?).then_some(0));
+            return Ok(self.equation_fault(expr, t, *j)?.map(|_| 0));
         }
         for (k, s) in t.samples.iter().enumerate() {
             let vars = t.sample_vars(s);
@@ -361,11 +374,19 @@ impl Checker {
                 "−∂V/∂q of your V does not equal the generalized forces (at {}); check each load's potential: m g y, ½ k s², −F·r",
                 self.describe_state(t, s)
             ),
-            Target::Equation(j) => format!(
-                "your equation does not hold at the equilibrium, or does not determine it as the equilibrium equation of {} does (at {})",
-                self.model.coords[*j].name,
-                self.describe_state(t, s)
-            ),
+            Target::Equation(j) => {
+                let why = match self.equation_fault(expr, t, *j) {
+                    Ok(Some(EqFault::Identity)) => "your equation holds everywhere (it is 0 = 0 rearranged): it determines nothing",
+                    Ok(Some(EqFault::Degenerate)) => "your equation holds at the equilibrium, but its derivative in the unknown vanishes there (a squared equation?): it does not determine the unknown",
+                    Ok(Some(EqFault::Mixed)) => "your equation holds at the equilibrium, but it mixes in another coordinate's equation",
+                    _ => "your equation does not hold at the equilibrium",
+                };
+                format!(
+                    "{why} (the equilibrium equation of {}; at {})",
+                    self.model.coords[*j].name,
+                    self.describe_state(t, s)
+                )
+            }
             _ => format!("{name} does not match"),
         };
         (Verdict::Incorrect, what)
@@ -376,12 +397,12 @@ impl Checker {
     /// Q_j = 0 does: its gradient in the coordinates and magnitudes is Q_j's times a nonzero
     /// number, so it does not vanish identically nor to second order, and is not mixed with
     /// another coordinate's equation.
-    pub(super) fn equation_holds(
+    pub(super) fn equation_fault(
         &self,
         expr: &Expr,
         t: &Truth,
         j: usize,
-    ) -> Result<bool, crate::expr::EvalError> {
+    ) -> Result<Option<EqFault>, crate::expr::EvalError> {
         let g: Vec<f64> = t
             .samples
             .iter()
@@ -389,13 +410,13 @@ impl Checker {
             .collect::<Result<_, _>>()?;
         let gmax = g.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         if gmax == 0.0 || !gmax.is_finite() {
-            return Ok(false); // identically zero: not an equation
+            return Ok(Some(EqFault::Identity));
         }
         if g[0].abs() > EQUATION_HOLDS * gmax {
-            return Ok(false); // does not hold at the equilibrium
+            return Ok(Some(EqFault::NotHolding));
         }
         let Some(b) = t.dq.get(j) else {
-            return Ok(true);
+            return Ok(None);
         };
         // the gradient of g at the equilibrium in every coordinate and magnitude, scaled
         let np = self.n_params();
@@ -416,10 +437,10 @@ impl Checker {
         let na = a.iter().map(|x| x * x).sum::<f64>().sqrt();
         let nb = b.iter().map(|x| x * x).sum::<f64>().sqrt();
         if nb == 0.0 {
-            return Ok(true); // Q_j itself is degenerate here: holding is all that can be asked
+            return Ok(None); // Q_j itself is degenerate here: holding is all that can be asked
         }
         if na == 0.0 || !na.is_finite() {
-            return Ok(false);
+            return Ok(Some(EqFault::Degenerate));
         }
         // it must move with an unknown: its derivative in the asked quantity is not zero
         let unknown_part: f64 = self
@@ -433,7 +454,13 @@ impl Checker {
                 }
             })
             .sum();
-        Ok(unknown_part > 1e-9 * na && 1.0 - (dot / (na * nb)).abs() <= EQUATION_PARALLEL)
+        Ok(if unknown_part <= 1e-9 * na {
+            Some(EqFault::Degenerate)
+        } else if 1.0 - (dot / (na * nb)).abs() > EQUATION_PARALLEL {
+            Some(EqFault::Mixed)
+        } else {
+            None
+        })
     }
 
     /// The size of each coordinate and magnitude at a draw (for comparing gradients).

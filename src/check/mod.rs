@@ -523,16 +523,20 @@ impl Checker {
         if let Some(m) = did_you_mean(name, self.quantities.iter().map(|q| q.name.as_str())) {
             feedback.push_str(&format!("; did you mean \"{m}\"?"));
         }
-        let verdict = if resolve_target(&self.model, name).is_ok() {
-            let r = self.check_bounded(name, answer, 0.0, self.default_tol, budget);
-            feedback.push_str(&format!(
-                "; checked for your information: {} — {}",
-                verdict_word(r.verdict),
-                r.feedback
-            ));
-            Some(r.verdict)
-        } else {
-            None
+        let verdict = match resolve_target(&self.model, name) {
+            Ok(_) => {
+                let r = self.check_bounded(name, answer, 0.0, self.default_tol, budget);
+                feedback.push_str(&format!(
+                    "; checked for your information: {} — {}",
+                    verdict_word(r.verdict),
+                    r.feedback
+                ));
+                Some(r.verdict)
+            }
+            Err(why) => {
+                feedback.push_str(&format!("; {}", limits::sanitize(&why, 400)));
+                None
+            }
         };
         ExtraAnswer {
             name: echo_name(name),

@@ -99,6 +99,18 @@ pub(super) fn resolve_point(model: &Model, p: &str) -> Result<PointId, String> {
             return Ok(*pt);
         }
     }
+    // a body's name alone means its origin, as in problem files (a bar's start)
+    if let Some(b) = model.bodies.iter().find(|b| b.name == p) {
+        let origin = if b.kind == crate::body::BodyKind::Bar {
+            "start"
+        } else {
+            "origin"
+        };
+        let label = format!("{p}.{origin}");
+        if let Some(i) = model.points.iter().position(|pd| pd.label == label) {
+            return Ok(PointId::new(i));
+        }
+    }
     let full: Vec<usize> = model
         .points
         .iter()

@@ -154,9 +154,11 @@ fn grade_line(
     let line: Line = match serde_json::from_str(text) {
         Ok(v) => v,
         Err(e) => {
-            // the id, where the line is JSON but not a submission
-            let id = serde_json::from_str::<serde_json::Value>(text)
-                .ok()
+            // the id, where the line is JSON but not a submission (a short line only: this
+            // second parse keeps every value)
+            let id = (text.len() <= 64 * 1024)
+                .then(|| serde_json::from_str::<serde_json::Value>(text).ok())
+                .flatten()
                 .and_then(|v| v.get("id").cloned())
                 .unwrap_or(serde_json::Value::Null);
             return (
@@ -288,18 +290,18 @@ impl Totals {
         }
     }
 
-    fn add(&mut self, line: &BatchLine) {
+    fn add(&mut self, t: &Tally) {
         self.submissions += 1;
-        let Ok(r) = &line.result else {
+        if !t.graded {
             return;
-        };
+        }
         self.graded += 1;
-        self.total += r.score;
-        self.max_total += r.max_score;
-        self.extra += r.extra.len();
-        for a in &r.answers {
-            if let Some(c) = self.counts.get_mut(&a.name) {
-                match a.verdict {
+        self.total += t.score;
+        self.max_total += t.max_score;
+        self.extra += t.extra;
+        for (name, verdict) in &t.verdicts {
+            if let Some(c) = self.counts.get_mut(name) {
+                match verdict {
                     Verdict::Correct => c.correct += 1,
                     Verdict::Incorrect => c.incorrect += 1,
                     Verdict::Invalid => c.invalid += 1,
@@ -354,48 +356,93 @@ fn read_chunk(
     Ok(chunk)
 }
 
-/// Grades a chunk on every core; results in input order.
-fn grade_chunk(checker: &Checker, chunk: &[(usize, Vec<u8>)], source: &str) -> Vec<BatchLine> {
-    let grade = |part: &[(usize, Vec<u8>)]| -> Vec<BatchLine> {
+/// Maps `f` over a chunk on every core; results in input order.
+fn par_map<T: Send>(
+    chunk: &[(usize, Vec<u8>)],
+    f: &(dyn Fn(usize, &[u8]) -> T + Sync),
+    failed: &(dyn Fn(usize) -> T + Sync),
+) -> Vec<T> {
+    let run = |part: &[(usize, Vec<u8>)]| -> Vec<T> {
         part.iter()
-            .map(|(number, bytes)| {
-                let (id, result) = grade_line(checker, bytes, *number == 1);
-                BatchLine {
-                    line: *number,
-                    id,
-                    result: result.map_err(|e| format!("{source}: line {number}: {e}")),
-                }
-            })
+            .map(|(number, bytes)| f(*number, bytes))
             .collect()
     };
     let threads = std::thread::available_parallelism()
         .map_or(1, usize::from)
         .min(16);
     if threads < 2 || chunk.len() < 64 {
-        return grade(chunk);
+        return run(chunk);
     }
     let size = chunk.len().div_ceil(threads);
     std::thread::scope(|s| {
         let handles: Vec<_> = chunk
             .chunks(size)
-            .map(|part| s.spawn(move || grade(part)))
+            .map(|part| s.spawn(move || run(part)))
             .collect();
         let mut out = Vec::with_capacity(chunk.len());
         for (h, part) in handles.into_iter().zip(chunk.chunks(size)) {
             // a grading thread that panicked leaves its lines reported, not lost
             match h.join() {
                 Ok(lines) => out.extend(lines),
-                Err(_) => out.extend(part.iter().map(|(number, _)| BatchLine {
-                    line: *number,
-                    id: serde_json::Value::Null,
-                    result: Err(format!(
-                        "{source}: line {number}: internal error while grading"
-                    )),
-                })),
+                Err(_) => out.extend(part.iter().map(|(number, _)| failed(*number))),
             }
         }
         out
     })
+}
+
+/// Grades one line into its [`BatchLine`].
+fn graded_line(checker: &Checker, number: usize, bytes: &[u8], source: &str) -> BatchLine {
+    let (id, result) = grade_line(checker, bytes, number == 1);
+    BatchLine {
+        line: number,
+        id,
+        result: result.map_err(|e| format!("{source}: line {number}: {e}")),
+    }
+}
+
+fn internal_error(number: usize, source: &str) -> BatchLine {
+    BatchLine {
+        line: number,
+        id: serde_json::Value::Null,
+        result: Err(format!(
+            "{source}: line {number}: internal error while grading"
+        )),
+    }
+}
+
+/// What the summary needs of one line (the line itself is written and dropped).
+struct Tally {
+    graded: bool,
+    score: f64,
+    max_score: f64,
+    extra: usize,
+    verdicts: Vec<(String, Verdict)>,
+}
+
+impl Tally {
+    fn of(line: &BatchLine) -> Tally {
+        match &line.result {
+            Ok(r) => Tally {
+                graded: true,
+                score: r.score,
+                max_score: r.max_score,
+                extra: r.extra.len(),
+                verdicts: r
+                    .answers
+                    .iter()
+                    .map(|a| (a.name.clone(), a.verdict))
+                    .collect(),
+            },
+            Err(_) => Tally {
+                graded: false,
+                score: 0.0,
+                max_score: 0.0,
+                extra: 0,
+                verdicts: Vec::new(),
+            },
+        }
+    }
 }
 
 /// Grades every submission read from `input` (`source` names it in messages) and writes each
@@ -433,11 +480,22 @@ pub fn grade_stream(
         if chunk.is_empty() {
             break;
         }
-        let lines = grade_chunk(checker, &chunk, source);
+        // grade and render on every core; tally and write here, in input order
+        let done = par_map(
+            &chunk,
+            &|number, bytes| {
+                let l = graded_line(checker, number, bytes, source);
+                (Tally::of(&l), render(checker, format, &l))
+            },
+            &|number| {
+                let l = internal_error(number, source);
+                (Tally::of(&l), render(checker, format, &l))
+            },
+        );
         let mut text = String::new();
-        for l in &lines {
-            totals.add(l);
-            text.push_str(&render(checker, format, l));
+        for (tally, line) in &done {
+            totals.add(tally);
+            text.push_str(line);
         }
         out.write_all(text.as_bytes()).map_err(write_err)?;
     }
@@ -472,8 +530,13 @@ pub fn grade_batch(
         if chunk.is_empty() {
             break;
         }
-        for l in grade_chunk(checker, &chunk, source) {
-            totals.add(&l);
+        let done = par_map(
+            &chunk,
+            &|number, bytes| graded_line(checker, number, bytes, source),
+            &|number| internal_error(number, source),
+        );
+        for l in done {
+            totals.add(&Tally::of(&l));
             lines.push(l);
         }
     }

@@ -34,6 +34,7 @@ mod draws;
 mod feedback;
 mod grading;
 pub mod limits;
+mod memo;
 mod mistakes;
 mod output;
 pub mod platform;
@@ -210,6 +211,8 @@ pub struct Checker {
     quantities: Vec<Asked>,
     angle_params: Vec<bool>,
     gradescope: GradescopeOptions,
+    /// Verdicts by (quantity, answer text), for a batch's repeated answers.
+    memo: memo::Memo,
 }
 
 fn invalid(e: impl Into<String>) -> (Verdict, String) {
@@ -329,6 +332,7 @@ impl Checker {
             quantities,
             angle_params,
             gradescope: ex.gradescope.unwrap_or_default(),
+            memo: memo::Memo::new(),
         })
     }
 
@@ -342,6 +346,7 @@ impl Checker {
             secret_key(secret)
         };
         self.graded = OnceLock::new();
+        self.memo = memo::Memo::new();
         self
     }
 
@@ -492,7 +497,10 @@ impl Checker {
             )));
         }
         *budget -= answer.len();
-        self.check_one(name, answer, points, tol)
+        // within one checker a quantity's points and tolerance are fixed: the verdict is a
+        // function of the name and the text alone
+        self.memo
+            .get_or(name, answer, || self.check_one(name, answer, points, tol))
     }
 
     fn result(
@@ -692,7 +700,9 @@ fn did_you_mean<'a>(name: &str, asked: impl Iterator<Item = &'a str>) -> Option<
     let mut best: Option<(usize, &str)> = None;
     for a in asked {
         let d = edit_distance(&lower, &a.to_lowercase());
-        let limit = (a.chars().count() / 3).max(1);
+        // a third of the name in edits (none for a name of one or two characters: "V" is not
+        // a misspelt "R"), any difference of case
+        let limit = a.chars().count() / 3;
         if d <= limit && best.is_none_or(|(bd, _)| d < bd) {
             best = Some((d, a));
         }

@@ -544,7 +544,7 @@ impl Checker {
             let mut q = t.q.clone();
             q[c] = *g;
             let eq = Equilibrium::new_near(&self.model, &inst, &q, &t.p).ok()?;
-            let (ev, _, _) = equilibrium(&eq).ok()?;
+            let (ev, _, _) = quick_equilibrium(&eq).ok()?;
             let root = ev.q[c];
             let scale = if angle { 1.0 } else { t.length };
             let same_as_theirs = match tol {

@@ -188,6 +188,31 @@ pub(super) fn truth_from(model: &Model, params: &[f64], from: &Truth) -> Result<
     Err(first)
 }
 
+/// Newton from a start near the equilibrium, without the solver's fallbacks (maximal
+/// coordinates, homotopy from the guess) and for at most [`DRAW_TIME`]: a draw is reached from
+/// a nearby solution by our own continuation, or skipped.
+pub(super) fn quick_equilibrium(
+    eq: &Equilibrium,
+) -> Result<
+    (
+        crate::equilibrium::Evaluation,
+        crate::solution::SolverReport,
+        Vec<String>,
+    ),
+    Error,
+> {
+    crate::solve::equilibrium_with(
+        eq,
+        &crate::solve::Search {
+            fallbacks: false,
+            deadline: std::time::Instant::now() + DRAW_TIME,
+        },
+    )
+}
+
+/// Longest one draw's Newton run may take.
+pub(super) const DRAW_TIME: std::time::Duration = std::time::Duration::from_secs(2);
+
 /// The equilibrium's coordinates and positions at `params`, nothing else.
 fn solve_only(
     model: &Model,
@@ -199,7 +224,7 @@ fn solve_only(
         Some((q, p)) => Equilibrium::new_near(model, &inst, q, p).ok()?,
         None => Equilibrium::new(model, &inst).ok()?,
     };
-    let (ev, _, _) = equilibrium(&eq).ok()?;
+    let (ev, _, _) = quick_equilibrium(&eq).ok()?;
     Some((ev.q, ev.p))
 }
 
@@ -216,7 +241,11 @@ pub(super) fn truth(
         Some((q, p)) => Equilibrium::new_near(model, &inst, q, p)?,
         None => Equilibrium::new(model, &inst)?,
     };
-    let (ev, report, _) = equilibrium(&eq)?;
+    let (ev, report, _) = if is_base {
+        equilibrium(&eq)?
+    } else {
+        quick_equilibrium(&eq)?
+    };
     if !is_base && report.condition_number > CHECK_SKIP_CONDITION {
         return Err(Error::new(
             ErrorKind::Singular,
@@ -359,7 +388,7 @@ pub(super) fn truth_exponents(model: &Model, t: &Truth) -> Vec<Vec<f64>> {
             // only the answers are needed here, not the samples and variants of a draw
             let inst = model.instantiate(&p).ok()?;
             let eq = Equilibrium::new_near(model, &inst, &t.q, &t.p).ok()?;
-            let (ev, _, _) = equilibrium(&eq).ok()?;
+            let (ev, _, _) = quick_equilibrium(&eq).ok()?;
             Some(ev.unknown_values(model))
         };
         let (Some(up), Some(down)) = (at(1.0 + h), at(1.0 - h)) else {

@@ -36,13 +36,13 @@ impl Checker {
         // derivation-based wrong answers first: they name the mistake
         if let Target::Unknown(i) = target {
             if let Some(first) = truths.first() {
-                for (sentence, _) in &first.variants {
+                for (sentence, _) in first.variants(&self.model) {
                     // the same mistake at every draw (a variant that did not solve at one is
                     // missing there, so they are matched by their sentence)
                     let vals: Vec<f64> = truths
                         .iter()
                         .map(|t| {
-                            t.variants
+                            t.variants(&self.model)
                                 .iter()
                                 .find(|v| v.0 == *sentence)
                                 .map_or(f64::NAN, |v| v.1[*i])

@@ -168,6 +168,7 @@ pub(super) fn wrong_variants_nonlinear(
     model: &Model,
     eq: &Equilibrium,
     ev: &crate::equilibrium::Evaluation,
+    deadline: std::time::Instant,
 ) -> Vec<(String, Vec<f64>)> {
     let n = eq.k.coords.len();
     let l = eq.k.inst.length_scale;
@@ -222,6 +223,9 @@ pub(super) fn wrong_variants_nonlinear(
             changes.push((Change::Swap, format!("sin and cos are swapped in the virtual displacement of the point where {} acts", term.label)));
         }
         'variant: for (change, sentence) in changes {
+            if std::time::Instant::now() > deadline {
+                break;
+            }
             let mut z = z0.clone();
             for _ in 0..30 {
                 let Some((r, jac)) = linearize(&z, t, change) else {

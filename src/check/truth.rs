@@ -33,11 +33,38 @@ pub(super) struct Truth {
     pub(super) dq: Vec<Vec<f64>>,
     /// The equilibrium first, then configurations and magnitudes around it.
     pub(super) samples: Vec<Sample>,
-    /// Derivation-based wrong answers: (sentence, unknown values).
-    pub(super) variants: Vec<(String, Vec<f64>)>,
+    /// Derivation-based wrong answers: (sentence, unknown values), found when a wrong answer
+    /// first needs them.
+    pub(super) variants: std::sync::OnceLock<Vec<(String, Vec<f64>)>>,
 }
 
 impl Truth {
+    /// The derivation-based wrong answers here (the virtual-work table re-solved with one
+    /// term changed), found the first time they are asked for, within [`VARIANT_TIME`].
+    pub(super) fn variants(&self, model: &Model) -> &[(String, Vec<f64>)] {
+        self.variants.get_or_init(|| {
+            let Ok(inst) = model.instantiate(&self.params) else {
+                return Vec::new();
+            };
+            let Ok(eq) = Equilibrium::new_near(model, &inst, &self.q, &self.p) else {
+                return Vec::new();
+            };
+            let Ok(ev) = eq.evaluate_at(&self.q, &self.samples[0].u, &self.p) else {
+                return Vec::new();
+            };
+            let deadline = std::time::Instant::now() + VARIANT_TIME;
+            if !model.magnitude_loads.is_empty()
+                && model.unknowns.len() == model.magnitude_loads.len()
+            {
+                wrong_variants(model, &eq, &ev)
+            } else if !model.unknowns.is_empty() {
+                wrong_variants_nonlinear(model, &eq, &ev, deadline)
+            } else {
+                Vec::new()
+            }
+        })
+    }
+
     /// Slot values for a formula in the parameters only (coordinates and magnitudes undefined).
     pub(super) fn param_vars(&self, model: &Model) -> Vec<f64> {
         let mut v = self.params.clone();
@@ -210,6 +237,10 @@ pub(super) fn quick_equilibrium(
     )
 }
 
+/// Longest the library of wrong answers may take at one draw (a large mechanism's Newton
+/// solves are left out past it).
+pub(super) const VARIANT_TIME: std::time::Duration = std::time::Duration::from_millis(20);
+
 /// Longest one draw's Newton run may take.
 pub(super) const DRAW_TIME: std::time::Duration = std::time::Duration::from_secs(2);
 
@@ -313,15 +344,6 @@ pub(super) fn truth(
             Err(_) => {}
         }
     }
-    let variants = if !model.magnitude_loads.is_empty()
-        && model.unknowns.len() == model.magnitude_loads.len()
-    {
-        wrong_variants(model, &eq, &ev)
-    } else if !model.unknowns.is_empty() {
-        wrong_variants_nonlinear(model, &eq, &ev)
-    } else {
-        Vec::new()
-    };
     Ok(Truth {
         params: params.to_vec(),
         unknowns,
@@ -332,7 +354,7 @@ pub(super) fn truth(
         velocity,
         dq,
         samples,
-        variants,
+        variants: std::sync::OnceLock::new(),
     })
 }
 

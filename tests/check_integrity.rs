@@ -649,3 +649,25 @@ fn a_number_solves_no_draws() {
     assert_eq!(r.draws.used, 0);
     assert_eq!(c.draw_info().used, 0);
 }
+
+#[test]
+fn every_draw_is_on_the_branch_the_file_selects() {
+    // the guess 170° selects the upright (unstable) equilibrium θ = atan(2P/W) + π; solved from
+    // that guess at far draws, Newton lands on the hanging one at some of them: by continuation
+    // from the file's solution every draw stays upright, and the right formula is right
+    let c = fixture_checker("rod_upright.json");
+    verdict(
+        &c,
+        "theta",
+        "atan(2*P/W) + pi",
+        Verdict::Correct,
+        "135 random parameter draws",
+    );
+    verdict(
+        &c,
+        "theta",
+        "atan(2*P/W)",
+        Verdict::Incorrect,
+        "the stable one; the exercise asks for the unstable equilibrium its guess selects",
+    );
+}

@@ -177,42 +177,57 @@ pub(super) fn skip_reason(e: &Error) -> String {
     }
 }
 
-/// Solves one draw, by continuation from a solved one (`from`) where the file's guesses do not
-/// lead to the equilibrium: the parameters move from `from`'s to the draw's in 1, 4 or 16
-/// steps, each solve starting from the last.
+/// Solves one draw by continuation from a solved one (`from`, the file's own solution), so that
+/// every draw is on the branch the file's guesses select at the file's parameters (solved from
+/// the guesses at a far draw, Newton may land on another equilibrium, or another assembly, and a
+/// right answer would be marked wrong there). The parameters move from `from`'s to the draw's in
+/// k steps, k such that no step moves a parameter by more than a quarter of its size (a fifth
+/// of a radian for an angle), each solve starting from the last; then in 4k steps; last, from
+/// the file's guesses.
 pub(super) fn truth_from(model: &Model, params: &[f64], from: &Truth) -> Result<Truth, Error> {
-    let first = match truth(model, params, false, None) {
-        Ok(t) => return Ok(t),
-        Err(e)
-            if model
-                .unknowns
-                .iter()
-                .all(|(_, t)| !matches!(t, UnknownTarget::Coordinate(_))) =>
-        {
-            return Err(e)
-        }
-        Err(e) => e,
-    };
-    'steps: for steps in [1usize, 4, 16] {
+    let angles = angle_parameters(model);
+    let far = params
+        .iter()
+        .zip(&from.params)
+        .zip(&angles)
+        .map(|((to, at), &angle)| {
+            if angle {
+                (to - at).abs() / 0.2
+            } else {
+                let size = to.abs().max(at.abs());
+                if size > 0.0 {
+                    (to - at).abs() / (0.25 * size)
+                } else {
+                    0.0
+                }
+            }
+        })
+        .fold(0.0f64, f64::max);
+    let k = (far.ceil() as usize).clamp(1, 8);
+    let mut last = None;
+    'steps: for steps in [k, 4 * k] {
         let mut at = (from.q.clone(), from.p.clone());
         for s in 1..=steps {
             let t = s as f64 / steps as f64;
+            if s == steps {
+                match truth(model, params, false, Some((&at.0, &at.1))) {
+                    Ok(found) => return Ok(found),
+                    Err(e) => {
+                        last = Some(e);
+                        continue 'steps;
+                    }
+                }
+            }
             let Ok(p) = between(model, &from.params, params, t) else {
                 continue 'steps;
             };
-            if s == steps {
-                if let Ok(found) = truth(model, params, false, Some((&at.0, &at.1))) {
-                    return Ok(found);
-                }
-                continue 'steps;
-            }
             match solve_only(model, &p, Some((&at.0, &at.1))) {
                 Some(next) => at = next,
                 None => continue 'steps,
             }
         }
     }
-    Err(first)
+    truth(model, params, false, None).map_err(|e| last.unwrap_or(e))
 }
 
 /// Newton from a start near the equilibrium, without the solver's fallbacks (maximal

@@ -651,29 +651,31 @@ impl Expr {
     /// (NaN or infinite), so one pass over the points replaces n tree walks; [`Expr::eval`] at a
     /// point whose value is not finite gives the reason.
     pub fn eval_many(&self, cols: &[&[f64]], n: usize) -> Vec<f64> {
-        let un = |a: &Expr, f: &dyn Fn(f64) -> f64| -> Vec<f64> {
-            let mut v = a.eval_many(cols, n);
+        fn un(mut v: Vec<f64>, f: impl Fn(f64) -> f64) -> Vec<f64> {
             v.iter_mut().for_each(|x| *x = f(*x));
             v
-        };
-        let bin = |a: &Expr, b: &Expr, f: &dyn Fn(f64, f64) -> f64| -> Vec<f64> {
-            let mut x = a.eval_many(cols, n);
-            let y = b.eval_many(cols, n);
+        }
+        fn bin(mut x: Vec<f64>, y: Vec<f64>, f: impl Fn(f64, f64) -> f64) -> Vec<f64> {
             x.iter_mut().zip(&y).for_each(|(x, y)| *x = f(*x, *y));
             x
-        };
+        }
+        let many = |e: &Expr| e.eval_many(cols, n);
         match self {
             Expr::Num(v) => vec![*v; n],
             Expr::Var(i) => match cols.get(*i) {
                 Some(c) if c.len() == n => c.to_vec(),
                 _ => vec![f64::NAN; n],
             },
-            Expr::Neg(a) => un(a, &|x| -x),
-            Expr::Add(a, b) => bin(a, b, &|x, y| x + y),
-            Expr::Sub(a, b) => bin(a, b, &|x, y| x - y),
-            Expr::Mul(a, b) => bin(a, b, &|x, y| x * y),
-            Expr::Div(a, b) => bin(a, b, &|x, y| if y == 0.0 { f64::NAN } else { x / y }),
-            Expr::Pow(a, b) => bin(a, b, &|x, y| {
+            Expr::Neg(a) => un(many(a), |x| -x),
+            Expr::Add(a, b) => bin(many(a), many(b), |x, y| x + y),
+            Expr::Sub(a, b) => bin(many(a), many(b), |x, y| x - y),
+            Expr::Mul(a, b) => bin(many(a), many(b), |x, y| x * y),
+            Expr::Div(a, b) => bin(
+                many(a),
+                many(b),
+                |x, y| if y == 0.0 { f64::NAN } else { x / y },
+            ),
+            Expr::Pow(a, b) => bin(many(a), many(b), |x, y| {
                 if x == 0.0 && y < 0.0 {
                     f64::NAN
                 } else if y.fract() == 0.0 && y.abs() <= 1024.0 {
@@ -688,34 +690,31 @@ impl Expr {
                 let Some(first) = args.first() else {
                     return vec![f64::NAN; n];
                 };
-                let g = |x: f64| -> f64 {
-                    match f {
-                        Func::Sin => x.sin(),
-                        Func::Cos => x.cos(),
-                        Func::Tan => x.tan(),
-                        Func::Cot => x.cos() / x.sin(),
-                        Func::Sec => x.cos().recip(),
-                        Func::Csc => x.sin().recip(),
-                        Func::Asin => x.asin(),
-                        Func::Acos => x.acos(),
-                        Func::Atan => x.atan(),
-                        Func::Sqrt => x.sqrt(),
-                        Func::Exp => x.exp(),
-                        Func::Ln if x <= 0.0 => f64::NAN,
-                        Func::Ln => x.ln(),
-                        Func::Abs => x.abs(),
-                        Func::Atan2 => f64::NAN,
-                    }
-                };
-                match (f, args.get(1)) {
-                    (Func::Atan2, Some(second)) => bin(first, second, &|y, x| {
-                        if y == 0.0 && x == 0.0 {
-                            f64::NAN
-                        } else {
-                            y.atan2(x)
-                        }
-                    }),
-                    _ => un(first, &g),
+                let x = many(first);
+                match f {
+                    Func::Sin => un(x, f64::sin),
+                    Func::Cos => un(x, f64::cos),
+                    Func::Tan => un(x, f64::tan),
+                    Func::Cot => un(x, |x| x.cos() / x.sin()),
+                    Func::Sec => un(x, |x| x.cos().recip()),
+                    Func::Csc => un(x, |x| x.sin().recip()),
+                    Func::Asin => un(x, f64::asin),
+                    Func::Acos => un(x, f64::acos),
+                    Func::Atan => un(x, f64::atan),
+                    Func::Sqrt => un(x, f64::sqrt),
+                    Func::Exp => un(x, f64::exp),
+                    Func::Ln => un(x, |x| if x <= 0.0 { f64::NAN } else { x.ln() }),
+                    Func::Abs => un(x, f64::abs),
+                    Func::Atan2 => match args.get(1) {
+                        Some(second) => bin(x, many(second), |y, x| {
+                            if y == 0.0 && x == 0.0 {
+                                f64::NAN
+                            } else {
+                                y.atan2(x)
+                            }
+                        }),
+                        None => vec![f64::NAN; n],
+                    },
                 }
             }
         }

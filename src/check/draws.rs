@@ -30,6 +30,9 @@ pub(super) struct DrawSet {
     pub(super) skipped: Vec<String>,
     /// `[slot][draw]`: the parameters, then the coordinates and magnitudes at the equilibrium.
     pub(super) eq_cols: Vec<Vec<f64>>,
+    /// `[unknown][draw]`: each unknown's right value, and the floor it is compared with near
+    /// zero (see [`crate::tolerances::CHECK_ZERO_FLOOR`]).
+    pub(super) unknown_cols: Vec<(Vec<f64>, Vec<f64>)>,
 }
 
 impl DrawSet {
@@ -51,12 +54,26 @@ impl DrawSet {
                 col.push(*v);
             }
         }
+        let unknown_cols = (0..model.unknowns.len())
+            .map(|i| {
+                truths
+                    .iter()
+                    .map(|t| {
+                        (
+                            t.unknowns[i],
+                            crate::tolerances::CHECK_ZERO_FLOOR * t.unknown_scales[i],
+                        )
+                    })
+                    .unzip()
+            })
+            .collect();
         DrawSet {
             truths,
             corners,
             random,
             skipped,
             eq_cols,
+            unknown_cols,
         }
     }
 

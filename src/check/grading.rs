@@ -138,30 +138,41 @@ impl Checker {
         };
         let got = self.values_at(expr, set);
         let tol = self.formula_tol;
-        let mut bad = None;
-        for (i, t) in set.truths.iter().enumerate() {
-            let want = self.expected(target, t);
-            if !got[i].is_finite() {
-                let why = self.undefined_why(expr, t);
-                let at = self.shown_undefined(expr, target).map_or_else(
-                    || where_graded(set, i).to_string(),
-                    |ce| format!("at {}", self.describe_params_map(&ce.parameters)),
-                );
-                return (
-                    Verdict::Invalid,
-                    format!("the formula is undefined ({why}) {at}, where {name} is defined"),
-                    None,
-                );
+        // the right values and their floors at every graded point
+        let computed: (Vec<f64>, Vec<f64>);
+        let (wants, floors) = match target {
+            Target::Unknown(u) => (&set.unknown_cols[*u].0, &set.unknown_cols[*u].1),
+            _ => {
+                computed = set
+                    .truths
+                    .iter()
+                    .map(|t| {
+                        (
+                            self.expected(target, t),
+                            CHECK_ZERO_FLOOR * self.scale_of(target, t),
+                        )
+                    })
+                    .unzip();
+                (&computed.0, &computed.1)
             }
-            if !close(
-                got[i],
-                want,
-                tol,
-                CHECK_ZERO_FLOOR * self.scale_of(target, t),
-            ) {
-                bad = Some(i);
-                break;
-            }
+        };
+        // the first graded point where the formula is undefined or off, if any
+        let bad = got
+            .iter()
+            .zip(wants)
+            .zip(floors)
+            .position(|((g, w), f)| !close(*g, *w, tol, *f));
+        if let Some(i) = bad.filter(|&i| !got[i].is_finite()) {
+            let why = self.undefined_why(expr, &set.truths[i]);
+            let at = self.shown_undefined(expr, target).map_or_else(
+                || where_graded(set, i).to_string(),
+                |ce| format!("at {}", self.describe_params_map(&ce.parameters)),
+            );
+            return (
+                Verdict::Invalid,
+                format!("the formula is undefined ({why}) {at}, where {name} is defined"),
+                None,
+            );
         }
         let Some(i) = bad else {
             let info = self.draw_info();

@@ -19,6 +19,10 @@ pub const MAX_ANSWERS_FILE: usize = 1024 * 1024;
 /// `s` with control characters escaped (`\u{1b}`), bidirectional overrides too, and cut to
 /// `max` characters with "…".
 pub fn sanitize(s: &str, max: usize) -> String {
+    // printable ASCII short enough: nothing to do
+    if s.len() <= max && s.bytes().all(|b| (0x20..0x7f).contains(&b)) {
+        return s.to_string();
+    }
     let mut out = String::with_capacity(s.len().min(4 * max));
     for (n, c) in s.chars().enumerate() {
         if n == max {

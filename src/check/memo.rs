@@ -27,7 +27,12 @@ impl Memo {
     }
 
     fn shard(&self, name: &str, answer: &str) -> Option<&Shard> {
-        if answer.len() > LONGEST {
+        // a long answer is not kept; a plain number grades faster than it is looked up
+        let number = answer.len() <= 24
+            && answer
+                .bytes()
+                .all(|b| b.is_ascii_digit() || b".+-eE ".contains(&b));
+        if answer.len() > LONGEST || number {
             return None;
         }
         // FNV-1a over both: which shard, not the map's hash

@@ -142,18 +142,64 @@ impl<'de> Deserialize<'de> for Submission {
                         s.dropped += 1;
                         continue;
                     }
-                    let v: serde_json::Value = map.next_value()?;
-                    let text = match v {
-                        serde_json::Value::String(t) => t,
-                        // a number as written; anything else is kept as its JSON text, which
-                        // does not parse as an answer and is reported so
-                        other => other.to_string(),
-                    };
+                    let AnswerText(text) = map.next_value()?;
                     s.entries.push((k, text));
                 }
                 Ok(s)
             }
         }
         d.deserialize_map(V)
+    }
+}
+
+/// One answer's text: a string as it is, a number as written; anything else is kept as its
+/// JSON text, which does not parse as an answer and is reported so.
+struct AnswerText(String);
+
+impl<'de> Deserialize<'de> for AnswerText {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<AnswerText, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = AnswerText;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number or a string holding a formula")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<AnswerText, E> {
+                Ok(AnswerText(v.to_string()))
+            }
+            fn visit_string<E: serde::de::Error>(self, v: String) -> Result<AnswerText, E> {
+                Ok(AnswerText(v))
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<AnswerText, E> {
+                Ok(AnswerText(
+                    serde_json::Number::from_f64(v)
+                        .map_or_else(|| v.to_string(), |n| n.to_string()),
+                ))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<AnswerText, E> {
+                Ok(AnswerText(v.to_string()))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<AnswerText, E> {
+                Ok(AnswerText(v.to_string()))
+            }
+            fn visit_bool<E: serde::de::Error>(self, v: bool) -> Result<AnswerText, E> {
+                Ok(AnswerText(v.to_string()))
+            }
+            fn visit_unit<E: serde::de::Error>(self) -> Result<AnswerText, E> {
+                Ok(AnswerText("null".to_string()))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<AnswerText, A::Error> {
+                while seq.next_element::<IgnoredAny>()?.is_some() {}
+                Ok(AnswerText("[…]".to_string()))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<AnswerText, A::Error> {
+                while map.next_entry::<IgnoredAny, IgnoredAny>()?.is_some() {}
+                Ok(AnswerText("{…}".to_string()))
+            }
+        }
+        d.deserialize_any(V)
     }
 }

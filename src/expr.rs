@@ -675,17 +675,28 @@ impl Expr {
                 many(b),
                 |x, y| if y == 0.0 { f64::NAN } else { x / y },
             ),
-            Expr::Pow(a, b) => bin(many(a), many(b), |x, y| {
-                if x == 0.0 && y < 0.0 {
-                    f64::NAN
-                } else if y.fract() == 0.0 && y.abs() <= 1024.0 {
-                    x.powi(y as i32)
-                } else if x < 0.0 {
-                    f64::NAN
-                } else {
-                    x.powf(y)
-                }
-            }),
+            // as eval: a literal integer exponent is a power (0^0 = 1); any other exponent
+            // needs a positive base, or zero to a positive power, or an integer exponent
+            Expr::Pow(a, b) => match **b {
+                Expr::Num(k) if k.fract() == 0.0 && k.abs() <= 1024.0 => un(many(a), |x| {
+                    if k < 0.0 && x == 0.0 {
+                        f64::NAN
+                    } else {
+                        x.powi(k as i32)
+                    }
+                }),
+                _ => bin(many(a), many(b), |x, y| {
+                    if x > 0.0 {
+                        x.powf(y)
+                    } else if x == 0.0 && y > 0.0 {
+                        0.0
+                    } else if y.fract() == 0.0 && y.abs() <= 1024.0 && x != 0.0 {
+                        x.powi(y as i32)
+                    } else {
+                        f64::NAN
+                    }
+                }),
+            },
             Expr::Call(f, args) => {
                 let Some(first) = args.first() else {
                     return vec![f64::NAN; n];
@@ -752,6 +763,48 @@ pub fn eval_constant(src: &str) -> Result<f64, String> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn eval_many_is_eval_at_every_point() {
+        // finite where eval succeeds and equal to it; not finite where eval fails
+        let names = ["a", "b"];
+        let resolve = |n: &str| names.iter().position(|m| *m == n);
+        let a: Vec<f64> = (0..41).map(|i| -2.0 + 0.1 * i as f64).collect();
+        let b: Vec<f64> = (0..41).map(|i| 1.5 - 0.075 * i as f64).collect();
+        for src in [
+            "a/b",
+            "sqrt(a)",
+            "ln(b)",
+            "asin(a)",
+            "acos(b/2)",
+            "atan2(a, b)",
+            "a^b",
+            "b^0.5",
+            "tan(a)*cot(b)",
+            "sec(a) + csc(b)",
+            "(a - 1)^-2",
+            "abs(a)^(1/3)",
+            "exp(a)/b",
+            "-a^2",
+        ] {
+            let e = Expr::parse(src, &resolve).unwrap();
+            let many = e.eval_many(&[&a, &b], a.len());
+            for k in 0..a.len() {
+                match e.eval::<f64>(&[a[k], b[k]]) {
+                    Ok(v) => assert!(
+                        many[k].is_finite() && (many[k] - v).abs() <= 1e-12 * v.abs().max(1.0),
+                        "{src} at {k}: {} vs {v}",
+                        many[k]
+                    ),
+                    Err(_) => assert!(
+                        !many[k].is_finite(),
+                        "{src} at {k}: {} but eval fails",
+                        many[k]
+                    ),
+                }
+            }
+        }
+    }
+
     use super::*;
 
     fn ev(src: &str) -> Result<f64, String> {

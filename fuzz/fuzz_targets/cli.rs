@@ -41,7 +41,7 @@ fuzz_target!(|data: &[u8]| {
             answers.insert("R".to_string(), "F/tan(theta)".to_string());
             answers.insert("dx_O/dtheta".to_string(), "0".to_string());
             let r = c.check(&answers);
-            let _ = virtwork::check::gradescope(&r);
+            let _ = virtwork::check::gradescope(&r, c.gradescope_options());
             let _ = virtwork::check::prairielearn(&r);
         }
     }

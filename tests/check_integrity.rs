@@ -529,6 +529,10 @@ fn a_batch_grades_every_line_it_can_in_input_order() {
     // a BOM on line 1, invalid UTF-8 on line 2, then 300 good lines (graded on every core)
     let mut input = b"\xef\xbb\xbf{\"id\": \"first\", \"answers\": {\"R\": \"86.6\"}}\n".to_vec();
     input.extend_from_slice(b"{\"id\": \"bad\", \"answers\": {\"R\": \"\xff\"}}\n");
+    // extra names score nothing and stay out of the summary (keyed by the exercise's quantities)
+    input.extend_from_slice(
+        b"{\"id\": \"x\", \"answers\": {\"R\": \"1\", \"mallory\\u001b\": \"1\"}}\n",
+    );
     for i in 0..300 {
         input.extend_from_slice(
             format!("{{\"id\": {i}, \"answers\": {{\"R\": \"F/(2*tan(theta))\"}}}}\n").as_bytes(),
@@ -540,7 +544,7 @@ fn a_batch_grades_every_line_it_can_in_input_order() {
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
-    assert_eq!(lines.len(), 303);
+    assert_eq!(lines.len(), 304);
     assert_eq!(lines[0]["id"], "first");
     assert_eq!(lines[0]["score"], 1.0);
     assert!(
@@ -548,12 +552,18 @@ fn a_batch_grades_every_line_it_can_in_input_order() {
         "{}",
         lines[1]
     );
-    for (i, l) in lines[2..302].iter().enumerate() {
+    assert_eq!(lines[2]["score"], 0.0);
+    assert_eq!(lines[2]["extra"][0]["name"], "mallory\\u{1b}");
+    for (i, l) in lines[3..303].iter().enumerate() {
         assert_eq!(l["id"], i as u64);
         assert_eq!(l["score"], 1.0);
     }
-    assert_eq!(lines[302]["summary"]["graded"], 301);
-    assert_eq!(lines[302]["summary"]["not_graded"], 1);
+    let summary = &lines[303]["summary"];
+    assert_eq!(summary["graded"], 302);
+    assert_eq!(summary["not_graded"], 1);
+    assert_eq!(summary["extra_answers"], 1);
+    let keys: Vec<&String> = summary["quantities"].as_object().unwrap().keys().collect();
+    assert_eq!(keys, ["R"]);
 }
 
 #[test]

@@ -575,7 +575,7 @@ impl Checker {
         };
         Some(match (stable(theirs), stable(right)) {
             (false, true) => format!(
-                "your {name} is an equilibrium too ({at}), but an unstable one: a small displacement from it grows. The exercise asks for the stable equilibrium"
+                "your {name} is an equilibrium too ({at}), but an unstable one: a small displacement from it grows. The exercise asks for the stable equilibrium, the one its guess selects"
             ),
             (true, false) => format!(
                 "your {name} is an equilibrium too ({at}), the stable one; the exercise asks for the unstable equilibrium its guess selects"

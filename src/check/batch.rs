@@ -356,6 +356,22 @@ fn read_chunk(
     Ok(chunk)
 }
 
+/// Calls `f` on each chunk of non-empty lines of `input`, in order.
+fn each_chunk(
+    input: &mut impl BufRead,
+    source: &str,
+    mut f: impl FnMut(&[(usize, Vec<u8>)]) -> Result<(), Error>,
+) -> Result<(), Error> {
+    let mut number = 0;
+    loop {
+        let chunk = read_chunk(input, &mut number, source)?;
+        if chunk.is_empty() {
+            return Ok(());
+        }
+        f(&chunk)?;
+    }
+}
+
 /// Maps `f` over a chunk on every core; results in input order.
 fn par_map<T: Send>(
     chunk: &[(usize, Vec<u8>)],
@@ -474,15 +490,10 @@ pub fn grade_stream(
         header.push("error".to_string());
         writeln!(out, "{}", header.join(",")).map_err(write_err)?;
     }
-    let mut number = 0;
-    loop {
-        let chunk = read_chunk(&mut input, &mut number, source)?;
-        if chunk.is_empty() {
-            break;
-        }
+    each_chunk(&mut input, source, |chunk| {
         // grade and render on every core; tally and write here, in input order
         let done = par_map(
-            &chunk,
+            chunk,
             &|number, bytes| {
                 let l = graded_line(checker, number, bytes, source);
                 (Tally::of(&l), render(checker, format, &l))
@@ -497,8 +508,8 @@ pub fn grade_stream(
             totals.add(tally);
             text.push_str(line);
         }
-        out.write_all(text.as_bytes()).map_err(write_err)?;
-    }
+        out.write_all(text.as_bytes()).map_err(write_err)
+    })?;
     let summary = totals.summary(checker);
     match format {
         BatchFormat::Csv => {}
@@ -524,14 +535,9 @@ pub fn grade_batch(
     let _ = checker.prepare();
     let mut totals = Totals::new(checker);
     let mut lines = Vec::new();
-    let mut number = 0;
-    loop {
-        let chunk = read_chunk(&mut input, &mut number, source)?;
-        if chunk.is_empty() {
-            break;
-        }
+    each_chunk(&mut input, source, |chunk| {
         let done = par_map(
-            &chunk,
+            chunk,
             &|number, bytes| graded_line(checker, number, bytes, source),
             &|number| internal_error(number, source),
         );
@@ -539,7 +545,8 @@ pub fn grade_batch(
             totals.add(&Tally::of(&l));
             lines.push(l);
         }
-    }
+        Ok(())
+    })?;
     Ok(BatchReport {
         lines,
         summary: totals.summary(checker),

@@ -2,7 +2,7 @@
 //! solution and the [`ReportOptions`].
 
 pub use crate::fmt::fmt_num;
-use crate::solution::{Method, Solution};
+use crate::solution::{Method, Solution, StabilityKind};
 use std::fmt::Write;
 
 fn deg_note(name: &str, v: f64, angles: &[String]) -> String {
@@ -187,6 +187,12 @@ fn virtual_work(o: &mut String, sol: &Solution) {
     // solved by the sparse engine only those asked)
     let coords: Vec<&String> = sol.generalized_forces.keys().collect();
     if coords.is_empty() {
+        if sol.stability.kind == StabilityKind::Rigid {
+            let _ = writeln!(
+                o,
+                "\nVirtual work\n  a structure has no virtual displacement of its own: each reaction and member force is found by virtual work by releasing its constraint (the column \"by virtual work\" below; --reaction NAME shows one beside Newton–Euler)"
+            );
+        }
         return;
     }
     // virtual work table
@@ -287,7 +293,12 @@ fn solver(o: &mut String, sol: &Solution) {
         .iter()
         .map(|v| format!("{v:.4e}"))
         .collect();
-    if ev.is_empty() {
+    if sol.stability.kind == StabilityKind::Rigid {
+        let _ = writeln!(
+            o,
+            "  a structure: no degree of freedom, so nothing moves and there is no stability to judge; the loads are carried by the reactions and member forces below"
+        );
+    } else if ev.is_empty() {
         // the sparse engine counts the signs of the saddle-point matrix's pivots instead
         let _ = writeln!(
             o,
@@ -383,16 +394,7 @@ fn cross_check(o: &mut String, sol: &Solution) {
         o,
         "  (a pin's reaction is the force on its first body; the second body gets the opposite)"
     );
-    if !cc.two_force_members.is_empty() {
-        for (b, t) in &cc.two_force_members {
-            let _ = writeln!(
-                o,
-                "  {b} is a two-force member: it carries an axial force {} ({})",
-                fmt_num(*t),
-                if *t >= 0.0 { "tension" } else { "compression" }
-            );
-        }
-    }
+    members(o, sol);
     if !cc.indeterminate.is_empty() {
         let _ = writeln!(
             o,
@@ -421,6 +423,45 @@ fn cross_check(o: &mut String, sol: &Solution) {
 }
 
 /// One joint's reaction by virtual work (released constraint) beside Newton–Euler.
+/// The members' axial forces, and the zero-force members by name.
+fn members(o: &mut String, sol: &Solution) {
+    if sol.members.is_empty() {
+        return;
+    }
+    let _ = writeln!(o);
+    let _ = writeln!(o, "  members (axial force, tension positive)");
+    let header: Vec<String> = ["  member", "kind", "force", "state"]
+        .map(String::from)
+        .to_vec();
+    let rows: Vec<Vec<String>> = sol
+        .members
+        .iter()
+        .map(|(n, m)| {
+            vec![
+                format!("  {n}"),
+                m.kind.clone(),
+                fmt_num(m.force),
+                match m.state {
+                    crate::solution::MemberState::Tension => "tension",
+                    crate::solution::MemberState::Compression => "compression",
+                    crate::solution::MemberState::Zero => "zero",
+                }
+                .to_string(),
+            ]
+        })
+        .collect();
+    table(o, &header, &rows);
+    let zero: Vec<&str> = sol
+        .members
+        .iter()
+        .filter(|(_, m)| m.state == crate::solution::MemberState::Zero)
+        .map(|(n, _)| n.as_str())
+        .collect();
+    if !zero.is_empty() {
+        let _ = writeln!(o, "  zero-force members: {}", zero.join(", "));
+    }
+}
+
 fn released_reaction(o: &mut String, sol: &Solution, j: &str) {
     {
         if let Some(r) = sol.cross_check.reactions.get(j) {

@@ -41,6 +41,10 @@ pub struct Solution {
     /// or `settings.displacements`); absent when none is left out.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub displacements_left_out: usize,
+    /// Every member — each link, each massless bar loaded only at its two ends — with its
+    /// axial force from the free-body solution, tension positive (present when there is one).
+    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    pub members: IndexMap<String, Member>,
 }
 
 fn is_zero(n: &usize) -> bool {
@@ -143,6 +147,8 @@ pub enum StabilityKind {
     Neutral,
     /// The stiffness could not be evaluated here.
     Unknown,
+    /// No degree of freedom (a structure): no motion to be stable or unstable against.
+    Rigid,
 }
 
 macro_rules! as_text {
@@ -172,6 +178,7 @@ macro_rules! as_text {
 
 as_text!(Method { Linear => "linear", Newton => "newton", Evaluation => "evaluation" });
 as_text!(StabilityKind {
+    Rigid => "rigid",
     Stable => "stable",
     Unstable => "unstable",
     Neutral => "neutral",
@@ -242,6 +249,29 @@ pub struct UnknownCheck {
     pub newton_euler: Option<f64>,
     /// |difference| / max(|values|, force scale).
     pub relative_discrepancy: f64,
+}
+
+/// A member's axial force.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Member {
+    /// The axial force, tension positive.
+    pub force: f64,
+    /// Tension, compression, or zero (below 1e-9 of the loads' size).
+    pub state: MemberState,
+    /// `link` or `bar`.
+    pub kind: String,
+}
+
+/// Whether a member pulls or pushes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MemberState {
+    /// Pulled.
+    Tension,
+    /// Pushed.
+    Compression,
+    /// Carries nothing.
+    Zero,
 }
 
 /// A joint's reaction: the force (and moment) the joint exerts on its first body, in components.

@@ -93,8 +93,27 @@ fn text_report_of_the_tethered_cart() {
     assert!(o.stdout.contains("R = 86.60254038"), "{}", o.stdout);
     // the student's table: δy_B = l cos θ = 0.866, δx_C = −2 l sin θ · ½... per unit δθ
     assert!(o.stdout.contains("0.8660254038"), "{}", o.stdout);
+    // OB and BC are members (OB is loaded at its pin B only): each pushes with F / (2 sin θ)
+    // = 100 at θ = 30°
     assert!(
-        o.stdout.contains("BC is a two-force member"),
+        o.stdout.contains("members (axial force, tension positive)"),
+        "{}",
+        o.stdout
+    );
+    let member = |n: &str| {
+        o.stdout
+            .lines()
+            .find(|l| l.trim_start().starts_with(&format!("{n} ")) && l.contains("bar"))
+            .unwrap_or_default()
+            .to_string()
+    };
+    assert!(
+        member("BC").contains("-100") && member("BC").contains("compression"),
+        "{}",
+        o.stdout
+    );
+    assert!(
+        member("OB").contains("-100") && member("OB").contains("compression"),
         "{}",
         o.stdout
     );

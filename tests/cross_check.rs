@@ -182,8 +182,10 @@ fn two_force_members_carry_axial_force_only() {
         );
     }
     assert!(cc.two_force_members.contains_key("BC"));
-    assert!(
-        !cc.two_force_members.contains_key("OB"),
-        "OB carries F at B: not a two-force member"
-    );
+    // OB carries F at its pin B, an end: a member too (issue 10); both push with F/(2 sin θ)
+    let push = -100.0 / (2.0 * th.sin());
+    for m in ["OB", "BC"] {
+        let f = s.members[m].force;
+        assert!((f - push).abs() < 1e-12 * 100.0, "{m}: {f} vs {push}");
+    }
 }

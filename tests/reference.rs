@@ -298,6 +298,28 @@ fn hanging_bar_holds_at_any_angle() {
 }
 
 #[test]
+fn roof_truss_members_by_the_method_of_joints() {
+    // L = 4, h = 1.5, P = 1000: tan α = 2h/L = 3/4, sin α = 3/5; at the apex C the two rafters
+    // carry P/(2 sin α) each in compression, at A the tie carries (P/2)/tan α in tension
+    let s = problem("roof_truss.json").solve().unwrap();
+    close(
+        "AB",
+        s.members["AB"].force,
+        1000.0 * 4.0 / (4.0 * 1.5),
+        LINEAR,
+    );
+    close("AC", s.members["AC"].force, -1000.0 / (2.0 * 0.6), LINEAR);
+    close("BC", s.members["BC"].force, -1000.0 / (2.0 * 0.6), LINEAR);
+    close(
+        "A.y",
+        s.cross_check.reactions["support_A"].fy,
+        500.0,
+        LINEAR,
+    );
+    close("B.N", s.cross_check.reactions["roller_B"].fy, 500.0, LINEAR);
+}
+
+#[test]
 fn every_bundled_problem_solves_and_cross_checks() {
     let dir = format!("{}/problems", env!("CARGO_MANIFEST_DIR"));
     let mut n = 0;

@@ -69,7 +69,15 @@ pub(crate) fn solution(
             model.coords.len()
         ));
     }
-    let stability = stability(sys, &found.p, &found.lambda, &found.u, &mut found.linear);
+    let stability = if model.coords.is_empty() {
+        // a structure: nothing moves (the joints fix every body)
+        Stability {
+            kind: StabilityKind::Rigid,
+            eigenvalues: Vec::new(),
+        }
+    } else {
+        stability(sys, &found.p, &found.lambda, &found.u, &mut found.linear)
+    };
     if stability.kind == StabilityKind::Unstable && model.coords.iter().any(|c| c.unknown) {
         warnings.push("this equilibrium is unstable (the reduced stiffness has a negative eigenvalue); another guess may lead to a stable one".to_string());
     }
@@ -92,11 +100,12 @@ pub(crate) fn solution(
         scales: Vec::new(),
         load_size: 0.0,
     };
-    let cross_check =
+    let (cross_check, members) =
         crate::newton_euler::cross_check(model, k, &ev, &unknowns, &by_virtual_work, 0.0)?;
     let poses = model.poses(p);
     let dof = model.dim - k.constraints.len();
     Ok(Solution {
+        members,
         title: model.title.clone(),
         parameters: model.parameter_map(&k.inst.params),
         unknowns,

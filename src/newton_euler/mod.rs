@@ -11,11 +11,11 @@
 //!
 //! The steps, one file each: [`free_body`] assembles and solves the system, [`reactions`]
 //! reads each joint's reaction off it (beside the one virtual work found by releasing the
-//! constraint), [`two_force`] names the two-force members.
+//! constraint), [`members`] gives the members' axial forces (links, two-force bars).
 
 mod free_body;
+mod members;
 mod reactions;
-mod two_force;
 
 use crate::elements::joint::Component;
 use crate::elements::Action;
@@ -44,7 +44,7 @@ pub(crate) fn cross_check(
     unknowns: &IndexMap<String, f64>,
     by_virtual_work: &[(JointId, Component, f64)],
     condition: f64,
-) -> Result<CrossCheck, Error> {
+) -> Result<(CrossCheck, IndexMap<String, crate::solution::Member>), Error> {
     let terms = virtual_work::terms(k);
     let sys = System::assemble(model, k, ev, &terms);
     let solved = sys.solve()?;
@@ -53,7 +53,19 @@ pub(crate) fn cross_check(
     max_disc = max_disc.max(disc);
     let found = reactions::reactions(model, k, &sys, &solved, &ev.p, by_virtual_work);
     max_disc = max_disc.max(found.max_discrepancy);
-    let two_force_members = two_force::members(model, k, &terms, &found.reactions, &ev.p);
+    let members = members::members(
+        model,
+        k,
+        &terms,
+        &found.reactions,
+        (&ev.p, &ev.u),
+        sys.force_scale,
+    );
+    let two_force_members = members
+        .iter()
+        .filter(|(_, m)| m.kind == "bar")
+        .map(|(n, m)| (n.clone(), m.force))
+        .collect();
     let applied = applied_loads(model, k, &terms, ev);
     // near a singular position round-off is amplified by the condition number: the check can
     // only ask for the accuracy the conditioning allows
@@ -62,7 +74,7 @@ pub(crate) fn cross_check(
     } else {
         0.0
     });
-    Ok(CrossCheck {
+    let check = CrossCheck {
         agrees: max_disc <= tolerance,
         tolerance,
         max_relative_discrepancy: max_disc,
@@ -73,7 +85,8 @@ pub(crate) fn cross_check(
         two_force_members,
         force_scale: sys.force_scale,
         applied,
-    })
+    };
+    Ok((check, members))
 }
 
 /// Each unknown magnitude by both methods, and the largest relative discrepancy.

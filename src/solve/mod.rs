@@ -177,7 +177,8 @@ pub(crate) fn equilibrium_with(
             warnings.push(w);
         }
     }
-    if eq.loads_do_no_work(&ev) {
+    // a structure has no virtual displacement at all: nothing to warn about
+    if !eq.k.coords.is_empty() && eq.loads_do_no_work(&ev) {
         warnings.push("no load does work in any virtual displacement here: every loaded point is at a dead point of its motion, so the generalized forces vanish whatever the loads (their scale vanishes too, and convergence is judged against the size of the loads instead)".to_string());
     }
     Ok((ev, report, warnings))
@@ -262,7 +263,7 @@ fn finish(
             })
             .collect(),
     };
-    let cross_check = crate::newton_euler::cross_check(
+    let (cross_check, members) = crate::newton_euler::cross_check(
         model,
         k,
         &ev,
@@ -271,6 +272,7 @@ fn finish(
         report.condition_number,
     )?;
     Ok(Solution {
+        members,
         title: model.title.clone(),
         parameters: model.parameter_map(&k.inst.params),
         unknowns,

@@ -8,6 +8,13 @@ use nalgebra::DMatrix;
 
 pub(super) fn stability(eq: &Equilibrium, ev: &Evaluation, scale: f64) -> Stability {
     let n = eq.k.coords.len();
+    if n == 0 {
+        // a structure: nothing moves, so there is no stiffness to be definite or not
+        return Stability {
+            kind: StabilityKind::Rigid,
+            eigenvalues: vec![],
+        };
+    }
     let Ok(d) = eq.derivatives(ev) else {
         return Stability {
             kind: StabilityKind::Unknown,

@@ -14,6 +14,7 @@ pub const BUNDLED: &[&str] = &[
     "two_bar_pendulum.json",
     "slider_crank.json",
     "welded_bracket.json",
+    "roof_truss.json",
 ];
 
 /// Loads a bundled problem file.

@@ -100,7 +100,4 @@ impl LoadKind for CoupleNum {
         }]
     }
 
-    fn acts_on(&self, _part: usize, _g: &Layout) -> Vec<BodyId> {
-        vec![self.body]
-    }
 }

@@ -7,7 +7,7 @@ use crate::elements::Action;
 use crate::error::{Error, ErrorKind};
 use crate::expr::Expr;
 use crate::format;
-use crate::ids::{BodyId, PointId};
+use crate::ids::PointId;
 use crate::pose::Layout;
 use crate::resolve::{Resolver, Values};
 use crate::scalar::Scalar;
@@ -158,7 +158,4 @@ impl LoadKind for ForceNum {
         vec![Site::Point(self.point)]
     }
 
-    fn acts_on(&self, _part: usize, g: &Layout) -> Vec<BodyId> {
-        g.body_of(self.point).into_iter().collect()
-    }
 }

@@ -82,13 +82,4 @@ impl LoadKind for GravityNum {
         vec![Site::Point(self.masses[part].2)]
     }
 
-    fn acts_on(&self, part: usize, _g: &Layout) -> Vec<BodyId> {
-        // a body without mass gets nothing from gravity
-        let (b, m, _) = self.masses[part];
-        if m != 0.0 {
-            vec![b]
-        } else {
-            Vec::new()
-        }
-    }
 }

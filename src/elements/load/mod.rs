@@ -74,8 +74,6 @@ pub(crate) trait LoadKind {
     fn scale(&self, part: usize, g: &Layout, p: &[f64], s: f64, pdot: &[f64]) -> f64;
     /// Where the report reads its virtual displacements.
     fn sites(&self, part: usize, g: &Layout) -> Vec<Site>;
-    /// The bodies it acts on (for telling two-force members).
-    fn acts_on(&self, part: usize, g: &Layout) -> Vec<BodyId>;
 }
 
 /// What every load kind's resolved form answers.
@@ -268,12 +266,6 @@ macro_rules! load_kinds {
                 }
             }
 
-            /// See [`LoadKind::acts_on`].
-            pub(crate) fn acts_on(&self, part: usize, g: &Layout) -> Vec<BodyId> {
-                match self {
-                    $(Load::$variant(l) => l.acts_on(part, g),)*
-                }
-            }
         }
     };
 }

@@ -6,7 +6,7 @@ use crate::elements::Action;
 use crate::error::{Error, ErrorKind};
 use crate::expr::Expr;
 use crate::format;
-use crate::ids::{BodyId, PointId};
+use crate::ids::PointId;
 use crate::pose::{sub, unit_and_length, Layout};
 use crate::resolve::{Resolver, Values};
 use crate::scalar::Scalar;
@@ -136,10 +136,4 @@ impl LoadKind for SpringNum {
             .collect()
     }
 
-    fn acts_on(&self, _part: usize, g: &Layout) -> Vec<BodyId> {
-        [self.a, self.b]
-            .into_iter()
-            .filter_map(|pt| g.body_of(pt))
-            .collect()
-    }
 }

@@ -7,7 +7,7 @@ use crate::elements::Action;
 use crate::error::Error;
 use crate::expr::Expr;
 use crate::format;
-use crate::ids::{BodyId, PointId};
+use crate::ids::PointId;
 use crate::pose::{sub, unit_and_length, Layout};
 use crate::resolve::{Resolver, Values};
 use crate::scalar::Scalar;
@@ -111,7 +111,4 @@ impl LoadKind for TetherNum {
         vec![Site::Point(self.point)]
     }
 
-    fn acts_on(&self, _part: usize, g: &Layout) -> Vec<BodyId> {
-        g.body_of(self.point).into_iter().collect()
-    }
 }

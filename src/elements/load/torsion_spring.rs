@@ -152,7 +152,4 @@ impl LoadKind for TorsionSpringNum {
         }]
     }
 
-    fn acts_on(&self, _part: usize, _g: &Layout) -> Vec<BodyId> {
-        std::iter::once(self.b).chain(self.a).collect()
-    }
 }

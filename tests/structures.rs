@@ -1,0 +1,121 @@
+//! Structures (issue 10): 0 degrees of freedom is a problem, not an error. Every solver path
+//! takes a structure; members report their axial forces (tension positive) against the
+//! method of joints in closed form.
+
+mod common;
+use virtwork::solution::{MemberState, StabilityKind};
+use virtwork::Problem;
+
+fn roof(l: f64, h: f64, p: f64) -> Problem {
+    let mut pr = common::problem("roof_truss.json");
+    pr.set_parameter("L", l).unwrap();
+    pr.set_parameter("h", h).unwrap();
+    pr.set_parameter("P", p).unwrap();
+    pr
+}
+
+#[test]
+fn the_roof_truss_by_the_method_of_joints() {
+    for (l, h, p) in [(4.0, 1.5, 1000.0), (10.0, 0.3, 7.0), (1.0, 5.0, 1e4)] {
+        let s = roof(l, h, p).solve().unwrap();
+        assert_eq!(s.stability.kind, StabilityKind::Rigid);
+        assert_eq!(s.degrees_of_freedom.count, 0);
+        assert!(s.cross_check.agrees);
+        let alpha = (2.0 * h / l).atan();
+        let m = &s.members;
+        common::close("AB", m["AB"].force, p / (2.0 * alpha.tan()), 1e-12);
+        common::close("AC", m["AC"].force, -p / (2.0 * alpha.sin()), 1e-12);
+        common::close("BC", m["BC"].force, -p / (2.0 * alpha.sin()), 1e-12);
+        assert_eq!(m["AB"].state, MemberState::Tension);
+        assert_eq!(m["AC"].state, MemberState::Compression);
+        let ra = &s.cross_check.reactions["support_A"];
+        common::close("A.y", ra.fy, p / 2.0, 1e-12);
+        assert!(ra.fx.abs() <= 1e-12 * p);
+    }
+}
+
+/// Two bars pinned to a wall at A (0, 0) and C (0, 1), joined at B (1, 1), a load P down at
+/// B on bar AB's end: AB = −P√2 (compression), CB = P (tension).
+const WALL: &str = r#"{
+  "bodies": [
+    { "name": "AB", "type": "bar", "length": 1.4142135623730951, "guess": { "angle": "45 deg" } },
+    { "name": "CB", "type": "bar", "length": 1, "guess": { "angle": 0 } }
+  ],
+  "joints": [
+    { "name": "A", "type": "pivot", "point": "AB.start", "at": [0, 0] },
+    { "name": "C", "type": "pivot", "point": "CB.start", "at": [0, 1] },
+    { "name": "B", "type": "pin", "points": ["AB.end", "CB.end"] }
+  ],
+  "loads": [ { "name": "P", "type": "force", "point": "AB.end", "vector": [0, -10] } ],
+  "coordinates": [], "unknowns": [] ENGINE
+}"#;
+
+#[test]
+fn a_frame_on_a_wall_through_every_solver_path() {
+    for engine in [
+        "",
+        r#", "settings": {"engine": "maximal"}"#,
+        r#", "settings": {"engine": "reduced"}"#,
+    ] {
+        let p = Problem::from_json(&WALL.replace("ENGINE", engine)).unwrap();
+        let s = p.solve().unwrap_or_else(|e| panic!("{engine}: {e}"));
+        assert_eq!(s.stability.kind, StabilityKind::Rigid, "{engine}");
+        assert!(s.cross_check.agrees, "{engine}");
+        // a bar loaded at its pin is still a member
+        common::close("AB", s.members["AB"].force, -10.0 * 2f64.sqrt(), 1e-12);
+        common::close("CB", s.members["CB"].force, 10.0, 1e-12);
+        assert_eq!(s.cross_check.two_force_members.len(), 2);
+        let text = virtwork::report::text(&s, &p.report_options(&[]).unwrap());
+        assert!(text.contains("a structure: no degree of freedom"), "{text}");
+        assert!(
+            text.contains("members (axial force, tension positive)"),
+            "{text}"
+        );
+        assert!(!text.contains("no load does work"), "{text}");
+    }
+    // the other entry points: --all says it needs a coordinate, the checker takes it
+    let p = Problem::from_json(&WALL.replace("ENGINE", "")).unwrap();
+    let e = p.all_equilibria().unwrap_err();
+    assert!(e.message.contains("unknown coordinates"), "{e}");
+    assert!(virtwork::check::Checker::new(&p, None).is_ok());
+}
+
+#[test]
+fn a_zero_force_member_is_named() {
+    // the roof truss with a node D at the middle of AB and a post CD: CD carries nothing
+    let text = std::fs::read_to_string(format!(
+        "{}/problems/roof_truss.json",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace(
+        r#"{ "name": "C", "type": "particle", "guess": { "x": "L/2", "y": "h" } }"#,
+        r#"{ "name": "C", "type": "particle", "guess": { "x": "L/2", "y": "h" } },
+    { "name": "D", "type": "particle", "guess": { "x": "L/2", "y": 0 } }"#,
+    )
+    .replace(
+        r#"{ "name": "AB", "type": "link", "points": ["A", "B"], "length": "L" },"#,
+        r#"{ "name": "AD", "type": "link", "points": ["A", "D"], "length": "L/2" },
+    { "name": "DB", "type": "link", "points": ["D", "B"], "length": "L/2" },
+    { "name": "CD", "type": "link", "points": ["C", "D"], "length": "h" },"#,
+    );
+    let p = Problem::from_json(&text).unwrap();
+    let s = p.solve().unwrap();
+    assert_eq!(
+        s.members["CD"].state,
+        MemberState::Zero,
+        "{:?}",
+        s.members["CD"]
+    );
+    common::close(
+        "AD",
+        s.members["AD"].force,
+        1000.0 * 4.0 / (4.0 * 1.5),
+        1e-12,
+    );
+    let report = virtwork::report::text(&s, &p.report_options(&[]).unwrap());
+    assert!(report.contains("zero-force members: CD"), "{report}");
+    let json = serde_json::to_value(&s).unwrap();
+    assert_eq!(json["members"]["CD"]["state"], "zero");
+    assert_eq!(json["members"]["AD"]["state"], "tension");
+}

@@ -396,9 +396,23 @@ fn cross_check(o: &mut String, sol: &Solution) {
     );
     members(o, sol);
     if !cc.indeterminate.is_empty() {
+        let degree = sol.degrees_of_freedom.redundant.len();
+        let redundant = if degree > 0 {
+            format!(
+                " to degree {degree} ({} redundant: {})",
+                if degree == 1 {
+                    "one constraint is"
+                } else {
+                    "constraints are"
+                },
+                sol.degrees_of_freedom.redundant.join(", ")
+            )
+        } else {
+            String::new()
+        };
         let _ = writeln!(
             o,
-            "  statically indeterminate: {} (values shown are the minimum-norm choice, one among many)",
+            "  statically indeterminate{redundant}: statics does not determine {} (values shown are the minimum-norm choice, one among many); the other reactions and members are determined. Remove a redundant constraint, or give the members a stiffness, to find them",
             cc.indeterminate.join(", ")
         );
     }
@@ -440,11 +454,12 @@ fn members(o: &mut String, sol: &Solution) {
             vec![
                 format!("  {n}"),
                 m.kind.clone(),
-                fmt_num(m.force),
+                m.force.map_or("—".to_string(), fmt_num),
                 match m.state {
                     crate::solution::MemberState::Tension => "tension",
                     crate::solution::MemberState::Compression => "compression",
                     crate::solution::MemberState::Zero => "zero",
+                    crate::solution::MemberState::Indeterminate => "indeterminate",
                 }
                 .to_string(),
             ]

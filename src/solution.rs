@@ -254,9 +254,10 @@ pub struct UnknownCheck {
 /// A member's axial force.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Member {
-    /// The axial force, tension positive.
-    pub force: f64,
-    /// Tension, compression, or zero (below 1e-9 of the loads' size).
+    /// The axial force, tension positive; null where statics does not determine it (a
+    /// statically indeterminate structure's redundant part).
+    pub force: Option<f64>,
+    /// Tension, compression, zero (below 1e-9 of the loads' size), or indeterminate.
     pub state: MemberState,
     /// `link` or `bar`.
     pub kind: String,
@@ -272,6 +273,8 @@ pub enum MemberState {
     Compression,
     /// Carries nothing.
     Zero,
+    /// Statics alone does not determine it.
+    Indeterminate,
 }
 
 /// A joint's reaction: the force (and moment) the joint exerts on its first body, in components.

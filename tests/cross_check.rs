@@ -185,7 +185,7 @@ fn two_force_members_carry_axial_force_only() {
     // OB carries F at its pin B, an end: a member too (issue 10); both push with F/(2 sin θ)
     let push = -100.0 / (2.0 * th.sin());
     for m in ["OB", "BC"] {
-        let f = s.members[m].force;
+        let f = s.members[m].force.unwrap();
         assert!((f - push).abs() < 1e-12 * 100.0, "{m}: {f} vs {push}");
     }
 }

@@ -304,12 +304,22 @@ fn roof_truss_members_by_the_method_of_joints() {
     let s = problem("roof_truss.json").solve().unwrap();
     close(
         "AB",
-        s.members["AB"].force,
+        s.members["AB"].force.unwrap(),
         1000.0 * 4.0 / (4.0 * 1.5),
         LINEAR,
     );
-    close("AC", s.members["AC"].force, -1000.0 / (2.0 * 0.6), LINEAR);
-    close("BC", s.members["BC"].force, -1000.0 / (2.0 * 0.6), LINEAR);
+    close(
+        "AC",
+        s.members["AC"].force.unwrap(),
+        -1000.0 / (2.0 * 0.6),
+        LINEAR,
+    );
+    close(
+        "BC",
+        s.members["BC"].force.unwrap(),
+        -1000.0 / (2.0 * 0.6),
+        LINEAR,
+    );
     close(
         "A.y",
         s.cross_check.reactions["support_A"].fy,

@@ -23,9 +23,19 @@ fn the_roof_truss_by_the_method_of_joints() {
         assert!(s.cross_check.agrees);
         let alpha = (2.0 * h / l).atan();
         let m = &s.members;
-        common::close("AB", m["AB"].force, p / (2.0 * alpha.tan()), 1e-12);
-        common::close("AC", m["AC"].force, -p / (2.0 * alpha.sin()), 1e-12);
-        common::close("BC", m["BC"].force, -p / (2.0 * alpha.sin()), 1e-12);
+        common::close("AB", m["AB"].force.unwrap(), p / (2.0 * alpha.tan()), 1e-12);
+        common::close(
+            "AC",
+            m["AC"].force.unwrap(),
+            -p / (2.0 * alpha.sin()),
+            1e-12,
+        );
+        common::close(
+            "BC",
+            m["BC"].force.unwrap(),
+            -p / (2.0 * alpha.sin()),
+            1e-12,
+        );
         assert_eq!(m["AB"].state, MemberState::Tension);
         assert_eq!(m["AC"].state, MemberState::Compression);
         let ra = &s.cross_check.reactions["support_A"];
@@ -62,8 +72,13 @@ fn a_frame_on_a_wall_through_every_solver_path() {
         assert_eq!(s.stability.kind, StabilityKind::Rigid, "{engine}");
         assert!(s.cross_check.agrees, "{engine}");
         // a bar loaded at its pin is still a member
-        common::close("AB", s.members["AB"].force, -10.0 * 2f64.sqrt(), 1e-12);
-        common::close("CB", s.members["CB"].force, 10.0, 1e-12);
+        common::close(
+            "AB",
+            s.members["AB"].force.unwrap(),
+            -10.0 * 2f64.sqrt(),
+            1e-12,
+        );
+        common::close("CB", s.members["CB"].force.unwrap(), 10.0, 1e-12);
         assert_eq!(s.cross_check.two_force_members.len(), 2);
         let text = virtwork::report::text(&s, &p.report_options(&[]).unwrap());
         assert!(text.contains("a structure: no degree of freedom"), "{text}");
@@ -109,7 +124,7 @@ fn a_zero_force_member_is_named() {
     );
     common::close(
         "AD",
-        s.members["AD"].force,
+        s.members["AD"].force.unwrap(),
         1000.0 * 4.0 / (4.0 * 1.5),
         1e-12,
     );
@@ -118,4 +133,29 @@ fn a_zero_force_member_is_named() {
     let json = serde_json::to_value(&s).unwrap();
     assert_eq!(json["members"]["CD"]["state"], "zero");
     assert_eq!(json["members"]["AD"]["state"], "tension");
+}
+
+#[test]
+fn a_statically_indeterminate_truss_says_so_and_solves_what_is_determined() {
+    // the roof truss on two pivots: the tie AB and the supports' x components are redundant
+    // (degree 1); the rafters and the vertical reactions stay determined
+    let text = std::fs::read_to_string(format!("{}/problems/roof_truss.json", env!("CARGO_MANIFEST_DIR")))
+        .unwrap()
+        .replace(
+            r#"{ "name": "roller_B", "type": "slider", "point": "B", "through": ["L", 0], "direction": [1, 0] }"#,
+            r#"{ "name": "support_B", "type": "pivot", "point": "B", "at": ["L", 0] }"#,
+        );
+    let p = Problem::from_json(&text).unwrap();
+    let s = p.solve().unwrap();
+    assert_eq!(s.degrees_of_freedom.redundant.len(), 1);
+    assert_eq!(s.members["AB"].state, MemberState::Indeterminate);
+    assert_eq!(s.members["AB"].force, None);
+    common::close("AC", s.members["AC"].force.unwrap(), -1000.0 / 1.2, 1e-12);
+    common::close("A.y", s.cross_check.reactions["support_A"].fy, 500.0, 1e-12);
+    let report = virtwork::report::text(&s, &p.report_options(&[]).unwrap());
+    assert!(
+        report.contains("statically indeterminate to degree 1"),
+        "{report}"
+    );
+    assert!(report.contains("AB.axial"), "{report}");
 }

@@ -26,9 +26,11 @@ pub(super) fn members(
 ) -> IndexMap<String, Member> {
     let g = k.layout();
     let zero = ZERO_MEMBER * force_scale;
-    let member = |force: f64, kind: &str| Member {
-        force,
-        state: if force.abs() <= zero {
+    let member = |force: f64, determined: bool, kind: &str| Member {
+        force: determined.then_some(force),
+        state: if !determined {
+            MemberState::Indeterminate
+        } else if force.abs() <= zero {
             MemberState::Zero
         } else if force > 0.0 {
             MemberState::Tension
@@ -40,7 +42,7 @@ pub(super) fn members(
     let mut out = IndexMap::new();
     for (name, r) in reactions {
         if let (Some(axial), "link") = (r.axial, r.kind.as_str()) {
-            out.insert(name.clone(), member(axial, "link"));
+            out.insert(name.clone(), member(axial, r.determined, "link"));
         }
     }
     // one pass over the loads and one over the joints: where each body is loaded, where it is
@@ -116,7 +118,7 @@ pub(super) fn members(
         }
         // in tension the end is pulled outward, away from the other end
         let axial = -(f[0] * d[0] + f[1] * d[1]) / len;
-        out.insert(body.name.clone(), member(axial, "bar"));
+        out.insert(body.name.clone(), member(axial, r.determined, "bar"));
     }
     out
 }

@@ -64,7 +64,7 @@ pub(crate) fn cross_check(
     let two_force_members = members
         .iter()
         .filter(|(_, m)| m.kind == "bar")
-        .map(|(n, m)| (n.clone(), m.force))
+        .filter_map(|(n, m)| Some((n.clone(), m.force?)))
         .collect();
     let applied = applied_loads(model, k, &terms, ev);
     // near a singular position round-off is amplified by the condition number: the check can

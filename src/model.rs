@@ -126,6 +126,11 @@ pub(crate) struct Model {
     pub(crate) coords: Vec<CoordDef>,
     /// Unknowns in file order.
     pub(crate) unknowns: Vec<(String, UnknownTarget)>,
+    /// Reactions and member forces to find by virtual work, each by releasing its constraint:
+    /// (the name as listed — a link's name, or `joint.component` —, the joint's name, the
+    /// component's name when given, the path in the file). Not counted among the unknowns that
+    /// match the degrees of freedom.
+    pub(crate) released: Vec<(String, String, Option<String>, String)>,
     /// Loads whose magnitude is unknown, in the order of their magnitude index.
     pub(crate) magnitude_loads: Vec<LoadId>,
     /// Size of the maximal coordinates p.
@@ -219,7 +224,8 @@ impl Model {
         let joints = build_joints(&mut b);
         let mut loads = build_loads(&mut b, &joints);
         let mut coords = build_coords(&mut b);
-        let (unknowns, magnitude_loads) = build_unknowns(&mut b, &mut loads, &mut coords);
+        let (unknowns, magnitude_loads, released) =
+            build_unknowns(&mut b, &mut loads, &mut coords, &joints);
         // A load whose magnitude is missing must be an unknown.
         for (i, l) in loads.iter().enumerate() {
             if l.unknown.is_none() && l.kind.magnitude_missing() {
@@ -291,6 +297,7 @@ impl Model {
             loads,
             coords,
             unknowns,
+            released,
             magnitude_loads,
             dim,
             tolerance,
@@ -918,14 +925,24 @@ fn build_coords(b: &mut Resolver) -> Vec<CoordDef> {
     out
 }
 
+/// What `unknowns` lists: coordinates and load magnitudes (matched against the degrees of
+/// freedom), and reactions or member forces to find by releasing their constraint.
+type Unknowns = (
+    Vec<(String, UnknownTarget)>,
+    Vec<LoadId>,
+    Vec<(String, String, Option<String>, String)>,
+);
+
 fn build_unknowns(
     b: &mut Resolver,
     loads: &mut [LoadDef],
     coords: &mut [CoordDef],
-) -> (Vec<(String, UnknownTarget)>, Vec<LoadId>) {
+    joints: &[JointDef],
+) -> Unknowns {
     let file = b.file;
     let mut out: Vec<(String, UnknownTarget)> = Vec::new();
     let mut mags = Vec::new();
+    let mut released = Vec::new();
     let mut listed = std::collections::HashSet::new();
     let mut coord_at = std::collections::HashMap::new();
     for (i, c) in coords.iter().enumerate() {
@@ -974,20 +991,35 @@ fn build_unknowns(
                 out.push((u.clone(), UnknownTarget::Load(LoadId::new(l))));
             }
             (None, None) => {
+                // a joint's reaction component (`A.y`) or a link's force (`BD`): found by
+                // releasing that constraint
+                let (joint, component) = match u.rsplit_once('.') {
+                    Some((j, c)) if joints.iter().any(|jd| jd.name == j) => {
+                        (j.to_string(), Some(c.to_string()))
+                    }
+                    _ => (u.clone(), None),
+                };
+                if joints.iter().any(|jd| jd.name == joint) {
+                    released.push((u.clone(), joint, component, path));
+                    continue;
+                }
                 let mut names: Vec<&str> = coords.iter().map(|c| c.name.as_str()).collect();
                 names.extend(loads.iter().map(|l| l.name.as_str()));
-                let hint = format!("coordinates and loads are {}", quoted_list(names));
+                let hint = format!(
+                    "coordinates and loads are {}; a reaction is JOINT.COMPONENT (A.x, A.y), a link's force its name",
+                    quoted_list(names)
+                );
                 b.err(
                     ErrorKind::Invalid,
                     &path,
-                    format!("unknown \"{u}\" is neither a coordinate nor a load"),
+                    format!("unknown \"{u}\" is neither a coordinate, a load nor a joint"),
                 )
                 .hints
                 .push(hint);
             }
         }
     }
-    (out, mags)
+    (out, mags, released)
 }
 
 /// A body's mass and the point where it sits: its `mass_center` (a point name or local

@@ -71,6 +71,9 @@ pub fn text(sol: &Solution, opts: &ReportOptions) -> String {
     virtual_work(&mut o, sol);
     solver(&mut o, sol);
     cross_check(&mut o, sol);
+    for (name, r) in &sol.released {
+        released_unknown(&mut o, name, r);
+    }
     for j in &opts.reactions {
         released_reaction(&mut o, sol, j);
     }
@@ -437,6 +440,52 @@ fn cross_check(o: &mut String, sol: &Solution) {
 }
 
 /// One joint's reaction by virtual work (released constraint) beside Newton–Euler.
+/// A reaction or member force by virtual work: the released mechanism's displacement table,
+/// each load's work, and the one equation.
+fn released_unknown(o: &mut String, name: &str, r: &crate::solution::Released) {
+    let what = if r.component == "axial" {
+        format!("Member {name} by virtual work: the link released (two equal and opposite forces along it), moved by a unit shortening")
+    } else {
+        format!(
+            "Reaction {name} by virtual work: {}'s {} constraint released, its point moved by a unit along the reaction",
+            r.joint, r.component
+        )
+    };
+    let _ = writeln!(o, "\n{what}");
+    let header: Vec<String> = ["  load", "point", "δx", "δy", "δφ", "work"]
+        .map(String::from)
+        .to_vec();
+    let mut rows = Vec::new();
+    for d in &r.virtual_displacements {
+        let get = |m: &indexmap::IndexMap<String, f64>| {
+            m.get(name).map_or(String::new(), |v| fmt_num(*v))
+        };
+        rows.push(vec![
+            format!("  {}", d.load),
+            d.point.clone(),
+            get(&d.dx),
+            get(&d.dy),
+            get(&d.dphi),
+            r.terms.get(&d.load).map_or(String::new(), |w| fmt_num(*w)),
+        ]);
+    }
+    if !rows.is_empty() {
+        table(o, &header, &rows);
+    }
+    let sum: f64 = r.terms.values().sum();
+    let _ = writeln!(
+        o,
+        "  δW = {name} · 1 + ({}) = 0   →   {name} = {}{}",
+        fmt_num(sum),
+        fmt_num(r.value),
+        r.newton_euler
+            .map_or(" (Newton–Euler: not determined)".to_string(), |v| format!(
+                " (Newton–Euler: {})",
+                fmt_num(v)
+            ))
+    );
+}
+
 /// The members' axial forces, and the zero-force members by name.
 fn members(o: &mut String, sol: &Solution) {
     if sol.members.is_empty() {

@@ -41,6 +41,10 @@ pub struct Solution {
     /// or `settings.displacements`); absent when none is left out.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub displacements_left_out: usize,
+    /// Each reaction component or member force listed in `unknowns`, found by virtual work
+    /// by releasing its constraint (present when there is one).
+    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    pub released: IndexMap<String, Released>,
     /// Every member — each link, each massless bar loaded only at its two ends — with its
     /// axial force from the free-body solution, tension positive (present when there is one).
     #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
@@ -249,6 +253,25 @@ pub struct UnknownCheck {
     pub newton_euler: Option<f64>,
     /// |difference| / max(|values|, force scale).
     pub relative_discrepancy: f64,
+}
+
+/// A reaction component or a member force by virtual work: its constraint released, the
+/// released mechanism moved by a unit of the freed motion (the motion the force does work in,
+/// per unit of it), δW = value · 1 + Σ loads' work = 0.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Released {
+    /// The joint.
+    pub joint: String,
+    /// The component released (`x`, `y`, `normal`, `moment`, `axial`).
+    pub component: String,
+    /// The value (a member's force tension positive).
+    pub value: f64,
+    /// Each load's virtual displacement per unit of the freed motion (under the unknown's name).
+    pub virtual_displacements: Vec<Displacement>,
+    /// Each load's virtual work per unit of the freed motion.
+    pub terms: IndexMap<String, f64>,
+    /// The free-body (Newton–Euler) value, where statics determines it.
+    pub newton_euler: Option<f64>,
 }
 
 /// A member's axial force.

@@ -159,3 +159,87 @@ fn a_statically_indeterminate_truss_says_so_and_solves_what_is_determined() {
     );
     assert!(report.contains("AB.axial"), "{report}");
 }
+
+fn roof_with_unknowns(unknowns: &str) -> Result<virtwork::Solution, virtwork::Error> {
+    let text = std::fs::read_to_string(format!(
+        "{}/problems/roof_truss.json",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace(r#""unknowns": []"#, &format!(r#""unknowns": {unknowns}"#));
+    Problem::from_json(&text)?.solve()
+}
+
+#[test]
+fn a_member_force_and_a_support_reaction_by_virtual_work() {
+    // release AC: C swings about B; per unit shortening of AC, C moves (−0.625, −0.8333)
+    // (perpendicular to BC, 1/cos of the angle between AC and that motion), so P does
+    // 1000·0.8333 of work and AC = −833.33; release A's y: the triangle turns about B, the apex
+    // rises half as much as A, and A.y = P/2
+    let s = roof_with_unknowns(r#"["AC", "support_A.y", "roller_B.normal"]"#).unwrap();
+    common::close("AC", s.unknowns["AC"], -1000.0 / 1.2, 1e-12);
+    common::close("A.y", s.unknowns["support_A.y"], 500.0, 1e-12);
+    common::close("B.normal", s.unknowns["roller_B.normal"], 500.0, 1e-12);
+    let ac = &s.released["AC"];
+    assert_eq!(ac.component, "axial");
+    common::close("δx_C", ac.virtual_displacements[0].dx["AC"], -0.625, 1e-12);
+    common::close(
+        "δy_C",
+        ac.virtual_displacements[0].dy["AC"],
+        -1.0 / 1.2,
+        1e-12,
+    );
+    common::close("work of P", ac.terms["P"], 1000.0 / 1.2, 1e-12);
+    // checked against the free-body value like every other unknown
+    let check = &s.cross_check.unknowns["AC"];
+    common::close(
+        "Newton–Euler",
+        check.newton_euler.unwrap(),
+        -1000.0 / 1.2,
+        1e-12,
+    );
+    assert!(s.cross_check.agrees);
+    common::close(
+        "δy_C for A.y",
+        s.released["support_A.y"].virtual_displacements[0].dy["support_A.y"],
+        0.5,
+        1e-12,
+    );
+}
+
+#[test]
+fn released_unknowns_that_cannot_be_found_say_why() {
+    for (unknowns, kind, fragment) in [
+        (
+            r#"["support_A"]"#,
+            virtwork::ErrorKind::Invalid,
+            "carries several components: name one",
+        ),
+        (
+            r#"["support_A.z"]"#,
+            virtwork::ErrorKind::Invalid,
+            "has no component \"z\"",
+        ),
+        (
+            r#"["nothing"]"#,
+            virtwork::ErrorKind::Invalid,
+            "neither a coordinate, a load nor a joint",
+        ),
+    ] {
+        let e = roof_with_unknowns(unknowns).unwrap_err();
+        assert_eq!(e.kind, kind, "{unknowns}: {e}");
+        assert!(e.to_string().contains(fragment), "{unknowns}: {e}");
+        assert!(e.to_string().contains("unknowns[0]"), "{unknowns}: {e}");
+    }
+    // a redundant member of an indeterminate truss cannot be released alone
+    let text = std::fs::read_to_string(format!("{}/problems/roof_truss.json", env!("CARGO_MANIFEST_DIR")))
+        .unwrap()
+        .replace(
+            r#"{ "name": "roller_B", "type": "slider", "point": "B", "through": ["L", 0], "direction": [1, 0] }"#,
+            r#"{ "name": "support_B", "type": "pivot", "point": "B", "at": ["L", 0] }"#,
+        )
+        .replace(r#""unknowns": []"#, r#""unknowns": ["AB"]"#);
+    let e = Problem::from_json(&text).unwrap().solve().unwrap_err();
+    assert_eq!(e.kind, virtwork::ErrorKind::IllPosed, "{e}");
+    assert!(e.to_string().contains("statically indeterminate"), "{e}");
+}

@@ -106,6 +106,7 @@ pub(crate) fn solution(
     let dof = model.dim - k.constraints.len();
     Ok(Solution {
         members,
+        released: IndexMap::new(),
         title: model.title.clone(),
         parameters: model.parameter_map(&k.inst.params),
         unknowns,

@@ -10,6 +10,7 @@
 
 mod linear;
 mod newton;
+mod released;
 mod search;
 mod stability;
 
@@ -120,6 +121,15 @@ pub(crate) fn solve_with(
     search: &Search,
 ) -> Result<Solution, Error> {
     let inst = model.instantiate(params)?;
+    if uses_sparse_engine(model) && !model.released.is_empty() {
+        let (name, .., path) = &model.released[0];
+        return Err(Error::new(
+            ErrorKind::Invalid,
+            path.as_str(),
+            format!("\"{name}\": a reaction or member force by virtual work is found on the dense path (up to {DENSE_BODIES} bodies, or settings.engine \"reduced\")"),
+        )
+        .hint("on the sparse engine every member's force is in the solution's members, and every reaction's virtual-work value in cross_check.reactions"));
+    }
     if uses_sparse_engine(model) {
         match crate::engine::solve(model, &inst, search.deadline) {
             // the dense path names redundant joints and has its own fallbacks: let it try
@@ -263,7 +273,7 @@ fn finish(
             })
             .collect(),
     };
-    let (cross_check, members) = crate::newton_euler::cross_check(
+    let (mut cross_check, members) = crate::newton_euler::cross_check(
         model,
         k,
         &ev,
@@ -271,8 +281,15 @@ fn finish(
         &eq.released_reactions(&ev),
         report.condition_number,
     )?;
+    // reactions and member forces asked by name, each by releasing its constraint
+    let released = released::released(eq, &ev, &mut cross_check)?;
+    let mut unknowns = unknowns;
+    for (n, r) in &released {
+        unknowns.insert(n.clone(), r.value);
+    }
     Ok(Solution {
         members,
+        released,
         title: model.title.clone(),
         parameters: model.parameter_map(&k.inst.params),
         unknowns,

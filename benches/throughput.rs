@@ -2,7 +2,8 @@
 //!
 //! A plain timing harness (no extra dependency): each measurement repeats its work until at
 //! least a second has passed and reports the rate. The checker target from issue 4 is
-//! ≥ 5,000 submissions per second per core on the tethered cart with 20 draws each.
+//! ≥ 5,000 submissions per second per core on the tethered cart (benches/grading.rs measures
+//! the checker across the cores and through the CLI).
 
 #[allow(dead_code)]
 #[path = "../examples/chain.rs"]
@@ -11,6 +12,10 @@ mod chain_example;
 #[allow(dead_code)]
 #[path = "../examples/scissor.rs"]
 mod scissor_example;
+
+#[allow(dead_code)]
+#[path = "../examples/truss.rs"]
+mod truss_example;
 
 use indexmap::IndexMap;
 use std::hint::black_box;
@@ -115,12 +120,13 @@ fn main() {
         );
     }
     closed_chains();
+    trusses();
     let p = load("tethered_cart.json");
     let t0 = Instant::now();
     let checker = Checker::new(&p, None).expect("checker");
     println!(
         "{:<58} {:>12.3} ms (once per exercise)",
-        "checker set-up: 20 draws solved, wrong-answer library",
+        "checker set-up: the file's point (draws: when a formula needs them)",
         t0.elapsed().as_secs_f64() * 1e3
     );
     let forms = [
@@ -151,10 +157,13 @@ fn main() {
     );
     let right: IndexMap<String, String> =
         [("R".to_string(), "F/(2*tan(theta))".to_string())].into();
-    rate("grade a right formula (20 draws)", || {
-        black_box(checker.check(&right));
-        1
-    });
+    rate(
+        "grade a right formula (file point, corners, 135 draws)",
+        || {
+            black_box(checker.check(&right));
+            1
+        },
+    );
     let wrong: IndexMap<String, String> =
         [("R".to_string(), "F*l/(2*tan(theta))".to_string())].into();
     rate("grade a wrong formula with feedback", || {
@@ -183,6 +192,32 @@ fn best_of<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
 
 /// The closed hanging chain of REFERENCE-PROBLEMS §7 (examples/chain.rs) by the sparse engine:
 /// solve + cross-check + stability, then end to end as the CLI runs it (parse, solve, JSON).
+/// Pratt trusses (examples/truss.rs) of 10 to 10⁴ members on the sparse engine: a structure's
+/// solve, its free-body member forces and reactions.
+fn trusses() {
+    println!(
+        "Pratt truss (a structure: 0 degrees of freedom), sparse engine: solve + member forces"
+    );
+    for panels in [25usize, 250, 2_500] {
+        let text =
+            truss_example::pratt(panels).replacen('{', r#"{"settings": {"engine": "maximal"},"#, 1);
+        let p = Problem::from_json(&text).expect("truss");
+        let (t, sol) = best_of(if panels <= 250 { 10 } else { 3 }, || {
+            p.solve().expect("solves")
+        });
+        println!(
+            "  {:>5} members: {:>10.3} ms  (cross-check {})",
+            sol.members.len(),
+            t * 1e3,
+            if sol.cross_check.agrees {
+                "agrees"
+            } else {
+                "DISAGREES"
+            }
+        );
+    }
+}
+
 fn closed_chains() {
     println!("closed hanging chain (§7), sparse engine: solve + cross-check + stability");
     let mut times = Vec::new();

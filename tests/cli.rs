@@ -340,7 +340,10 @@ fn unknown_names_get_a_hint_with_the_names_that_exist() {
     );
     bad(
         &cart.replace("\"unknowns\": [\"R\"]", "\"unknowns\": [\"S\"]"),
-        &["unknowns[0]", "\"S\" is neither a coordinate, a load nor a joint"],
+        &[
+            "unknowns[0]",
+            "\"S\" is neither a coordinate, a load nor a joint",
+        ],
     );
     let pend = read("cart_pendulum.json");
     bad(

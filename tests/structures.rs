@@ -243,3 +243,107 @@ fn released_unknowns_that_cannot_be_found_say_why() {
     assert_eq!(e.kind, virtwork::ErrorKind::IllPosed, "{e}");
     assert!(e.to_string().contains("statically indeterminate"), "{e}");
 }
+
+#[allow(dead_code)]
+#[path = "../examples/truss.rs"]
+mod truss;
+
+/// The method of joints on its own: at every node Σ T·e + loads + reactions = 0 (e the unit
+/// vector toward the member's other node), solved as one linear system for the member forces
+/// and the three support components.
+fn method_of_joints(n: usize, a: f64, h: f64, p: f64) -> std::collections::HashMap<String, f64> {
+    let members = truss::members(n);
+    let mut nodes: Vec<String> = (0..=n).map(|i| format!("B{i}")).collect();
+    nodes.extend((1..n).map(|i| format!("T{i}")));
+    let at = |name: &str| {
+        let (x, y) = truss::node_at(name);
+        (x * a, y * h)
+    };
+    let idx = |name: &str| nodes.iter().position(|m| m == name).unwrap();
+    let unknowns = members.len() + 3;
+    let mut m = nalgebra::DMatrix::<f64>::zeros(2 * nodes.len(), unknowns);
+    let mut rhs = nalgebra::DVector::<f64>::zeros(2 * nodes.len());
+    for (k, (_, na, nb)) in members.iter().enumerate() {
+        let (pa, pb) = (at(na), at(nb));
+        let len = (pb.0 - pa.0).hypot(pb.1 - pa.1);
+        let e = ((pb.0 - pa.0) / len, (pb.1 - pa.1) / len);
+        // tension pulls node a toward b, node b toward a
+        m[(2 * idx(na), k)] += e.0;
+        m[(2 * idx(na) + 1, k)] += e.1;
+        m[(2 * idx(nb), k)] -= e.0;
+        m[(2 * idx(nb) + 1, k)] -= e.1;
+    }
+    let r = members.len();
+    m[(2 * idx("B0"), r)] = 1.0;
+    m[(2 * idx("B0") + 1, r + 1)] = 1.0;
+    m[(2 * idx(&format!("B{n}")) + 1, r + 2)] = 1.0;
+    for i in 1..n {
+        rhs[2 * idx(&format!("B{i}")) + 1] = p; // Σ = 0 with the load −P moved across
+    }
+    let x = m.lu().solve(&rhs).expect("determinate");
+    members
+        .iter()
+        .enumerate()
+        .map(|(k, (name, ..))| (name.clone(), x[k]))
+        .collect()
+}
+
+#[test]
+fn a_pratt_truss_against_an_independent_method_of_joints() {
+    let mut p = common::problem("pratt_truss.json");
+    for (a, h, load) in [(2.0, 2.0, 1e4), (1.3, 3.1, 250.0), (4.0, 0.7, 7.5e4)] {
+        p.set_parameter("a", a).unwrap();
+        p.set_parameter("h", h).unwrap();
+        p.set_parameter("P", load).unwrap();
+        let s = p.solve().unwrap();
+        assert!(s.cross_check.agrees);
+        let joints = method_of_joints(6, a, h, load);
+        assert_eq!(s.members.len(), joints.len());
+        for (name, want) in &joints {
+            let got = s.members[name].force.unwrap();
+            assert!(
+                (got - want).abs() <= 1e-10 * load,
+                "{name}: {got} vs {want}"
+            );
+        }
+        // sections: the top chord at the middle carries 4.5 P a / h, the bottom chord next to
+        // it 4 P a / h; the middle vertical carries nothing
+        common::close(
+            "T2T3",
+            s.members["T2T3"].force.unwrap(),
+            -4.5 * load * a / h,
+            1e-11,
+        );
+        common::close(
+            "B2B3",
+            s.members["B2B3"].force.unwrap(),
+            4.0 * load * a / h,
+            1e-11,
+        );
+        assert_eq!(s.members["B3T3"].state, MemberState::Zero);
+    }
+}
+
+#[test]
+fn a_pratt_member_by_virtual_work() {
+    // the textbook's own use of the method: release the diagonal T1B2 alone
+    let text = std::fs::read_to_string(format!(
+        "{}/problems/pratt_truss.json",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace(r#""unknowns": []"#, r#""unknowns": ["T1B2", "B2B3"]"#);
+    let s = Problem::from_json(&text).unwrap().solve().unwrap();
+    let joints = method_of_joints(6, 2.0, 2.0, 1e4);
+    for m in ["T1B2", "B2B3"] {
+        assert!(
+            (s.unknowns[m] - joints[m]).abs() <= 1e-9 * 1e4,
+            "{m}: {} vs {}",
+            s.unknowns[m],
+            joints[m]
+        );
+        assert!(s.cross_check.unknowns[m].relative_discrepancy < 1e-12);
+    }
+    // the diagonal of panel 2 carries the shear there, (5/2 − 1) P, as T = shear / sin 45°
+    common::close("T1B2", s.unknowns["T1B2"], 1.5e4 * 2f64.sqrt(), 1e-12);
+}

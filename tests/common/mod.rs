@@ -15,6 +15,7 @@ pub const BUNDLED: &[&str] = &[
     "slider_crank.json",
     "welded_bracket.json",
     "roof_truss.json",
+    "pratt_truss.json",
 ];
 
 /// Loads a bundled problem file.

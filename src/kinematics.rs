@@ -836,16 +836,24 @@ fn count_error(k: &Kinematics, p: &[f64], dof: usize, nc: usize, grubler: i64) -
                 plural(nc, "coordinate")
             ),
         )
-        .hint("virtual work needs a mechanism that can move: release a joint and put its reaction in as an unknown load")
+        .hint("a structure has no coordinates: write \"coordinates\": [] (its reactions and member forces are solved; list a member or JOINT.COMPONENT in \"unknowns\" to find it by virtual work)")
     } else if nc < dof {
         let mut e = Error::new(
             ErrorKind::IllPosed,
             "coordinates",
-            format!(
-                "{} but {} ({names})",
-                plural(dof, "degree of freedom"),
-                plural(nc, "coordinate")
-            ),
+            if nc == 0 {
+                // no coordinates: meant as a structure, but it can move
+                format!(
+                    "this structure is a mechanism ({}): it collapses",
+                    plural(dof, "degree of freedom")
+                )
+            } else {
+                format!(
+                    "{} but {} ({names})",
+                    plural(dof, "degree of freedom"),
+                    plural(nc, "coordinate")
+                )
+            },
         );
         // suggest a body angle or point coordinate that would add rank
         let base = k.scaled_jacobian(p, true);
@@ -894,18 +902,28 @@ fn count_error(k: &Kinematics, p: &[f64], dof: usize, nc: usize, grubler: i64) -
             let (i, vt) = vt;
             let l = k.inst.length_scale;
             let v: Vec<f64> = (0..n).map(|j| vt[(i, j)] * k.col_scale(j, l)).collect();
-            e.message = format!(
-                "{}: with them held, {}",
-                e.message,
-                k.describe_motion(&v, p)
-            );
+            e.message = if nc == 0 {
+                format!("{}: {}", e.message, k.describe_motion(&v, p))
+            } else {
+                format!(
+                    "{}: with them held, {}",
+                    e.message,
+                    k.describe_motion(&v, p)
+                )
+            };
         }
         e = e.hint(format!(
-            "add {}{}",
-            if add == 1 {
-                "one".to_string()
+            "{}{}{}",
+            if nc == 0 {
+                "add a member or a support where it moves; or, to study it as a mechanism, give it "
             } else {
-                format!("{add}")
+                "add "
+            },
+            match (add, nc) {
+                (1, 0) => "one coordinate".to_string(),
+                (1, _) => "one".to_string(),
+                (n, 0) => format!("{n} coordinates"),
+                (n, _) => format!("{n}"),
             },
             suggestion
                 .map(|s| format!(", e.g. {s}"))

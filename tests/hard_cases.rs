@@ -135,7 +135,7 @@ fn a_structure_has_no_degree_of_freedom() {
         2,
         &[
             "0 degrees of freedom (it is a structure)",
-            "release a joint",
+            "a structure has no coordinates",
         ],
     );
 }

@@ -347,3 +347,29 @@ fn a_pratt_member_by_virtual_work() {
     // the diagonal of panel 2 carries the shear there, (5/2 − 1) P, as T = shear / sin 45°
     common::close("T1B2", s.unknowns["T1B2"], 1.5e4 * 2f64.sqrt(), 1e-12);
 }
+
+#[test]
+fn a_structure_that_is_really_a_mechanism_names_its_collapse() {
+    // the roof truss without its tie AB: B rolls away and the apex falls
+    let text = std::fs::read_to_string(format!(
+        "{}/problems/roof_truss.json",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace(
+        r#"{ "name": "AB", "type": "link", "points": ["A", "B"], "length": "L" },"#,
+        "",
+    );
+    let e = Problem::from_json(&text).unwrap().solve().unwrap_err();
+    assert_eq!(e.kind, virtwork::ErrorKind::IllPosed);
+    let msg = e.to_string();
+    assert!(
+        msg.contains("this structure is a mechanism (1 degree of freedom): it collapses"),
+        "{msg}"
+    );
+    assert!(msg.contains("\"B\" can still translate"), "{msg}");
+    assert!(
+        msg.contains("add a member or a support where it moves"),
+        "{msg}"
+    );
+}

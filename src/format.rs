@@ -438,6 +438,28 @@ pub enum Load {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         rest_angle: Option<Value>,
     },
+    /// A load distributed along a bar: `intensity` per unit length at `from` and at `to`
+    /// (positions along the bar's local x from its start; default the whole bar), varying
+    /// linearly between (equal for a uniform load), along a fixed `direction` [dx, dy] or
+    /// `"normal"` (perpendicular to the bar, turning with it: a pressure; positive along the
+    /// bar's local +y). Its virtual work and its free-body resultant are exact.
+    Distributed {
+        /// Its name, as the report uses it (default: the kind and its place, `distributed3`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// The bar.
+        body: String,
+        /// Where it starts, along the bar from its start (default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        from: Option<Value>,
+        /// Where it ends (default the bar's length).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        to: Option<Value>,
+        /// The intensity (force per unit length) at `from` and at `to`.
+        intensity: Vec2,
+        /// `[dx, dy]` (any length, fixed in space), or `"normal"`.
+        direction: LoadDirection,
+    },
     /// A tether (a cable): a force of magnitude `tension` on a point, toward a fixed anchor.
     Tether {
         /// Its name, as `unknowns` and the report use it (default: the kind and its place, `spring3`).
@@ -451,6 +473,16 @@ pub enum Load {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         tension: Option<Value>,
     },
+}
+
+/// A distributed load's direction: fixed in space, or normal to its bar.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(untagged)]
+pub enum LoadDirection {
+    /// `[dx, dy]`, fixed in space (any length: it is normalized).
+    Fixed(Vec2),
+    /// `"normal"`: perpendicular to the bar (its local +y), turning with it.
+    Word(String),
 }
 
 /// A named generalized coordinate.

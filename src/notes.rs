@@ -83,3 +83,23 @@ pub(crate) fn slack_tethers(
     }
     out
 }
+
+/// Each distributed load's resultant and where it acts on its bar, at the equilibrium p.
+pub(crate) fn distributed_loads(
+    k: &crate::kinematics::Kinematics,
+    p: &[f64],
+) -> indexmap::IndexMap<String, crate::solution::Resultant> {
+    let g = k.layout();
+    let mut out = indexmap::IndexMap::new();
+    for (i, load) in k.inst.loads.iter().enumerate() {
+        if let Some((force, at, body)) = load.resultant(g, p) {
+            let def = &k.model.loads[i];
+            let body = body.map_or(String::new(), |b| k.model.bodies[b.index()].name.clone());
+            out.insert(
+                def.name.clone(),
+                crate::solution::Resultant { body, force, at },
+            );
+        }
+    }
+    out
+}

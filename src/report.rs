@@ -69,6 +69,7 @@ pub fn text(sol: &Solution, opts: &ReportOptions) -> String {
     unknowns(&mut o, sol, opts);
     displacements(&mut o, sol);
     virtual_work(&mut o, sol);
+    distributed_loads(&mut o, sol);
     solver(&mut o, sol);
     cross_check(&mut o, sol);
     for (name, r) in &sol.released {
@@ -440,6 +441,29 @@ fn cross_check(o: &mut String, sol: &Solution) {
 }
 
 /// One joint's reaction by virtual work (released constraint) beside Newton–Euler.
+/// Each distributed load's resultant and where it acts.
+fn distributed_loads(o: &mut String, sol: &Solution) {
+    if sol.distributed_loads.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        o,
+        "\nDistributed loads (exact: the two end forces with the same resultant and moment)"
+    );
+    for (name, r) in &sol.distributed_loads {
+        let _ = writeln!(
+            o,
+            "  {name} on {}: resultant ({}, {}), |R| = {}, acting at ({}, {})",
+            r.body,
+            fmt_num(r.force[0]),
+            fmt_num(r.force[1]),
+            fmt_num(r.force[0].hypot(r.force[1])),
+            fmt_num(r.at[0]),
+            fmt_num(r.at[1])
+        );
+    }
+}
+
 /// A reaction or member force by virtual work: the released mechanism's displacement table,
 /// each load's work, and the one equation.
 fn released_unknown(o: &mut String, name: &str, r: &crate::solution::Released) {
@@ -456,9 +480,17 @@ fn released_unknown(o: &mut String, name: &str, r: &crate::solution::Released) {
         .map(String::from)
         .to_vec();
     let mut rows = Vec::new();
+    let mut shown: Vec<&str> = Vec::new();
     for d in &r.virtual_displacements {
         let get = |m: &indexmap::IndexMap<String, f64>| {
             m.get(name).map_or(String::new(), |v| fmt_num(*v))
+        };
+        // a load's work once, on its first row (a distributed load has two)
+        let work = if shown.contains(&d.load.as_str()) {
+            String::new()
+        } else {
+            shown.push(&d.load);
+            r.terms.get(&d.load).map_or(String::new(), |w| fmt_num(*w))
         };
         rows.push(vec![
             format!("  {}", d.load),
@@ -466,7 +498,7 @@ fn released_unknown(o: &mut String, name: &str, r: &crate::solution::Released) {
             get(&d.dx),
             get(&d.dy),
             get(&d.dphi),
-            r.terms.get(&d.load).map_or(String::new(), |w| fmt_num(*w)),
+            work,
         ]);
     }
     if !rows.is_empty() {

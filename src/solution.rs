@@ -41,6 +41,9 @@ pub struct Solution {
     /// or `settings.displacements`); absent when none is left out.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub displacements_left_out: usize,
+    /// Each distributed load's resultant and where it acts (present when there is one).
+    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    pub distributed_loads: IndexMap<String, Resultant>,
     /// Each reaction component or member force listed in `unknowns`, found by virtual work
     /// by releasing its constraint (present when there is one).
     #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
@@ -272,6 +275,17 @@ pub struct Released {
     pub terms: IndexMap<String, f64>,
     /// The free-body (Newton–Euler) value, where statics determines it.
     pub newton_euler: Option<f64>,
+}
+
+/// A distributed load's resultant.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Resultant {
+    /// The bar it lies on.
+    pub body: String,
+    /// Its resultant force [Fx, Fy].
+    pub force: [f64; 2],
+    /// The point of the bar where the resultant acts.
+    pub at: [f64; 2],
 }
 
 /// A member's axial force.

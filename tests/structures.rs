@@ -373,3 +373,101 @@ fn a_structure_that_is_really_a_mechanism_names_its_collapse() {
         "{msg}"
     );
 }
+
+#[test]
+fn a_beam_with_a_uniform_and_a_point_load() {
+    let mut p = common::problem("beam.json");
+    for (l, w, load, a) in [
+        (6.0, 2000.0, 5000.0, 2.0),
+        (10.0, 35.0, 12.0, 9.5),
+        (1.5, 8000.0, 1.0, 0.0),
+    ] {
+        for (n, v) in [("L", l), ("w", w), ("P", load), ("a", a)] {
+            p.set_parameter(n, v).unwrap();
+        }
+        let s = p.solve().unwrap();
+        let rb = (w * l * l / 2.0 + load * a) / l;
+        common::close("B.normal", s.unknowns["B.normal"], rb, 1e-12);
+        common::close("A.y", s.unknowns["A.y"], w * l + load - rb, 1e-12);
+        assert!(s.cross_check.agrees);
+        let r = &s.distributed_loads["w"];
+        common::close("resultant", r.force[1], -w * l, 1e-12);
+        common::close("where", r.at[0], l / 2.0, 1e-12);
+    }
+}
+
+fn bar_with(load: &str, extra: &str) -> Result<virtwork::Solution, virtwork::Error> {
+    Problem::from_json(&format!(
+        r#"{{ "bodies": [ {{ "name": "bar", "type": "bar", "length": 3 }} ],
+             "joints": [ {{ "name": "A", "type": "pivot", "point": "bar.start", "at": [0, 0] }},
+                         {{ "name": "B", "type": "slider", "point": "bar.end", "through": [3, 0], "direction": [1, 0] }} ],
+             "loads": [ {load} ], "coordinates": [], "unknowns": ["A.y", "B.normal"] {extra} }}"#
+    ))?
+    .solve()
+}
+
+#[test]
+fn a_trapezoidal_load_on_part_of_the_bar() {
+    // w from 100 at s = 1 to 400 at s = 2.5: R = 1.5·250 = 375 at 1 + 1.5·(100 + 800)/(3·500)
+    // = 1.9 from A, so R_B = 375·1.9/3 = 237.5 and R_A = 137.5
+    let s = bar_with(
+        r#"{ "name": "q", "type": "distributed", "body": "bar", "from": 1, "to": 2.5, "intensity": [100, 400], "direction": [0, -1] }"#,
+        "",
+    )
+    .unwrap();
+    common::close("B", s.unknowns["B.normal"], 237.5, 1e-12);
+    common::close("A", s.unknowns["A.y"], 137.5, 1e-12);
+    common::close("at", s.distributed_loads["q"].at[0], 1.9, 1e-12);
+}
+
+#[test]
+fn a_pressure_turns_with_its_bar() {
+    // a bar on a pivot with a torsion spring k, a uniform pressure w normal to it: the moment
+    // about the pivot is w L²/2 whatever the angle, so θ = w L²/(2k) (Newton with the
+    // follower's exact stiffness)
+    let text = r#"{
+      "bodies": [ { "name": "bar", "type": "bar", "length": 2 } ],
+      "joints": [ { "name": "O", "type": "pivot", "point": "bar.start", "at": [0, 0] } ],
+      "loads": [
+        { "name": "p", "type": "distributed", "body": "bar", "intensity": [0.3, 0.3], "direction": "normal" },
+        { "name": "k", "type": "torsion_spring", "joint": "O", "stiffness": 1 }
+      ],
+      "coordinates": [ { "name": "theta", "type": "angle", "body": "bar", "guess": 0 } ],
+      "unknowns": ["theta"]
+    }"#;
+    let s = Problem::from_json(text).unwrap().solve().unwrap();
+    common::close("theta", s.unknowns["theta"], 0.3 * 4.0 / 2.0, 1e-12);
+    assert!(
+        s.solver.iterations <= 6,
+        "{} iterations",
+        s.solver.iterations
+    );
+    assert!(s.cross_check.agrees);
+}
+
+#[test]
+fn a_distributed_load_that_does_not_fit_says_where() {
+    for (load, fragment) in [
+        (
+            r#"{ "type": "distributed", "body": "bar", "from": 1, "to": 4, "intensity": [1, 1], "direction": [0, -1] }"#,
+            "must lie on the bar",
+        ),
+        (
+            r#"{ "type": "distributed", "body": "bar", "from": 2, "to": 1, "intensity": [1, 1], "direction": [0, -1] }"#,
+            "from < to",
+        ),
+        (
+            r#"{ "type": "distributed", "body": "bar", "intensity": [1, 1], "direction": "sideways" }"#,
+            "write [dx, dy] or \"normal\"",
+        ),
+        (
+            r#"{ "type": "distributed", "body": "nobody", "intensity": [1, 1], "direction": [0, -1] }"#,
+            "unknown body",
+        ),
+    ] {
+        let e = bar_with(load, "").unwrap_err();
+        assert!(matches!(e.kind, virtwork::ErrorKind::Invalid), "{e}");
+        let msg = e.to_string();
+        assert!(msg.contains("loads[0]") && msg.contains(fragment), "{msg}");
+    }
+}

@@ -105,6 +105,7 @@ pub(crate) fn solution(
     let poses = model.poses(p);
     let dof = model.dim - k.constraints.len();
     Ok(Solution {
+        distributed_loads: crate::notes::distributed_loads(k, &ev.p),
         members,
         released: IndexMap::new(),
         title: model.title.clone(),

@@ -288,6 +288,7 @@ fn finish(
         unknowns.insert(n.clone(), r.value);
     }
     Ok(Solution {
+        distributed_loads: crate::notes::distributed_loads(k, &ev.p),
         members,
         released,
         title: model.title.clone(),

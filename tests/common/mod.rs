@@ -16,6 +16,7 @@ pub const BUNDLED: &[&str] = &[
     "welded_bracket.json",
     "roof_truss.json",
     "pratt_truss.json",
+    "beam.json",
 ];
 
 /// Loads a bundled problem file.

@@ -277,4 +277,23 @@ load_kinds! {
     Spring => spring::Spring,
     TorsionSpring => torsion_spring::TorsionSpring,
     Tether => tether::Tether,
+    Distributed => distributed::Distributed,
+}
+
+impl Load {
+    /// A distributed load's resultant and the point of its bar where it acts, at p (`None` for
+    /// every other kind).
+    pub(crate) fn resultant(
+        &self,
+        g: &Layout,
+        p: &[f64],
+    ) -> Option<([f64; 2], [f64; 2], Option<BodyId>)> {
+        match self {
+            Load::Distributed(d) => {
+                let (f, at) = d.resultant(g, p);
+                Some((f, at, d.body(g)))
+            }
+            _ => None,
+        }
+    }
 }

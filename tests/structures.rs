@@ -471,3 +471,23 @@ fn a_distributed_load_that_does_not_fit_says_where() {
         assert!(msg.contains("loads[0]") && msg.contains(fragment), "{msg}");
     }
 }
+
+#[test]
+fn members_by_virtual_work_on_the_sparse_engine_too() {
+    let text = std::fs::read_to_string(format!(
+        "{}/problems/pratt_truss.json",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace(
+        r#""unknowns": []"#,
+        r#""unknowns": ["T1B2", "B2B3", "support.y"], "settings": {"engine": "maximal"}"#,
+    );
+    let s = Problem::from_json(&text).unwrap().solve().unwrap();
+    common::close("T1B2", s.unknowns["T1B2"], 1.5e4 * 2f64.sqrt(), 1e-12);
+    common::close("B2B3", s.unknowns["B2B3"], 4e4, 1e-12);
+    common::close("support.y", s.unknowns["support.y"], 2.5e4, 1e-12);
+    assert_eq!(s.stability.kind, StabilityKind::Rigid);
+    assert!(s.cross_check.agrees);
+    assert_eq!(s.released["T1B2"].virtual_displacements.len(), 5);
+}

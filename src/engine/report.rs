@@ -100,14 +100,19 @@ pub(crate) fn solution(
         scales: Vec::new(),
         load_size: 0.0,
     };
-    let (cross_check, members) =
+    let (mut cross_check, members) =
         crate::newton_euler::cross_check(model, k, &ev, &unknowns, &by_virtual_work, 0.0)?;
+    let released = released(k, terms, (p, &found.u), &mut cross_check)?;
+    let mut unknowns = unknowns;
+    for (n, r) in &released {
+        unknowns.insert(n.clone(), r.value);
+    }
     let poses = model.poses(p);
     let dof = model.dim - k.constraints.len();
     Ok(Solution {
         distributed_loads: crate::notes::distributed_loads(k, &ev.p),
         members,
-        released: IndexMap::new(),
+        released,
         title: model.title.clone(),
         parameters: model.parameter_map(&k.inst.params),
         unknowns,
@@ -163,21 +168,13 @@ fn shown_coordinates(model: &Model) -> Vec<usize> {
     }
 }
 
-/// ∂p/∂q_j for the coordinates `shown`: [Φ_p; s_p] ∂p/∂q_j = e_j, one sparse factorization
-/// and one solve per coordinate.
-fn displacement_columns(
-    k: &Kinematics,
-    p: &[f64],
-    shown: &[usize],
-) -> Result<Vec<Vec<f64>>, Error> {
-    if shown.is_empty() {
-        return Ok(Vec::new());
-    }
+/// [Φ_p; s_p], each row dimensionless (lengths per L, so that the pivots do not depend on the
+/// units): its row i times ṗ is row i's rate times its weight.
+fn square_system(k: &Kinematics, p: &[f64]) -> Triplets {
     let g = k.layout();
     let np = k.dim();
     let nc = k.constraints.len();
     let mut a = Triplets::new(np, np, 6 * np);
-    // dimensionless: lengths per L, so that the pivots do not depend on the units
     for (r, cr) in k.constraints.iter().enumerate() {
         let w = k.weight(&cr.row);
         for (c, v) in cr.row.grad_sparse(g, p).0 {
@@ -190,6 +187,56 @@ fn displacement_columns(
             a.push(nc + j, c, v * w);
         }
     }
+    a
+}
+
+/// Each reaction or member force listed in `unknowns`, by releasing its constraint: one
+/// sparse factorization of [Φ_p; s_p] and one solve each (the engine keeps every row, so a
+/// constraint's place is its index).
+fn released(
+    k: &Kinematics,
+    terms: &[Term],
+    (p, u): (&[f64], &[f64]),
+    cross_check: &mut crate::solution::CrossCheck,
+) -> Result<IndexMap<String, crate::solution::Released>, Error> {
+    if k.model.released.is_empty() {
+        return Ok(IndexMap::new());
+    }
+    let np = k.dim();
+    let a = square_system(k, p);
+    let mut slu = SparseLu::default();
+    let lu = slu.factor(&a);
+    let row = |c: usize| (c < k.constraints.len()).then_some(c);
+    let motion = |i: usize| {
+        let mut e = vec![0.0; np];
+        e[i] = k.weight(&k.constraints[i].row);
+        lu.as_ref()?.solve(&e)
+    };
+    crate::virtual_work::released(
+        k,
+        terms,
+        (p, u),
+        &crate::virtual_work::Release {
+            row: &row,
+            motion: &motion,
+        },
+        cross_check,
+    )
+}
+
+/// ∂p/∂q_j for the coordinates `shown`: [Φ_p; s_p] ∂p/∂q_j = e_j, one sparse factorization
+/// and one solve per coordinate.
+fn displacement_columns(
+    k: &Kinematics,
+    p: &[f64],
+    shown: &[usize],
+) -> Result<Vec<Vec<f64>>, Error> {
+    if shown.is_empty() {
+        return Ok(Vec::new());
+    }
+    let np = k.dim();
+    let nc = k.constraints.len();
+    let a = square_system(k, p);
     let singular = || {
         Error::new(
             ErrorKind::Singular,

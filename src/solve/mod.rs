@@ -10,7 +10,6 @@
 
 mod linear;
 mod newton;
-mod released;
 mod search;
 mod stability;
 
@@ -121,15 +120,6 @@ pub(crate) fn solve_with(
     search: &Search,
 ) -> Result<Solution, Error> {
     let inst = model.instantiate(params)?;
-    if uses_sparse_engine(model) && !model.released.is_empty() {
-        let (name, .., path) = &model.released[0];
-        return Err(Error::new(
-            ErrorKind::Invalid,
-            path.as_str(),
-            format!("\"{name}\": a reaction or member force by virtual work is found on the dense path (up to {DENSE_BODIES} bodies, or settings.engine \"reduced\")"),
-        )
-        .hint("on the sparse engine every member's force is in the solution's members, and every reaction's virtual-work value in cross_check.reactions"));
-    }
     if uses_sparse_engine(model) {
         match crate::engine::solve(model, &inst, search.deadline) {
             // the dense path names redundant joints and has its own fallbacks: let it try
@@ -282,7 +272,28 @@ fn finish(
         report.condition_number,
     )?;
     // reactions and member forces asked by name, each by releasing its constraint
-    let released = released::released(eq, &ev, &mut cross_check)?;
+    let released = if model.released.is_empty() {
+        IndexMap::new()
+    } else {
+        let lu = k.square_lu(&ev.p, &eq.used);
+        let n = k.dim();
+        let row = |c: usize| eq.used.iter().position(|&u| u == c);
+        let motion = |i: usize| {
+            let mut e = vec![0.0; n];
+            e[i] = 1.0;
+            lu.as_ref().map(|lu| lu.solve(&e))
+        };
+        crate::virtual_work::released(
+            k,
+            &eq.terms,
+            (&ev.p, &ev.u),
+            &crate::virtual_work::Release {
+                row: &row,
+                motion: &motion,
+            },
+            &mut cross_check,
+        )?
+    };
     let mut unknowns = unknowns;
     for (n, r) in &released {
         unknowns.insert(n.clone(), r.value);

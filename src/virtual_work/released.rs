@@ -3,13 +3,21 @@
 //! component a force on its point), move the released mechanism by one unit of the freed
 //! motion, and write δW = 0: the force times that unit plus every load's work vanishes.
 
-use crate::equilibrium::{Equilibrium, Evaluation};
 use crate::error::{quoted_list, Error, ErrorKind};
+use crate::kinematics::Kinematics;
 use crate::solution::{CrossCheck, Released, UnknownCheck};
-use crate::virtual_work;
+use crate::virtual_work::{self, Term};
 use indexmap::IndexMap;
 
-/// Each released unknown of the model at the equilibrium `ev`, checked against the free-body
+/// How the released mechanism moves: `row(c)` is constraint c's place among the rows the
+/// system keeps (`None`: a redundant row), `motion(i)` solves the square system
+/// [Φ_p; s_p] ṗ = e_i for the i-th of them (`None`: singular).
+pub(crate) struct Release<'a> {
+    pub(crate) row: &'a dyn Fn(usize) -> Option<usize>,
+    pub(crate) motion: &'a dyn Fn(usize) -> Option<Vec<f64>>,
+}
+
+/// Each released unknown of the model at the equilibrium (p, u), checked against the free-body
 /// value in `cc` (which gains an entry per unknown).
 ///
 /// # Errors
@@ -17,24 +25,22 @@ use indexmap::IndexMap;
 /// components named without one), [`ErrorKind::IllPosed`] for a redundant constraint (its
 /// force is statically indeterminate), [`ErrorKind::Singular`] where the released mechanism
 /// cannot be moved (a singular configuration).
-pub(super) fn released(
-    eq: &Equilibrium,
-    ev: &Evaluation,
+pub(crate) fn released(
+    k: &Kinematics,
+    terms: &[Term],
+    (p, u): (&[f64], &[f64]),
+    release: &Release,
     cc: &mut CrossCheck,
 ) -> Result<IndexMap<String, Released>, Error> {
-    let (k, model) = (&eq.k, eq.k.model);
+    let model = k.model;
     let mut out = IndexMap::new();
-    if model.released.is_empty() {
-        return Ok(out);
-    }
-    let n = k.dim();
-    let lu = k.square_lu(&ev.p, &eq.used).ok_or_else(|| {
+    let singular = || {
         Error::new(
             ErrorKind::Singular,
             "unknowns",
             "the released mechanism cannot be moved here (a singular configuration): its virtual work is undefined",
         )
-    })?;
+    };
     for (name, joint, component, path) in &model.released {
         // the constraint rows of that joint, and the one asked
         let rows: Vec<usize> = (0..k.constraints.len())
@@ -67,7 +73,7 @@ pub(super) fn released(
                 quoted_list(all.iter().map(String::as_str))
             )));
         };
-        let Some(i) = eq.used.iter().position(|&u| u == c) else {
+        let Some(i) = (release.row)(c) else {
             return Err(Error::new(
                 ErrorKind::IllPosed,
                 path.as_str(),
@@ -80,23 +86,25 @@ pub(super) fn released(
         };
         // one unit of the freed motion: the row's change scaled to the motion the force does
         // work in (value = c·μ for the row's multiplier μ)
-        let mut e = vec![0.0; n];
-        e[i] = 1.0;
         let cr = &k.constraints[c];
         let jk = k.inst.joint(cr.joint);
-        let unit = jk.released(cr.component, 1.0, k.layout(), &ev.p);
-        let v: Vec<f64> = lu.solve(&e).iter().map(|d| d * unit).collect();
-        let table = virtual_work::term_table(k, &eq.terms, &ev.p, &ev.u, std::slice::from_ref(&v));
-        let mut terms = IndexMap::new();
+        let unit = jk.released(cr.component, 1.0, k.layout(), p);
+        let v: Vec<f64> = (release.motion)(i)
+            .ok_or_else(singular)?
+            .iter()
+            .map(|d| d * unit)
+            .collect();
+        let table = virtual_work::term_table(k, terms, p, u, std::slice::from_ref(&v));
+        let mut works = IndexMap::new();
         let mut work = 0.0;
-        for (t, row) in eq.terms.iter().zip(&table) {
+        for (t, row) in terms.iter().zip(&table) {
             let w = row.first().copied().unwrap_or(0.0);
             work += w;
-            *terms.entry(t.label.clone()).or_insert(0.0) += w;
+            *works.entry(t.label.clone()).or_insert(0.0) += w;
         }
         let value = -work;
         let displacements =
-            virtual_work::displacements(k, &eq.terms, &ev.p, &[(name.as_str(), v.as_slice())]);
+            virtual_work::displacements(k, terms, p, &[(name.as_str(), v.as_slice())]);
         let component_name = cr.component.name().to_string();
         let ne = cc
             .reactions
@@ -123,7 +131,7 @@ pub(super) fn released(
                 component: component_name,
                 value,
                 virtual_displacements: displacements,
-                terms,
+                terms: works,
                 newton_euler: ne,
             },
         );

@@ -6,6 +6,9 @@
 //! ([`applied`](crate::elements::load::LoadKind::applied)), generic over the scalar so that
 //! the Jacobian of Q is exact.
 
+mod released;
+pub(crate) use released::{released, Release};
+
 use crate::elements::Action;
 use crate::kinematics::Kinematics;
 use crate::model::LoadId;

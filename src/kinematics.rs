@@ -902,7 +902,30 @@ fn count_error(k: &Kinematics, p: &[f64], dof: usize, nc: usize, grubler: i64) -
             let (i, vt) = vt;
             let l = k.inst.length_scale;
             let v: Vec<f64> = (0..n).map(|j| vt[(i, j)] * k.col_scale(j, l)).collect();
-            e.message = if nc == 0 {
+            // a body no joint reaches (a truss node without a member) is the likeliest cause
+            let g = k.layout();
+            let joined: std::collections::HashSet<usize> = model
+                .joints
+                .iter()
+                .flat_map(|j| j.kind.points())
+                .filter_map(|pt| g.body_of(pt).map(|b| b.index()))
+                .collect();
+            let loose: Vec<&str> = model
+                .bodies
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| !joined.contains(i))
+                .map(|(_, b)| b.name.as_str())
+                .collect();
+            e.message = if nc == 0 && !loose.is_empty() {
+                format!(
+                    "{}: {} {} joined to nothing (no member or support reaches {})",
+                    e.message,
+                    crate::error::quoted_list(loose.iter().copied()),
+                    if loose.len() == 1 { "is" } else { "are" },
+                    if loose.len() == 1 { "it" } else { "them" }
+                )
+            } else if nc == 0 {
                 format!("{}: {}", e.message, k.describe_motion(&v, p))
             } else {
                 format!(

@@ -491,3 +491,32 @@ fn members_by_virtual_work_on_the_sparse_engine_too() {
     assert!(s.cross_check.agrees);
     assert_eq!(s.released["T1B2"].virtual_displacements.len(), 5);
 }
+
+#[test]
+fn bad_structures_get_exit_2_with_the_place() {
+    let roof = std::fs::read_to_string(format!(
+        "{}/problems/roof_truss.json",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    let same = roof.replace(
+        r#"{ "name": "AB", "type": "link", "points": ["A", "B"], "length": "L" },"#,
+        r#"{ "name": "AB", "type": "link", "points": ["A", "B"], "length": "L" },
+    { "name": "AA", "type": "link", "points": ["A", "A"], "length": 1 },"#,
+    );
+    let e = Problem::from_json(&same).unwrap_err();
+    assert_eq!(e.kind, virtwork::ErrorKind::Invalid);
+    assert!(
+        e.to_string()
+            .contains("joints[3].points: a link joins a point to itself"),
+        "{e}"
+    );
+    let loose = roof.replace(
+        r#"{ "name": "C", "type": "particle", "guess": { "x": "L/2", "y": "h" } }"#,
+        r#"{ "name": "C", "type": "particle", "guess": { "x": "L/2", "y": "h" } },
+    { "name": "E", "type": "particle", "guess": { "x": 9, "y": 9 } }"#,
+    );
+    let e = Problem::from_json(&loose).unwrap().solve().unwrap_err();
+    assert_eq!(e.kind, virtwork::ErrorKind::IllPosed);
+    assert!(e.to_string().contains("\"E\" is joined to nothing"), "{e}");
+}

@@ -53,6 +53,14 @@ pub(super) fn from_file(
             );
             None
         }
+        (Some(a), Some(b)) if a == b || (r.point_def(a).body.is_some() && r.point_def(a).body == r.point_def(b).body && r.point_def(a).at == r.point_def(b).at) => {
+            r.err(
+                ErrorKind::Invalid,
+                &format!("{path}.points"),
+                "a link joins a point to itself: a member needs two different points",
+            );
+            None
+        }
         (Some(a), Some(b)) => Some(Link { a, b, length }),
         _ => None,
     };

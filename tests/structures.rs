@@ -520,3 +520,66 @@ fn bad_structures_get_exit_2_with_the_place() {
     assert_eq!(e.kind, virtwork::ErrorKind::IllPosed);
     assert!(e.to_string().contains("\"E\" is joined to nothing"), "{e}");
 }
+
+#[test]
+fn the_checker_grades_member_forces() {
+    use virtwork::check::{Checker, Verdict};
+    let p = common::problem("roof_truss.json");
+    let c = Checker::new(&p, None).unwrap();
+    // a structure without unknowns asks for every member
+    let asked: Vec<&str> = c.quantities().map(|q| q.0).collect();
+    assert_eq!(asked, ["AB", "AC", "BC"]);
+    let grade = |n: &str, a: &str| c.check_one(n, a, 1.0, virtwork::check::NUMBER_TOL);
+    assert_eq!(grade("AB", "P*L/(4*h)").verdict, Verdict::Correct);
+    assert_eq!(
+        grade("F_AC", "-P*sqrt(L^2/4 + h^2)/(2*h)").verdict,
+        Verdict::Correct
+    );
+    assert_eq!(grade("AB", "666.667").verdict, Verdict::Correct);
+    let slip = grade("AC", "P*sqrt(L^2/4 + h^2)/(2*h)");
+    assert_eq!(slip.verdict, Verdict::Incorrect);
+    assert!(
+        slip.feedback
+            .contains("Right magnitude, but AC is in compression"),
+        "{}",
+        slip.feedback
+    );
+    // a zero-force member accepts "zero"; F_ and the name both answer it
+    let p = common::problem("pratt_truss.json");
+    let c = Checker::new(&p, None).unwrap();
+    let r = c.check_submission(&virtwork::check::Submission::from_pairs([
+        ("B3T3".to_string(), "zero".to_string()),
+        ("F_T2T3".to_string(), "-4.5*P*a/h".to_string()),
+    ]));
+    let by = |n: &str| r.answers.iter().find(|a| a.name == n).unwrap();
+    assert_eq!(
+        by("B3T3").verdict,
+        Verdict::Correct,
+        "{}",
+        by("B3T3").feedback
+    );
+    assert_eq!(
+        by("T2T3").verdict,
+        Verdict::Correct,
+        "{}",
+        by("T2T3").feedback
+    );
+    assert!(r.extra.is_empty());
+    // released unknowns are the quantities of a structure that lists them
+    let p = common::problem("beam.json");
+    let c = Checker::new(&p, None).unwrap();
+    assert_eq!(
+        c.quantities().map(|q| q.0).collect::<Vec<_>>(),
+        ["A.y", "B.normal"]
+    );
+    assert_eq!(
+        c.check_one(
+            "B.normal",
+            "(w*L^2/2 + P*a)/L",
+            1.0,
+            virtwork::check::NUMBER_TOL
+        )
+        .verdict,
+        Verdict::Correct
+    );
+}

@@ -66,6 +66,16 @@ impl Checker {
                 }
             }
         }
+        if let (Target::Member(m), true) = (target, same(got, &scaled(-1.0), 0)) {
+            let state = if want.first().is_some_and(|w| *w > 0.0) {
+                "tension"
+            } else {
+                "compression"
+            };
+            return Some(format!(
+                "right magnitude, but {m} is in {state} (tension is positive, compression negative)"
+            ));
+        }
         if same(got, &scaled(-1.0), 0) {
             return Some(format!(
                 "your {name} has the wrong sign; check the signs of the virtual-work terms{hint}"

@@ -53,8 +53,15 @@ impl Checker {
             },
             _ => answer.to_string(),
         };
+        // a zero-force member may be answered "zero"
+        let text =
+            if matches!(target, Target::Member(_)) && text.trim().eq_ignore_ascii_case("zero") {
+                "0".to_string()
+            } else {
+                text
+            };
         // in steps (and a virtual displacement is one) a coordinate's name is the coordinate
-        let step = !matches!(target, Target::Unknown(_));
+        let step = !matches!(target, Target::Unknown(_) | Target::Member(_));
         let expr = match self.parse(&text, step) {
             Ok(e) => e,
             Err(m) => return (Verdict::Invalid, m, None),
@@ -84,7 +91,11 @@ impl Checker {
             }
         };
         let want = self.expected(target, &self.base);
-        if number_matches(got, want, tol) {
+        // a relative tolerance of a right value that vanishes (a zero-force member) is judged
+        // against the quantity's own scale
+        let near_zero = matches!(tol, Tolerance::Relative(_))
+            && (got - want).abs() <= CHECK_ZERO_FLOOR * self.scale_of(target, &self.base);
+        if number_matches(got, want, tol) || near_zero {
             return (
                 Verdict::Correct,
                 format!("{name} = {} ({})", fmt_num(want), describe_tol(tol)),

@@ -305,6 +305,23 @@ impl Checker {
                 input: q.input.clone().unwrap_or_else(|| html_safe(&q.name)),
             });
         }
+        if quantities.is_empty() && model.unknowns.is_empty() {
+            // a structure: what its file lists to find, else every member
+            let names: Vec<String> = if model.released.is_empty() {
+                base.member_values(model).keys().cloned().collect()
+            } else {
+                model.released.iter().map(|(n, ..)| n.clone()).collect()
+            };
+            quantities = names
+                .into_iter()
+                .map(|n| Asked {
+                    input: html_safe(&n),
+                    name: n,
+                    points: 1.0,
+                    tolerance: None,
+                })
+                .collect();
+        }
         if quantities.is_empty() {
             quantities = model
                 .unknowns
@@ -406,7 +423,13 @@ impl Checker {
         let mut results = Vec::with_capacity(self.quantities.len());
         let mut notes = sub.notes.clone();
         for q in &self.quantities {
-            let given: Vec<&str> = sub.answers_to(&q.name).collect();
+            // a member's force may be answered as F_ and its name
+            let alias = format!("F_{}", q.name);
+            let member = matches!(resolve_target(&self.model, &q.name), Ok(Target::Member(_)));
+            let given: Vec<&str> = sub
+                .answers_to(&q.name)
+                .chain(sub.answers_to(&alias).filter(|_| member))
+                .collect();
             let tol = q.tolerance.unwrap_or(self.default_tol);
             let r = match given.as_slice() {
                 [] => AnswerResult {
@@ -444,7 +467,12 @@ impl Checker {
         let mut extra: Vec<ExtraAnswer> = Vec::new();
         let mut told: Vec<&str> = Vec::new();
         for (name, a) in sub.entries() {
-            if self.quantities.iter().any(|q| &q.name == name) || told.contains(&name.as_str()) {
+            let asked = self.quantities.iter().any(|q| {
+                &q.name == name
+                    || (name.strip_prefix("F_") == Some(q.name.as_str())
+                        && matches!(resolve_target(&self.model, &q.name), Ok(Target::Member(_))))
+            });
+            if asked || told.contains(&name.as_str()) {
                 continue;
             }
             told.push(name);
@@ -638,6 +666,11 @@ impl Checker {
             Target::Velocity {
                 pt, axis, coord, ..
             } => t.velocity[pt.index()][*coord][*axis],
+            Target::Member(m) => t
+                .member_values(&self.model)
+                .get(m)
+                .copied()
+                .unwrap_or(f64::NAN),
             _ => f64::NAN,
         }
     }
@@ -647,6 +680,7 @@ impl Checker {
         match target {
             Target::Unknown(i) => t.unknown_scales[*i],
             Target::Velocity { coord, .. } if self.model.coords[*coord].is_angle() => t.length,
+            Target::Member(_) => t.force_scale.max(f64::MIN_POSITIVE),
             _ => 1.0,
         }
     }

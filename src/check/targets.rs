@@ -16,6 +16,9 @@ pub(super) enum Target {
     Q(usize),
     V,
     Equation(usize),
+    /// A member's axial force (tension positive) or a reaction listed in `unknowns`, by its
+    /// name in the solution.
+    Member(String),
 }
 
 impl Target {
@@ -60,6 +63,21 @@ pub(super) fn resolve_target(model: &Model, name: &str) -> Result<Target, String
                 });
             }
         }
+    }
+    // a member's force: a link's name (or F_ and its name), a bar's name, or a reaction or
+    // member force the file lists in unknowns
+    let bare = name.strip_prefix("F_").unwrap_or(name);
+    let is_link = |n: &str| {
+        model
+            .joints
+            .iter()
+            .any(|j| j.name == n && matches!(j.kind, crate::elements::joint::Kind::Link(_)))
+    };
+    if model.released.iter().any(|(n, ..)| n == name) {
+        return Ok(Target::Member(name.to_string()));
+    }
+    if is_link(bare) || (name.starts_with("F_") && model.bodies.iter().any(|b| b.name == bare)) {
+        return Ok(Target::Member(bare.to_string()));
     }
     let mut names: Vec<String> = model.unknowns.iter().map(|(n, _)| n.clone()).collect();
     for c in &model.coords {

@@ -33,12 +33,36 @@ pub(super) struct Truth {
     pub(super) dq: Vec<Vec<f64>>,
     /// The equilibrium first, then configurations and magnitudes around it.
     pub(super) samples: Vec<Sample>,
+    /// The loads' size here (Σ |f| + Σ |M|/L): what a member's force is judged against.
+    pub(super) force_scale: f64,
+    /// Every member's force and every released unknown's value here, from the full solution
+    /// (found when a member is first asked for).
+    pub(super) members: std::sync::OnceLock<IndexMap<String, f64>>,
     /// Derivation-based wrong answers: (sentence, unknown values), found when a wrong answer
     /// first needs them.
     pub(super) variants: std::sync::OnceLock<Vec<(String, Vec<f64>)>>,
 }
 
 impl Truth {
+    /// Each member's axial force (tension positive) and each released unknown here.
+    pub(super) fn member_values(&self, model: &Model) -> &IndexMap<String, f64> {
+        self.members
+            .get_or_init(|| match crate::solve::solve(model, &self.params) {
+                Ok(s) => {
+                    let mut m: IndexMap<String, f64> = s
+                        .members
+                        .iter()
+                        .filter_map(|(n, x)| Some((n.clone(), x.force?)))
+                        .collect();
+                    for (n, r) in &s.released {
+                        m.insert(n.clone(), r.value);
+                    }
+                    m
+                }
+                Err(_) => IndexMap::new(),
+            })
+    }
+
     /// The derivation-based wrong answers here (the virtual-work table re-solved with one
     /// term changed), found the first time they are asked for, within [`VARIANT_TIME`].
     pub(super) fn variants(&self, model: &Model) -> &[(String, Vec<f64>)] {
@@ -369,6 +393,8 @@ pub(super) fn truth(
         velocity,
         dq,
         samples,
+        force_scale: ev.load_size,
+        members: std::sync::OnceLock::new(),
         variants: std::sync::OnceLock::new(),
     })
 }

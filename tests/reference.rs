@@ -330,6 +330,49 @@ fn roof_truss_members_by_the_method_of_joints() {
 }
 
 #[test]
+fn a_frame_reactions_and_its_two_force_leg() {
+    // moments about A with the reaction at B along BC (a two-force member)
+    let mut p = problem("a_frame.json");
+    for (b, h, load) in [(1.5, 2.0, 800.0), (0.4, 5.0, 13.0), (4.0, 0.7, 9000.0)] {
+        p.set_parameter("b", b).unwrap();
+        p.set_parameter("H", h).unwrap();
+        p.set_parameter("P", load).unwrap();
+        let s = p.solve().unwrap();
+        close("A.x", s.unknowns["A.x"], load * b / (4.0 * h), LINEAR);
+        close("A.y", s.unknowns["A.y"], 0.75 * load, LINEAR);
+        close("B.x", s.unknowns["B.x"], -load * b / (4.0 * h), LINEAR);
+        close("B.y", s.unknowns["B.y"], 0.25 * load, LINEAR);
+        close(
+            "BC",
+            s.members["BC"].force.unwrap(),
+            -load * b.hypot(h) / (4.0 * h),
+            LINEAR,
+        );
+        assert!(
+            !s.members.contains_key("AC"),
+            "AC is loaded mid-span: not a member"
+        );
+    }
+}
+
+#[test]
+fn beam_reactions_by_moments() {
+    let s = problem("beam.json").solve().unwrap();
+    close(
+        "B",
+        s.unknowns["B.normal"],
+        (2000.0 * 18.0 + 5000.0 * 2.0) / 6.0,
+        LINEAR,
+    );
+    close(
+        "A",
+        s.unknowns["A.y"],
+        12000.0 + 5000.0 - (36000.0 + 10000.0) / 6.0,
+        LINEAR,
+    );
+}
+
+#[test]
 fn every_bundled_problem_solves_and_cross_checks() {
     let dir = format!("{}/problems", env!("CARGO_MANIFEST_DIR"));
     let mut n = 0;

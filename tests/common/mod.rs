@@ -17,6 +17,7 @@ pub const BUNDLED: &[&str] = &[
     "roof_truss.json",
     "pratt_truss.json",
     "beam.json",
+    "a_frame.json",
 ];
 
 /// Loads a bundled problem file.

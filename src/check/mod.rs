@@ -190,6 +190,8 @@ pub(crate) struct Asked {
     pub(crate) tolerance: Option<Tolerance>,
     /// The field name in PrairieLearn's `submitted_answers`.
     pub(crate) input: String,
+    /// A member's force: also answered as F_ and the name.
+    pub(crate) member: bool,
 }
 
 /// A checker for one problem: the file's point is solved at construction, the draws when a
@@ -303,6 +305,7 @@ impl Checker {
                 points,
                 tolerance: q.tolerance,
                 input: q.input.clone().unwrap_or_else(|| html_safe(&q.name)),
+                member: false,
             });
         }
         if quantities.is_empty() && model.unknowns.is_empty() {
@@ -319,6 +322,7 @@ impl Checker {
                     name: n,
                     points: 1.0,
                     tolerance: None,
+                    member: false,
                 })
                 .collect();
         }
@@ -331,8 +335,12 @@ impl Checker {
                     points: 1.0,
                     tolerance: None,
                     input: html_safe(n),
+                    member: false,
                 })
                 .collect();
+        }
+        for q in &mut quantities {
+            q.member = matches!(resolve_target(model, &q.name), Ok(Target::Member(_)));
         }
         Ok(Checker {
             model: model.clone(),
@@ -424,11 +432,14 @@ impl Checker {
         let mut notes = sub.notes.clone();
         for q in &self.quantities {
             // a member's force may be answered as F_ and its name
-            let alias = format!("F_{}", q.name);
-            let member = matches!(resolve_target(&self.model, &q.name), Ok(Target::Member(_)));
+            let alias = if q.member {
+                format!("F_{}", q.name)
+            } else {
+                String::new()
+            };
             let given: Vec<&str> = sub
                 .answers_to(&q.name)
-                .chain(sub.answers_to(&alias).filter(|_| member))
+                .chain(sub.answers_to(&alias).filter(|_| q.member))
                 .collect();
             let tol = q.tolerance.unwrap_or(self.default_tol);
             let r = match given.as_slice() {
@@ -468,9 +479,7 @@ impl Checker {
         let mut told: Vec<&str> = Vec::new();
         for (name, a) in sub.entries() {
             let asked = self.quantities.iter().any(|q| {
-                &q.name == name
-                    || (name.strip_prefix("F_") == Some(q.name.as_str())
-                        && matches!(resolve_target(&self.model, &q.name), Ok(Target::Member(_))))
+                &q.name == name || (q.member && name.strip_prefix("F_") == Some(q.name.as_str()))
             });
             if asked || told.contains(&name.as_str()) {
                 continue;

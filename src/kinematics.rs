@@ -823,6 +823,25 @@ fn square_null_vector(k: &Kinematics, p: &[f64], used: &[usize]) -> Option<Vec<f
     Some((0..n).map(|j| vt[(i, j)] * c[j]).collect())
 }
 
+/// The bodies no joint reaches.
+fn loose_bodies<'m>(k: &Kinematics<'m>) -> Vec<&'m str> {
+    let g = k.layout();
+    let joined: std::collections::HashSet<usize> = k
+        .model
+        .joints
+        .iter()
+        .flat_map(|j| j.kind.points())
+        .filter_map(|pt| g.body_of(pt).map(|b| b.index()))
+        .collect();
+    k.model
+        .bodies
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !joined.contains(i))
+        .map(|(_, b)| b.name.as_str())
+        .collect()
+}
+
 fn count_error(k: &Kinematics, p: &[f64], dof: usize, nc: usize, grubler: i64) -> Error {
     let model = k.model;
     let names = crate::error::quoted_list(model.coords.iter().map(|c| c.name.as_str()));
@@ -903,20 +922,7 @@ fn count_error(k: &Kinematics, p: &[f64], dof: usize, nc: usize, grubler: i64) -
             let l = k.inst.length_scale;
             let v: Vec<f64> = (0..n).map(|j| vt[(i, j)] * k.col_scale(j, l)).collect();
             // a body no joint reaches (a truss node without a member) is the likeliest cause
-            let g = k.layout();
-            let joined: std::collections::HashSet<usize> = model
-                .joints
-                .iter()
-                .flat_map(|j| j.kind.points())
-                .filter_map(|pt| g.body_of(pt).map(|b| b.index()))
-                .collect();
-            let loose: Vec<&str> = model
-                .bodies
-                .iter()
-                .enumerate()
-                .filter(|(i, _)| !joined.contains(i))
-                .map(|(_, b)| b.name.as_str())
-                .collect();
+            let loose = loose_bodies(k);
             e.message = if nc == 0 && !loose.is_empty() {
                 format!(
                     "{}: {} {} joined to nothing (no member or support reaches {})",

@@ -483,39 +483,32 @@ fn read_exercise(path: &str) -> Result<virtwork::format::Exercise, Error> {
 
 /// An answers file: at most 1 MiB of JSON.
 fn read_answers(path: &str) -> Result<check::Submission, Error> {
+    use check::limits::{read_bounded, ReadFault};
     let limit = check::limits::MAX_ANSWERS_FILE;
-    let mut bytes = Vec::new();
-    let res = if path == "-" {
-        std::io::stdin()
-            .take(limit as u64 + 1)
-            .read_to_end(&mut bytes)
+    let read = if path == "-" {
+        read_bounded(std::io::stdin(), limit)
     } else {
-        std::fs::File::open(path).and_then(|f| f.take(limit as u64 + 1).read_to_end(&mut bytes))
+        std::fs::File::open(path)
+            .map_err(ReadFault::Io)
+            .and_then(|f| read_bounded(f, limit))
     };
-    res.map_err(|e| {
-        Error::new(
+    let text = read.map_err(|fault| match fault {
+        ReadFault::Io(e) => Error::new(
             ErrorKind::Invalid,
             label(path),
             format!("cannot read the answers file: {e}"),
-        )
-    })?;
-    if bytes.len() > limit {
-        return Err(Error::new(
+        ),
+        ReadFault::TooLarge => Error::new(
             ErrorKind::Limit,
             label(path),
             format!("the answers file is larger than {limit} bytes (1 MiB)"),
         )
-        .hint("an answers file holds a few answers: {\"R\": \"F/(2*tan(theta))\"}; grade many students with --submissions"));
-    }
-    let text = String::from_utf8(bytes).map_err(|e| {
-        Error::new(
+        .hint("an answers file holds a few answers: {\"R\": \"F/(2*tan(theta))\"}; grade many students with --submissions"),
+        ReadFault::NotUtf8(at) => Error::new(
             ErrorKind::Format,
             label(path),
-            format!(
-                "not UTF-8 text (an invalid byte at byte {})",
-                e.utf8_error().valid_up_to() + 1
-            ),
-        )
+            format!("not UTF-8 text (an invalid byte at byte {at})"),
+        ),
     })?;
     check::Submission::from_json(&text, &label(path))
 }

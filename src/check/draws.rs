@@ -123,7 +123,7 @@ impl Checker {
                 skipped.push("a parameter range could not be evaluated".to_string());
                 continue;
             };
-            match truth_from(&self.model, &p, &self.base) {
+            match truth_from(&self.model, &p, &self.base, &self.angle_params) {
                 Ok(t) => truths.push(t),
                 Err(e) => skipped.push(skip_reason(&e)),
             }
@@ -151,7 +151,7 @@ impl Checker {
                 skipped.push("a parameter range could not be evaluated".to_string());
                 continue;
             };
-            match truth_from(model, &p, &self.base) {
+            match truth_from(model, &p, &self.base, &self.angle_params) {
                 Ok(t) => {
                     truths.push(t);
                     n_corners += 1;

@@ -377,13 +377,7 @@ impl Checker {
             .iter()
             .zip(&t.params)
             .filter(|(p, _)| self.model.coord_index(&p.name).is_none())
-            .map(|(p, v)| {
-                if p.in_degrees {
-                    format!("{} = {}°", p.name, fmt_num(v.to_degrees()))
-                } else {
-                    format!("{} = {}", p.name, fmt_num(*v))
-                }
-            })
+            .map(|(p, v)| param_text(p, *v))
             .collect();
         for (c, v) in self.model.coords.iter().zip(&s.q) {
             if c.is_angle() {

@@ -149,35 +149,18 @@ impl Checker {
         };
         let got = self.values_at(expr, set);
         let tol = self.formula_tol;
-        // the right values and their floors at every graded point
-        let computed: (Vec<f64>, Vec<f64>);
-        let (wants, floors) = match target {
-            Target::Unknown(u) => (&set.unknown_cols[*u].0, &set.unknown_cols[*u].1),
-            _ => {
-                computed = set
-                    .truths
-                    .iter()
-                    .map(|t| {
-                        (
-                            self.expected(target, t),
-                            CHECK_ZERO_FLOOR * self.scale_of(target, t),
-                        )
-                    })
-                    .unzip();
-                (&computed.0, &computed.1)
-            }
-        };
+        let (wants, floors) = self.right_values(target, set);
         // the first graded point where the formula is undefined or off, if any
         let bad = got
             .iter()
-            .zip(wants)
-            .zip(floors)
+            .zip(wants.iter())
+            .zip(floors.iter())
             .position(|((g, w), f)| !close(*g, *w, tol, *f));
         if let Some(i) = bad.filter(|&i| !got[i].is_finite()) {
             let why = self.undefined_why(expr, &set.truths[i]);
-            let at = self.shown_undefined(expr, target).map_or_else(
+            let at = self.shown_undefined(expr).map_or_else(
                 || where_graded(set, i).to_string(),
-                |ce| format!("at {}", self.describe_params_map(&ce.parameters)),
+                |t| format!("at {}", self.describe_params(&t.params)),
             );
             return (
                 Verdict::Invalid,
@@ -204,19 +187,8 @@ impl Checker {
         // what is shown comes from the shown draws only
         let shown = self.shown();
         let sgot = self.values_at(expr, shown);
-        let swant: Vec<f64> = shown
-            .truths
-            .iter()
-            .map(|t| self.expected(target, t))
-            .collect();
-        let differs = (0..swant.len()).find(|&d| {
-            !close(
-                sgot[d],
-                swant[d],
-                tol,
-                CHECK_ZERO_FLOOR * self.scale_of(target, &shown.truths[d]),
-            )
-        });
+        let (swant, sfloor) = self.right_values(target, shown);
+        let differs = (0..swant.len()).find(|&d| !close(sgot[d], swant[d], tol, sfloor[d]));
         let (mut fb, ce) = match differs {
             Some(d) => {
                 let ce = Counterexample {
@@ -256,30 +228,37 @@ impl Checker {
         (Verdict::Incorrect, fb, ce)
     }
 
-    /// A shown draw where the formula is undefined, as a counterexample.
-    fn shown_undefined(&self, expr: &Expr, target: &Target) -> Option<Counterexample> {
+    /// The right values of a quantity at every draw of a set, and the floor each is compared
+    /// with near zero (kept per set for the unknowns, computed for the other quantities).
+    fn right_values<'s>(
+        &self,
+        target: &Target,
+        set: &'s DrawSet,
+    ) -> (std::borrow::Cow<'s, [f64]>, std::borrow::Cow<'s, [f64]>) {
+        use std::borrow::Cow;
+        if let Target::Unknown(u) = target {
+            let (w, f) = &set.unknown_cols[*u];
+            return (Cow::Borrowed(w), Cow::Borrowed(f));
+        }
+        let (w, f): (Vec<f64>, Vec<f64>) = set
+            .truths
+            .iter()
+            .map(|t| {
+                (
+                    self.expected(target, t),
+                    CHECK_ZERO_FLOOR * self.scale_of(target, t),
+                )
+            })
+            .unzip();
+        (Cow::Owned(w), Cow::Owned(f))
+    }
+
+    /// A shown draw where the formula is undefined.
+    fn shown_undefined(&self, expr: &Expr) -> Option<&Truth> {
         let shown = self.shown();
         let got = self.values_at(expr, shown);
         let d = got.iter().position(|v| !v.is_finite())?;
-        Some(Counterexample {
-            parameters: self.param_map(&shown.truths[d].params),
-            expected: self.expected(target, &shown.truths[d]),
-            got: f64::NAN,
-        })
-    }
-
-    fn describe_params_map(&self, m: &IndexMap<String, f64>) -> String {
-        m.iter()
-            .zip(&self.model.params)
-            .map(|((k, v), p)| {
-                if p.in_degrees {
-                    format!("{k} = {}°", fmt_num(*v))
-                } else {
-                    format!("{k} = {}", fmt_num(*v))
-                }
-            })
-            .collect::<Vec<_>>()
-            .join(", ")
+        shown.truths.get(d)
     }
 
     /// Whether a step holds at one draw: `Ok(None)` when it does, `Ok(Some(sample))` at the

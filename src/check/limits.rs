@@ -53,6 +53,36 @@ pub fn strip_bom(s: &str) -> &str {
     s.strip_prefix('\u{feff}').unwrap_or(s)
 }
 
+/// Why a bounded read failed.
+#[derive(Debug)]
+pub enum ReadFault {
+    /// The input could not be read.
+    Io(std::io::Error),
+    /// It is longer than the limit.
+    TooLarge,
+    /// It is not UTF-8: the first invalid byte's place (from 1).
+    NotUtf8(usize),
+}
+
+/// At most `limit` bytes of UTF-8 text from `input`, a leading byte-order mark dropped.
+///
+/// # Errors
+/// A [`ReadFault`]: unreadable, longer than `limit`, or not UTF-8.
+pub fn read_bounded(input: impl std::io::Read, limit: usize) -> Result<String, ReadFault> {
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    input
+        .take(limit as u64 + 1)
+        .read_to_end(&mut bytes)
+        .map_err(ReadFault::Io)?;
+    if bytes.len() > limit {
+        return Err(ReadFault::TooLarge);
+    }
+    let text = String::from_utf8(bytes)
+        .map_err(|e| ReadFault::NotUtf8(e.utf8_error().valid_up_to() + 1))?;
+    Ok(strip_bom(&text).to_string())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -190,8 +190,8 @@ pub(crate) struct Asked {
     pub(crate) tolerance: Option<Tolerance>,
     /// The field name in PrairieLearn's `submitted_answers`.
     pub(crate) input: String,
-    /// A member's force: also answered as F_ and the name.
-    pub(crate) member: bool,
+    /// A member's force is also answered as F_ and its name: that name.
+    pub(crate) alias: Option<String>,
 }
 
 /// A checker for one problem: the file's point is solved at construction, the draws when a
@@ -305,7 +305,7 @@ impl Checker {
                 points,
                 tolerance: q.tolerance,
                 input: q.input.clone().unwrap_or_else(|| html_safe(&q.name)),
-                member: false,
+                alias: None,
             });
         }
         if quantities.is_empty() && model.unknowns.is_empty() {
@@ -322,7 +322,7 @@ impl Checker {
                     name: n,
                     points: 1.0,
                     tolerance: None,
-                    member: false,
+                    alias: None,
                 })
                 .collect();
         }
@@ -335,12 +335,14 @@ impl Checker {
                     points: 1.0,
                     tolerance: None,
                     input: html_safe(n),
-                    member: false,
+                    alias: None,
                 })
                 .collect();
         }
         for q in &mut quantities {
-            q.member = matches!(resolve_target(model, &q.name), Ok(Target::Member(_)));
+            if matches!(resolve_target(model, &q.name), Ok(Target::Member(_))) {
+                q.alias = Some(format!("F_{}", q.name));
+            }
         }
         Ok(Checker {
             model: model.clone(),
@@ -432,14 +434,9 @@ impl Checker {
         let mut notes = sub.notes.clone();
         for q in &self.quantities {
             // a member's force may be answered as F_ and its name
-            let alias = if q.member {
-                format!("F_{}", q.name)
-            } else {
-                String::new()
-            };
             let given: Vec<&str> = sub
                 .answers_to(&q.name)
-                .chain(sub.answers_to(&alias).filter(|_| q.member))
+                .chain(q.alias.iter().flat_map(|a| sub.answers_to(a)))
                 .collect();
             let tol = q.tolerance.unwrap_or(self.default_tol);
             let r = match given.as_slice() {
@@ -478,9 +475,10 @@ impl Checker {
         let mut extra: Vec<ExtraAnswer> = Vec::new();
         let mut told: Vec<&str> = Vec::new();
         for (name, a) in sub.entries() {
-            let asked = self.quantities.iter().any(|q| {
-                &q.name == name || (q.member && name.strip_prefix("F_") == Some(q.name.as_str()))
-            });
+            let asked = self
+                .quantities
+                .iter()
+                .any(|q| &q.name == name || q.alias.as_ref() == Some(name));
             if asked || told.contains(&name.as_str()) {
                 continue;
             }
@@ -597,19 +595,12 @@ impl Checker {
             Err(msg) => (Verdict::Invalid, msg, None),
             Ok(target) => self.assess(&target, name, answer.trim(), tol),
         };
-        AnswerResult {
-            name: echo_name(name),
-            answer: echo_answer(answer),
-            verdict,
-            score: if verdict == Verdict::Correct {
-                points
-            } else {
-                0.0
-            },
-            max_score: points,
-            feedback: limits::sanitize(&feedback, 4000),
-            counterexample,
+        let mut r = self.result(name, answer, points, (verdict, feedback));
+        if verdict == Verdict::Correct {
+            r.score = points;
         }
+        r.counterexample = counterexample;
+        r
     }
 
     fn n_params(&self) -> usize {
@@ -715,15 +706,18 @@ impl Checker {
             .params
             .iter()
             .zip(params)
-            .map(|(p, v)| {
-                if p.in_degrees {
-                    format!("{} = {}°", p.name, fmt_num(v.to_degrees()))
-                } else {
-                    format!("{} = {}", p.name, fmt_num(*v))
-                }
-            })
+            .map(|(p, v)| param_text(p, *v))
             .collect::<Vec<_>>()
             .join(", ")
+    }
+}
+
+/// "theta = 30°" (in degrees where the file writes degrees), "F = 100".
+fn param_text(p: &crate::model::ParamDef, v: f64) -> String {
+    if p.in_degrees {
+        format!("{} = {}°", p.name, fmt_num(v.to_degrees()))
+    } else {
+        format!("{} = {}", p.name, fmt_num(v))
     }
 }
 

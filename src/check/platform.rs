@@ -17,7 +17,7 @@
 //! sets the problem's parameters for the variant (in the file's units: degrees where the file
 //! gives degrees); the results go to `results/results.json` (the folder is created).
 
-use super::limits::{sanitize, strip_bom, MAX_ANSWERS_FILE};
+use super::limits::{read_bounded, sanitize, ReadFault, MAX_ANSWERS_FILE};
 use super::{Checker, Submission};
 use crate::error::Error;
 use crate::Problem;
@@ -31,22 +31,14 @@ pub fn root_from_env(var: &str, default: &str) -> PathBuf {
 /// Reads a text file of at most `limit` bytes: its text (a BOM dropped), or a sentence saying
 /// what is wrong with it.
 fn read_text(path: &Path, limit: usize, what: &str) -> Result<String, String> {
-    use std::io::Read;
     let f = std::fs::File::open(path).map_err(|e| format!("{what} cannot be read: {e}"))?;
-    let mut bytes = Vec::new();
-    f.take(limit as u64 + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| format!("{what} cannot be read: {e}"))?;
-    if bytes.len() > limit {
-        return Err(format!("{what} is larger than {limit} bytes"));
-    }
-    let text = String::from_utf8(bytes).map_err(|e| {
-        format!(
-            "{what} is not UTF-8 text (an invalid byte at byte {}): save it as UTF-8",
-            e.utf8_error().valid_up_to() + 1
-        )
-    })?;
-    Ok(strip_bom(&text).to_string())
+    read_bounded(f, limit).map_err(|fault| match fault {
+        ReadFault::Io(e) => format!("{what} cannot be read: {e}"),
+        ReadFault::TooLarge => format!("{what} is larger than {limit} bytes"),
+        ReadFault::NotUtf8(at) => {
+            format!("{what} is not UTF-8 text (an invalid byte at byte {at}): save it as UTF-8")
+        }
+    })
 }
 
 /// The checker of an autograder's problem folder, with the parameters set by `params`.

@@ -131,7 +131,7 @@ pub(super) fn draw_params(
     angles: &[bool],
     rng: &mut Rng,
 ) -> Result<Vec<f64>, Error> {
-    fill_params(model, given, |i, lo_hi| match lo_hi {
+    fill_params(model, |i, lo_hi| match lo_hi {
         Some((lo, hi)) => rng.uniform(lo, hi),
         None if angles[i] => given[i] + rng.uniform(-10f64.to_radians(), 10f64.to_radians()),
         None => given[i] * rng.uniform(0.5, 1.5),
@@ -142,7 +142,7 @@ pub(super) fn draw_params(
 /// ranged parameter. Parameters without a range keep their value.
 pub(super) fn corner_params(model: &Model, given: &[f64], corner: u64) -> Result<Vec<f64>, Error> {
     let mut k = 0;
-    fill_params(model, given, |i, lo_hi| match lo_hi {
+    fill_params(model, |i, lo_hi| match lo_hi {
         Some((lo, hi)) => {
             let up = corner >> (k % 64) & 1 == 1;
             k += 1;
@@ -159,14 +159,13 @@ pub(super) fn corner_params(model: &Model, given: &[f64], corner: u64) -> Result
 /// The parameters on the way from `from` to `to` (t from 0 to 1): the free ones interpolated,
 /// the computed ones computed.
 pub(super) fn between(model: &Model, from: &[f64], to: &[f64], t: f64) -> Result<Vec<f64>, Error> {
-    fill_params(model, from, |i, _| from[i] + t * (to[i] - from[i]))
+    fill_params(model, |i, _| from[i] + t * (to[i] - from[i]))
 }
 
 /// Fills the parameters in order: `free(i, range)` gives each free parameter's value (the
 /// range evaluated at the values so far), a computed one is evaluated.
 fn fill_params(
     model: &Model,
-    _given: &[f64],
     mut free: impl FnMut(usize, Option<(f64, f64)>) -> f64,
 ) -> Result<Vec<f64>, Error> {
     let undefined = |name: &str, e: crate::expr::EvalError| {
@@ -208,12 +207,16 @@ pub(super) fn skip_reason(e: &Error) -> String {
 /// k steps, k such that no step moves a parameter by more than a quarter of its size (a fifth
 /// of a radian for an angle), each solve starting from the last; then in 4k steps; last, from
 /// the file's guesses.
-pub(super) fn truth_from(model: &Model, params: &[f64], from: &Truth) -> Result<Truth, Error> {
-    let angles = angle_parameters(model);
+pub(super) fn truth_from(
+    model: &Model,
+    params: &[f64],
+    from: &Truth,
+    angles: &[bool],
+) -> Result<Truth, Error> {
     let far = params
         .iter()
         .zip(&from.params)
-        .zip(&angles)
+        .zip(angles)
         .map(|((to, at), &angle)| {
             if angle {
                 (to - at).abs() / 0.2
@@ -283,6 +286,19 @@ pub(super) const VARIANT_TIME: std::time::Duration = std::time::Duration::from_m
 /// Longest one draw's Newton run may take.
 pub(super) const DRAW_TIME: std::time::Duration = std::time::Duration::from_secs(2);
 
+/// The equilibrium problem at an instance, started from a known configuration (coordinates,
+/// positions) or from the file's guesses.
+fn set_up<'a>(
+    model: &'a Model,
+    inst: &'a crate::model::Instance,
+    near: Option<(&[f64], &[f64])>,
+) -> Result<Equilibrium<'a>, Error> {
+    match near {
+        Some((q, p)) => Equilibrium::new_near(model, inst, q, p),
+        None => Equilibrium::new(model, inst),
+    }
+}
+
 /// The equilibrium's coordinates and positions at `params`, nothing else.
 fn solve_only(
     model: &Model,
@@ -290,10 +306,7 @@ fn solve_only(
     near: Option<(&[f64], &[f64])>,
 ) -> Option<(Vec<f64>, Vec<f64>)> {
     let inst = model.instantiate(params).ok()?;
-    let eq = match near {
-        Some((q, p)) => Equilibrium::new_near(model, &inst, q, p).ok()?,
-        None => Equilibrium::new(model, &inst).ok()?,
-    };
+    let eq = set_up(model, &inst, near).ok()?;
     let (ev, _, _) = quick_equilibrium(&eq).ok()?;
     Some((ev.q, ev.p))
 }
@@ -307,10 +320,7 @@ pub(super) fn truth(
     near: Option<(&[f64], &[f64])>,
 ) -> Result<Truth, Error> {
     let inst = model.instantiate(params)?;
-    let eq = match near {
-        Some((q, p)) => Equilibrium::new_near(model, &inst, q, p)?,
-        None => Equilibrium::new(model, &inst)?,
-    };
+    let eq = set_up(model, &inst, near)?;
     let (ev, report, _) = if is_base {
         equilibrium(&eq)?
     } else {

@@ -102,11 +102,8 @@ pub(crate) fn solution(
     };
     let (mut cross_check, members) =
         crate::newton_euler::cross_check(model, k, &ev, &unknowns, &by_virtual_work, 0.0)?;
-    let released = released(k, terms, (p, &found.u), &mut cross_check)?;
     let mut unknowns = unknowns;
-    for (n, r) in &released {
-        unknowns.insert(n.clone(), r.value);
-    }
+    let released = released(k, terms, (p, &found.u), (&mut cross_check, &mut unknowns))?;
     let poses = model.poses(p);
     let dof = model.dim - k.constraints.len();
     Ok(Solution {
@@ -197,7 +194,7 @@ fn released(
     k: &Kinematics,
     terms: &[Term],
     (p, u): (&[f64], &[f64]),
-    cross_check: &mut crate::solution::CrossCheck,
+    listed: (&mut crate::solution::CrossCheck, &mut IndexMap<String, f64>),
 ) -> Result<IndexMap<String, crate::solution::Released>, Error> {
     if k.model.released.is_empty() {
         return Ok(IndexMap::new());
@@ -220,7 +217,7 @@ fn released(
             row: &row,
             motion: &motion,
         },
-        cross_check,
+        listed,
     )
 }
 

@@ -272,6 +272,7 @@ fn finish(
         report.condition_number,
     )?;
     // reactions and member forces asked by name, each by releasing its constraint
+    let mut unknowns = unknowns;
     let released = if model.released.is_empty() {
         IndexMap::new()
     } else {
@@ -291,13 +292,9 @@ fn finish(
                 row: &row,
                 motion: &motion,
             },
-            &mut cross_check,
+            (&mut cross_check, &mut unknowns),
         )?
     };
-    let mut unknowns = unknowns;
-    for (n, r) in &released {
-        unknowns.insert(n.clone(), r.value);
-    }
     Ok(Solution {
         distributed_loads: crate::notes::distributed_loads(k, &ev.p),
         members,

@@ -18,7 +18,7 @@ pub(crate) struct Release<'a> {
 }
 
 /// Each released unknown of the model at the equilibrium (p, u), checked against the free-body
-/// value in `cc` (which gains an entry per unknown).
+/// value in `cc` (which gains an entry per unknown); each value is also listed in `unknowns`.
 ///
 /// # Errors
 /// [`ErrorKind::Invalid`] for a component the joint does not have (or a joint of several
@@ -30,7 +30,7 @@ pub(crate) fn released(
     terms: &[Term],
     (p, u): (&[f64], &[f64]),
     release: &Release,
-    cc: &mut CrossCheck,
+    (cc, unknowns): (&mut CrossCheck, &mut IndexMap<String, f64>),
 ) -> Result<IndexMap<String, Released>, Error> {
     let model = k.model;
     let mut out = IndexMap::new();
@@ -124,6 +124,7 @@ pub(crate) fn released(
                 relative_discrepancy: disc,
             },
         );
+        unknowns.insert(name.clone(), value);
         out.insert(
             name.clone(),
             Released {

@@ -31,7 +31,9 @@
 
 mod body;
 pub mod check;
+pub mod draw;
 mod elements;
+pub mod energy;
 mod engine;
 mod equilibrium;
 pub mod error;
@@ -44,6 +46,8 @@ mod kinematics;
 mod model;
 mod newton_euler;
 mod notes;
+#[cfg(feature = "plot")]
+pub mod plot;
 mod pose;
 pub mod report;
 mod resolve;
@@ -53,6 +57,7 @@ pub mod solution;
 mod solve;
 mod solver;
 mod sparse;
+pub mod sweep;
 mod tolerances;
 mod virtual_work;
 
@@ -351,6 +356,90 @@ impl Problem {
     pub fn solve(&self) -> Result<Solution, Error> {
         let params = self.parameter_values()?;
         solve::solve(&self.model, &params)
+    }
+
+    /// Draws a solution of this problem as SVG: the mechanism at its equilibrium, to scale,
+    /// with what `options` asks (reactions, free-body diagrams, a virtual displacement field).
+    ///
+    /// ```
+    /// let text = std::fs::read_to_string("problems/hanging_bar.json").unwrap();
+    /// let p = virtwork::Problem::from_json(&text).unwrap();
+    /// let s = p.solve().unwrap();
+    /// let d = p.draw(&s, &virtwork::draw::DrawOptions::default()).unwrap();
+    /// assert!(d.svg.contains("class=\"body bar\""));
+    /// ```
+    ///
+    /// # Errors
+    /// [`ErrorKind::Invalid`] for a body or coordinate the options name that the problem does
+    /// not have, or a solution of another problem.
+    pub fn draw(
+        &self,
+        solution: &Solution,
+        options: &draw::DrawOptions,
+    ) -> Result<draw::Drawing, Error> {
+        draw::draw(&self.model, solution, options)
+    }
+
+    /// The equilibrium path over parameter `name` from `from` to `to` in `steps` equal steps:
+    /// each step solved from the previous one's solution (continuation), singular positions,
+    /// folds and changes of stability located between steps (see [`sweep`]).
+    ///
+    /// ```
+    /// let text = std::fs::read_to_string("problems/tethered_cart.json").unwrap();
+    /// let p = virtwork::Problem::from_json(&text).unwrap();
+    /// let (a, b) = (20f64.to_radians(), 70f64.to_radians());
+    /// let path = p.sweep("theta", a, b, 5).unwrap();
+    /// for row in &path.rows {
+    ///     let r = 100.0 / (2.0 * row.value.tan()); // R = F / (2 tan θ)
+    ///     assert!((row.unknowns["R"] - r).abs() < 1e-9 * r);
+    /// }
+    /// assert!(path.events.is_empty());
+    /// ```
+    ///
+    /// # Errors
+    /// [`ErrorKind::Invalid`] for a parameter the problem does not have, `from == to`, 0
+    /// steps or more than [`sweep::MAX_STEPS`].
+    pub fn sweep(
+        &self,
+        name: &str,
+        from: f64,
+        to: f64,
+        steps: usize,
+    ) -> Result<sweep::Sweep, Error> {
+        sweep::sweep(
+            &self.model,
+            &self.parameter_values()?,
+            name,
+            (from, to),
+            steps,
+        )
+    }
+
+    /// The potential energy V along coordinate `name` over `range` (default: a full turn
+    /// about the equilibrium for an angle, ± two length scales for a length) at `steps` + 1
+    /// points, the other coordinates and the unknown magnitudes held at their equilibrium
+    /// values; its minima (stable equilibria) and maxima (unstable ones) located.
+    ///
+    /// ```
+    /// let text = std::fs::read_to_string("problems/rod_pivot.json").unwrap();
+    /// let p = virtwork::Problem::from_json(&text).unwrap();
+    /// let v = p.energy("theta", None, 360).unwrap();
+    /// let kinds: Vec<&str> = v.extrema.iter().map(|e| e.kind.as_str()).collect();
+    /// assert!(kinds.contains(&"minimum") && kinds.contains(&"maximum"));
+    /// let min = v.extrema.iter().find(|e| e.kind == "minimum").unwrap();
+    /// assert!((min.value - std::f64::consts::FRAC_PI_4).abs() < 1e-6); // tan θ = 2P/W = 1
+    /// ```
+    ///
+    /// # Errors
+    /// [`ErrorKind::Invalid`] for a name that is not a coordinate, an empty range, 0 steps or
+    /// a load without potential energy; the errors of [`Problem::solve`].
+    pub fn energy(
+        &self,
+        name: &str,
+        range: Option<(f64, f64)>,
+        steps: usize,
+    ) -> Result<energy::EnergyCurve, Error> {
+        energy::energy(&self.model, &self.parameter_values()?, name, range, steps)
     }
 
     /// Solves at explicit parameter values (in file order).

@@ -45,6 +45,96 @@ enum Command {
         #[arg(long, value_name = "NAME,NAME", value_delimiter = ',')]
         displacements: Vec<String>,
     },
+    /// Draw the mechanism at its equilibrium as SVG: to scale, y up, with its joints, loads
+    /// (arrows ending at their points) and coordinates.
+    ///
+    /// Exit codes as for solve.
+    Draw {
+        /// The problem file (JSON), or `-` for standard input.
+        file: String,
+        /// Write the SVG here (default: standard output).
+        #[arg(short = 'o', long = "output", value_name = "FILE")]
+        output: Option<String>,
+        /// Also draw the supports' reactions (Newton–Euler) as arrows in a second colour.
+        #[arg(long)]
+        reactions: bool,
+        /// Draw free-body diagrams instead: one body's, or `all` side by side.
+        #[arg(long, value_name = "BODY|all")]
+        fbd: Option<String>,
+        /// Draw the virtual displacement field of this coordinate: at each loaded point the
+        /// arrow ∂r/∂q·δq.
+        #[arg(long, value_name = "COORDINATE")]
+        displacements: Option<String>,
+        /// Override a parameter: NAME=VALUE (repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        /// Start Newton at this guess of an unknown coordinate: NAME=VALUE (repeatable).
+        #[arg(long = "guess", value_name = "NAME=VALUE")]
+        guess: Vec<String>,
+    },
+    /// The equilibrium path: solve at each step of a parameter from the previous step's
+    /// solution (continuation), marking singular positions, folds and changes of stability.
+    ///
+    /// Exit codes: 0 when some step was solved; 1 when none was; 2 for bad input.
+    Sweep {
+        /// The problem file (JSON), or `-` for standard input.
+        file: String,
+        /// The parameter and its range: NAME=FROM..TO, the ends expressions such as `10 deg`.
+        #[arg(long, value_name = "NAME=FROM..TO")]
+        param: String,
+        /// Number of equal steps (the path has one more row).
+        #[arg(long, default_value_t = 50)]
+        steps: usize,
+        /// Print CSV rows: parameter, branch, each unknown, stability, error.
+        #[arg(long, conflicts_with = "json")]
+        csv: bool,
+        /// Print JSON: `rows` and `events`.
+        #[arg(long)]
+        json: bool,
+        /// Also write a plot of the path as SVG (stable solid, unstable dashed).
+        #[arg(long, value_name = "FILE")]
+        plot: Option<String>,
+        /// Override another parameter: NAME=VALUE (repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        /// Start the first step's Newton at this guess: NAME=VALUE (repeatable); the guess
+        /// picks the branch.
+        #[arg(long = "guess", value_name = "NAME=VALUE")]
+        guess: Vec<String>,
+    },
+    /// The potential energy V along one coordinate, the others held at their equilibrium
+    /// values; minima (stable equilibria) and maxima (unstable ones) located.
+    ///
+    /// Exit codes: 0 done; 1 no equilibrium to start from; 2 bad input.
+    Energy {
+        /// The problem file (JSON), or `-` for standard input.
+        file: String,
+        /// The coordinate V is drawn over.
+        #[arg(long, value_name = "NAME")]
+        coordinate: String,
+        /// The range FROM..TO (default: a full turn about the equilibrium for an angle,
+        /// ± two length scales for a length).
+        #[arg(long, value_name = "FROM..TO")]
+        range: Option<String>,
+        /// Number of equal steps.
+        #[arg(long, default_value_t = 360)]
+        steps: usize,
+        /// Print CSV rows: the coordinate and V.
+        #[arg(long, conflicts_with = "json")]
+        csv: bool,
+        /// Print JSON: `rows`, `extrema`, `held`.
+        #[arg(long)]
+        json: bool,
+        /// Also write a plot of V as SVG.
+        #[arg(long, value_name = "FILE")]
+        plot: Option<String>,
+        /// Override a parameter: NAME=VALUE (repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        /// Start Newton at this guess of an unknown coordinate: NAME=VALUE (repeatable).
+        #[arg(long = "guess", value_name = "NAME=VALUE")]
+        guess: Vec<String>,
+    },
     /// Check students' answers (numbers or formulas in the parameters) against the solver.
     ///
     /// Exit codes: 0 when the check ran (whatever the verdicts); 2 for bad input.
@@ -329,6 +419,110 @@ fn run(cli: Cli) -> Result<u8, Error> {
                 }
             }
         }
+        Command::Draw {
+            file,
+            output,
+            reactions,
+            fbd,
+            displacements,
+            set,
+            guess,
+        } => {
+            let mut problem = load_problem(&file, &set, &guess)?;
+            if let Some(q) = &displacements {
+                problem
+                    .show_displacements(std::slice::from_ref(q))
+                    .map_err(|mut e| {
+                        e.path = "--displacements".to_string();
+                        e
+                    })?;
+            }
+            let solution = problem.solve().map_err(|e| in_file(e, &file))?;
+            let options = virtwork::draw::DrawOptions {
+                reactions,
+                fbd: fbd.map(|b| {
+                    if b == "all" {
+                        virtwork::draw::Fbd::All
+                    } else {
+                        virtwork::draw::Fbd::Body(b)
+                    }
+                }),
+                displacements,
+            };
+            let drawing = problem.draw(&solution, &options)?;
+            write_output(output.as_deref(), &drawing.svg)?;
+            Ok(0)
+        }
+        Command::Sweep {
+            file,
+            param,
+            steps,
+            csv,
+            json,
+            plot,
+            set,
+            guess,
+        } => {
+            let problem = load_problem(&file, &set, &guess)?;
+            let (name, range) = param.split_once('=').ok_or_else(|| {
+                Error::new(
+                    ErrorKind::Invalid,
+                    "--param",
+                    format!("\"{param}\" is not NAME=FROM..TO"),
+                )
+                .hint("for example --param theta='10 deg..80 deg'")
+            })?;
+            let (from, to) = parse_range(range, "--param")?;
+            let path = problem
+                .sweep(name.trim(), from, to, steps)
+                .map_err(|e| in_file(e, &file))?;
+            if let Some(out) = &plot {
+                write_output(Some(out), &virtwork::plot::sweep_svg(&path)?)?;
+            }
+            if csv {
+                emit(&path.csv());
+            } else if json {
+                emit(&(to_json(&path)? + "\n"));
+            } else {
+                emit(&path.text());
+            }
+            Ok(if path.rows.iter().any(|r| r.error.is_none()) {
+                0
+            } else {
+                1
+            })
+        }
+        Command::Energy {
+            file,
+            coordinate,
+            range,
+            steps,
+            csv,
+            json,
+            plot,
+            set,
+            guess,
+        } => {
+            let problem = load_problem(&file, &set, &guess)?;
+            let range = range
+                .as_deref()
+                .map(|r| parse_range(r, "--range"))
+                .transpose()?;
+            let curve = problem
+                .energy(&coordinate, range, steps)
+                .map_err(|e| in_file(e, &file))?;
+            if let Some(out) = &plot {
+                write_output(Some(out), &virtwork::plot::energy_svg(&curve)?)?;
+            }
+            if csv {
+                emit(&curve.csv());
+            } else if json {
+                emit(&(to_json(&curve)? + "\n"));
+            } else {
+                emit(&curve.text());
+            }
+            Ok(0)
+        }
         Command::Schema => {
             emit(&format!("{}\n", virtwork::format::schema_json()));
             Ok(0)
@@ -342,25 +536,13 @@ fn run(cli: Cli) -> Result<u8, Error> {
             all,
             displacements,
         } => {
-            let text = read_input(&file)?;
-            let mut problem = Problem::from_json(&text).map_err(|e| in_file(e, &file))?;
-            apply_sets(&mut problem, &set)?;
+            let mut problem = load_problem(&file, &set, &guess)?;
             problem
                 .show_displacements(&displacements)
                 .map_err(|mut e| {
                     e.path = "--displacements".to_string();
                     e
                 })?;
-            for g in &guess {
-                let (name, v) = parse_set(g).map_err(|mut e| {
-                    e.path = "--guess".to_string();
-                    e
-                })?;
-                problem.set_guess(&name, v).map_err(|mut e| {
-                    e.path = "--guess".to_string();
-                    e
-                })?;
-            }
             if all {
                 return solve_all(&problem, &file, json);
             }
@@ -395,6 +577,65 @@ fn run(cli: Cli) -> Result<u8, Error> {
                 return Ok(exit_code(ErrorKind::CrossCheck));
             }
             Ok(0)
+        }
+    }
+}
+
+/// Reads and validates a problem file with the `--set` overrides and `--guess` starts.
+fn load_problem(file: &str, set: &[String], guess: &[String]) -> Result<Problem, Error> {
+    let text = read_input(file)?;
+    let mut problem = Problem::from_json(&text).map_err(|e| in_file(e, file))?;
+    apply_sets(&mut problem, set)?;
+    for g in guess {
+        let (name, v) = parse_set(g).map_err(|mut e| {
+            e.path = "--guess".to_string();
+            e
+        })?;
+        problem.set_guess(&name, v).map_err(|mut e| {
+            e.path = "--guess".to_string();
+            e
+        })?;
+    }
+    Ok(problem)
+}
+
+/// FROM..TO, each end a constant expression (`10 deg`).
+fn parse_range(s: &str, flag: &str) -> Result<(f64, f64), Error> {
+    let Some((a, b)) = s.split_once("..") else {
+        return Err(
+            Error::new(ErrorKind::Invalid, flag, format!("\"{s}\" is not FROM..TO"))
+                .hint("for example '10 deg..80 deg' or 0.5..2"),
+        );
+    };
+    let end = |v: &str, which: &str| {
+        virtwork::expr::eval_constant(v.trim()).map_err(|e| {
+            Error::new(
+                ErrorKind::Expression,
+                flag,
+                format!("the range's {which} {e}"),
+            )
+            .hint("an end is a number or an expression without names, such as 45 deg or 2*pi/3")
+        })
+    };
+    Ok((end(a, "start")?, end(b, "end")?))
+}
+
+/// Pretty JSON of a result.
+fn to_json<T: serde::Serialize>(v: &T) -> Result<String, Error> {
+    serde_json::to_string_pretty(v)
+        .map_err(|e| Error::new(ErrorKind::Invalid, "", format!("cannot write JSON: {e}")))
+}
+
+/// Writes `text` to the file `path`, or to standard output without one.
+fn write_output(path: Option<&str>, text: &str) -> Result<(), Error> {
+    match path {
+        Some(p) if p != "-" => std::fs::write(p, text).map_err(|e| {
+            Error::new(ErrorKind::Invalid, p, format!("cannot write: {e}"))
+                .hint("is the folder there, and may it be written?")
+        }),
+        _ => {
+            emit(text);
+            Ok(())
         }
     }
 }

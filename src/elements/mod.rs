@@ -6,6 +6,7 @@
 pub(crate) mod joint;
 pub(crate) mod load;
 pub(crate) mod row;
+pub(crate) mod sketch;
 
 use crate::ids::{BodyId, PointId};
 

@@ -139,6 +139,45 @@ pub(crate) fn solve_with(
     finish(model, &eq, ev, report, warnings)
 }
 
+/// Solves at `params` starting from a nearby configuration (coordinates q, positions p) —
+/// continuation — or from the file's guesses without one; returns the solution with its q and
+/// p, to continue from.
+///
+/// # Errors
+/// As [`solve`].
+pub(crate) fn solve_near(
+    model: &Model,
+    params: &[f64],
+    near: Option<(&[f64], &[f64])>,
+    search: &Search,
+) -> Result<(Solution, Vec<f64>, Vec<f64>), Error> {
+    let inst = model.instantiate(params)?;
+    let Some((q, p)) = near.filter(|_| !uses_sparse_engine(model)) else {
+        let s = solve_with(model, params, search)?;
+        let q = model
+            .coords
+            .iter()
+            .map(|c| s.coordinates.get(&c.name).copied().unwrap_or(0.0))
+            .collect();
+        let mut p = vec![0.0; model.dim];
+        for b in &model.bodies {
+            if let Some(pose) = s.poses.get(&b.name) {
+                p[b.offset] = pose.x;
+                p[b.offset + 1] = pose.y;
+                if b.dim() == 3 {
+                    p[b.offset + 2] = pose.angle;
+                }
+            }
+        }
+        return Ok((s, q, p));
+    };
+    let eq = Equilibrium::new_near(model, &inst, q, p)?;
+    let (ev, report, warnings) = equilibrium_with(&eq, search)?;
+    let (q, p) = (ev.q.clone(), ev.p.clone());
+    let s = finish(model, &eq, ev, report, warnings)?;
+    Ok((s, q, p))
+}
+
 /// Finds the equilibrium of a set-up problem: the evaluation there, how it was found, and the
 /// warnings (near-singular positions). No cross-check, no report: the fast path the checker uses.
 ///

@@ -3,6 +3,7 @@
 //! the normal force.
 
 use super::{Component, JointDefKind, JointKind, Placement, ReactionParts};
+use crate::elements::sketch::{Extent, Mark};
 use crate::elements::row::{curve_slope, curve_value, Row};
 use crate::elements::Action;
 use crate::error::Error;
@@ -68,6 +69,22 @@ impl Curve {
 }
 
 impl JointKind for Curve {
+    fn sketch(&self, g: &Layout, p: &[f64], view: &Extent) -> Vec<Mark> {
+        const SAMPLES: usize = 120;
+        let [x0, x1] = view.x;
+        let samples = (0..=SAMPLES)
+            .map(|i| {
+                let x = x0 + (x1 - x0) * i as f64 / SAMPLES as f64;
+                [x, curve_value(&self.f, g.params(), x)]
+            })
+            .filter(|s| s[1].is_finite())
+            .collect();
+        vec![Mark::Curve {
+            at: g.pos(self.point, p),
+            samples,
+        }]
+    }
+
     fn rows(&self, _g: &Layout) -> Vec<(Row, Component)> {
         vec![(
             Row::Curve {

@@ -3,6 +3,7 @@
 //! tension positive.
 
 use super::{opposite, Component, JointDefKind, JointKind, Placement, ReactionParts};
+use crate::elements::sketch::{Extent, Mark};
 use crate::elements::row::Row;
 use crate::elements::Action;
 use crate::error::{Error, ErrorKind};
@@ -98,6 +99,19 @@ impl LinkNum {
 }
 
 impl JointKind for LinkNum {
+    fn sketch(&self, g: &Layout, p: &[f64], _view: &Extent) -> Vec<Mark> {
+        let mut out = vec![Mark::Link(g.pos(self.a, p), g.pos(self.b, p))];
+        for pt in [self.a, self.b] {
+            let at = g.pos(pt, p);
+            out.push(if g.body_of(pt).is_none() {
+                Mark::Support(at)
+            } else {
+                Mark::Pin(at)
+            });
+        }
+        out
+    }
+
     fn rows(&self, _g: &Layout) -> Vec<(Row, Component)> {
         vec![(
             Row::Distance {

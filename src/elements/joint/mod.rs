@@ -14,6 +14,7 @@
 //! line in the `joint_kinds!` list below.
 
 use crate::elements::row::Row;
+use crate::elements::sketch::{Extent, Mark};
 use crate::elements::Action;
 use crate::error::Error;
 use crate::format;
@@ -169,6 +170,9 @@ pub(crate) trait JointKind {
     fn length_scale(&self) -> f64 {
         0.0
     }
+    /// How it looks in a drawing at p; `view` is the part of the picture a track or a curve
+    /// may span.
+    fn sketch(&self, g: &Layout, p: &[f64], view: &Extent) -> Vec<Mark>;
 }
 
 /// What every joint kind's resolved form answers.
@@ -322,6 +326,13 @@ macro_rules! joint_kinds {
             pub(crate) fn length_scale(&self) -> f64 {
                 match self {
                     $(Joint::$variant(j) => j.length_scale(),)*
+                }
+            }
+
+            /// See [`JointKind::sketch`].
+            pub(crate) fn sketch(&self, g: &Layout, p: &[f64], view: &Extent) -> Vec<Mark> {
+                match self {
+                    $(Joint::$variant(j) => j.sketch(g, p, view),)*
                 }
             }
 

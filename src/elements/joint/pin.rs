@@ -3,6 +3,7 @@
 //! the opposite).
 
 use super::{opposite, Component, Hinge, JointDefKind, JointKind, Placement, ReactionParts};
+use crate::elements::sketch::{Extent, Mark};
 use crate::elements::row::Row;
 use crate::elements::Action;
 use crate::error::{Error, ErrorKind};
@@ -61,6 +62,12 @@ impl JointDefKind for Pin {
 }
 
 impl JointKind for Pin {
+    fn sketch(&self, g: &Layout, p: &[f64], _view: &Extent) -> Vec<Mark> {
+        let grounded = [self.a, self.b].into_iter().any(|pt| g.body_of(pt).is_none());
+        let at = g.pos(self.a, p);
+        vec![if grounded { Mark::Support(at) } else { Mark::Pin(at) }]
+    }
+
     fn rows(&self, _g: &Layout) -> Vec<(Row, Component)> {
         let (a, b) = (self.a, self.b);
         vec![

@@ -2,6 +2,7 @@
 //! a fixed pin support). Locks x and y; its reaction is a force.
 
 use super::{Component, Hinge, JointDefKind, JointKind, Placement, ReactionParts};
+use crate::elements::sketch::{Extent, Mark};
 use crate::elements::row::Row;
 use crate::elements::Action;
 use crate::error::Error;
@@ -48,6 +49,10 @@ impl JointDefKind for Pivot {
 }
 
 impl JointKind for Pivot {
+    fn sketch(&self, g: &Layout, p: &[f64], _view: &Extent) -> Vec<Mark> {
+        vec![Mark::Support(g.pos(self.at, p))]
+    }
+
     fn rows(&self, _g: &Layout) -> Vec<(Row, Component)> {
         let (a, b) = (self.point, self.at);
         vec![

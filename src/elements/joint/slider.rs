@@ -4,6 +4,7 @@
 
 use super::{Component, JointDefKind, JointKind, Placement, ReactionParts};
 use crate::body::BodyKind;
+use crate::elements::sketch::{Extent, Mark};
 use crate::elements::row::Row;
 use crate::elements::Action;
 use crate::error::{Error, ErrorKind};
@@ -124,6 +125,16 @@ impl SliderNum {
 }
 
 impl JointKind for SliderNum {
+    fn sketch(&self, g: &Layout, p: &[f64], _view: &Extent) -> Vec<Mark> {
+        let n = self.direction[0].hypot(self.direction[1]);
+        vec![Mark::Slider {
+            at: g.pos(self.point, p),
+            through: self.through,
+            direction: [self.direction[0] / n, self.direction[1] / n],
+            locked: self.lock.is_some(),
+        }]
+    }
+
     fn rows(&self, g: &Layout) -> Vec<(Row, Component)> {
         let mut rows = vec![(
             Row::Normal {

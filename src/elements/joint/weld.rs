@@ -8,6 +8,7 @@
 
 use super::{opposite, Component, JointDefKind, JointKind, Placement, ReactionParts};
 use crate::body::BodyKind;
+use crate::elements::sketch::{Extent, Mark};
 use crate::elements::row::Row;
 use crate::elements::Action;
 use crate::error::{Error, ErrorKind};
@@ -106,6 +107,15 @@ impl JointDefKind for Weld {
 }
 
 impl JointKind for WeldNum {
+    fn sketch(&self, g: &Layout, p: &[f64], _view: &Extent) -> Vec<Mark> {
+        let at = g.pos(self.a, p);
+        if g.body_of(self.b).is_none() || g.body_of(self.a).is_none() {
+            vec![Mark::Support(at), Mark::Weld(at)]
+        } else {
+            vec![Mark::Weld(at)]
+        }
+    }
+
     fn rows(&self, _g: &Layout) -> Vec<(Row, Component)> {
         let (a, b) = (self.a, self.b);
         let [ba, bb] = self.bodies;

@@ -82,8 +82,6 @@ impl LoadKind for CoupleNum {
     fn applied<S: Scalar>(&self, _part: usize, _g: &Layout, _p: &[S], s: S) -> Vec<Action<S>> {
         vec![Action::Couple(self.body, s * self.moment)]
     }
-
-    #[cfg(test)]
     fn potential<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], s: S) -> S {
         -g.angle(self.body, p) * self.moment * s
     }

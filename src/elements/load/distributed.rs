@@ -7,6 +7,7 @@
 //! turns with it, and its stiffness comes out of the dual numbers like any follower force.
 
 use super::{speed, LoadDefKind, LoadKind, Site};
+use crate::elements::sketch::Mark;
 use crate::elements::Action;
 use crate::error::{Error, ErrorKind};
 use crate::expr::Expr;
@@ -212,8 +213,10 @@ impl LoadKind for DistributedNum {
             Action::Force(self.b, [fb * d[0], fb * d[1]]),
         ]
     }
+    fn conservative(&self) -> bool {
+        self.dir.is_some()
+    }
 
-    #[cfg(test)]
     fn potential<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], s: S) -> S {
         // fixed direction: V = −Σ F · r (a pressure that turns with its bar has none)
         let d = self.direction(g, p);
@@ -227,5 +230,22 @@ impl LoadKind for DistributedNum {
 
     fn sites(&self, _part: usize, _g: &Layout) -> Vec<Site> {
         vec![Site::Point(self.a), Site::Point(self.b)]
+    }
+
+    fn sketch(&self, _part: usize, g: &Layout, p: &[f64], s: f64) -> Vec<Mark> {
+        // the intensities back from the equivalent end forces: fa = l (2 w1 + w2) / 6,
+        // fb = l (w1 + 2 w2) / 6
+        let (a, b) = (g.pos(self.a, p), g.pos(self.b, p));
+        let l = (b[0] - a[0]).hypot(b[1] - a[1]);
+        if l == 0.0 {
+            return Vec::new();
+        }
+        vec![Mark::Spread {
+            a,
+            b,
+            fa: s * 2.0 * (2.0 * self.fa - self.fb) / l,
+            fb: s * 2.0 * (2.0 * self.fb - self.fa) / l,
+            direction: self.direction(g, p),
+        }]
     }
 }

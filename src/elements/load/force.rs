@@ -142,8 +142,6 @@ impl LoadKind for ForceNum {
     fn applied<S: Scalar>(&self, _part: usize, _g: &Layout, _p: &[S], s: S) -> Vec<Action<S>> {
         vec![Action::Force(self.point, [s * self.f[0], s * self.f[1]])]
     }
-
-    #[cfg(test)]
     fn potential<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], s: S) -> S {
         // a constant force: V = −F · r
         let r = g.pos(self.point, p);

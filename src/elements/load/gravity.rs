@@ -66,8 +66,6 @@ impl LoadKind for GravityNum {
         let (_, m, pt) = self.masses[part];
         vec![Action::Force(pt, [S::from(0.0), S::from(-m * self.g)])]
     }
-
-    #[cfg(test)]
     fn potential<S: Scalar>(&self, part: usize, g: &Layout, p: &[S], _s: S) -> S {
         let (_, m, pt) = self.masses[part];
         g.pos(pt, p)[1] * (m * self.g)

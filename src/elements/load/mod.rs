@@ -15,6 +15,7 @@
 //! the `load_kinds!` list below.
 
 use crate::elements::joint::Hinge;
+use crate::elements::sketch::Mark;
 use crate::elements::Action;
 use crate::error::{Error, ErrorKind};
 use crate::format;
@@ -67,13 +68,31 @@ pub(crate) trait LoadKind {
     /// What it applies at p, its magnitude scaled by `s`.
     fn applied<S: Scalar>(&self, part: usize, g: &Layout, p: &[S], s: S) -> Vec<Action<S>>;
     /// Its potential energy at p (magnitude scaled by `s`).
-    #[cfg(test)]
     fn potential<S: Scalar>(&self, part: usize, g: &Layout, p: &[S], s: S) -> S;
+    /// Whether [`LoadKind::potential`] is its potential energy (a pressure that turns with its
+    /// bar has none).
+    fn conservative(&self) -> bool {
+        true
+    }
     /// The scale of its term in Q along the motion ṗ: |load| · |∂r/∂q| summed over where it
     /// acts (`s` the magnitude factor, nonnegative). Never the term itself, which can vanish.
     fn scale(&self, part: usize, g: &Layout, p: &[f64], s: f64, pdot: &[f64]) -> f64;
     /// Where the report reads its virtual displacements.
     fn sites(&self, part: usize, g: &Layout) -> Vec<Site>;
+    /// How it looks in a drawing at p (magnitude scaled by `s`): by default an arrow for each
+    /// force it applies and a curved arrow for each couple.
+    fn sketch(&self, part: usize, g: &Layout, p: &[f64], s: f64) -> Vec<Mark> {
+        self.applied(part, g, p, s)
+            .into_iter()
+            .map(|a| match a {
+                Action::Force(pt, force) => Mark::Force {
+                    at: g.pos(pt, p),
+                    force,
+                },
+                Action::Couple(body, moment) => Mark::Couple { body, moment },
+            })
+            .collect()
+    }
 }
 
 /// What every load kind's resolved form answers.
@@ -132,6 +151,13 @@ macro_rules! load_kinds {
         }
 
         impl Kind {
+            /// The kind's name, as default names use it (`force`).
+            pub(crate) fn kind_name(&self) -> &'static str {
+                match self {
+                    $(Kind::$variant(_) => <$module::$ty as LoadDefKind>::KIND,)*
+                }
+            }
+
             /// Resolves a load of the file: its name (given or made) and its resolved form;
             /// `seen` counts the kinds that may occur once.
             pub(crate) fn from_file(
@@ -238,7 +264,6 @@ macro_rules! load_kinds {
             }
 
             /// See [`LoadKind::potential`].
-            #[cfg(test)]
             pub(crate) fn potential<S: Scalar>(&self, part: usize, g: &Layout, p: &[S], s: S) -> S {
                 match self {
                     $(Load::$variant(l) => l.potential(part, g, p, s),)*
@@ -263,6 +288,20 @@ macro_rules! load_kinds {
             pub(crate) fn sites(&self, part: usize, g: &Layout) -> Vec<Site> {
                 match self {
                     $(Load::$variant(l) => l.sites(part, g),)*
+                }
+            }
+
+            /// See [`LoadKind::conservative`].
+            pub(crate) fn conservative(&self) -> bool {
+                match self {
+                    $(Load::$variant(l) => l.conservative(),)*
+                }
+            }
+
+            /// See [`LoadKind::sketch`].
+            pub(crate) fn sketch(&self, part: usize, g: &Layout, p: &[f64], s: f64) -> Vec<Mark> {
+                match self {
+                    $(Load::$variant(l) => l.sketch(part, g, p, s),)*
                 }
             }
 

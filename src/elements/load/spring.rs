@@ -2,6 +2,7 @@
 //! rest_length), pulling its ends together when stretched.
 
 use super::{speed, LoadDefKind, LoadKind, Site};
+use crate::elements::sketch::Mark;
 use crate::elements::Action;
 use crate::error::{Error, ErrorKind};
 use crate::expr::Expr;
@@ -109,8 +110,6 @@ impl LoadKind for SpringNum {
             Action::Force(self.b, [-f[0], -f[1]]),
         ]
     }
-
-    #[cfg(test)]
     fn potential<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], _s: S) -> S {
         if self.rest == 0.0 {
             // ½ k |d|², smooth where the spring shrinks to a point
@@ -134,6 +133,15 @@ impl LoadKind for SpringNum {
             .filter(|pt| g.body_of(*pt).is_some())
             .map(Site::Point)
             .collect()
+    }
+
+    fn sketch(&self, _part: usize, g: &Layout, p: &[f64], _s: f64) -> Vec<Mark> {
+        let (tension, _, _) = self.state(g, p);
+        vec![Mark::Spring {
+            a: g.pos(self.a, p),
+            b: g.pos(self.b, p),
+            tension,
+        }]
     }
 
 }

@@ -3,6 +3,7 @@
 //! the equilibrium as posed does not exist. Its tension may be an unknown.
 
 use super::{speed, LoadDefKind, LoadKind, Refusal, Site};
+use crate::elements::sketch::Mark;
 use crate::elements::Action;
 use crate::error::Error;
 use crate::expr::Expr;
@@ -95,8 +96,6 @@ impl LoadKind for TetherNum {
         let t = s * self.tension;
         vec![Action::Force(self.point, [t * e[0], t * e[1]])]
     }
-
-    #[cfg(test)]
     fn potential<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], s: S) -> S {
         // T·|anchor − r|: pulling toward the anchor lowers it
         let (_, d) = unit_and_length(sub(g.pos(self.anchor, p), g.pos(self.point, p)));
@@ -109,6 +108,14 @@ impl LoadKind for TetherNum {
 
     fn sites(&self, _part: usize, _g: &Layout) -> Vec<Site> {
         vec![Site::Point(self.point)]
+    }
+
+    fn sketch(&self, _part: usize, g: &Layout, p: &[f64], s: f64) -> Vec<Mark> {
+        vec![Mark::Tether {
+            point: g.pos(self.point, p),
+            anchor: g.pos(self.anchor, p),
+            tension: s * self.tension,
+        }]
     }
 
 }

@@ -5,6 +5,7 @@
 use super::{LoadDefKind, LoadKind, Site};
 use crate::body::BodyKind;
 use crate::elements::joint::Hinge;
+use crate::elements::sketch::Mark;
 use crate::elements::Action;
 use crate::error::{quoted_list, Error, ErrorKind};
 use crate::expr::Expr;
@@ -130,8 +131,6 @@ impl LoadKind for TorsionSpringNum {
         }
         out
     }
-
-    #[cfg(test)]
     fn potential<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], _s: S) -> S {
         let rel = self.relative(g, p) - self.rest;
         rel * rel * (0.5 * self.k)
@@ -149,6 +148,14 @@ impl LoadKind for TorsionSpringNum {
             body: self.b,
             against: self.a,
             relative: true,
+        }]
+    }
+
+    fn sketch(&self, _part: usize, g: &Layout, p: &[f64], _s: f64) -> Vec<Mark> {
+        let moment = -(self.relative(g, p) - self.rest) * self.k;
+        vec![Mark::Coil {
+            at: g.origin(self.b, p),
+            moment,
         }]
     }
 

@@ -1,0 +1,311 @@
+//! The potential energy along one coordinate: V(q) with the other coordinates held at their
+//! equilibrium values and unknown magnitudes at theirs — the picture of why a mechanism has
+//! the equilibria it has (minima stable, maxima unstable).
+
+use crate::error::{quoted_list, Error, ErrorKind};
+use crate::kinematics::Kinematics;
+use crate::model::Model;
+use crate::virtual_work::{term_potential, terms};
+use serde::{Deserialize, Serialize};
+
+/// V at one value of the coordinate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnergyRow {
+    /// The coordinate's value.
+    pub value: f64,
+    /// V there; `None` where the mechanism does not assemble.
+    pub energy: Option<f64>,
+}
+
+/// A minimum or maximum of V.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Extremum {
+    /// `minimum` (a stable equilibrium) or `maximum` (an unstable one).
+    pub kind: String,
+    /// The coordinate's value there.
+    pub value: f64,
+    /// V there.
+    pub energy: f64,
+}
+
+/// V(q) over a range.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnergyCurve {
+    /// The coordinate.
+    pub coordinate: String,
+    /// Whether it is an angle (radians).
+    pub angle: bool,
+    /// What the others are held at, by name (coordinates and unknown magnitudes).
+    pub held: indexmap::IndexMap<String, f64>,
+    /// One row per sample.
+    pub rows: Vec<EnergyRow>,
+    /// The minima and maxima inside the range, in order.
+    pub extrema: Vec<Extremum>,
+}
+
+/// Most samples.
+pub const MAX_SAMPLES: usize = 100_000;
+
+/// V(q) for coordinate `name` over `range` (default: a full turn about the equilibrium for an
+/// angle, ± two length scales for a length) at `samples` + 1 points.
+///
+/// # Errors
+/// [`ErrorKind::Invalid`] for a name that is not a coordinate, an empty range, 0 samples, a
+/// load without potential energy (a pressure that turns with its bar); the solve's errors.
+pub(crate) fn energy(
+    model: &Model,
+    params: &[f64],
+    name: &str,
+    range: Option<(f64, f64)>,
+    samples: usize,
+) -> Result<EnergyCurve, Error> {
+    let c = model.coord_index(name).ok_or_else(|| {
+        Error::new(
+            ErrorKind::Invalid,
+            "--coordinate",
+            format!("unknown coordinate \"{name}\""),
+        )
+        .hint(format!(
+            "coordinates are {}",
+            quoted_list(model.coords.iter().map(|c| c.name.as_str()))
+        ))
+    })?;
+    if samples == 0 || samples > MAX_SAMPLES {
+        return Err(Error::new(
+            ErrorKind::Invalid,
+            "--steps",
+            format!("{samples} steps: at least 1 and at most {MAX_SAMPLES}"),
+        ));
+    }
+    let sol = crate::solve::solve(model, params)?;
+    let inst = model.instantiate(params)?;
+    let k = Kinematics::new(model, &inst);
+    if let Some(l) = inst.loads.iter().position(|l| !l.conservative()) {
+        return Err(Error::new(
+            ErrorKind::Invalid,
+            model.loads[l].path.as_str(),
+            format!(
+                "\"{}\" has no potential energy (a pressure that turns with its bar)",
+                model.loads[l].name
+            ),
+        ));
+    }
+    let q0: Vec<f64> = model
+        .coords
+        .iter()
+        .map(|c| sol.coordinates.get(&c.name).copied().unwrap_or(0.0))
+        .collect();
+    let u: Vec<f64> = model
+        .magnitude_loads
+        .iter()
+        .map(|l| {
+            sol.unknowns
+                .get(&model.load(*l).name)
+                .copied()
+                .unwrap_or(0.0)
+        })
+        .collect();
+    let angle = model.coords[c].is_angle();
+    let (from, to) = range.unwrap_or_else(|| {
+        let w = if angle {
+            std::f64::consts::PI
+        } else {
+            2.0 * inst.length_scale
+        };
+        (q0[c] - w, q0[c] + w)
+    });
+    crate::sweep::check_range(from, to, samples).map_err(|mut e| {
+        if e.path == "--param" {
+            e.path = "--range".to_string();
+        }
+        e
+    })?;
+    let mut p = sol_positions(model, &sol);
+    let ts = terms(&k);
+    let at = |v: f64, p: &mut Vec<f64>| -> Option<f64> {
+        let mut q = q0.clone();
+        q[c] = v;
+        let (found, ok) = k.assemble(&q, p, 60);
+        if !ok {
+            return None;
+        }
+        *p = found;
+        Some(ts.iter().map(|t| term_potential(&k, t, p, &u)).sum())
+    };
+    // from the equilibrium outwards, each side continued from its neighbour
+    let values: Vec<f64> = (0..=samples)
+        .map(|i| from + (to - from) * i as f64 / samples as f64)
+        .collect();
+    let start = values
+        .iter()
+        .enumerate()
+        .min_by(|a, b| (a.1 - q0[c]).abs().total_cmp(&(b.1 - q0[c]).abs()))
+        .map_or(0, |(i, _)| i);
+    let mut energy = vec![None; values.len()];
+    let p_eq = p.clone();
+    for i in start..values.len() {
+        energy[i] = at(values[i], &mut p);
+    }
+    p = p_eq;
+    for i in (0..start).rev() {
+        energy[i] = at(values[i], &mut p);
+    }
+    let rows: Vec<EnergyRow> = values
+        .iter()
+        .zip(&energy)
+        .map(|(v, e)| EnergyRow {
+            value: *v,
+            energy: *e,
+        })
+        .collect();
+    let extrema = extrema(&rows, &mut |v| {
+        let mut pp = sol_positions(model, &sol);
+        at(v, &mut pp)
+    });
+    let mut held: indexmap::IndexMap<String, f64> = model
+        .coords
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i != c)
+        .map(|(i, cd)| (cd.name.clone(), q0[i]))
+        .collect();
+    for (l, v) in model.magnitude_loads.iter().zip(&u) {
+        held.insert(model.load(*l).name.clone(), *v);
+    }
+    Ok(EnergyCurve {
+        coordinate: name.to_string(),
+        angle,
+        held,
+        rows,
+        extrema,
+    })
+}
+
+fn sol_positions(model: &Model, sol: &crate::solution::Solution) -> Vec<f64> {
+    let mut p = vec![0.0; model.dim];
+    for b in &model.bodies {
+        if let Some(pose) = sol.poses.get(&b.name) {
+            p[b.offset] = pose.x;
+            p[b.offset + 1] = pose.y;
+            if b.dim() == 3 {
+                p[b.offset + 2] = pose.angle;
+            }
+        }
+    }
+    p
+}
+
+/// The minima and maxima of the sampled V, each refined by golden-section search on the
+/// bracket of its neighbours.
+fn extrema(rows: &[EnergyRow], v_at: &mut dyn FnMut(f64) -> Option<f64>) -> Vec<Extremum> {
+    let mut out = Vec::new();
+    for w in rows.windows(3) {
+        let (Some(a), Some(b), Some(c)) = (w[0].energy, w[1].energy, w[2].energy) else {
+            continue;
+        };
+        let scale = a.abs().max(b.abs()).max(c.abs()).max(1e-300);
+        let minimum = b < a && b <= c;
+        let maximum = b > a && b >= c;
+        // a flat run (V constant to rounding) has no extremum worth naming
+        if !(minimum || maximum) || (a - b).abs().max((c - b).abs()) < 1e-12 * scale {
+            continue;
+        }
+        let sign = if minimum { 1.0 } else { -1.0 };
+        let (mut lo, mut hi) = (w[0].value, w[2].value);
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        let mut f = |x: f64| v_at(x).map_or(f64::INFINITY, |v| sign * v);
+        let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+        let (mut f1, mut f2) = (f(x1), f(x2));
+        for _ in 0..80 {
+            if (hi - lo).abs() < 1e-12 * (1.0 + lo.abs()) {
+                break;
+            }
+            if f1 < f2 {
+                hi = x2;
+                (x2, f2) = (x1, f1);
+                x1 = hi - g * (hi - lo);
+                f1 = f(x1);
+            } else {
+                lo = x1;
+                (x1, f1) = (x2, f2);
+                x2 = lo + g * (hi - lo);
+                f2 = f(x2);
+            }
+        }
+        let x = 0.5 * (lo + hi);
+        let e = v_at(x).unwrap_or(b);
+        out.push(Extremum {
+            kind: if minimum { "minimum" } else { "maximum" }.to_string(),
+            value: x,
+            energy: e,
+        });
+    }
+    out
+}
+
+impl EnergyCurve {
+    /// The rows as CSV: the coordinate and V (empty where the mechanism does not assemble).
+    pub fn csv(&self) -> String {
+        let mut out = format!("{},V\n", crate::sweep::csv_field(&self.coordinate));
+        for r in &self.rows {
+            match r.energy {
+                Some(e) => out.push_str(&format!("{:e},{e:e}\n", r.value)),
+                None => out.push_str(&format!("{:e},\n", r.value)),
+            }
+        }
+        out
+    }
+
+    /// A readable summary: what is held, the minima and maxima.
+    pub fn text(&self) -> String {
+        use crate::fmt::fmt_num;
+        let show = |v: f64| {
+            if self.angle {
+                format!("{} rad ({}°)", fmt_num(v), fmt_num(v.to_degrees()))
+            } else {
+                fmt_num(v)
+            }
+        };
+        let mut out = format!("Potential energy V({})\n", self.coordinate);
+        if !self.held.is_empty() {
+            let h: Vec<String> = self
+                .held
+                .iter()
+                .map(|(k, v)| format!("{k} = {}", fmt_num(*v)))
+                .collect();
+            out.push_str(&format!("  held at the equilibrium: {}\n", h.join(", ")));
+        }
+        if let (Some(a), Some(b)) = (self.rows.first(), self.rows.last()) {
+            out.push_str(&format!(
+                "  over {} … {}, {} samples\n",
+                show(a.value),
+                show(b.value),
+                self.rows.len()
+            ));
+        }
+        let gaps = self.rows.iter().filter(|r| r.energy.is_none()).count();
+        if gaps > 0 {
+            out.push_str(&format!(
+                "  the mechanism does not assemble at {gaps} of them\n"
+            ));
+        }
+        if self.extrema.is_empty() {
+            out.push_str("  no minimum or maximum inside the range\n");
+        }
+        for e in &self.extrema {
+            let what = if e.kind == "minimum" {
+                "stable"
+            } else {
+                "unstable"
+            };
+            out.push_str(&format!(
+                "  {} at {} = {}: V = {} ({what} equilibrium)\n",
+                e.kind,
+                self.coordinate,
+                show(e.value),
+                fmt_num(e.energy)
+            ));
+        }
+        out
+    }
+}

@@ -46,8 +46,8 @@ pub struct EnergyCurve {
 /// Most samples.
 pub const MAX_SAMPLES: usize = 100_000;
 
-/// V(q) for coordinate `name` over `range` (default: a full turn about the equilibrium for an
-/// angle, ± two length scales for a length) at `samples` + 1 points.
+/// V(q) for coordinate `name` over `range` (default: a little more than a full turn about the
+/// equilibrium, ±1.1π, for an angle, ± two length scales for a length) at `samples` + 1 points.
 ///
 /// # Errors
 /// [`ErrorKind::Invalid`] for a name that is not a coordinate, an empty range, 0 samples, a
@@ -62,7 +62,7 @@ pub(crate) fn energy(
     let c = model.coord_index(name).ok_or_else(|| {
         Error::new(
             ErrorKind::Invalid,
-            "--coordinate",
+            "coordinate",
             format!("unknown coordinate \"{name}\""),
         )
         .hint(format!(
@@ -73,7 +73,7 @@ pub(crate) fn energy(
     if samples == 0 || samples > MAX_SAMPLES {
         return Err(Error::new(
             ErrorKind::Invalid,
-            "--steps",
+            "steps",
             format!("{samples} steps: at least 1 and at most {MAX_SAMPLES}"),
         ));
     }
@@ -107,16 +107,18 @@ pub(crate) fn energy(
         .collect();
     let angle = model.coords[c].is_angle();
     let (from, to) = range.unwrap_or_else(|| {
+        // a little more than a full turn, so that an extremum opposite the equilibrium is
+        // inside the range, not on its ends
         let w = if angle {
-            std::f64::consts::PI
+            1.1 * std::f64::consts::PI
         } else {
             2.0 * inst.length_scale
         };
         (q0[c] - w, q0[c] + w)
     });
     crate::sweep::check_range(from, to, samples).map_err(|mut e| {
-        if e.path == "--param" {
-            e.path = "--range".to_string();
+        if e.path == "parameter" {
+            e.path = "range".to_string();
         }
         e
     })?;

@@ -53,6 +53,7 @@ pub mod report;
 mod resolve;
 mod sample;
 pub mod scalar;
+pub mod sheet;
 pub mod solution;
 mod solve;
 mod solver;
@@ -415,8 +416,8 @@ impl Problem {
         )
     }
 
-    /// The potential energy V along coordinate `name` over `range` (default: a full turn
-    /// about the equilibrium for an angle, ± two length scales for a length) at `steps` + 1
+    /// The potential energy V along coordinate `name` over `range` (default: ±1.1π, a little
+    /// more than a full turn, about the equilibrium for an angle, ± two length scales for a length) at `steps` + 1
     /// points, the other coordinates and the unknown magnitudes held at their equilibrium
     /// values; its minima (stable equilibria) and maxima (unstable ones) located.
     ///

@@ -23,9 +23,13 @@ enum Command {
     Solve {
         /// The problem file (JSON), or `-` for standard input.
         file: String,
-        /// Print the solution as JSON.
-        #[arg(long)]
+        /// Print the solution as JSON (same as --format json).
+        #[arg(long, conflicts_with = "format")]
         json: bool,
+        /// Output format: the text report (default), JSON, or a solution sheet (Markdown,
+        /// LaTeX tables, a self-contained HTML page with the drawing inline).
+        #[arg(long, value_enum)]
+        format: Option<SolveFormat>,
         /// Override a parameter: NAME=VALUE, VALUE an expression such as `45 deg` (repeatable).
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
@@ -80,7 +84,7 @@ enum Command {
         /// The problem file (JSON), or `-` for standard input.
         file: String,
         /// The parameter and its range: NAME=FROM..TO, the ends expressions such as `10 deg`.
-        #[arg(long, value_name = "NAME=FROM..TO")]
+        #[arg(long, value_name = "NAME=FROM..TO", allow_hyphen_values = true)]
         param: String,
         /// Number of equal steps (the path has one more row).
         #[arg(long, default_value_t = 50)]
@@ -112,9 +116,9 @@ enum Command {
         /// The coordinate V is drawn over.
         #[arg(long, value_name = "NAME")]
         coordinate: String,
-        /// The range FROM..TO (default: a full turn about the equilibrium for an angle,
-        /// ± two length scales for a length).
-        #[arg(long, value_name = "FROM..TO")]
+        /// The range FROM..TO (default: ±1.1π about the equilibrium for an angle, a
+        /// little more than a full turn; ± two length scales for a length).
+        #[arg(long, value_name = "FROM..TO", allow_hyphen_values = true)]
         range: Option<String>,
         /// Number of equal steps.
         #[arg(long, default_value_t = 360)]
@@ -202,6 +206,21 @@ enum Platform {
     Gradescope,
     /// PrairieLearn's external grader (/grade/data/data.json → /grade/results/results.json).
     Prairielearn,
+}
+
+/// Output formats of `solve`.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum SolveFormat {
+    /// The readable report.
+    Text,
+    /// The solution as JSON.
+    Json,
+    /// A Markdown solution sheet.
+    Md,
+    /// LaTeX tables (a `tabular` per table).
+    Tex,
+    /// A self-contained HTML page with the drawing.
+    Html,
 }
 
 /// Output formats of `check`.
@@ -449,7 +468,7 @@ fn run(cli: Cli) -> Result<u8, Error> {
                 }),
                 displacements,
             };
-            let drawing = problem.draw(&solution, &options)?;
+            let drawing = problem.draw(&solution, &options).map_err(as_flag)?;
             write_output(output.as_deref(), &drawing.svg)?;
             Ok(0)
         }
@@ -475,9 +494,12 @@ fn run(cli: Cli) -> Result<u8, Error> {
             let (from, to) = parse_range(range, "--param")?;
             let path = problem
                 .sweep(name.trim(), from, to, steps)
-                .map_err(|e| in_file(e, &file))?;
+                .map_err(|e| in_file(as_flag(e), &file))?;
             if let Some(out) = &plot {
-                write_output(Some(out), &virtwork::plot::sweep_svg(&path)?)?;
+                write_output(
+                    Some(out),
+                    &virtwork::plot::sweep_svg(&path).map_err(as_flag)?,
+                )?;
             }
             if csv {
                 emit(&path.csv());
@@ -510,9 +532,12 @@ fn run(cli: Cli) -> Result<u8, Error> {
                 .transpose()?;
             let curve = problem
                 .energy(&coordinate, range, steps)
-                .map_err(|e| in_file(e, &file))?;
+                .map_err(|e| in_file(as_flag(e), &file))?;
             if let Some(out) = &plot {
-                write_output(Some(out), &virtwork::plot::energy_svg(&curve)?)?;
+                write_output(
+                    Some(out),
+                    &virtwork::plot::energy_svg(&curve).map_err(as_flag)?,
+                )?;
             }
             if csv {
                 emit(&curve.csv());
@@ -530,6 +555,7 @@ fn run(cli: Cli) -> Result<u8, Error> {
         Command::Solve {
             file,
             json,
+            format,
             set,
             reaction,
             guess,
@@ -543,21 +569,35 @@ fn run(cli: Cli) -> Result<u8, Error> {
                     e.path = "--displacements".to_string();
                     e
                 })?;
+            let format = if json {
+                SolveFormat::Json
+            } else {
+                format.unwrap_or(SolveFormat::Text)
+            };
             if all {
-                return solve_all(&problem, &file, json);
+                return solve_all(&problem, &file, format == SolveFormat::Json);
             }
             let options = problem.report_options(&reaction).map_err(|mut e| {
                 e.path = "--reaction".to_string();
                 e
             })?;
             let solution = problem.solve().map_err(|e| in_file(e, &file))?;
-            if json {
-                let s = serde_json::to_string_pretty(&solution).map_err(|e| {
-                    Error::new(ErrorKind::Invalid, "", format!("cannot write JSON: {e}"))
-                })?;
-                emit(&format!("{s}\n"));
-            } else {
-                emit(&virtwork::report::text(&solution, &options));
+            use virtwork::sheet::{sheet, SheetFormat};
+            match format {
+                SolveFormat::Json => emit(&(to_json(&solution)? + "\n")),
+                SolveFormat::Text => emit(&virtwork::report::text(&solution, &options)),
+                SolveFormat::Md => emit(&sheet(&solution, &options, SheetFormat::Markdown, None)),
+                SolveFormat::Tex => emit(&sheet(&solution, &options, SheetFormat::Latex, None)),
+                SolveFormat::Html => {
+                    let drawing =
+                        problem.draw(&solution, &virtwork::draw::DrawOptions::default())?;
+                    emit(&sheet(
+                        &solution,
+                        &options,
+                        SheetFormat::Html,
+                        Some(&drawing.svg),
+                    ));
+                }
             }
             if !solution.slack_tethers.is_empty() {
                 eprintln!(
@@ -579,6 +619,22 @@ fn run(cli: Cli) -> Result<u8, Error> {
             Ok(0)
         }
     }
+}
+
+/// The command-line flag an error of the pictures' library calls is about: the library names
+/// the option (`fbd`), the command line its flag (`--fbd`); `--param`'s ends are `--param` too.
+fn as_flag(mut e: Error) -> Error {
+    let flag = match e.path.as_str() {
+        "fbd" | "displacements" | "steps" | "range" | "coordinate" | "plot" => {
+            Some(format!("--{}", e.path))
+        }
+        "parameter" => Some("--param".to_string()),
+        _ => None,
+    };
+    if let Some(f) = flag {
+        e.path = f;
+    }
+    e
 }
 
 /// Reads and validates a problem file with the `--set` overrides and `--guess` starts.

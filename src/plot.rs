@@ -23,7 +23,7 @@ const PALETTE: [RGBColor; 6] = [
 fn failed(e: impl std::fmt::Display) -> Error {
     Error::new(
         ErrorKind::Invalid,
-        "--plot",
+        "plot",
         format!("cannot draw the plot: {e}"),
     )
 }

@@ -135,53 +135,73 @@ fn unknowns(o: &mut String, sol: &Solution, opts: &ReportOptions) {
     }
 }
 
-/// The virtual displacements of the loads' points, per unit δq.
-fn displacements(o: &mut String, sol: &Solution) {
+/// A table of the report: its header and rows, as text cells.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct Table {
+    pub(crate) header: Vec<String>,
+    pub(crate) rows: Vec<Vec<String>>,
+}
+
+/// The virtual displacements of the loads' points per unit δq (δx, δy per coordinate), and of
+/// the bodies' rotations (δφ) — the tables a student writes; empty without coordinates.
+pub(crate) fn displacement_tables(sol: &Solution) -> Vec<Table> {
     // the coordinates whose table the solution carries (all of them, but for a large mechanism
     // solved by the sparse engine only those asked)
     let coords: Vec<&String> = sol.generalized_forces.keys().collect();
-    if coords.is_empty() {
+    if coords.is_empty() || sol.virtual_displacements.is_empty() {
+        return Vec::new();
+    }
+    let mut header = vec!["load".to_string(), "point".to_string()];
+    for c in &coords {
+        header.push(format!("δx/δ{c}"));
+        header.push(format!("δy/δ{c}"));
+    }
+    let mut rows = Vec::new();
+    let mut rot_rows = Vec::new();
+    for d in &sol.virtual_displacements {
+        let mut r = vec![d.load.clone(), d.point.clone()];
+        if d.dphi.is_empty() {
+            for c in &coords {
+                r.push(fmt_num(d.dx.get(*c).copied().unwrap_or(0.0)));
+                r.push(fmt_num(d.dy.get(*c).copied().unwrap_or(0.0)));
+            }
+            rows.push(r);
+        } else {
+            for c in &coords {
+                r.push(fmt_num(d.dphi.get(*c).copied().unwrap_or(0.0)));
+            }
+            rot_rows.push(r);
+        }
+    }
+    let mut out = Vec::new();
+    if !rows.is_empty() {
+        out.push(Table { header, rows });
+    }
+    if !rot_rows.is_empty() {
+        let mut h = vec!["load".to_string(), "body".to_string()];
+        for c in &coords {
+            h.push(format!("δφ/δ{c}"));
+        }
+        out.push(Table {
+            header: h,
+            rows: rot_rows,
+        });
+    }
+    out
+}
+
+/// The virtual displacements of the loads' points, per unit δq.
+fn displacements(o: &mut String, sol: &Solution) {
+    let tables = displacement_tables(sol);
+    if tables.is_empty() {
         return;
     }
-    // virtual displacements
-    if !sol.virtual_displacements.is_empty() {
-        let _ = writeln!(o, "\nVirtual displacements (per unit δq)");
-        let mut header = vec!["load".to_string(), "point".to_string()];
-        for c in &coords {
-            header.push(format!("δx/δ{c}"));
-            header.push(format!("δy/δ{c}"));
+    let _ = writeln!(o, "\nVirtual displacements (per unit δq)");
+    for (i, tb) in tables.iter().enumerate() {
+        if i > 0 {
+            let _ = writeln!(o);
         }
-        let mut rows = Vec::new();
-        let mut rot_rows = Vec::new();
-        for d in &sol.virtual_displacements {
-            if d.dphi.is_empty() {
-                let mut r = vec![d.load.clone(), d.point.clone()];
-                for c in &coords {
-                    r.push(fmt_num(d.dx.get(*c).copied().unwrap_or(0.0)));
-                    r.push(fmt_num(d.dy.get(*c).copied().unwrap_or(0.0)));
-                }
-                rows.push(r);
-            } else {
-                let mut r = vec![d.load.clone(), d.point.clone()];
-                for c in &coords {
-                    r.push(fmt_num(d.dphi.get(*c).copied().unwrap_or(0.0)));
-                }
-                rot_rows.push(r);
-            }
-        }
-        if !rows.is_empty() {
-            table(o, &header, &rows);
-        }
-        if !rot_rows.is_empty() {
-            let mut h = vec!["load".to_string(), "body".to_string()];
-            for c in &coords {
-                h.push(format!("δφ/δ{c}"));
-            }
-            if !rows.is_empty() {
-                let _ = writeln!(o);
-            }
-            table(o, &h, &rot_rows);
-        }
+        table(o, &tb.header, &tb.rows);
     }
 }
 
@@ -204,6 +224,18 @@ fn virtual_work(o: &mut String, sol: &Solution) {
         o,
         "\nVirtual work  δW = Σ Q_j δq_j  (each load's term in Q_j)"
     );
+    if let Some(tb) = virtual_work_table(sol) {
+        table(o, &tb.header, &tb.rows);
+    }
+}
+
+/// Each load's term in each Q_j (an unknown magnitude's with its coefficient), their sums and
+/// scales; `None` without coordinates.
+pub(crate) fn virtual_work_table(sol: &Solution) -> Option<Table> {
+    let coords: Vec<&String> = sol.generalized_forces.keys().collect();
+    if coords.is_empty() {
+        return None;
+    }
     let mut header = vec!["term".to_string()];
     for c in &coords {
         header.push(format!("Q_{c}"));
@@ -243,7 +275,7 @@ fn virtual_work(o: &mut String, sol: &Solution) {
     }
     rows.push(sum);
     rows.push(scale);
-    table(o, &header, &rows);
+    Some(Table { header, rows })
 }
 
 /// How the equilibrium was found, the degrees of freedom, and its stability.

@@ -98,7 +98,7 @@ pub(crate) fn sweep(
     let idx = model.param_index(name).ok_or_else(|| {
         Error::new(
             ErrorKind::Invalid,
-            "--param",
+            "parameter",
             format!("\"{name}\" is not a parameter of the problem"),
         )
         .hint(format!(
@@ -171,14 +171,14 @@ pub(crate) fn check_range(from: f64, to: f64, steps: usize) -> Result<(), Error>
     if !(from.is_finite() && to.is_finite()) {
         return Err(Error::new(
             ErrorKind::Invalid,
-            "--param",
+            "parameter",
             "the range's ends must be finite numbers",
         ));
     }
     if from == to {
         return Err(Error::new(
             ErrorKind::Invalid,
-            "--param",
+            "parameter",
             format!("the range is empty: FROM = TO = {from}"),
         )
         .hint("give two different ends, e.g. theta='10 deg..80 deg'"));
@@ -186,7 +186,7 @@ pub(crate) fn check_range(from: f64, to: f64, steps: usize) -> Result<(), Error>
     if steps == 0 || steps > MAX_STEPS {
         return Err(Error::new(
             ErrorKind::Invalid,
-            "--steps",
+            "steps",
             format!("{steps} steps: at least 1 and at most {MAX_STEPS}"),
         ));
     }

@@ -17,6 +17,8 @@ use crate::model::{Instance, Model};
 use crate::solution::Solution;
 use canvas::Canvas;
 
+pub(crate) use canvas::escape;
+
 /// What to draw besides the mechanism and its loads.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct DrawOptions {
@@ -135,7 +137,7 @@ pub(crate) fn draw(model: &Model, sol: &Solution, opts: &DrawOptions) -> Result<
                 if !model.coords.iter().any(|c| &c.name == q) {
                     return Err(Error::new(
                         ErrorKind::Invalid,
-                        "--displacements",
+                        "displacements",
                         format!("unknown coordinate \"{q}\""),
                     )
                     .hint(format!(
@@ -167,7 +169,7 @@ fn body_index(model: &Model, name: &str) -> Result<usize, Error> {
         .ok_or_else(|| {
             Error::new(
                 ErrorKind::Invalid,
-                "--fbd",
+                "fbd",
                 format!("unknown body \"{name}\""),
             )
             .hint(format!(

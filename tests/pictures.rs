@@ -1,0 +1,504 @@
+//! Pictures: drawings rendered by a real renderer (resvg) and checked pixel by pixel against
+//! the model's positions; sweeps checked against closed forms; the sheets' numbers against the
+//! JSON; bad input.
+
+mod common;
+
+use common::{close, problem, BUNDLED};
+use resvg::{tiny_skia, usvg};
+use std::process::Command;
+use virtwork::draw::{DrawOptions, Fbd};
+
+fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_virtwork"));
+    c.current_dir(env!("CARGO_MANIFEST_DIR"));
+    c
+}
+
+fn render(svg: &str) -> tiny_skia::Pixmap {
+    let tree = usvg::Tree::from_str(svg, &usvg::Options::default()).expect("the SVG parses");
+    let size = tree.size().to_int_size();
+    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height()).expect("a pixmap");
+    resvg::render(&tree, tiny_skia::Transform::default(), &mut pixmap.as_mut());
+    pixmap
+}
+
+/// The colour at a pixel, as (r, g, b).
+fn rgb(p: &tiny_skia::Pixmap, at: [f64; 2]) -> (u8, u8, u8) {
+    let c = p
+        .pixel(at[0].round() as u32, at[1].round() as u32)
+        .unwrap_or_else(|| panic!("pixel {at:?} is outside the picture"));
+    (c.red(), c.green(), c.blue())
+}
+
+fn is_load_red(c: (u8, u8, u8)) -> bool {
+    c.0 > 150 && c.1 < 90 && c.2 < 90
+}
+
+fn is_body_grey(c: (u8, u8, u8)) -> bool {
+    (60..=90).contains(&c.0) && (60..=90).contains(&c.1) && (60..=90).contains(&c.2)
+}
+
+#[test]
+fn every_bundled_drawing_parses_renders_and_names_its_parts() {
+    for name in BUNDLED {
+        let p = problem(name);
+        let s = p.solve().unwrap();
+        for opts in [
+            DrawOptions::default(),
+            DrawOptions {
+                reactions: true,
+                ..Default::default()
+            },
+            DrawOptions {
+                fbd: Some(Fbd::All),
+                ..Default::default()
+            },
+            DrawOptions {
+                displacements: s.generalized_forces.keys().next().cloned(),
+                ..Default::default()
+            },
+        ] {
+            let d = p.draw(&s, &opts).unwrap();
+            let doc = usvg::roxmltree::Document::parse(&d.svg)
+                .unwrap_or_else(|e| panic!("{name}: not XML: {e}"));
+            let named = |class: &str, n: &str| {
+                doc.descendants().any(|e| {
+                    e.attribute("class")
+                        .is_some_and(|c| c.split(' ').any(|w| w == class))
+                        && e.attribute("data-name") == Some(n)
+                })
+            };
+            for b in s.poses.keys() {
+                assert!(named("body", b), "{name}: no body {b} in the drawing");
+            }
+            if opts.fbd.is_none() {
+                for j in s.cross_check.reactions.keys() {
+                    assert!(named("joint", j), "{name}: no joint {j} in the drawing");
+                }
+                for c in s.coordinates.keys() {
+                    assert!(named("coordinate", c), "{name}: no coordinate {c}");
+                }
+            } else {
+                for b in s.poses.keys() {
+                    assert!(named("fbd", b), "{name}: no free body {b}");
+                }
+            }
+            // not blank: a good part of the picture is drawn
+            let pix = render(&d.svg);
+            let inked = pix
+                .pixels()
+                .iter()
+                .filter(|c| c.red() < 200 || c.green() < 200 || c.blue() < 200)
+                .count();
+            assert!(
+                inked > 500,
+                "{name}: only {inked} pixels drawn with {opts:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_force_arrow_ends_at_its_point_and_the_bars_lie_where_their_poses_say() {
+    let p = problem("tethered_cart.json");
+    let s = p.solve().unwrap();
+    let d = p.draw(&s, &DrawOptions::default()).unwrap();
+    let pix = render(&d.svg);
+    // F = 100 acts downward at OB's end: (l cos θ, l sin θ) with l = 1, θ = 30°
+    let (l, th) = (1.0f64, 30f64.to_radians());
+    let b = [l * th.cos(), l * th.sin()];
+    let tip = d.view.to_pixel(b);
+    // just above the tip, inside the arrow head, and along the shaft
+    for up in [4.0, 9.0, 30.0, 60.0] {
+        let c = rgb(&pix, [tip[0], tip[1] - up]);
+        assert!(is_load_red(c), "{up} px above B: {c:?}, not the load's red");
+    }
+    // the arrow does not go past its point: below B along the same line is not red
+    let below = rgb(&pix, [tip[0], tip[1] + 14.0]);
+    assert!(!is_load_red(below), "the arrow runs past B: {below:?}");
+    // each bar is drawn along its pose: sample points a quarter and three quarters along
+    for (name, pose) in &s.poses {
+        if name == "cart" {
+            continue;
+        }
+        for t in [0.3, 0.7] {
+            let at = [
+                pose.x + t * l * pose.angle.cos(),
+                pose.y + t * l * pose.angle.sin(),
+            ];
+            let c = rgb(&pix, d.view.to_pixel(at));
+            assert!(is_body_grey(c), "{name} at {t}: {c:?}, not the bar's grey");
+        }
+    }
+}
+
+#[test]
+fn the_readme_drawing_is_regenerated_and_current() {
+    let p = problem("tethered_cart.json");
+    let s = p.solve().unwrap();
+    let opts = DrawOptions {
+        reactions: true,
+        ..Default::default()
+    };
+    let svg = p.draw(&s, &opts).unwrap().svg;
+    let path = format!(
+        "{}/tests/drawings/tethered_cart.svg",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let before = std::fs::read_to_string(&path).unwrap_or_default();
+    if before != svg {
+        std::fs::write(&path, &svg).unwrap();
+    }
+    assert_eq!(
+        before, svg,
+        "{path} was stale and has been regenerated: commit it"
+    );
+}
+
+/// Runs the CLI; returns (status, stdout, stderr).
+fn run(args: &[&str]) -> (i32, String, String) {
+    let out = bin().args(args).output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// CSV rows as maps from the header's names.
+fn csv(text: &str) -> Vec<std::collections::HashMap<String, String>> {
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    lines
+        .map(|l| {
+            // the error column may be quoted with commas inside: the others are not
+            let cells: Vec<&str> = l.splitn(header.len(), ',').collect();
+            header
+                .iter()
+                .zip(cells)
+                .map(|(h, c)| (h.to_string(), c.to_string()))
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn the_tethered_carts_sweep_is_f_over_2_tan_theta_and_stops_at_the_toggle() {
+    let (code, out, err) = run(&[
+        "sweep",
+        "problems/tethered_cart.json",
+        "--param",
+        "theta=10 deg..80 deg",
+        "--steps",
+        "14",
+        "--csv",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let rows = csv(&out);
+    assert_eq!(rows.len(), 15);
+    for r in &rows {
+        let th: f64 = r["theta"].parse().unwrap();
+        let got: f64 = r["R"].parse().unwrap();
+        close("R over theta", got, 100.0 / (2.0 * th.tan()), 1e-10);
+        assert_eq!(r["branch"], "0");
+    }
+    // across θ = 0 the links are straight: the branch stops there and goes on past it
+    let (code, out, err) = run(&[
+        "sweep",
+        "problems/tethered_cart.json",
+        "--param",
+        "theta=-50 deg..55 deg",
+        "--steps",
+        "7",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let events = v["events"].as_array().unwrap();
+    assert_eq!(events.len(), 1, "{events:?}");
+    assert_eq!(events[0]["kind"], "singular");
+    assert!(events[0]["at"].as_f64().unwrap().abs() < 1e-6);
+    for r in v["rows"].as_array().unwrap() {
+        let th = r["value"].as_f64().unwrap();
+        let got = r["unknowns"]["R"].as_f64().unwrap();
+        close("R past the toggle", got, 100.0 / (2.0 * th.tan()), 1e-10);
+        assert_eq!(r["branch"].as_u64().unwrap(), u64::from(th > 0.0));
+    }
+}
+
+#[test]
+fn the_slider_cranks_sweep_passes_the_dead_centre_as_a_new_branch() {
+    let p = problem("slider_crank.json");
+    let path = p
+        .sweep("theta", 20f64.to_radians(), 340f64.to_radians(), 32)
+        .unwrap();
+    let (m, r, l) = (50.0f64, 0.1f64, 0.35f64);
+    for row in &path.rows {
+        let th = row.value;
+        if row.error.is_some() {
+            // a step on the dead centre itself: no finite P
+            assert!(
+                (th - std::f64::consts::PI).abs() < 1e-12,
+                "no answer at {th}"
+            );
+            continue;
+        }
+        let root = (l * l - r * r * th.sin().powi(2)).sqrt();
+        let want = m / (r * th.sin() * (1.0 + r * th.cos() / root));
+        close("P over theta", row.unknowns["P"], want, 1e-9);
+        assert_eq!(row.branch, usize::from(th > std::f64::consts::PI));
+    }
+    let singular: Vec<_> = path
+        .events
+        .iter()
+        .filter(|e| e.kind == virtwork::sweep::EventKind::Singular)
+        .collect();
+    assert_eq!(singular.len(), 1, "{:?}", path.events);
+    assert!((singular[0].at - std::f64::consts::PI).abs() < 1e-6);
+}
+
+/// The four-bar's rocker tip C by circle intersection (the closed form): `side` +1 or −1 picks
+/// the assembly branch.
+fn four_bar_c(th: f64, side: f64) -> [f64; 2] {
+    let (a, b, c, d) = (1.0f64, 2.2f64, 1.8f64, 2.0f64);
+    let bp = [a * th.cos(), a * th.sin()];
+    let dp = [d, 0.0];
+    let e = [dp[0] - bp[0], dp[1] - bp[1]];
+    let dist = e[0].hypot(e[1]);
+    let along = (b * b - c * c + dist * dist) / (2.0 * dist);
+    let h = (b * b - along * along).sqrt();
+    let u = [e[0] / dist, e[1] / dist];
+    [
+        bp[0] + along * u[0] - side * h * u[1],
+        bp[1] + along * u[1] + side * h * u[0],
+    ]
+}
+
+#[test]
+fn the_four_bars_two_branches_follow_their_closed_forms() {
+    let fixture = "tests/fixtures/four_bar_couple.json";
+    for (phi0, beta0, side) in [("100 deg", "10 deg", 1.0), ("-60 deg", "60 deg", -1.0)] {
+        let (code, out, err) = run(&[
+            "sweep",
+            fixture,
+            "--param",
+            "theta=0 deg..360 deg",
+            "--steps",
+            "36",
+            "--set",
+            &format!("phi0={phi0}"),
+            "--set",
+            &format!("beta0={beta0}"),
+            "--csv",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let rows = csv(&out);
+        assert_eq!(rows.len(), 37);
+        for r in &rows {
+            let th: f64 = r["theta"].parse().unwrap();
+            // δW = M δθ − F δy_C = 0: M = F dy_C/dθ, the derivative of the closed form
+            let h = 1e-6;
+            let dy = (four_bar_c(th + h, side)[1] - four_bar_c(th - h, side)[1]) / (2.0 * h);
+            let got: f64 = r["M"].parse().unwrap();
+            let want = 10.0 * dy;
+            assert!(
+                (got - want).abs() < 1e-6 * want.abs().max(1.0),
+                "branch {side}, theta {th}: M = {got}, closed form {want}"
+            );
+            assert_eq!(r["branch"], "0", "the sweep left its branch at {th}");
+        }
+    }
+}
+
+#[test]
+fn the_rods_energy_has_its_minimum_and_maximum_where_tan_theta_is_2p_over_w() {
+    let (code, out, err) = run(&[
+        "energy",
+        "problems/rod_pivot.json",
+        "--coordinate",
+        "theta",
+        "--range",
+        "-90 deg..270 deg",
+        "--steps",
+        "180",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let ext = v["extrema"].as_array().unwrap();
+    assert_eq!(ext.len(), 2, "{ext:?}");
+    // W = 10, P = 5: tan θ = 2P/W = 1
+    let q = std::f64::consts::FRAC_PI_4;
+    assert_eq!(ext[0]["kind"], "minimum");
+    assert!((ext[0]["value"].as_f64().unwrap() - q).abs() < 1e-6);
+    assert_eq!(ext[1]["kind"], "maximum");
+    assert!((ext[1]["value"].as_f64().unwrap() - (q + std::f64::consts::PI)).abs() < 1e-6);
+}
+
+#[test]
+fn the_sheets_tables_carry_the_jsons_numbers() {
+    for name in [
+        "tethered_cart.json",
+        "cart_pendulum.json",
+        "roof_truss.json",
+    ] {
+        let file = format!("problems/{name}");
+        let (_, json, _) = run(&["solve", &file, "--json"]);
+        let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+        let (_, md, _) = run(&["solve", &file, "--format", "md"]);
+        let (_, tex, _) = run(&["solve", &file, "--format", "tex"]);
+        let (_, html, _) = run(&["solve", &file, "--format", "html"]);
+        // every unknown's row, and every load's term in every Q_j
+        let md_cells = |key: &str| -> Vec<Vec<String>> {
+            md.lines()
+                .filter(|l| l.starts_with(&format!("| {key} |")))
+                .map(|l| {
+                    l.trim_matches('|')
+                        .split(" | ")
+                        .map(|c| c.trim().to_string())
+                        .collect()
+                })
+                .collect()
+        };
+        let tex_cells = |key: &str| -> Vec<Vec<String>> {
+            tex.lines()
+                .filter(|l| l.starts_with(&format!("{key} & ")))
+                .map(|l| {
+                    l.trim_end_matches(" \\\\")
+                        .split(" & ")
+                        .map(str::to_string)
+                        .collect()
+                })
+                .collect()
+        };
+        let num = |s: &str| -> f64 {
+            s.split_whitespace()
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap_or_else(|_| panic!("{s}"))
+        };
+        for (u, want) in v["unknowns"].as_object().unwrap() {
+            let want = want.as_f64().unwrap();
+            for cells in [md_cells(u), tex_cells(u)] {
+                assert!(!cells.is_empty(), "{name}: no row for {u}");
+                close(&format!("{name}: {u}"), num(&cells[0][1]), want, 1e-9);
+            }
+        }
+        for (q, g) in v["generalized_forces"].as_object().unwrap() {
+            for (term, want) in g["terms"].as_object().unwrap() {
+                let want = want.as_f64().unwrap();
+                let section = md.split("## Virtual work").nth(1).unwrap();
+                let section = section.split("\n## ").next().unwrap();
+                // the column of Q_q, from the table's header
+                let col = section
+                    .lines()
+                    .find(|l| l.starts_with("| term |"))
+                    .unwrap()
+                    .trim_matches('|')
+                    .split(" | ")
+                    .position(|c| c.trim() == format!("Q_{q}"))
+                    .unwrap();
+                let row: Vec<String> = section
+                    .lines()
+                    .find(|l| l.starts_with(&format!("| {term} |")))
+                    .unwrap_or_else(|| panic!("{name}: no row for {term}"))
+                    .trim_matches('|')
+                    .split(" | ")
+                    .map(|c| c.trim().to_string())
+                    .collect();
+                let got = num(&row[col]);
+                assert!(
+                    (got - want).abs()
+                        <= 1e-9 * want.abs().max(1e-9 * g["scale"].as_f64().unwrap()),
+                    "{name}: {term} in Q_{q}: {got} vs {want}"
+                );
+            }
+        }
+        assert!(html.starts_with("<!DOCTYPE html>") && html.contains("<svg"));
+        assert!(tex.contains("\\begin{tabular}"));
+    }
+}
+
+#[test]
+fn bad_picture_input_exits_2_with_the_place() {
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["draw", "problems/tethered_cart.json", "--fbd", "wheel"],
+            "--fbd",
+        ),
+        (
+            &[
+                "draw",
+                "problems/tethered_cart.json",
+                "--displacements",
+                "zeta",
+            ],
+            "--displacements",
+        ),
+        (
+            &["draw", "problems/tethered_cart.json", "--set", "zeta=1"],
+            "--set",
+        ),
+        (
+            &[
+                "sweep",
+                "problems/tethered_cart.json",
+                "--param",
+                "zeta=0..1",
+            ],
+            "--param",
+        ),
+        (
+            &[
+                "sweep",
+                "problems/tethered_cart.json",
+                "--param",
+                "theta=1..1",
+            ],
+            "--param",
+        ),
+        (
+            &[
+                "sweep",
+                "problems/tethered_cart.json",
+                "--param",
+                "theta=0.1..1",
+                "--steps",
+                "0",
+            ],
+            "--steps",
+        ),
+        (
+            &[
+                "sweep",
+                "problems/tethered_cart.json",
+                "--param",
+                "theta=0.1..foo",
+            ],
+            "--param",
+        ),
+        (
+            &["energy", "problems/rod_pivot.json", "--coordinate", "phi"],
+            "--coordinate",
+        ),
+        (
+            &[
+                "energy",
+                "problems/rod_pivot.json",
+                "--coordinate",
+                "theta",
+                "--range",
+                "1..1",
+            ],
+            "--range",
+        ),
+    ];
+    for (args, place) in cases {
+        let (code, _, err) = run(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(place), "{args:?} does not name {place}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}

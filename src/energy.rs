@@ -59,6 +59,14 @@ pub(crate) fn energy(
     range: Option<(f64, f64)>,
     samples: usize,
 ) -> Result<EnergyCurve, Error> {
+    if model.coords.is_empty() {
+        return Err(Error::new(
+            ErrorKind::Invalid,
+            "coordinate",
+            "this problem has no coordinates (a structure): there is no motion to draw V along",
+        )
+        .hint("energy draws V along a coordinate of a mechanism; sweep a parameter to see how a structure's forces change"));
+    }
     let c = model.coord_index(name).ok_or_else(|| {
         Error::new(
             ErrorKind::Invalid,

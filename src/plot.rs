@@ -8,6 +8,9 @@ use crate::solution::StabilityKind;
 use crate::sweep::{EventKind, Sweep};
 use plotters::prelude::*;
 
+/// Most lines a sweep's plot draws.
+const PLOTTED: usize = 12;
+
 /// Size of a plot, in pixels.
 const SIZE: (u32, u32) = (820, 520);
 
@@ -61,19 +64,13 @@ fn x_of(angle: bool) -> impl Fn(f64) -> f64 {
 /// [`ErrorKind::Invalid`] when plotters cannot draw it (nothing solved).
 pub fn sweep_svg(s: &Sweep) -> Result<String, Error> {
     let fx = x_of(s.angle);
-    let mut names: Vec<&String> = Vec::new();
-    for r in &s.rows {
-        for k in r.unknowns.keys() {
-            if !names.contains(&k) {
-                names.push(k);
-            }
-        }
-    }
+    // the unknowns, then the members' forces: at most the first 12 lines, the rest in the CSV
+    let names: Vec<&String> = s.columns().into_iter().take(PLOTTED).collect();
     let xs: Vec<f64> = s.rows.iter().map(|r| fx(r.value)).collect();
     let ys: Vec<f64> = s
         .rows
         .iter()
-        .flat_map(|r| r.unknowns.values().copied())
+        .flat_map(|r| names.iter().filter_map(|n| r.value_of(n)))
         .collect();
     let (x0, x1) = (
         xs.iter().copied().fold(f64::INFINITY, f64::min),
@@ -101,7 +98,7 @@ pub fn sweep_svg(s: &Sweep) -> Result<String, Error> {
         chart
             .configure_mesh()
             .x_desc(format!("{}{unit}", s.parameter))
-            .y_desc("unknowns")
+            .y_desc("unknowns and member forces")
             .draw()
             .map_err(failed)?;
         for (i, name) in names.iter().enumerate() {
@@ -110,12 +107,7 @@ pub fn sweep_svg(s: &Sweep) -> Result<String, Error> {
             let mut runs: Vec<(bool, Vec<(f64, f64)>)> = Vec::new();
             let mut prev: Option<(usize, Option<StabilityKind>)> = None;
             for r in &s.rows {
-                let Some(v) = r
-                    .unknowns
-                    .get(*name)
-                    .copied()
-                    .filter(|v| *v >= y0 && *v <= y1)
-                else {
+                let Some(v) = r.value_of(name).filter(|v| *v >= y0 && *v <= y1) else {
                     prev = None;
                     continue;
                 };

@@ -27,6 +27,9 @@ pub struct SweepRow {
     pub branch: usize,
     /// The unknowns found (empty where none was).
     pub unknowns: IndexMap<String, f64>,
+    /// Each member's axial force, tension positive (a structure's; absent when there is none).
+    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    pub members: IndexMap<String, f64>,
     /// The equilibrium's stability (absent where none was found).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stability: Option<StabilityKind>,
@@ -198,6 +201,12 @@ fn row(s: &Step, branch: usize) -> SweepRow {
         value: s.value,
         branch,
         unknowns: s.sol.unknowns.clone(),
+        members: s
+            .sol
+            .members
+            .iter()
+            .filter_map(|(n, m)| m.force.map(|f| (n.clone(), f)))
+            .collect(),
         stability: Some(s.sol.stability.kind),
         error: None,
     }
@@ -208,6 +217,7 @@ fn failed(v: f64, branch: usize, why: &str) -> SweepRow {
         value: v,
         branch,
         unknowns: IndexMap::new(),
+        members: IndexMap::new(),
         stability: None,
         error: Some(why.to_string()),
     }
@@ -441,17 +451,20 @@ fn branch_end(
     }
 }
 
+impl SweepRow {
+    /// An unknown's value, or a member's force, by name.
+    pub fn value_of(&self, name: &str) -> Option<f64> {
+        self.unknowns
+            .get(name)
+            .or_else(|| self.members.get(name))
+            .copied()
+    }
+}
+
 impl Sweep {
     /// The rows as CSV: the parameter, the branch, each unknown, the stability, the error.
     pub fn csv(&self) -> String {
-        let mut names: Vec<&String> = Vec::new();
-        for r in &self.rows {
-            for k in r.unknowns.keys() {
-                if !names.contains(&k) {
-                    names.push(k);
-                }
-            }
-        }
+        let names = self.columns();
         let mut out = format!("{},branch", csv_field(&self.parameter));
         for n in &names {
             out.push(',');
@@ -462,7 +475,7 @@ impl Sweep {
             out.push_str(&format!("{:e},{}", r.value, r.branch));
             for n in &names {
                 out.push(',');
-                if let Some(v) = r.unknowns.get(*n) {
+                if let Some(v) = r.value_of(n) {
                     out.push_str(&format!("{v:e}"));
                 }
             }
@@ -473,6 +486,20 @@ impl Sweep {
             out.push('\n');
         }
         out
+    }
+
+    /// The names of the values the rows carry: the unknowns, then the members' forces (a
+    /// member that is also an unknown once).
+    pub fn columns(&self) -> Vec<&String> {
+        let mut names: Vec<&String> = Vec::new();
+        for r in &self.rows {
+            for k in r.unknowns.keys().chain(r.members.keys()) {
+                if !names.contains(&k) {
+                    names.push(k);
+                }
+            }
+        }
+        names
     }
 
     /// A readable table and the events.
@@ -488,6 +515,11 @@ impl Sweep {
             let vals: Vec<String> = r
                 .unknowns
                 .iter()
+                .chain(
+                    r.members
+                        .iter()
+                        .filter(|(k, _)| !r.unknowns.contains_key(*k)),
+                )
                 .map(|(k, v)| format!("{k} = {}", fmt_num(*v)))
                 .collect();
             let what = match (&r.error, r.stability) {

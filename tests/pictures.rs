@@ -502,3 +502,36 @@ fn bad_picture_input_exits_2_with_the_place() {
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn a_structures_sweep_carries_its_member_forces() {
+    // the roof truss: apex load P = 1000 over span L = 4 at height h; tie AB pulls P L / (4 h),
+    // each rafter pushes P / (2 sin α) with tan α = 2h / L
+    let (code, out, err) = run(&[
+        "sweep",
+        "problems/roof_truss.json",
+        "--param",
+        "h=0.5..3",
+        "--steps",
+        "5",
+        "--csv",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    for r in csv(&out) {
+        let h: f64 = r["h"].parse().unwrap();
+        let alpha = (2.0 * h / 4.0).atan();
+        close(
+            "tie AB",
+            r["AB"].parse().unwrap(),
+            1000.0 * 4.0 / (4.0 * h),
+            1e-9,
+        );
+        close(
+            "rafter AC",
+            r["AC"].parse().unwrap(),
+            -1000.0 / (2.0 * alpha.sin()),
+            1e-9,
+        );
+        assert_eq!(r["stability"], "rigid");
+    }
+}

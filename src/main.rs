@@ -438,186 +438,14 @@ fn run(cli: Cli) -> Result<u8, Error> {
                 }
             }
         }
-        Command::Draw {
-            file,
-            output,
-            reactions,
-            fbd,
-            displacements,
-            set,
-            guess,
-        } => {
-            let mut problem = load_problem(&file, &set, &guess)?;
-            if let Some(q) = &displacements {
-                problem
-                    .show_displacements(std::slice::from_ref(q))
-                    .map_err(|mut e| {
-                        e.path = "--displacements".to_string();
-                        e
-                    })?;
-            }
-            let solution = problem.solve().map_err(|e| in_file(e, &file))?;
-            let options = virtwork::draw::DrawOptions {
-                reactions,
-                fbd: fbd.map(|b| {
-                    if b == "all" {
-                        virtwork::draw::Fbd::All
-                    } else {
-                        virtwork::draw::Fbd::Body(b)
-                    }
-                }),
-                displacements,
-            };
-            let drawing = problem.draw(&solution, &options).map_err(as_flag)?;
-            write_output(output.as_deref(), &drawing.svg)?;
-            Ok(0)
-        }
-        Command::Sweep {
-            file,
-            param,
-            steps,
-            csv,
-            json,
-            plot,
-            set,
-            guess,
-        } => {
-            let problem = load_problem(&file, &set, &guess)?;
-            let (name, range) = param.split_once('=').ok_or_else(|| {
-                Error::new(
-                    ErrorKind::Invalid,
-                    "--param",
-                    format!("\"{param}\" is not NAME=FROM..TO"),
-                )
-                .hint("for example --param theta='10 deg..80 deg'")
-            })?;
-            let (from, to) = parse_range(range, "--param")?;
-            let path = problem
-                .sweep(name.trim(), from, to, steps)
-                .map_err(|e| in_file(as_flag(e), &file))?;
-            if let Some(out) = &plot {
-                write_output(
-                    Some(out),
-                    &virtwork::plot::sweep_svg(&path).map_err(as_flag)?,
-                )?;
-            }
-            if csv {
-                emit(&path.csv());
-            } else if json {
-                emit(&(to_json(&path)? + "\n"));
-            } else {
-                emit(&path.text());
-            }
-            Ok(if path.rows.iter().any(|r| r.error.is_none()) {
-                0
-            } else {
-                1
-            })
-        }
-        Command::Energy {
-            file,
-            coordinate,
-            range,
-            steps,
-            csv,
-            json,
-            plot,
-            set,
-            guess,
-        } => {
-            let problem = load_problem(&file, &set, &guess)?;
-            let range = range
-                .as_deref()
-                .map(|r| parse_range(r, "--range"))
-                .transpose()?;
-            let curve = problem
-                .energy(&coordinate, range, steps)
-                .map_err(|e| in_file(as_flag(e), &file))?;
-            if let Some(out) = &plot {
-                write_output(
-                    Some(out),
-                    &virtwork::plot::energy_svg(&curve).map_err(as_flag)?,
-                )?;
-            }
-            if csv {
-                emit(&curve.csv());
-            } else if json {
-                emit(&(to_json(&curve)? + "\n"));
-            } else {
-                emit(&curve.text());
-            }
-            Ok(0)
-        }
+        c @ Command::Draw { .. } => draw_command(c),
+        c @ Command::Sweep { .. } => sweep_command(c),
+        c @ Command::Energy { .. } => energy_command(c),
         Command::Schema => {
             emit(&format!("{}\n", virtwork::format::schema_json()));
             Ok(0)
         }
-        Command::Solve {
-            file,
-            json,
-            format,
-            set,
-            reaction,
-            guess,
-            all,
-            displacements,
-        } => {
-            let mut problem = load_problem(&file, &set, &guess)?;
-            problem
-                .show_displacements(&displacements)
-                .map_err(|mut e| {
-                    e.path = "--displacements".to_string();
-                    e
-                })?;
-            let format = if json {
-                SolveFormat::Json
-            } else {
-                format.unwrap_or(SolveFormat::Text)
-            };
-            if all {
-                return solve_all(&problem, &file, format == SolveFormat::Json);
-            }
-            let options = problem.report_options(&reaction).map_err(|mut e| {
-                e.path = "--reaction".to_string();
-                e
-            })?;
-            let solution = problem.solve().map_err(|e| in_file(e, &file))?;
-            use virtwork::sheet::{sheet, SheetFormat};
-            match format {
-                SolveFormat::Json => emit(&(to_json(&solution)? + "\n")),
-                SolveFormat::Text => emit(&virtwork::report::text(&solution, &options)),
-                SolveFormat::Md => emit(&sheet(&solution, &options, SheetFormat::Markdown, None)),
-                SolveFormat::Tex => emit(&sheet(&solution, &options, SheetFormat::Latex, None)),
-                SolveFormat::Html => {
-                    let drawing =
-                        problem.draw(&solution, &virtwork::draw::DrawOptions::default())?;
-                    emit(&sheet(
-                        &solution,
-                        &options,
-                        SheetFormat::Html,
-                        Some(&drawing.svg),
-                    ));
-                }
-            }
-            if !solution.slack_tethers.is_empty() {
-                eprintln!(
-                    "error: no equilibrium as posed: {} would have to push (negative tension); a tether goes slack",
-                    virtwork::error::quoted_list(solution.slack_tethers.iter().map(String::as_str))
-                );
-                eprintln!(
-                    "hint: reverse the tether (anchor it on the other side) or change the loads"
-                );
-                return Ok(exit_code(ErrorKind::NoEquilibrium));
-            }
-            if !solution.cross_check.agrees {
-                eprintln!(
-                    "error: the Newton–Euler cross-check disagrees with virtual work (max relative discrepancy {:.3e} > {:.1e})",
-                    solution.cross_check.max_relative_discrepancy, solution.cross_check.tolerance
-                );
-                return Ok(exit_code(ErrorKind::CrossCheck));
-            }
-            Ok(0)
-        }
+        c @ Command::Solve { .. } => solve_command(c),
     }
 }
 
@@ -694,6 +522,207 @@ fn write_output(path: Option<&str>, text: &str) -> Result<(), Error> {
             Ok(())
         }
     }
+}
+
+/// `virtwork draw`.
+fn draw_command(c: Command) -> Result<u8, Error> {
+    // run() passes only Command::Draw here (its match arm)
+    let Command::Draw {
+        file,
+        output,
+        reactions,
+        fbd,
+        displacements,
+        set,
+        guess,
+    } = c
+    else {
+        unreachable!("run() passes only its own command here")
+    };
+    let mut problem = load_problem(&file, &set, &guess)?;
+    if let Some(q) = &displacements {
+        problem
+            .show_displacements(std::slice::from_ref(q))
+            .map_err(|mut e| {
+                e.path = "--displacements".to_string();
+                e
+            })?;
+    }
+    let solution = problem.solve().map_err(|e| in_file(e, &file))?;
+    let options = virtwork::draw::DrawOptions {
+        reactions,
+        fbd: fbd.map(|b| {
+            if b == "all" {
+                virtwork::draw::Fbd::All
+            } else {
+                virtwork::draw::Fbd::Body(b)
+            }
+        }),
+        displacements,
+    };
+    let drawing = problem.draw(&solution, &options).map_err(as_flag)?;
+    write_output(output.as_deref(), &drawing.svg)?;
+    Ok(0)
+}
+
+/// `virtwork sweep`.
+fn sweep_command(c: Command) -> Result<u8, Error> {
+    // run() passes only Command::Sweep here (its match arm)
+    let Command::Sweep {
+        file,
+        param,
+        steps,
+        csv,
+        json,
+        plot,
+        set,
+        guess,
+    } = c
+    else {
+        unreachable!("run() passes only its own command here")
+    };
+    let problem = load_problem(&file, &set, &guess)?;
+    let (name, range) = param.split_once('=').ok_or_else(|| {
+        Error::new(
+            ErrorKind::Invalid,
+            "--param",
+            format!("\"{param}\" is not NAME=FROM..TO"),
+        )
+        .hint("for example --param theta='10 deg..80 deg'")
+    })?;
+    let (from, to) = parse_range(range, "--param")?;
+    let path = problem
+        .sweep(name.trim(), from, to, steps)
+        .map_err(|e| in_file(as_flag(e), &file))?;
+    if let Some(out) = &plot {
+        write_output(
+            Some(out),
+            &virtwork::plot::sweep_svg(&path).map_err(as_flag)?,
+        )?;
+    }
+    if csv {
+        emit(&path.csv());
+    } else if json {
+        emit(&(to_json(&path)? + "\n"));
+    } else {
+        emit(&path.text());
+    }
+    Ok(if path.rows.iter().any(|r| r.error.is_none()) {
+        0
+    } else {
+        1
+    })
+}
+
+/// `virtwork energy`.
+fn energy_command(c: Command) -> Result<u8, Error> {
+    // run() passes only Command::Energy here (its match arm)
+    let Command::Energy {
+        file,
+        coordinate,
+        range,
+        steps,
+        csv,
+        json,
+        plot,
+        set,
+        guess,
+    } = c
+    else {
+        unreachable!("run() passes only its own command here")
+    };
+    let problem = load_problem(&file, &set, &guess)?;
+    let range = range
+        .as_deref()
+        .map(|r| parse_range(r, "--range"))
+        .transpose()?;
+    let curve = problem
+        .energy(&coordinate, range, steps)
+        .map_err(|e| in_file(as_flag(e), &file))?;
+    if let Some(out) = &plot {
+        write_output(
+            Some(out),
+            &virtwork::plot::energy_svg(&curve).map_err(as_flag)?,
+        )?;
+    }
+    if csv {
+        emit(&curve.csv());
+    } else if json {
+        emit(&(to_json(&curve)? + "\n"));
+    } else {
+        emit(&curve.text());
+    }
+    Ok(0)
+}
+
+/// `virtwork solve`.
+fn solve_command(c: Command) -> Result<u8, Error> {
+    // run() passes only Command::Solve here (its match arm)
+    let Command::Solve {
+        file,
+        json,
+        format,
+        set,
+        reaction,
+        guess,
+        all,
+        displacements,
+    } = c
+    else {
+        unreachable!("run() passes only its own command here")
+    };
+    let mut problem = load_problem(&file, &set, &guess)?;
+    problem
+        .show_displacements(&displacements)
+        .map_err(|mut e| {
+            e.path = "--displacements".to_string();
+            e
+        })?;
+    let format = if json {
+        SolveFormat::Json
+    } else {
+        format.unwrap_or(SolveFormat::Text)
+    };
+    if all {
+        return solve_all(&problem, &file, format == SolveFormat::Json);
+    }
+    let options = problem.report_options(&reaction).map_err(|mut e| {
+        e.path = "--reaction".to_string();
+        e
+    })?;
+    let solution = problem.solve().map_err(|e| in_file(e, &file))?;
+    use virtwork::sheet::{sheet, SheetFormat};
+    match format {
+        SolveFormat::Json => emit(&(to_json(&solution)? + "\n")),
+        SolveFormat::Text => emit(&virtwork::report::text(&solution, &options)),
+        SolveFormat::Md => emit(&sheet(&solution, &options, SheetFormat::Markdown, None)),
+        SolveFormat::Tex => emit(&sheet(&solution, &options, SheetFormat::Latex, None)),
+        SolveFormat::Html => {
+            let drawing = problem.draw(&solution, &virtwork::draw::DrawOptions::default())?;
+            emit(&sheet(
+                &solution,
+                &options,
+                SheetFormat::Html,
+                Some(&drawing.svg),
+            ));
+        }
+    }
+    if !solution.slack_tethers.is_empty() {
+        eprintln!(
+            "error: no equilibrium as posed: {} would have to push (negative tension); a tether goes slack",
+            virtwork::error::quoted_list(solution.slack_tethers.iter().map(String::as_str))
+        );
+        eprintln!("hint: reverse the tether (anchor it on the other side) or change the loads");
+        return Ok(exit_code(ErrorKind::NoEquilibrium));
+    }
+    if !solution.cross_check.agrees {
+        eprintln!(
+            "error: the Newton–Euler cross-check disagrees with virtual work (max relative discrepancy {:.3e} > {:.1e})",
+            solution.cross_check.max_relative_discrepancy, solution.cross_check.tolerance
+        );
+        return Ok(exit_code(ErrorKind::CrossCheck));
+    }
+    Ok(0)
 }
 
 /// `solve --all`: every equilibrium, each with its stability.

@@ -130,7 +130,7 @@ pub(crate) fn energy(
         }
         e
     })?;
-    let mut p = sol_positions(model, &sol);
+    let mut p = model.positions(&sol.poses);
     let ts = terms(&k);
     let at = |v: f64, p: &mut Vec<f64>| -> Option<f64> {
         let mut q = q0.clone();
@@ -169,7 +169,7 @@ pub(crate) fn energy(
         })
         .collect();
     let extrema = extrema(&rows, &mut |v| {
-        let mut pp = sol_positions(model, &sol);
+        let mut pp = model.positions(&sol.poses);
         at(v, &mut pp)
     });
     let mut held: indexmap::IndexMap<String, f64> = model
@@ -189,20 +189,6 @@ pub(crate) fn energy(
         rows,
         extrema,
     })
-}
-
-fn sol_positions(model: &Model, sol: &crate::solution::Solution) -> Vec<f64> {
-    let mut p = vec![0.0; model.dim];
-    for b in &model.bodies {
-        if let Some(pose) = sol.poses.get(&b.name) {
-            p[b.offset] = pose.x;
-            p[b.offset + 1] = pose.y;
-            if b.dim() == 3 {
-                p[b.offset + 2] = pose.angle;
-            }
-        }
-    }
-    p
 }
 
 /// The minima and maxima of the sampled V, each refined by golden-section search on the

@@ -520,6 +520,25 @@ impl Model {
             .collect()
     }
 
+    /// The maximal coordinates p of a set of poses (the inverse of [`Model::poses`]); a body
+    /// missing from `poses` stays at 0.
+    pub(crate) fn positions(
+        &self,
+        poses: &indexmap::IndexMap<String, crate::solution::Pose>,
+    ) -> Vec<f64> {
+        let mut p = vec![0.0; self.dim];
+        for b in &self.bodies {
+            if let Some(pose) = poses.get(&b.name) {
+                p[b.offset] = pose.x;
+                p[b.offset + 1] = pose.y;
+                if b.dim() == 3 {
+                    p[b.offset + 2] = pose.angle;
+                }
+            }
+        }
+        p
+    }
+
     pub(crate) fn body(&self, b: BodyId) -> &BodyDef {
         &self.bodies[b.index()]
     }

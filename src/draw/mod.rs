@@ -194,15 +194,14 @@ fn context<'a>(model: &'a Model, sol: &'a Solution) -> Result<Ctx<'a>, Error> {
         .map(|p| sol.parameters.get(&p.name).copied().ok_or_else(foreign))
         .collect::<Result<Vec<f64>, Error>>()?;
     let inst = model.instantiate(&params)?;
-    let mut p = vec![0.0; model.dim];
-    for b in &model.bodies {
-        let pose = sol.poses.get(&b.name).ok_or_else(foreign)?;
-        p[b.offset] = pose.x;
-        p[b.offset + 1] = pose.y;
-        if b.dim() == 3 {
-            p[b.offset + 2] = pose.angle;
-        }
+    if model
+        .bodies
+        .iter()
+        .any(|b| !sol.poses.contains_key(&b.name))
+    {
+        return Err(foreign());
     }
+    let p = model.positions(&sol.poses);
     let g = &inst.layout;
     let pts: Vec<[f64; 2]> = (0..model.points.len())
         .map(|i| g.pos(crate::ids::PointId::new(i), &p))

@@ -159,16 +159,7 @@ pub(crate) fn solve_near(
             .iter()
             .map(|c| s.coordinates.get(&c.name).copied().unwrap_or(0.0))
             .collect();
-        let mut p = vec![0.0; model.dim];
-        for b in &model.bodies {
-            if let Some(pose) = s.poses.get(&b.name) {
-                p[b.offset] = pose.x;
-                p[b.offset + 1] = pose.y;
-                if b.dim() == 3 {
-                    p[b.offset + 2] = pose.angle;
-                }
-            }
-        }
+        let p = model.positions(&s.poses);
         return Ok((s, q, p));
     };
     let eq = Equilibrium::new_near(model, &inst, q, p)?;

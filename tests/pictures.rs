@@ -535,3 +535,29 @@ fn a_structures_sweep_carries_its_member_forces() {
         assert_eq!(r["stability"], "rigid");
     }
 }
+
+#[test]
+fn an_inverted_rods_sweep_loses_stability_where_k_is_w_l_over_2() {
+    // upright on a torsion spring: V = k θ²/2 + W (l/2) cos θ, stable for k > W l / 2 = 5
+    let (code, out, err) = run(&[
+        "sweep",
+        "tests/fixtures/rod_on_spring.json",
+        "--param",
+        "k=8..2.5",
+        "--steps",
+        "10",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let events = v["events"].as_array().unwrap();
+    assert_eq!(events.len(), 1, "{events:?}");
+    assert_eq!(events[0]["kind"], "stability_change");
+    assert!((events[0]["at"].as_f64().unwrap() - 5.0).abs() < 1e-7);
+    for r in v["rows"].as_array().unwrap() {
+        let k = r["value"].as_f64().unwrap();
+        assert!(r["unknowns"]["theta"].as_f64().unwrap().abs() < 1e-12);
+        let want = if k > 5.0 { "stable" } else { "unstable" };
+        assert_eq!(r["stability"], want, "at k = {k}");
+    }
+}

@@ -122,7 +122,7 @@ impl Ctx<'_> {
 /// [`ErrorKind::Invalid`] for a body (`--fbd`) or coordinate (`--displacements`) that the
 /// problem does not have, or a solution that is not this problem's.
 pub(crate) fn draw(model: &Model, sol: &Solution, opts: &DrawOptions) -> Result<Drawing, Error> {
-    let ctx = context(model, sol)?;
+    let ctx = context(model, sol, opts.fbd.is_some())?;
     let mut c = Canvas::default();
     match &opts.fbd {
         Some(which) => {
@@ -179,8 +179,9 @@ fn body_index(model: &Model, name: &str) -> Result<usize, Error> {
         })
 }
 
-/// The numbers of the solution: parameters, positions, scales.
-fn context<'a>(model: &'a Model, sol: &'a Solution) -> Result<Ctx<'a>, Error> {
+/// The numbers of the solution: parameters, positions, scales (`fbd`: for free-body
+/// diagrams, whose arrows include the joints' internal forces).
+fn context<'a>(model: &'a Model, sol: &'a Solution, fbd: bool) -> Result<Ctx<'a>, Error> {
     let foreign = || {
         Error::new(
             ErrorKind::Invalid,
@@ -218,7 +219,14 @@ fn context<'a>(model: &'a Model, sol: &'a Solution) -> Result<Ctx<'a>, Error> {
         .applied
         .iter()
         .map(|a| a.force[0].hypot(a.force[1]))
-        .chain(cc.reactions.values().map(|r| r.fx.hypot(r.fy)))
+        // the reactions drawn: a free body shows its joints' internal forces, the mechanism
+        // only the supports' (a member's force is not an arrow there)
+        .chain(
+            cc.reactions
+                .values()
+                .filter(|r| fbd || r.second.is_none())
+                .map(|r| r.fx.hypot(r.fy)),
+        )
         .filter(|f| f.is_finite())
         .fold(0.0, f64::max);
     Ok(Ctx {

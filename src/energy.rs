@@ -78,13 +78,6 @@ pub(crate) fn energy(
             quoted_list(model.coords.iter().map(|c| c.name.as_str()))
         ))
     })?;
-    if samples == 0 || samples > MAX_SAMPLES {
-        return Err(Error::new(
-            ErrorKind::Invalid,
-            "steps",
-            format!("{samples} steps: at least 1 and at most {MAX_SAMPLES}"),
-        ));
-    }
     let sol = crate::solve::solve(model, params)?;
     let inst = model.instantiate(params)?;
     let k = Kinematics::new(model, &inst);
@@ -124,12 +117,7 @@ pub(crate) fn energy(
         };
         (q0[c] - w, q0[c] + w)
     });
-    crate::sweep::check_range(from, to, samples).map_err(|mut e| {
-        if e.path == "parameter" {
-            e.path = "range".to_string();
-        }
-        e
-    })?;
+    crate::sweep::check_range((from, to), samples, "range", MAX_SAMPLES)?;
     let mut p = model.positions(&sol.poses);
     let ts = terms(&k);
     let at = |v: f64, p: &mut Vec<f64>| -> Option<f64> {

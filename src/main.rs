@@ -20,125 +20,22 @@ enum Command {
     ///
     /// Exit codes: 0 solved; 1 no equilibrium, singular position or no convergence;
     /// 2 bad input; 3 the Newton–Euler cross-check disagrees.
-    Solve {
-        /// The problem file (JSON), or `-` for standard input.
-        file: String,
-        /// Print the solution as JSON (same as --format json).
-        #[arg(long, conflicts_with = "format")]
-        json: bool,
-        /// Output format: the text report (default), JSON, or a solution sheet (Markdown,
-        /// LaTeX tables, a self-contained HTML page with the drawing inline).
-        #[arg(long, value_enum)]
-        format: Option<SolveFormat>,
-        /// Override a parameter: NAME=VALUE, VALUE an expression such as `45 deg` (repeatable).
-        #[arg(long = "set", value_name = "NAME=VALUE")]
-        set: Vec<String>,
-        /// Also report this joint's reaction found by virtual work (releasing the constraint).
-        #[arg(long, value_name = "JOINT")]
-        reaction: Vec<String>,
-        /// Start Newton at this guess of an unknown coordinate: NAME=VALUE, VALUE an expression
-        /// such as `200 deg` (repeatable). Another guess is the way to another equilibrium.
-        #[arg(long = "guess", value_name = "NAME=VALUE")]
-        guess: Vec<String>,
-        /// Find every equilibrium (one or two unknown coordinates): Newton from a grid of
-        /// guesses over a full turn, each distinct equilibrium listed with its stability.
-        #[arg(long)]
-        all: bool,
-        /// The coordinates whose virtual-work table to show, comma-separated: a mechanism of
-        /// more than 12 coordinates solved by the sparse engine shows only those asked.
-        #[arg(long, value_name = "NAME,NAME", value_delimiter = ',')]
-        displacements: Vec<String>,
-    },
+    Solve(SolveArgs),
     /// Draw the mechanism at its equilibrium as SVG: to scale, y up, with its joints, loads
     /// (arrows ending at their points) and coordinates.
     ///
     /// Exit codes as for solve.
-    Draw {
-        /// The problem file (JSON), or `-` for standard input.
-        file: String,
-        /// Write the SVG here (default: standard output).
-        #[arg(short = 'o', long = "output", value_name = "FILE")]
-        output: Option<String>,
-        /// Also draw the supports' reactions (Newton–Euler) as arrows in a second colour.
-        #[arg(long)]
-        reactions: bool,
-        /// Draw free-body diagrams instead: one body's, or `all` side by side.
-        #[arg(long, value_name = "BODY|all")]
-        fbd: Option<String>,
-        /// Draw the virtual displacement field of this coordinate: at each loaded point the
-        /// arrow ∂r/∂q·δq.
-        #[arg(long, value_name = "COORDINATE")]
-        displacements: Option<String>,
-        /// Override a parameter: NAME=VALUE (repeatable).
-        #[arg(long = "set", value_name = "NAME=VALUE")]
-        set: Vec<String>,
-        /// Start Newton at this guess of an unknown coordinate: NAME=VALUE (repeatable).
-        #[arg(long = "guess", value_name = "NAME=VALUE")]
-        guess: Vec<String>,
-    },
+    Draw(DrawArgs),
     /// The equilibrium path: solve at each step of a parameter from the previous step's
     /// solution (continuation), marking singular positions, folds and changes of stability.
     ///
     /// Exit codes: 0 when some step was solved; 1 when none was; 2 for bad input.
-    Sweep {
-        /// The problem file (JSON), or `-` for standard input.
-        file: String,
-        /// The parameter and its range: NAME=FROM..TO, the ends expressions such as `10 deg`.
-        #[arg(long, value_name = "NAME=FROM..TO", allow_hyphen_values = true)]
-        param: String,
-        /// Number of equal steps (the path has one more row).
-        #[arg(long, default_value_t = 50)]
-        steps: usize,
-        /// Print CSV rows: parameter, branch, each unknown, stability, error.
-        #[arg(long, conflicts_with = "json")]
-        csv: bool,
-        /// Print JSON: `rows` and `events`.
-        #[arg(long)]
-        json: bool,
-        /// Also write a plot of the path as SVG (stable solid, unstable dashed).
-        #[arg(long, value_name = "FILE")]
-        plot: Option<String>,
-        /// Override another parameter: NAME=VALUE (repeatable).
-        #[arg(long = "set", value_name = "NAME=VALUE")]
-        set: Vec<String>,
-        /// Start the first step's Newton at this guess: NAME=VALUE (repeatable); the guess
-        /// picks the branch.
-        #[arg(long = "guess", value_name = "NAME=VALUE")]
-        guess: Vec<String>,
-    },
+    Sweep(SweepArgs),
     /// The potential energy V along one coordinate, the others held at their equilibrium
     /// values; minima (stable equilibria) and maxima (unstable ones) located.
     ///
     /// Exit codes: 0 done; 1 no equilibrium to start from; 2 bad input.
-    Energy {
-        /// The problem file (JSON), or `-` for standard input.
-        file: String,
-        /// The coordinate V is drawn over.
-        #[arg(long, value_name = "NAME")]
-        coordinate: String,
-        /// The range FROM..TO (default: ±1.1π about the equilibrium for an angle, a
-        /// little more than a full turn; ± two length scales for a length).
-        #[arg(long, value_name = "FROM..TO", allow_hyphen_values = true)]
-        range: Option<String>,
-        /// Number of equal steps.
-        #[arg(long, default_value_t = 360)]
-        steps: usize,
-        /// Print CSV rows: the coordinate and V.
-        #[arg(long, conflicts_with = "json")]
-        csv: bool,
-        /// Print JSON: `rows`, `extrema`, `held`.
-        #[arg(long)]
-        json: bool,
-        /// Also write a plot of V as SVG.
-        #[arg(long, value_name = "FILE")]
-        plot: Option<String>,
-        /// Override a parameter: NAME=VALUE (repeatable).
-        #[arg(long = "set", value_name = "NAME=VALUE")]
-        set: Vec<String>,
-        /// Start Newton at this guess of an unknown coordinate: NAME=VALUE (repeatable).
-        #[arg(long = "guess", value_name = "NAME=VALUE")]
-        guess: Vec<String>,
-    },
+    Energy(EnergyArgs),
     /// Check students' answers (numbers or formulas in the parameters) against the solver.
     ///
     /// Exit codes: 0 when the check ran (whatever the verdicts); 2 for bad input.
@@ -197,6 +94,120 @@ enum Command {
     },
     /// Print the JSON Schema of problem files.
     Schema,
+}
+
+/// Where the solve starts: parameter overrides and Newton's guesses.
+#[derive(clap::Args)]
+struct Start {
+    /// Override a parameter: NAME=VALUE, VALUE an expression such as `45 deg` (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
+    /// Start Newton at this guess of an unknown coordinate: NAME=VALUE, VALUE an expression
+    /// such as `200 deg` (repeatable). Another guess is the way to another equilibrium (in a
+    /// sweep, to the branch its first step starts on).
+    #[arg(long = "guess", value_name = "NAME=VALUE")]
+    guess: Vec<String>,
+}
+
+/// How `sweep` and `energy` print their rows, and their plot.
+#[derive(clap::Args)]
+struct TableOutput {
+    /// Print CSV rows instead of the text table.
+    #[arg(long, conflicts_with = "json")]
+    csv: bool,
+    /// Print JSON instead of the text table.
+    #[arg(long)]
+    json: bool,
+    /// Also write a plot as SVG (plotters).
+    #[arg(long, value_name = "FILE")]
+    plot: Option<String>,
+}
+
+/// The arguments of `solve`.
+#[derive(clap::Args)]
+struct SolveArgs {
+    /// The problem file (JSON), or `-` for standard input.
+    file: String,
+    /// Print the solution as JSON (same as --format json).
+    #[arg(long, conflicts_with = "format")]
+    json: bool,
+    /// Output format: the text report (default), JSON, or a solution sheet (Markdown,
+    /// LaTeX tables, a self-contained HTML page with the drawing inline).
+    #[arg(long, value_enum)]
+    format: Option<SolveFormat>,
+    /// Also report this joint's reaction found by virtual work (releasing the constraint).
+    #[arg(long, value_name = "JOINT")]
+    reaction: Vec<String>,
+    /// Find every equilibrium (one or two unknown coordinates): Newton from a grid of
+    /// guesses over a full turn, each distinct equilibrium listed with its stability.
+    #[arg(long)]
+    all: bool,
+    /// The coordinates whose virtual-work table to show, comma-separated: a mechanism of
+    /// more than 12 coordinates solved by the sparse engine shows only those asked.
+    #[arg(long, value_name = "NAME,NAME", value_delimiter = ',')]
+    displacements: Vec<String>,
+    #[command(flatten)]
+    start: Start,
+}
+
+/// The arguments of `draw`.
+#[derive(clap::Args)]
+struct DrawArgs {
+    /// The problem file (JSON), or `-` for standard input.
+    file: String,
+    /// Write the SVG here (default: standard output).
+    #[arg(short = 'o', long = "output", value_name = "FILE")]
+    output: Option<String>,
+    /// Also draw the supports' reactions (Newton–Euler) as arrows in a second colour.
+    #[arg(long)]
+    reactions: bool,
+    /// Draw free-body diagrams instead: one body's, or `all` side by side.
+    #[arg(long, value_name = "BODY|all")]
+    fbd: Option<String>,
+    /// Draw the virtual displacement field of this coordinate: at each loaded point the
+    /// arrow ∂r/∂q·δq.
+    #[arg(long, value_name = "COORDINATE")]
+    displacements: Option<String>,
+    #[command(flatten)]
+    start: Start,
+}
+
+/// The arguments of `sweep`.
+#[derive(clap::Args)]
+struct SweepArgs {
+    /// The problem file (JSON), or `-` for standard input.
+    file: String,
+    /// The parameter and its range: NAME=FROM..TO, the ends expressions such as `10 deg`.
+    #[arg(long, value_name = "NAME=FROM..TO", allow_hyphen_values = true)]
+    param: String,
+    /// Number of equal steps (the path has one more row).
+    #[arg(long, default_value_t = 50)]
+    steps: usize,
+    #[command(flatten)]
+    start: Start,
+    #[command(flatten)]
+    out: TableOutput,
+}
+
+/// The arguments of `energy`.
+#[derive(clap::Args)]
+struct EnergyArgs {
+    /// The problem file (JSON), or `-` for standard input.
+    file: String,
+    /// The coordinate V is drawn over.
+    #[arg(long, value_name = "NAME")]
+    coordinate: String,
+    /// The range FROM..TO (default: ±1.1π about the equilibrium for an angle, a
+    /// little more than a full turn; ± two length scales for a length).
+    #[arg(long, value_name = "FROM..TO", allow_hyphen_values = true)]
+    range: Option<String>,
+    /// Number of equal steps.
+    #[arg(long, default_value_t = 360)]
+    steps: usize,
+    #[command(flatten)]
+    start: Start,
+    #[command(flatten)]
+    out: TableOutput,
 }
 
 /// The course platforms `grade` runs in.
@@ -438,14 +449,14 @@ fn run(cli: Cli) -> Result<u8, Error> {
                 }
             }
         }
-        c @ Command::Draw { .. } => draw_command(c),
-        c @ Command::Sweep { .. } => sweep_command(c),
-        c @ Command::Energy { .. } => energy_command(c),
+        Command::Draw(a) => draw_command(a),
+        Command::Sweep(a) => sweep_command(a),
+        Command::Energy(a) => energy_command(a),
         Command::Schema => {
             emit(&format!("{}\n", virtwork::format::schema_json()));
             Ok(0)
         }
-        c @ Command::Solve { .. } => solve_command(c),
+        Command::Solve(a) => solve_command(a),
     }
 }
 
@@ -466,7 +477,8 @@ fn as_flag(mut e: Error) -> Error {
 }
 
 /// Reads and validates a problem file with the `--set` overrides and `--guess` starts.
-fn load_problem(file: &str, set: &[String], guess: &[String]) -> Result<Problem, Error> {
+fn load_problem(file: &str, start: &Start) -> Result<Problem, Error> {
+    let (set, guess) = (&start.set, &start.guess);
     let text = read_input(file)?;
     let mut problem = Problem::from_json(&text).map_err(|e| in_file(e, file))?;
     apply_sets(&mut problem, set)?;
@@ -525,21 +537,16 @@ fn write_output(path: Option<&str>, text: &str) -> Result<(), Error> {
 }
 
 /// `virtwork draw`.
-fn draw_command(c: Command) -> Result<u8, Error> {
-    // run() passes only Command::Draw here (its match arm)
-    let Command::Draw {
+fn draw_command(a: DrawArgs) -> Result<u8, Error> {
+    let DrawArgs {
         file,
         output,
         reactions,
         fbd,
         displacements,
-        set,
-        guess,
-    } = c
-    else {
-        unreachable!("run() passes only its own command here")
-    };
-    let mut problem = load_problem(&file, &set, &guess)?;
+        start,
+    } = a;
+    let mut problem = load_problem(&file, &start)?;
     if let Some(q) = &displacements {
         problem
             .show_displacements(std::slice::from_ref(q))
@@ -566,22 +573,15 @@ fn draw_command(c: Command) -> Result<u8, Error> {
 }
 
 /// `virtwork sweep`.
-fn sweep_command(c: Command) -> Result<u8, Error> {
-    // run() passes only Command::Sweep here (its match arm)
-    let Command::Sweep {
+fn sweep_command(a: SweepArgs) -> Result<u8, Error> {
+    let SweepArgs {
         file,
         param,
         steps,
-        csv,
-        json,
-        plot,
-        set,
-        guess,
-    } = c
-    else {
-        unreachable!("run() passes only its own command here")
-    };
-    let problem = load_problem(&file, &set, &guess)?;
+        start,
+        out: TableOutput { csv, json, plot },
+    } = a;
+    let problem = load_problem(&file, &start)?;
     let (name, range) = param.split_once('=').ok_or_else(|| {
         Error::new(
             ErrorKind::Invalid,
@@ -615,23 +615,16 @@ fn sweep_command(c: Command) -> Result<u8, Error> {
 }
 
 /// `virtwork energy`.
-fn energy_command(c: Command) -> Result<u8, Error> {
-    // run() passes only Command::Energy here (its match arm)
-    let Command::Energy {
+fn energy_command(a: EnergyArgs) -> Result<u8, Error> {
+    let EnergyArgs {
         file,
         coordinate,
         range,
         steps,
-        csv,
-        json,
-        plot,
-        set,
-        guess,
-    } = c
-    else {
-        unreachable!("run() passes only its own command here")
-    };
-    let problem = load_problem(&file, &set, &guess)?;
+        start,
+        out: TableOutput { csv, json, plot },
+    } = a;
+    let problem = load_problem(&file, &start)?;
     let range = range
         .as_deref()
         .map(|r| parse_range(r, "--range"))
@@ -656,22 +649,17 @@ fn energy_command(c: Command) -> Result<u8, Error> {
 }
 
 /// `virtwork solve`.
-fn solve_command(c: Command) -> Result<u8, Error> {
-    // run() passes only Command::Solve here (its match arm)
-    let Command::Solve {
+fn solve_command(a: SolveArgs) -> Result<u8, Error> {
+    let SolveArgs {
         file,
         json,
         format,
-        set,
         reaction,
-        guess,
         all,
         displacements,
-    } = c
-    else {
-        unreachable!("run() passes only its own command here")
-    };
-    let mut problem = load_problem(&file, &set, &guess)?;
+        start,
+    } = a;
+    let mut problem = load_problem(&file, &start)?;
     problem
         .show_displacements(&displacements)
         .map_err(|mut e| {

@@ -6,6 +6,8 @@ use crate::energy::EnergyCurve;
 use crate::error::{Error, ErrorKind};
 use crate::solution::StabilityKind;
 use crate::sweep::{EventKind, Sweep};
+use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 /// Most lines a sweep's plot draws.
@@ -31,16 +33,17 @@ fn failed(e: impl std::fmt::Display) -> Error {
     )
 }
 
-/// The y range that shows the data: the 2nd to 98th percentile, padded, so that the values
-/// near a singular position (which grow without bound) do not flatten the rest.
-fn y_range(values: &[f64]) -> (f64, f64) {
+/// The range of `values`, padded by 8 % (a constant one by 10 % of its size). `robust` keeps
+/// the 2nd to 98th percentile, so that the values near a singular position (which grow without
+/// bound) do not flatten the rest.
+fn range_of(values: &[f64], robust: bool) -> (f64, f64) {
     let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
     if v.is_empty() {
         return (-1.0, 1.0);
     }
     v.sort_by(f64::total_cmp);
     let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
-    let (lo, hi) = if v.len() >= 20 {
+    let (lo, hi) = if robust && v.len() >= 20 {
         (at(0.02), at(0.98))
     } else {
         (v[0], v[v.len() - 1])
@@ -51,6 +54,39 @@ fn y_range(values: &[f64]) -> (f64, f64) {
         lo.abs().max(1.0) * 0.1
     };
     (lo - pad, hi + pad)
+}
+
+/// The smallest and largest of `values`.
+fn extent(values: &[f64]) -> (f64, f64) {
+    values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(*v), b.max(*v))
+        })
+}
+
+/// The chart of a plot on `root`: its title, ranges and axis names (an angle's in degrees).
+fn chart<'a, 'b>(
+    root: &'a DrawingArea<SVGBackend<'b>, Shift>,
+    title: String,
+    (x, y): ((f64, f64), (f64, f64)),
+    (x_name, angle, y_name): (&str, bool, &str),
+) -> Result<ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>, Error> {
+    root.fill(&WHITE).map_err(failed)?;
+    let unit = if angle { " (deg)" } else { "" };
+    let mut c = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(failed)?;
+    c.configure_mesh()
+        .x_desc(format!("{x_name}{unit}"))
+        .y_desc(y_name)
+        .draw()
+        .map_err(failed)?;
+    Ok(c)
 }
 
 /// How the x axis shows the parameter: degrees for an angle.
@@ -72,35 +108,20 @@ pub fn sweep_svg(s: &Sweep) -> Result<String, Error> {
         .iter()
         .flat_map(|r| names.iter().filter_map(|n| r.value_of(n)))
         .collect();
-    let (x0, x1) = (
-        xs.iter().copied().fold(f64::INFINITY, f64::min),
-        xs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-    );
+    let (x0, x1) = extent(&xs);
     if x0.partial_cmp(&x1) != Some(std::cmp::Ordering::Less) || ys.is_empty() {
         return Err(failed("no equilibrium was found at any step"));
     }
-    let (y0, y1) = y_range(&ys);
+    let (y0, y1) = range_of(&ys, true);
     let mut out = String::new();
     {
         let root = SVGBackend::with_string(&mut out, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(failed)?;
-        let unit = if s.angle { " (deg)" } else { "" };
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                format!("Equilibrium path over {}", s.parameter),
-                ("sans-serif", 20),
-            )
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(failed)?;
-        chart
-            .configure_mesh()
-            .x_desc(format!("{}{unit}", s.parameter))
-            .y_desc("unknowns and member forces")
-            .draw()
-            .map_err(failed)?;
+        let mut chart = chart(
+            &root,
+            format!("Equilibrium path over {}", s.parameter),
+            ((x0, x1), (y0, y1)),
+            (&s.parameter, s.angle, "unknowns and member forces"),
+        )?;
         for (i, name) in names.iter().enumerate() {
             let col = PALETTE[i % PALETTE.len()];
             // runs of one branch and one stability, inside the y range
@@ -206,40 +227,19 @@ pub fn energy_svg(e: &EnergyCurve) -> Result<String, Error> {
     if pts.len() < 2 {
         return Err(failed("the mechanism assembles at fewer than two samples"));
     }
-    let x0 = pts.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
-    let x1 = pts.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max);
+    let xs: Vec<f64> = pts.iter().map(|p| p.0).collect();
+    let (x0, x1) = extent(&xs);
     let ys: Vec<f64> = pts.iter().map(|p| p.1).collect();
-    let (y0, y1) = {
-        let lo = ys.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = ys.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let pad = if hi > lo {
-            0.08 * (hi - lo)
-        } else {
-            lo.abs().max(1.0) * 0.1
-        };
-        (lo - pad, hi + pad)
-    };
+    let (y0, y1) = range_of(&ys, false);
     let mut out = String::new();
     {
         let root = SVGBackend::with_string(&mut out, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(failed)?;
-        let unit = if e.angle { " (deg)" } else { "" };
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                format!("Potential energy V({})", e.coordinate),
-                ("sans-serif", 20),
-            )
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(failed)?;
-        chart
-            .configure_mesh()
-            .x_desc(format!("{}{unit}", e.coordinate))
-            .y_desc("V")
-            .draw()
-            .map_err(failed)?;
+        let mut chart = chart(
+            &root,
+            format!("Potential energy V({})", e.coordinate),
+            ((x0, x1), (y0, y1)),
+            (&e.coordinate, e.angle, "V"),
+        )?;
         // a gap where the mechanism does not assemble breaks the line
         let mut run = Vec::new();
         for r in &e.rows {

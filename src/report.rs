@@ -278,6 +278,31 @@ pub(crate) fn virtual_work_table(sol: &Solution) -> Option<Table> {
     Some(Table { header, rows })
 }
 
+/// Each unknown by virtual work beside Newton–Euler, with their relative difference; `None`
+/// without unknowns.
+pub(crate) fn unknown_check_table(sol: &Solution) -> Option<Table> {
+    let cc = &sol.cross_check;
+    if cc.unknowns.is_empty() {
+        return None;
+    }
+    let header: Vec<String> = ["unknown", "virtual work", "Newton–Euler", "rel. diff"]
+        .map(String::from)
+        .into();
+    let rows: Vec<Vec<String>> = cc
+        .unknowns
+        .iter()
+        .map(|(n, u)| {
+            vec![
+                n.clone(),
+                fmt_num(u.virtual_work),
+                u.newton_euler.map_or("not determined".to_string(), fmt_num),
+                format!("{:.1e}", u.relative_discrepancy),
+            ]
+        })
+        .collect();
+    Some(Table { header, rows })
+}
+
 /// How the equilibrium was found, the degrees of freedom, and its stability.
 fn solver(o: &mut String, sol: &Solution) {
     // solver
@@ -368,23 +393,8 @@ fn cross_check(o: &mut String, sol: &Solution) {
         cc.max_relative_discrepancy,
         cc.tolerance
     );
-    if !cc.unknowns.is_empty() {
-        let header: Vec<String> = ["unknown", "virtual work", "Newton–Euler", "rel. diff"]
-            .map(String::from)
-            .into();
-        let rows: Vec<Vec<String>> = cc
-            .unknowns
-            .iter()
-            .map(|(n, u)| {
-                vec![
-                    n.clone(),
-                    fmt_num(u.virtual_work),
-                    u.newton_euler.map_or("not determined".to_string(), fmt_num),
-                    format!("{:.1e}", u.relative_discrepancy),
-                ]
-            })
-            .collect();
-        table(o, &header, &rows);
+    if let Some(tb) = unknown_check_table(sol) {
+        table(o, &tb.header, &tb.rows);
         let _ = writeln!(o);
     }
     let header: Vec<String> = ["joint", "on", "Fx", "Fy", "|F|", "other", "by virtual work"]

@@ -4,7 +4,9 @@
 //! inline — for an instructor to paste into a solution handout.
 
 use crate::fmt::fmt_num;
-use crate::report::{displacement_tables, virtual_work_table, ReportOptions, Table};
+use crate::report::{
+    displacement_tables, unknown_check_table, virtual_work_table, ReportOptions, Table,
+};
 use crate::solution::Solution;
 
 /// A sheet's format.
@@ -122,21 +124,8 @@ fn blocks(sol: &Solution, opts: &ReportOptions) -> Vec<Block> {
         cc.tolerance,
         sol.stability.kind
     )));
-    if !cc.unknowns.is_empty() {
-        out.push(Block::Table(table(
-            &["unknown", "virtual work", "Newton–Euler", "rel. diff"],
-            cc.unknowns
-                .iter()
-                .map(|(n, u)| {
-                    vec![
-                        n.clone(),
-                        fmt_num(u.virtual_work),
-                        u.newton_euler.map_or("not determined".into(), fmt_num),
-                        format!("{:.1e}", u.relative_discrepancy),
-                    ]
-                })
-                .collect(),
-        )));
+    if let Some(t) = unknown_check_table(sol) {
+        out.push(Block::Table(t));
     }
     if !cc.reactions.is_empty() {
         out.push(Block::Table(table(

@@ -109,7 +109,7 @@ pub(crate) fn sweep(
             quoted_list(model.params.iter().map(|p| p.name.as_str()))
         ))
     })?;
-    check_range(from, to, steps)?;
+    check_range((from, to), steps, "parameter", MAX_STEPS)?;
     let at = |v: f64| {
         let mut p = base.to_vec();
         p[idx] = v;
@@ -169,28 +169,34 @@ pub(crate) fn sweep(
     Ok(out)
 }
 
-/// FROM..TO and the number of steps, checked.
-pub(crate) fn check_range(from: f64, to: f64, steps: usize) -> Result<(), Error> {
+/// FROM..TO and the number of steps, checked: `option` names the range in messages
+/// (`parameter`, `range`), `max` is the most steps allowed.
+pub(crate) fn check_range(
+    (from, to): (f64, f64),
+    steps: usize,
+    option: &str,
+    max: usize,
+) -> Result<(), Error> {
     if !(from.is_finite() && to.is_finite()) {
         return Err(Error::new(
             ErrorKind::Invalid,
-            "parameter",
+            option,
             "the range's ends must be finite numbers",
         ));
     }
     if from == to {
         return Err(Error::new(
             ErrorKind::Invalid,
-            "parameter",
+            option,
             format!("the range is empty: FROM = TO = {from}"),
         )
         .hint("give two different ends, e.g. theta='10 deg..80 deg'"));
     }
-    if steps == 0 || steps > MAX_STEPS {
+    if steps == 0 || steps > max {
         return Err(Error::new(
             ErrorKind::Invalid,
             "steps",
-            format!("{steps} steps: at least 1 and at most {MAX_STEPS}"),
+            format!("{steps} steps: at least 1 and at most {max}"),
         ));
     }
     Ok(())
@@ -338,8 +344,36 @@ fn has_unknown_coordinates(s: &Step) -> bool {
         .any(|k| s.sol.coordinates.contains_key(k))
 }
 
-/// Bisects between `l` and `v` for where the determinant changes sign (or the stability), by
-/// continuation from `l`.
+/// Bisects between step `l` and the value `v` for where `same` stops holding of the
+/// continuation from the last value where it held, to 1e-9 of the span; returns the place.
+fn bisect(
+    model: &Model,
+    l: &Step,
+    at: &dyn Fn(f64) -> Vec<f64>,
+    v: f64,
+    span: f64,
+    same: &mut dyn FnMut(&Result<Step, Error>) -> bool,
+) -> f64 {
+    let (mut lo, mut hi) = (l.value, v);
+    let mut from = None::<Step>;
+    for _ in 0..60 {
+        if (hi - lo).abs() <= 1e-9 * span {
+            break;
+        }
+        let mid = 0.5 * (lo + hi);
+        let next = continued(model, from.as_ref().unwrap_or(l), at, mid);
+        if same(&next) {
+            lo = mid;
+            from = next.ok();
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Locates where the determinant changes sign (`Singular`) or the stability does, between
+/// `l` and `v`. A step with no answer is past it: at a singular position itself there is none.
 fn locate(
     model: &Model,
     l: &Step,
@@ -348,50 +382,16 @@ fn locate(
     span: f64,
     kind: EventKind,
 ) -> SweepEvent {
-    let (mut lo, mut hi) = (l.value, v);
-    let mut from = None::<Step>;
-    for _ in 0..60 {
-        if (hi - lo).abs() <= 1e-9 * span {
-            break;
-        }
-        let mid = 0.5 * (lo + hi);
-        let base = from.as_ref().unwrap_or(l);
-        match continued(model, base, at, mid) {
-            Ok(s)
-                if (kind == EventKind::Singular && s.sign == l.sign)
-                    || (kind != EventKind::Singular
-                        && s.sol.stability.kind == l.sol.stability.kind) =>
-            {
-                lo = mid;
-                from = Some(s);
-            }
-            Ok(_) => hi = mid,
-            // at the singular position itself: no answer, but it is here
-            Err(_) => hi = mid,
-        }
-    }
-    let at_v = 0.5 * (lo + hi);
-    let message = match kind {
-        EventKind::Singular => format!(
-            "singular position at {}: the unknowns grow without bound there (a toggle); the branch stops and the sweep goes on past it",
-            crate::fmt::fmt_num(at_v)
-        ),
-        EventKind::StabilityChange => format!(
-            "the stability changes at {} (an eigenvalue of the reduced stiffness crosses zero)",
-            crate::fmt::fmt_num(at_v)
-        ),
-        EventKind::Fold => format!("the branch turns back at {}", crate::fmt::fmt_num(at_v)),
-    };
-    SweepEvent {
-        kind,
-        at: at_v,
-        between: [l.value, v],
-        message,
-    }
+    let place = bisect(model, l, at, v, span, &mut |next| match next {
+        Ok(s) if kind == EventKind::Singular => s.sign == l.sign,
+        Ok(s) => s.sol.stability.kind == l.sol.stability.kind,
+        Err(_) => false,
+    });
+    event(kind, place, [l.value, v])
 }
 
-/// Bisects for where the branch from `l` ends before `v`: a singular position when the solver
-/// says so there, else a fold.
+/// Locates where the branch from `l` ends before `v` (where continuation first failed, with
+/// `first`): a singular position when the solver says so there, else a fold.
 fn branch_end(
     model: &Model,
     l: &Step,
@@ -405,48 +405,40 @@ fn branch_end(
         e.kind == ErrorKind::Singular
             || (!has_unknown_coordinates(l) && e.kind != ErrorKind::Assembly)
     };
-    let (mut lo, mut hi) = (l.value, v);
-    let mut from = None::<Step>;
     let mut singular = singular_error(first);
-    for _ in 0..60 {
-        if (hi - lo).abs() <= 1e-9 * span {
-            break;
+    let place = bisect(model, l, at, v, span, &mut |next| match next {
+        Ok(_) => true,
+        Err(e) => {
+            singular = singular_error(e);
+            false
         }
-        let mid = 0.5 * (lo + hi);
-        let base = from.as_ref().unwrap_or(l);
-        match continued(model, base, at, mid) {
-            Ok(s) => {
-                lo = mid;
-                from = Some(s);
-            }
-            Err(e) => {
-                singular = singular_error(&e);
-                hi = mid;
-            }
-        }
-    }
-    let at_v = 0.5 * (lo + hi);
-    let (kind, message) = if singular {
-        (
-            EventKind::Singular,
-            format!(
-                "singular position at {}: the branch stops there; the sweep goes on past it where an equilibrium exists",
-                crate::fmt::fmt_num(at_v)
-            ),
-        )
+    });
+    let kind = if singular {
+        EventKind::Singular
     } else {
-        (
-            EventKind::Fold,
-            format!(
-                "the branch turns back at {} (a limit point): no equilibrium on it beyond; the sweep goes on from the file's guesses where one exists",
-                crate::fmt::fmt_num(at_v)
-            ),
-        )
+        EventKind::Fold
+    };
+    event(kind, place, [l.value, v])
+}
+
+/// An event at `place`, with its sentence.
+fn event(kind: EventKind, place: f64, between: [f64; 2]) -> SweepEvent {
+    let x = crate::fmt::fmt_num(place);
+    let message = match kind {
+        EventKind::Singular => format!(
+            "singular position at {x}: the unknowns grow without bound there (a toggle); the branch stops and the sweep goes on past it where an equilibrium exists"
+        ),
+        EventKind::StabilityChange => format!(
+            "the stability changes at {x} (an eigenvalue of the reduced stiffness crosses zero)"
+        ),
+        EventKind::Fold => format!(
+            "the branch turns back at {x} (a limit point): no equilibrium on it beyond; the sweep goes on from the file's guesses where one exists"
+        ),
     };
     SweepEvent {
         kind,
-        at: at_v,
-        between: [l.value, v],
+        at: place,
+        between,
         message,
     }
 }

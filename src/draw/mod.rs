@@ -2,7 +2,7 @@
 //! with its joints, loads and coordinates; the Newton–Euler reactions; free-body diagrams; the
 //! virtual displacement field of a coordinate.
 //!
-//! Each joint and load kind says what it looks like ([`crate::elements::sketch::Mark`]); this
+//! Each joint and load kind says what it looks like (its sketch, in marks); this
 //! module lays the marks out and renders them. Every drawn element is a group with a `class`
 //! (`body`, `joint`, `load`, `reaction`, `coordinate`, `displacement`, `label`, `legend`) and a
 //! `data-name` (the file's name for it). Force arrows end at the point the force acts on and
@@ -12,7 +12,9 @@
 mod canvas;
 mod parts;
 
+use crate::elements::sketch::Extent;
 use crate::error::{quoted_list, Error, ErrorKind};
+use crate::ids::PointId;
 use crate::model::{Instance, Model};
 use crate::solution::Solution;
 use canvas::Canvas;
@@ -98,6 +100,11 @@ pub(crate) struct Ctx<'a> {
     pub(crate) scale: f64,
     /// The largest force drawn (sets the arrows' lengths).
     pub(crate) force_max: f64,
+    /// The part of the picture tracks and curves span: the points, grown by 30 % of their
+    /// size.
+    pub(crate) view: Extent,
+    /// Each body's points.
+    pub(crate) points_of: Vec<Vec<PointId>>,
 }
 
 impl Ctx<'_> {
@@ -205,10 +212,17 @@ fn context<'a>(model: &'a Model, sol: &'a Solution, fbd: bool) -> Result<Ctx<'a>
     let p = model.positions(&sol.poses);
     let g = &inst.layout;
     let pts: Vec<[f64; 2]> = (0..model.points.len())
-        .map(|i| g.pos(crate::ids::PointId::new(i), &p))
+        .map(|i| g.pos(PointId::new(i), &p))
         .collect();
-    let e = crate::elements::sketch::Extent::around(&pts, 0.0);
+    let e = Extent::around(&pts, 0.0);
     let size = (e.x[1] - e.x[0]).max(e.y[1] - e.y[0]);
+    let view = Extent::around(&pts, 0.3 * size.max(inst.length_scale));
+    let mut points_of = vec![Vec::new(); model.bodies.len()];
+    for i in 0..model.points.len() {
+        if let Some(b) = g.body_of(PointId::new(i)) {
+            points_of[b.index()].push(PointId::new(i));
+        }
+    }
     let scale = if size > 0.0 && size.is_finite() {
         SIZE / size
     } else {
@@ -236,5 +250,7 @@ fn context<'a>(model: &'a Model, sol: &'a Solution, fbd: bool) -> Result<Ctx<'a>
         p,
         scale,
         force_max,
+        view,
+        points_of,
     })
 }

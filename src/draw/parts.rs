@@ -5,7 +5,7 @@ use super::canvas::{text_width, Canvas, FONT};
 use super::{colour, Ctx, DrawOptions, ARROW_MAX, ARROW_MIN};
 use crate::body::BodyKind;
 use crate::elements::load::Site;
-use crate::elements::sketch::{Extent, Mark};
+use crate::elements::sketch::Mark;
 use crate::ids::{BodyId, PointId};
 use crate::model::CoordKind;
 
@@ -34,12 +34,11 @@ pub(crate) fn short(v: f64) -> String {
 
 /// The mechanism at its equilibrium, with what the options ask.
 pub(super) fn mechanism(c: &mut Canvas, x: &Ctx, opts: &DrawOptions) {
-    let view = view_extent(x);
     for b in 0..x.model.bodies.len() {
         body(c, x, BodyId::new(b));
     }
     for (j, def) in x.model.joints.iter().enumerate() {
-        let marks = x.inst.joints[j].sketch(&x.inst.layout, &x.p, &view);
+        let marks = x.inst.joints[j].sketch(&x.inst.layout, &x.p, &x.view);
         c.open(&format!("joint {}", x.inst.joints[j].kind()), &def.name);
         for m in &marks {
             mark(c, x, m, colour::JOINT, None);
@@ -56,26 +55,12 @@ pub(super) fn mechanism(c: &mut Canvas, x: &Ctx, opts: &DrawOptions) {
     }
 }
 
-/// The part of the picture tracks and curves span: the points, grown by half their size.
-fn view_extent(x: &Ctx) -> Extent {
-    let g = &x.inst.layout;
-    let pts: Vec<[f64; 2]> = (0..x.model.points.len())
-        .map(|i| g.pos(PointId::new(i), &x.p))
-        .collect();
-    let e = Extent::around(&pts, 0.0);
-    let size = (e.x[1] - e.x[0])
-        .max(e.y[1] - e.y[0])
-        .max(x.inst.length_scale);
-    Extent::around(&pts, 0.3 * size)
-}
-
 /// A body's points, in pixels.
 fn body_points(x: &Ctx, b: BodyId) -> Vec<(PointId, [f64; 2])> {
     let g = &x.inst.layout;
-    (0..x.model.points.len())
-        .map(PointId::new)
-        .filter(|pt| g.body_of(*pt) == Some(b))
-        .map(|pt| (pt, x.px(g.pos(pt, &x.p))))
+    x.points_of[b.index()]
+        .iter()
+        .map(|&pt| (pt, x.px(g.pos(pt, &x.p))))
         .collect()
 }
 
@@ -204,16 +189,12 @@ fn loads(c: &mut Canvas, x: &Ctx) {
             .inst
             .load(term.load)
             .sketch(term.part, &x.inst.layout, &x.p, s);
-        c.open(&format!("load {}", load_kind(def)), &def.name);
+        c.open(&format!("load {}", def.kind.kind_name()), &def.name);
         for m in &marks {
             mark(c, x, m, colour::LOAD, Some(&term.label));
         }
         c.close();
     }
-}
-
-fn load_kind(def: &crate::model::LoadDef) -> &'static str {
-    def.kind.kind_name()
 }
 
 /// A force arrow ending at `at` (pixels), labelled at its tail; returns the tail.
@@ -260,8 +241,7 @@ fn mark(c: &mut Canvas, x: &Ctx, m: &Mark, col: &str, name: Option<&str>) {
             direction,
             locked,
         } => {
-            let view = view_extent(x);
-            if let Some([a, b]) = view.clip_line(*through, *direction) {
+            if let Some([a, b]) = x.view.clip_line(*through, *direction) {
                 let (a, b) = (x.px(a), x.px(b));
                 c.line(a, b, colour::JOINT, 1.5);
                 c.obstacle(a, b);
@@ -603,15 +583,24 @@ fn displacements(c: &mut Canvas, x: &Ctx, q: &str) {
     let g = &x.inst.layout;
     let mut rows: Vec<([f64; 2], [f64; 2], String)> = Vec::new();
     let mut turns: Vec<(BodyId, f64, String)> = Vec::new();
+    // the solution's table rows by (load, point) and, for rotations, by load
+    let mut table = std::collections::HashMap::new();
+    let mut turn_rows = std::collections::HashMap::new();
+    for d in &x.sol.virtual_displacements {
+        if d.dphi.is_empty() {
+            table.insert((d.load.as_str(), d.point.as_str()), d);
+        } else {
+            turn_rows.insert(d.load.as_str(), d);
+        }
+    }
     for term in crate::virtual_work::terms(&k) {
         for site in x.inst.load(term.load).sites(term.part, g) {
-            let row = x.sol.virtual_displacements.iter().find(|d| {
-                d.load == term.label
-                    && match site {
-                        Site::Point(pt) => d.point == x.model.point(pt).label,
-                        Site::Turn { .. } => !d.dphi.is_empty(),
-                    }
-            });
+            let row = match site {
+                Site::Point(pt) => {
+                    table.get(&(term.label.as_str(), x.model.point(pt).label.as_str()))
+                }
+                Site::Turn { .. } => turn_rows.get(term.label.as_str()),
+            };
             let Some(row) = row else { continue };
             match site {
                 Site::Point(pt) => {

@@ -134,8 +134,8 @@ pub(crate) fn term_force_sparse_into<S: Scalar>(
     }
 }
 
-/// A term's potential energy V (every load here is conservative): the independent route that
-/// tests compare −∂V/∂q with.
+/// A term's potential energy V (for a load whose `conservative()` holds): what `energy` draws,
+/// and the independent route that tests compare −∂V/∂q with.
 pub(crate) fn term_potential<S: Scalar>(k: &Kinematics, term: &Term, p: &[S], u: &[S]) -> S {
     let s = factor(k, term.load, u);
     k.inst

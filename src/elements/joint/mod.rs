@@ -9,6 +9,7 @@
 //! - [`JointKind::unit_reactions`] and [`JointKind::reaction`]: its free-body columns for
 //!   Newton–Euler, from the geometry alone, and the reaction read off their values;
 //! - [`JointKind::released`]: a released row's multiplier as the component's value.
+//! - [`JointKind::sketch`]: how it looks in a drawing ([`crate::elements::sketch`]).
 //!
 //! A new kind is its file, its variant in [`crate::format::Joint`] (the file format) and one
 //! line in the `joint_kinds!` list below.

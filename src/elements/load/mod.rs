@@ -6,8 +6,10 @@
 //! - [`LoadKind::applied`]: the forces at points and couples on bodies it applies at p, generic
 //!   over the scalar: virtual work (f · ∂r/∂p, and its exact derivative through dual numbers),
 //!   Newton–Euler, the checker and the displacement table all read it;
-//! - [`LoadKind::potential`]: its potential energy, the separate route that tests compare
-//!   −∂V/∂q with (every load virtwork knows is conservative);
+//! - [`LoadKind::potential`]: its potential energy, which `virtwork energy` draws and which
+//!   tests compare −∂V/∂q with (the separate route); [`LoadKind::conservative`] says whether it
+//!   has one;
+//! - [`LoadKind::sketch`]: how it looks in a drawing;
 //! - [`LoadKind::scale`]: the size of its terms, which tolerances are relative to.
 //!
 //! A load contributes one row to the virtual-work table, or one per part (gravity: one per body

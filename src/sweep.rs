@@ -5,8 +5,9 @@
 //! parameter: a singular position (the equations for the unknown magnitudes lose rank — a
 //! toggle; no finite answer holds the mechanism there: the branch stops and the sweep goes on
 //! past it as a new branch), a fold (the branch turns back: continuation fails or jumps; the
-//! sweep starts again from the file's guesses where an equilibrium exists) and a change of
-//! stability (an eigenvalue of the reduced stiffness crosses zero).
+//! sweep goes on at the stable equilibrium nearest the branch's end — where the mechanism
+//! snaps to — or, without one, from the file's guesses) and a change of stability (an
+//! eigenvalue of the reduced stiffness crosses zero).
 
 use crate::error::{quoted_list, Error, ErrorKind};
 use crate::model::Model;
@@ -152,9 +153,15 @@ pub(crate) fn sweep(
             (Err(first), Some(l)) => {
                 // the branch ends between l and v: where, and why
                 let e = branch_end(model, &l, &at, (v, &first), span);
+                let fold = e.kind == EventKind::Fold;
                 out.events.push(e);
-                // on past it where the mechanism allows: from the file's guesses
-                match fresh(model, &at(v), v) {
+                // on past it where the mechanism allows
+                let next = if fold {
+                    snapped(model, &at(v), v, &l)
+                } else {
+                    fresh(model, &at(v), v)
+                };
+                match next {
                     Ok(s) => {
                         branch += 1;
                         out.rows.push(row(&s, branch));
@@ -235,6 +242,38 @@ fn near_search() -> Search {
     Search {
         fallbacks: false,
         deadline: std::time::Instant::now() + std::time::Duration::from_secs(2),
+    }
+}
+
+/// Where a mechanism goes past a fold: of the equilibria at `v` (Newton from a grid of
+/// guesses, for one or two unknown coordinates), the stable one nearest the branch's last
+/// configuration — where it snaps to; else the one the file's guesses lead to.
+fn snapped(model: &Model, params: &[f64], v: f64, from: &Step) -> Result<Step, Error> {
+    let all = crate::solve::all_equilibria(model, params).unwrap_or_default();
+    let distance = |s: &Solution| -> f64 {
+        model
+            .coords
+            .iter()
+            .zip(&from.q)
+            .filter(|(c, _)| c.unknown)
+            .map(|(c, q)| (s.coordinates.get(&c.name).copied().unwrap_or(f64::NAN) - q).abs())
+            .sum()
+    };
+    let nearest = all
+        .into_iter()
+        .filter(|s| s.stability.kind == StabilityKind::Stable)
+        .min_by(|a, b| distance(a).total_cmp(&distance(b)));
+    match nearest {
+        Some(sol) => {
+            let q = model
+                .coords
+                .iter()
+                .map(|c| sol.coordinates.get(&c.name).copied().unwrap_or(0.0))
+                .collect();
+            let p = model.positions(&sol.poses);
+            Ok(step(model, v, sol, q, p))
+        }
+        None => fresh(model, params, v),
     }
 }
 
@@ -432,7 +471,7 @@ fn event(kind: EventKind, place: f64, between: [f64; 2]) -> SweepEvent {
             "the stability changes at {x} (an eigenvalue of the reduced stiffness crosses zero)"
         ),
         EventKind::Fold => format!(
-            "the branch turns back at {x} (a limit point): no equilibrium on it beyond; the sweep goes on from the file's guesses where one exists"
+            "the branch turns back at {x} (a limit point): no equilibrium on it beyond; the mechanism snaps to the nearest stable equilibrium, where the sweep goes on"
         ),
     };
     SweepEvent {

@@ -561,3 +561,50 @@ fn an_inverted_rods_sweep_loses_stability_where_k_is_w_l_over_2() {
         assert_eq!(r["stability"], want, "at k = {k}");
     }
 }
+
+#[test]
+fn a_snap_through_sweep_finds_the_limit_point_and_snaps_to_the_far_branch() {
+    // P = k y (L0 / sqrt(a² + y²) − 1), k = 100, a = 1, L0 = 2; the upper branch's largest P
+    // is at (a² + y²)^(3/2) = L0 a²
+    let (k, a, l0) = (100.0f64, 1.0f64, 2.0f64);
+    let load = |y: f64| k * y * (l0 / (a * a + y * y).sqrt() - 1.0);
+    let y_star = ((l0 * a * a).powf(2.0 / 3.0) - a * a).sqrt();
+    let p_max = load(y_star);
+    let (code, out, err) = run(&[
+        "sweep",
+        "tests/fixtures/snap_through.json",
+        "--param",
+        "P=0..60",
+        "--steps",
+        "12",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let events = v["events"].as_array().unwrap();
+    assert_eq!(events.len(), 1, "{events:?}");
+    assert_eq!(events[0]["kind"], "fold");
+    close(
+        "the limit load",
+        events[0]["at"].as_f64().unwrap(),
+        p_max,
+        1e-6,
+    );
+    for r in v["rows"].as_array().unwrap() {
+        let p = r["value"].as_f64().unwrap();
+        let y = r["unknowns"]["y"].as_f64().unwrap();
+        close(&format!("P at y = {y}"), load(y), p, 1e-9 * k);
+        assert_eq!(r["stability"], "stable");
+        if p < p_max {
+            assert_eq!(r["branch"], 0);
+            assert!(
+                y > y_star,
+                "below the limit point the collar stays up: y = {y}"
+            );
+        } else {
+            // snapped through: the far branch, where the spring is stretched
+            assert_eq!(r["branch"], 1);
+            assert!(y < -(l0 * l0 - a * a).sqrt(), "y = {y} after the snap");
+        }
+    }
+}

@@ -150,8 +150,9 @@ fn the_readme_drawing_is_regenerated_and_current() {
     if before != svg {
         std::fs::write(&path, &svg).unwrap();
     }
-    assert_eq!(
-        before, svg,
+    // not assert_eq: the two documents are long, the message says what to do
+    assert!(
+        before == svg,
         "{path} was stale and has been regenerated: commit it"
     );
 }
@@ -605,6 +606,73 @@ fn a_snap_through_sweep_finds_the_limit_point_and_snaps_to_the_far_branch() {
             // snapped through: the far branch, where the spring is stretched
             assert_eq!(r["branch"], 1);
             assert!(y < -(l0 * l0 - a * a).sqrt(), "y = {y} after the snap");
+        }
+    }
+}
+
+/// The segments of the bars drawn, and the boxes of the texts (as the drawing estimates them:
+/// 0.6 em per character, 1.2 em high, the baseline a quarter em above the box's bottom).
+fn bars_and_labels(svg: &str) -> (Vec<[f64; 4]>, Vec<([f64; 4], String)>) {
+    let doc = usvg::roxmltree::Document::parse(svg).unwrap();
+    let num = |n: &usvg::roxmltree::Node, a: &str| n.attribute(a).unwrap().parse::<f64>().unwrap();
+    let mut bars = Vec::new();
+    let mut labels = Vec::new();
+    for n in doc.descendants() {
+        if n.has_tag_name("line")
+            && n.parent()
+                .and_then(|p| p.attribute("class"))
+                .is_some_and(|c| c == "body bar")
+        {
+            bars.push([num(&n, "x1"), num(&n, "y1"), num(&n, "x2"), num(&n, "y2")]);
+        }
+        if n.has_tag_name("text") {
+            let text = n.text().unwrap_or_default().to_string();
+            let (x, y) = (num(&n, "x"), num(&n, "y"));
+            let w = 0.6 * 12.0 * text.chars().count() as f64;
+            labels.push(([x, y + 3.0 - 14.4, x + w, y + 3.0], text));
+        }
+    }
+    (bars, labels)
+}
+
+/// Whether the segment a–b comes within `clear` of the box.
+fn crosses(s: [f64; 4], r: [f64; 4], clear: f64) -> bool {
+    let r = [r[0] - clear, r[1] - clear, r[2] + clear, r[3] + clear];
+    // sample the segment finely: a label is 14 px high, the samples 0.5 px apart
+    let len = (s[2] - s[0]).hypot(s[3] - s[1]);
+    let n = (len / 0.5).ceil().max(1.0) as usize;
+    (0..=n).any(|i| {
+        let t = i as f64 / n as f64;
+        let (x, y) = (s[0] + t * (s[2] - s[0]), s[1] + t * (s[3] - s[1]));
+        x > r[0] && x < r[2] && y > r[1] && y < r[3]
+    })
+}
+
+#[test]
+fn no_label_lies_on_a_bar() {
+    for name in BUNDLED {
+        let p = problem(name);
+        let s = p.solve().unwrap();
+        for opts in [
+            DrawOptions {
+                reactions: true,
+                ..Default::default()
+            },
+            DrawOptions {
+                displacements: s.generalized_forces.keys().next().cloned(),
+                ..Default::default()
+            },
+        ] {
+            let svg = p.draw(&s, &opts).unwrap().svg;
+            let (bars, labels) = bars_and_labels(&svg);
+            for (r, text) in &labels {
+                for b in &bars {
+                    assert!(
+                        !crosses(*b, *r, 3.0),
+                        "{name} ({opts:?}): the label \"{text}\" at {r:?} lies on the bar {b:?}"
+                    );
+                }
+            }
         }
     }
 }

@@ -4,6 +4,9 @@
 
 use std::fmt::Write;
 
+/// How far labels keep from an obstacle's middle line, in pixels (half a bar's width).
+pub(super) const CLEAR: f64 = 3.5;
+
 /// Font size of labels, in pixels.
 pub(super) const FONT: f64 = 12.0;
 
@@ -237,7 +240,7 @@ impl Canvas {
         let w = text_width(text);
         let h = FONT * 1.2;
         let mut best = (usize::MAX, [0.0; 4]);
-        'rings: for gap in [gap, gap + 14.0, gap + 30.0] {
+        'rings: for gap in [gap, gap + 14.0, gap + 30.0, gap + 50.0, gap + 75.0] {
             for c in ring(anchor, gap, w, h) {
                 let hits = self.overlaps(c);
                 if hits < best.0 {
@@ -261,9 +264,11 @@ impl Canvas {
 
     /// How many obstacles and labels the box crosses.
     pub(super) fn overlaps(&self, r: Rect) -> usize {
+        // a bar is drawn 7 px wide: keep clear of its edges, not only of its middle line
+        let grown = [r[0] - CLEAR, r[1] - CLEAR, r[2] + CLEAR, r[3] + CLEAR];
         self.obstacles
             .iter()
-            .filter(|s| segment_hits_rect(s[0], s[1], r))
+            .filter(|s| segment_hits_rect(s[0], s[1], grown))
             .count()
             + self.labels.iter().filter(|l| rects_overlap(**l, r)).count()
     }

@@ -45,6 +45,9 @@ pub(super) fn mechanism(c: &mut Canvas, x: &Ctx, opts: &DrawOptions) {
         }
         c.close();
     }
+    for b in 0..x.model.bodies.len() {
+        body_label(c, x, BodyId::new(b));
+    }
     loads(c, x);
     coordinates(c, x);
     if opts.reactions {
@@ -129,8 +132,13 @@ fn body(c: &mut Canvas, x: &Ctx, b: BodyId) {
         }
     }
     c.close();
-    c.open("label body-name", &def.name);
-    c.label(body_middle(x, b), 10.0, &def.name, colour::BODY);
+}
+
+/// A body's name, near its middle (after every bar is drawn, so that it crosses none).
+fn body_label(c: &mut Canvas, x: &Ctx, b: BodyId) {
+    let name = &x.model.body(b).name;
+    c.open("label body-name", name);
+    c.label(body_middle(x, b), 10.0, name, colour::BODY);
     c.close();
 }
 
@@ -676,6 +684,7 @@ pub(super) fn free_bodies(c: &mut Canvas, x: &Ctx, bodies: &[usize]) {
         let name = &x.model.body(id).name;
         let mut panel = Canvas::default();
         body(&mut panel, x, id);
+        body_label(&mut panel, x, id);
         for a in x.sol.cross_check.applied.iter().filter(|a| &a.body == name) {
             panel.open("load", &a.load);
             let label = |v: f64| Some(format!("{} = {}", a.load, short(v)));

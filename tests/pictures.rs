@@ -610,9 +610,12 @@ fn a_snap_through_sweep_finds_the_limit_point_and_snaps_to_the_far_branch() {
     }
 }
 
+/// A text's box and its text.
+type Labelled = ([f64; 4], String);
+
 /// The segments of the bars drawn, and the boxes of the texts (as the drawing estimates them:
 /// 0.6 em per character, 1.2 em high, the baseline a quarter em above the box's bottom).
-fn bars_and_labels(svg: &str) -> (Vec<[f64; 4]>, Vec<([f64; 4], String)>) {
+fn bars_and_labels(svg: &str) -> (Vec<[f64; 4]>, Vec<Labelled>) {
     let doc = usvg::roxmltree::Document::parse(svg).unwrap();
     let num = |n: &usvg::roxmltree::Node, a: &str| n.attribute(a).unwrap().parse::<f64>().unwrap();
     let mut bars = Vec::new();

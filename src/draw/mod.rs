@@ -129,7 +129,7 @@ impl Ctx<'_> {
 /// [`ErrorKind::Invalid`] for a body (`--fbd`) or coordinate (`--displacements`) that the
 /// problem does not have, or a solution that is not this problem's.
 pub(crate) fn draw(model: &Model, sol: &Solution, opts: &DrawOptions) -> Result<Drawing, Error> {
-    let ctx = context(model, sol, opts.fbd.is_some())?;
+    let ctx = context(model, sol, opts)?;
     let mut c = Canvas::default();
     match &opts.fbd {
         Some(which) => {
@@ -186,9 +186,10 @@ fn body_index(model: &Model, name: &str) -> Result<usize, Error> {
         })
 }
 
-/// The numbers of the solution: parameters, positions, scales (`fbd`: for free-body
-/// diagrams, whose arrows include the joints' internal forces).
-fn context<'a>(model: &'a Model, sol: &'a Solution, fbd: bool) -> Result<Ctx<'a>, Error> {
+/// The numbers of the solution: parameters, positions, scales (the arrows' scale from the
+/// forces `opts` draws).
+fn context<'a>(model: &'a Model, sol: &'a Solution, opts: &DrawOptions) -> Result<Ctx<'a>, Error> {
+    let fbd = opts.fbd.is_some();
     let foreign = || {
         Error::new(
             ErrorKind::Invalid,
@@ -234,11 +235,11 @@ fn context<'a>(model: &'a Model, sol: &'a Solution, fbd: bool) -> Result<Ctx<'a>
         .iter()
         .map(|a| a.force[0].hypot(a.force[1]))
         // the reactions drawn: a free body shows its joints' internal forces, the mechanism
-        // only the supports' (a member's force is not an arrow there)
+        // with --reactions only the supports' (a member's force is not an arrow there)
         .chain(
             cc.reactions
                 .values()
-                .filter(|r| fbd || r.second.is_none())
+                .filter(|r| fbd || (opts.reactions && r.second.is_none()))
                 .map(|r| r.fx.hypot(r.fy)),
         )
         .filter(|f| f.is_finite())

@@ -675,10 +675,13 @@ fn displacements(c: &mut Canvas, x: &Ctx, q: &str) {
     c.close();
 }
 
-/// Free-body diagrams of `bodies` (indices), side by side, each with every force and couple on
+/// How wide a row of free-body diagrams may grow before the next starts below, in pixels.
+const ROW_WIDTH: f64 = 1400.0;
+
+/// Free-body diagrams of `bodies` (indices), side by side in rows, each with every force and couple on
 /// it: the applied loads and the reactions of its joints.
 pub(super) fn free_bodies(c: &mut Canvas, x: &Ctx, bodies: &[usize]) {
-    let mut at = 0.0;
+    let (mut at, mut row_top, mut row_height) = (0.0, 0.0, 0.0f64);
     for &b in bodies {
         let id = BodyId::new(b);
         let name = &x.model.body(id).name;
@@ -714,9 +717,15 @@ pub(super) fn free_bodies(c: &mut Canvas, x: &Ctx, bodies: &[usize]) {
             &format!("free body: {name}"),
             colour::JOINT,
         );
-        let by = [at - x0, 0.0];
-        c.embed(panel, "fbd", name, by);
-        at += (x1 - x0).max(text_width(name) + 80.0) + 60.0;
+        let [_, top, _, bottom] = panel.bounds();
+        let width = (x1 - x0).max(text_width(name) + 80.0);
+        // panels side by side, in rows at most ROW_WIDTH wide
+        if at > 0.0 && at + width > ROW_WIDTH {
+            (at, row_top, row_height) = (0.0, row_top + row_height + 40.0, 0.0);
+        }
+        c.embed(panel, "fbd", name, [at - x0, row_top - top]);
+        at += width + 60.0;
+        row_height = row_height.max(bottom - top);
     }
 }
 

@@ -139,15 +139,28 @@ pub(crate) fn energy(
         .enumerate()
         .min_by(|a, b| (a.1 - q0[c]).abs().total_cmp(&(b.1 - q0[c]).abs()))
         .map_or(0, |(i, _)| i);
+    // each minimum or maximum is refined as soon as its neighbours are known, starting from
+    // the positions of its middle sample (near, so each assembly takes a step or two)
     let mut energy = vec![None; values.len()];
+    let mut extrema = Vec::new();
     let p_eq = p.clone();
+    let mut prev = (start, p_eq.clone());
     for i in start..values.len() {
         energy[i] = at(values[i], &mut p);
+        // the middle i − 1, but not `start` (its other neighbour comes with the second walk)
+        if i >= start + 2 {
+            extrema.extend(extremum(&values, &energy, i - 1, &prev.1, &at));
+        }
+        prev = (i, p.clone());
     }
-    p = p_eq;
+    p = p_eq.clone();
+    prev = (start, p_eq);
     for i in (0..start).rev() {
         energy[i] = at(values[i], &mut p);
+        extrema.extend(extremum(&values, &energy, i + 1, &prev.1, &at));
+        prev = (i, p.clone());
     }
+    extrema.sort_by(|a: &Extremum, b: &Extremum| a.value.total_cmp(&b.value));
     let rows: Vec<EnergyRow> = values
         .iter()
         .zip(&energy)
@@ -156,10 +169,6 @@ pub(crate) fn energy(
             energy: *e,
         })
         .collect();
-    let extrema = extrema(&rows, &mut |v| {
-        let mut pp = model.positions(&sol.poses);
-        at(v, &mut pp)
-    });
     let mut held: indexmap::IndexMap<String, f64> = model
         .coords
         .iter()
@@ -179,52 +188,60 @@ pub(crate) fn energy(
     })
 }
 
-/// The minima and maxima of the sampled V, each refined by golden-section search on the
-/// bracket of its neighbours.
-fn extrema(rows: &[EnergyRow], v_at: &mut dyn FnMut(f64) -> Option<f64>) -> Vec<Extremum> {
-    let mut out = Vec::new();
-    for w in rows.windows(3) {
-        let (Some(a), Some(b), Some(c)) = (w[0].energy, w[1].energy, w[2].energy) else {
-            continue;
-        };
-        let scale = a.abs().max(b.abs()).max(c.abs()).max(1e-300);
-        let minimum = b < a && b <= c;
-        let maximum = b > a && b >= c;
-        // a flat run (V constant to rounding) has no extremum worth naming
-        if !(minimum || maximum) || (a - b).abs().max((c - b).abs()) < 1e-12 * scale {
-            continue;
-        }
-        let sign = if minimum { 1.0 } else { -1.0 };
-        let (mut lo, mut hi) = (w[0].value, w[2].value);
-        let g = 0.5 * (5f64.sqrt() - 1.0);
-        let mut f = |x: f64| v_at(x).map_or(f64::INFINITY, |v| sign * v);
-        let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
-        let (mut f1, mut f2) = (f(x1), f(x2));
-        for _ in 0..80 {
-            if (hi - lo).abs() < 1e-12 * (1.0 + lo.abs()) {
-                break;
-            }
-            if f1 < f2 {
-                hi = x2;
-                (x2, f2) = (x1, f1);
-                x1 = hi - g * (hi - lo);
-                f1 = f(x1);
-            } else {
-                lo = x1;
-                (x1, f1) = (x2, f2);
-                x2 = lo + g * (hi - lo);
-                f2 = f(x2);
-            }
-        }
-        let x = 0.5 * (lo + hi);
-        let e = v_at(x).unwrap_or(b);
-        out.push(Extremum {
-            kind: if minimum { "minimum" } else { "maximum" }.to_string(),
-            value: x,
-            energy: e,
-        });
+/// Whether sample `j` is a minimum or maximum of the sampled V (between its neighbours, with
+/// all three known and not flat to rounding); if so, refined by golden-section search on the
+/// bracket of its neighbours, each V assembled from `p` (the positions at sample j).
+fn extremum(
+    values: &[f64],
+    energy: &[Option<f64>],
+    j: usize,
+    p: &[f64],
+    v_at: &dyn Fn(f64, &mut Vec<f64>) -> Option<f64>,
+) -> Option<Extremum> {
+    if j == 0 || j + 1 >= values.len() {
+        return None;
     }
-    out
+    let (a, b, c) = (energy[j - 1]?, energy[j]?, energy[j + 1]?);
+    let scale = a.abs().max(b.abs()).max(c.abs()).max(1e-300);
+    let minimum = b < a && b <= c;
+    let maximum = b > a && b >= c;
+    // a flat run (V constant to rounding) has no extremum worth naming
+    if !(minimum || maximum) || (a - b).abs().max((c - b).abs()) < 1e-12 * scale {
+        return None;
+    }
+    let sign = if minimum { 1.0 } else { -1.0 };
+    let v = |x: f64| v_at(x, &mut p.to_vec());
+    let f = |x: f64| v(x).map_or(f64::INFINITY, |e| sign * e);
+    let (mut lo, mut hi) = (
+        values[j - 1].min(values[j + 1]),
+        values[j - 1].max(values[j + 1]),
+    );
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    // V is flat to second order at its extremum: its place is known to about √ε, no better
+    for _ in 0..60 {
+        if (hi - lo).abs() < 1e-10 * (1.0 + lo.abs()) {
+            break;
+        }
+        if f1 < f2 {
+            hi = x2;
+            (x2, f2) = (x1, f1);
+            x1 = hi - g * (hi - lo);
+            f1 = f(x1);
+        } else {
+            lo = x1;
+            (x1, f1) = (x2, f2);
+            x2 = lo + g * (hi - lo);
+            f2 = f(x2);
+        }
+    }
+    let x = 0.5 * (lo + hi);
+    Some(Extremum {
+        kind: if minimum { "minimum" } else { "maximum" }.to_string(),
+        value: x,
+        energy: v(x).unwrap_or(b),
+    })
 }
 
 impl EnergyCurve {

@@ -679,3 +679,77 @@ fn no_label_lies_on_a_bar() {
         }
     }
 }
+
+/// A bar's length: its value in the file at the problem's parameter values.
+fn bar_length(p: &virtwork::Problem, v: &virtwork::format::Value) -> f64 {
+    use virtwork::format::Value;
+    match v {
+        Value::Number(x) => *x,
+        Value::Expr(s) => {
+            let names = p.parameter_names();
+            let e =
+                virtwork::expr::Expr::parse(s, &|n| names.iter().position(|m| *m == n)).unwrap();
+            e.eval(&p.parameter_values().unwrap()).unwrap()
+        }
+    }
+}
+
+#[test]
+fn every_bundled_bar_is_drawn_along_its_pose() {
+    for name in BUNDLED {
+        let p = problem(name);
+        let s = p.solve().unwrap();
+        let d = p.draw(&s, &DrawOptions::default()).unwrap();
+        let pix = render(&d.svg);
+        for body in &p.file().bodies {
+            let virtwork::format::Body::Bar {
+                name: bar, length, ..
+            } = body
+            else {
+                continue;
+            };
+            let l = bar_length(&p, length);
+            let pose = &s.poses[bar];
+            // along the middle half (the ends carry joints); an arrow may cover a sample or two
+            let grey = [0.25, 0.35, 0.45, 0.55, 0.65, 0.75]
+                .iter()
+                .filter(|t| {
+                    let at = [
+                        pose.x + *t * l * pose.angle.cos(),
+                        pose.y + *t * l * pose.angle.sin(),
+                    ];
+                    is_body_grey(rgb(&pix, d.view.to_pixel(at)))
+                })
+                .count();
+            assert!(
+                grey >= 4,
+                "{name}: {bar} is grey at only {grey} of 6 points along its pose"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_plots_parse_and_are_drawn() {
+    let p = problem("slider_crank.json");
+    let path = p
+        .sweep("theta", 10f64.to_radians(), 350f64.to_radians(), 34)
+        .unwrap();
+    let e = problem("rod_pivot.json")
+        .energy("theta", None, 120)
+        .unwrap();
+    for svg in [
+        virtwork::plot::sweep_svg(&path).unwrap(),
+        virtwork::plot::energy_svg(&e).unwrap(),
+    ] {
+        usvg::roxmltree::Document::parse(&svg).expect("the plot is XML");
+        let pix = render(&svg);
+        // the curve is drawn in the palette's blue (31, 111, 178), antialiased against white
+        let blue = pix
+            .pixels()
+            .iter()
+            .filter(|c| i32::from(c.blue()) - i32::from(c.red()) > 60)
+            .count();
+        assert!(blue > 300, "only {blue} pixels of the curve");
+    }
+}

@@ -34,13 +34,33 @@ pub(crate) fn short(v: f64) -> String {
 
 /// The mechanism at its equilibrium, with what the options ask.
 pub(super) fn mechanism(c: &mut Canvas, x: &Ctx, opts: &DrawOptions) {
+    // tracks and curves under the bodies (a beam on a roller lies along its track), the rest
+    // of the joints over them
+    let marks: Vec<Vec<Mark>> = x
+        .inst
+        .joints
+        .iter()
+        .map(|j| j.sketch(&x.inst.layout, &x.p, &x.view))
+        .collect();
+    for (j, def) in x.model.joints.iter().enumerate() {
+        let under = |m: &&Mark| matches!(m, Mark::Slider { .. } | Mark::Curve { .. });
+        if marks[j].iter().any(|m| under(&m)) {
+            c.open(
+                &format!("joint {} track", x.inst.joints[j].kind()),
+                &def.name,
+            );
+            for m in marks[j].iter().filter(under) {
+                ground(c, x, m);
+            }
+            c.close();
+        }
+    }
     for b in 0..x.model.bodies.len() {
         body(c, x, BodyId::new(b));
     }
     for (j, def) in x.model.joints.iter().enumerate() {
-        let marks = x.inst.joints[j].sketch(&x.inst.layout, &x.p, &x.view);
         c.open(&format!("joint {}", x.inst.joints[j].kind()), &def.name);
-        for m in &marks {
+        for m in &marks[j] {
             mark(c, x, m, colour::JOINT, None);
         }
         c.close();
@@ -223,31 +243,12 @@ fn force(c: &mut Canvas, x: &Ctx, at: [f64; 2], f: [f64; 2], col: &str, label: O
     }
 }
 
-/// One mark of a joint or a load; `name` labels a load's arrows.
-fn mark(c: &mut Canvas, x: &Ctx, m: &Mark, col: &str, name: Option<&str>) {
-    let text = |v: f64| name.map(|n| format!("{n} = {}", short(v)));
+/// The part of a joint's mark that lies under the bodies: a slider's track across the
+/// picture, a curve over the visible range.
+fn ground(c: &mut Canvas, x: &Ctx, m: &Mark) {
     match m {
-        Mark::Support(at) => support(c, x.px(*at)),
-        Mark::Pin(at) => c.circle(x.px(*at), 4.5, "white", colour::JOINT, 2.0),
-        Mark::Weld(at) => {
-            let a = x.px(*at);
-            c.polygon(
-                &[
-                    [a[0] - 6.0, a[1] - 6.0],
-                    [a[0] + 6.0, a[1] - 6.0],
-                    [a[0] + 6.0, a[1] + 6.0],
-                    [a[0] - 6.0, a[1] + 6.0],
-                ],
-                colour::JOINT,
-                colour::JOINT,
-                1.0,
-            );
-        }
         Mark::Slider {
-            at,
-            through,
-            direction,
-            locked,
+            through, direction, ..
         } => {
             if let Some([a, b]) = x.view.clip_line(*through, *direction) {
                 let (a, b) = (x.px(a), x.px(b));
@@ -271,6 +272,39 @@ fn mark(c: &mut Canvas, x: &Ctx, m: &Mark, col: &str, name: Option<&str>) {
                     }
                 }
             }
+        }
+        Mark::Curve { samples, .. } => {
+            let pts: Vec<[f64; 2]> = samples.iter().map(|s| x.px(*s)).collect();
+            c.polyline(&pts, colour::JOINT, 1.5);
+            for w in pts.windows(2) {
+                c.obstacle(w[0], w[1]);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// One mark of a joint or a load; `name` labels a load's arrows.
+fn mark(c: &mut Canvas, x: &Ctx, m: &Mark, col: &str, name: Option<&str>) {
+    let text = |v: f64| name.map(|n| format!("{n} = {}", short(v)));
+    match m {
+        Mark::Support(at) => support(c, x.px(*at)),
+        Mark::Pin(at) => c.circle(x.px(*at), 4.5, "white", colour::JOINT, 2.0),
+        Mark::Weld(at) => {
+            let a = x.px(*at);
+            c.polygon(
+                &[
+                    [a[0] - 6.0, a[1] - 6.0],
+                    [a[0] + 6.0, a[1] - 6.0],
+                    [a[0] + 6.0, a[1] + 6.0],
+                    [a[0] - 6.0, a[1] + 6.0],
+                ],
+                colour::JOINT,
+                colour::JOINT,
+                1.0,
+            );
+        }
+        Mark::Slider { at, locked, .. } => {
             let a = x.px(*at);
             c.circle(a, 4.0, "white", colour::JOINT, 1.5);
             if *locked {
@@ -282,14 +316,7 @@ fn mark(c: &mut Canvas, x: &Ctx, m: &Mark, col: &str, name: Option<&str>) {
             c.line(a, b, colour::JOINT, 3.0);
             c.obstacle(a, b);
         }
-        Mark::Curve { at, samples } => {
-            let pts: Vec<[f64; 2]> = samples.iter().map(|s| x.px(*s)).collect();
-            c.polyline(&pts, colour::JOINT, 1.5);
-            for w in pts.windows(2) {
-                c.obstacle(w[0], w[1]);
-            }
-            c.circle(x.px(*at), 4.0, "white", colour::JOINT, 1.5);
-        }
+        Mark::Curve { at, .. } => c.circle(x.px(*at), 4.0, "white", colour::JOINT, 1.5),
         Mark::Spring { a, b, tension } => {
             let (pa, pb) = (x.px(*a), x.px(*b));
             zigzag(c, pa, pb, col);

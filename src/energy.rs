@@ -1,11 +1,13 @@
 //! The potential energy along one coordinate: V(q) with the other coordinates held at their
 //! equilibrium values and unknown magnitudes at theirs — the picture of why a mechanism has
-//! the equilibria it has (minima stable, maxima unstable).
+//! the equilibria it has (minima stable, maxima unstable). The minima and maxima are where the
+//! exact slope dV/dq (through ∂p/∂q, in dual numbers) changes sign.
 
 use crate::error::{quoted_list, Error, ErrorKind};
 use crate::kinematics::Kinematics;
 use crate::model::Model;
 use crate::virtual_work::{term_potential, terms};
+use num_dual::Dual64;
 use serde::{Deserialize, Serialize};
 
 /// V at one value of the coordinate.
@@ -130,6 +132,32 @@ pub(crate) fn energy(
         *p = found;
         Some(ts.iter().map(|t| term_potential(&k, t, p, &u)).sum())
     };
+    // dV/dq exactly: V along ∂p/∂q (the square position system's solve) in dual numbers
+    let slope = |v: f64, p: &[f64]| -> Option<f64> {
+        let mut q = q0.clone();
+        q[c] = v;
+        let (found, ok) = k.assemble(&q, p, 60);
+        if !ok {
+            return None;
+        }
+        let used = k.independent_rows(&found);
+        let dp = k.dp_dq(&found, &used)?;
+        let pd: Vec<Dual64> = found
+            .iter()
+            .zip(&dp[c])
+            .map(|(x, d)| Dual64::new(*x, *d))
+            .collect();
+        let ud: Vec<Dual64> = u.iter().map(|x| Dual64::from(*x)).collect();
+        let dv: Dual64 = ts
+            .iter()
+            .map(|t| term_potential(&k, t, &pd, &ud))
+            .fold(Dual64::from(0.0), |a, b| a + b);
+        Some(dv.eps)
+    };
+    let curve = Curve {
+        value: &at,
+        slope: &slope,
+    };
     // from the equilibrium outwards, each side continued from its neighbour
     let values: Vec<f64> = (0..=samples)
         .map(|i| from + (to - from) * i as f64 / samples as f64)
@@ -149,7 +177,7 @@ pub(crate) fn energy(
         energy[i] = at(values[i], &mut p);
         // the middle i − 1, but not `start` (its other neighbour comes with the second walk)
         if i >= start + 2 {
-            extrema.extend(extremum(&values, &energy, i - 1, &prev.1, &at));
+            extrema.extend(extremum(&values, &energy, i - 1, &prev.1, &curve));
         }
         prev = (i, p.clone());
     }
@@ -157,7 +185,7 @@ pub(crate) fn energy(
     prev = (start, p_eq);
     for i in (0..start).rev() {
         energy[i] = at(values[i], &mut p);
-        extrema.extend(extremum(&values, &energy, i + 1, &prev.1, &at));
+        extrema.extend(extremum(&values, &energy, i + 1, &prev.1, &curve));
         prev = (i, p.clone());
     }
     extrema.sort_by(|a: &Extremum, b: &Extremum| a.value.total_cmp(&b.value));
@@ -188,38 +216,37 @@ pub(crate) fn energy(
     })
 }
 
-/// Whether sample `j` is a minimum or maximum of the sampled V (between its neighbours, with
-/// all three known and not flat to rounding); if so, refined by golden-section search on the
-/// bracket of its neighbours, each V assembled from `p` (the positions at sample j).
-fn extremum(
-    values: &[f64],
-    energy: &[Option<f64>],
-    j: usize,
-    p: &[f64],
-    v_at: &dyn Fn(f64, &mut Vec<f64>) -> Option<f64>,
-) -> Option<Extremum> {
-    if j == 0 || j + 1 >= values.len() {
-        return None;
+/// Where the slope changes sign between `lo` and `hi`, by bisection to the last bit; or the
+/// bracket left when the slope has no value at some point of it.
+fn slope_zero(curve: &Curve, p: &[f64], lo: f64, hi: f64) -> Result<f64, (f64, f64)> {
+    let (mut lo, mut hi) = (lo, hi);
+    let mut at_lo = (curve.slope)(lo, p).ok_or((lo, hi))?;
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid == lo || mid == hi {
+            break;
+        }
+        let s = (curve.slope)(mid, p).ok_or((lo, hi))?;
+        if s == 0.0 {
+            return Ok(mid);
+        }
+        if (s > 0.0) == (at_lo > 0.0) {
+            (lo, at_lo) = (mid, s);
+        } else {
+            hi = mid;
+        }
     }
-    let (a, b, c) = (energy[j - 1]?, energy[j]?, energy[j + 1]?);
-    let scale = a.abs().max(b.abs()).max(c.abs()).max(1e-300);
-    let minimum = b < a && b <= c;
-    let maximum = b > a && b >= c;
-    // a flat run (V constant to rounding) has no extremum worth naming
-    if !(minimum || maximum) || (a - b).abs().max((c - b).abs()) < 1e-12 * scale {
-        return None;
-    }
-    let sign = if minimum { 1.0 } else { -1.0 };
-    let v = |x: f64| v_at(x, &mut p.to_vec());
-    let f = |x: f64| v(x).map_or(f64::INFINITY, |e| sign * e);
-    let (mut lo, mut hi) = (
-        values[j - 1].min(values[j + 1]),
-        values[j - 1].max(values[j + 1]),
-    );
+    Ok(0.5 * (lo + hi))
+}
+
+/// The minimum of `sign`·V between `lo` and `hi` by golden-section search (V is flat to
+/// second order there: its place is known to about √ε).
+fn golden(curve: &Curve, p: &[f64], lo: f64, hi: f64, sign: f64) -> f64 {
+    let f = |x: f64| (curve.value)(x, &mut p.to_vec()).map_or(f64::INFINITY, |e| sign * e);
+    let (mut lo, mut hi) = (lo.min(hi), lo.max(hi));
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
     let (mut f1, mut f2) = (f(x1), f(x2));
-    // V is flat to second order at its extremum: its place is known to about √ε, no better
     for _ in 0..60 {
         if (hi - lo).abs() < 1e-10 * (1.0 + lo.abs()) {
             break;
@@ -236,11 +263,49 @@ fn extremum(
             f2 = f(x2);
         }
     }
-    let x = 0.5 * (lo + hi);
+    0.5 * (lo + hi)
+}
+
+/// V and its exact slope dV/dq at a value of the coordinate, assembled from given positions.
+struct Curve<'a> {
+    value: &'a dyn Fn(f64, &mut Vec<f64>) -> Option<f64>,
+    slope: &'a dyn Fn(f64, &[f64]) -> Option<f64>,
+}
+
+/// Whether sample `j` is a minimum or maximum of the sampled V (between its neighbours, with
+/// all three known and not flat to rounding); if so, refined to where the exact slope dV/dq
+/// changes sign, by bisection over the bracket of the neighbours (or by golden section on V
+/// where the slope has no value), each evaluation assembled from `p` (the positions at
+/// sample j).
+fn extremum(
+    values: &[f64],
+    energy: &[Option<f64>],
+    j: usize,
+    p: &[f64],
+    curve: &Curve,
+) -> Option<Extremum> {
+    if j == 0 || j + 1 >= values.len() {
+        return None;
+    }
+    let (a, b, c) = (energy[j - 1]?, energy[j]?, energy[j + 1]?);
+    let scale = a.abs().max(b.abs()).max(c.abs()).max(1e-300);
+    let minimum = b < a && b <= c;
+    let maximum = b > a && b >= c;
+    // a flat run (V constant to rounding) has no extremum worth naming
+    if !(minimum || maximum) || (a - b).abs().max((c - b).abs()) < 1e-12 * scale {
+        return None;
+    }
+    let (lo, hi) = (values[j - 1], values[j + 1]);
+    let x = match slope_zero(curve, p, lo, hi) {
+        Ok(x) => x,
+        // where the slope has no value (∂p/∂q singular: the extremum is at a singular
+        // position of the mechanism), V itself, by golden-section search on what is left
+        Err((lo, hi)) => golden(curve, p, lo, hi, if minimum { 1.0 } else { -1.0 }),
+    };
     Some(Extremum {
         kind: if minimum { "minimum" } else { "maximum" }.to_string(),
         value: x,
-        energy: v(x).unwrap_or(b),
+        energy: (curve.value)(x, &mut p.to_vec()).unwrap_or(b),
     })
 }
 

@@ -332,9 +332,10 @@ fn the_rods_energy_has_its_minimum_and_maximum_where_tan_theta_is_2p_over_w() {
     // W = 10, P = 5: tan θ = 2P/W = 1
     let q = std::f64::consts::FRAC_PI_4;
     assert_eq!(ext[0]["kind"], "minimum");
-    assert!((ext[0]["value"].as_f64().unwrap() - q).abs() < 1e-6);
+    // where the exact slope dV/dq changes sign: to the last bits
+    assert!((ext[0]["value"].as_f64().unwrap() - q).abs() < 1e-12);
     assert_eq!(ext[1]["kind"], "maximum");
-    assert!((ext[1]["value"].as_f64().unwrap() - (q + std::f64::consts::PI)).abs() < 1e-6);
+    assert!((ext[1]["value"].as_f64().unwrap() - (q + std::f64::consts::PI)).abs() < 1e-12);
 }
 
 #[test]

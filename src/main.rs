@@ -672,6 +672,17 @@ fn solve_command(a: SolveArgs) -> Result<u8, Error> {
         format.unwrap_or(SolveFormat::Text)
     };
     if all {
+        if matches!(
+            format,
+            SolveFormat::Md | SolveFormat::Tex | SolveFormat::Html
+        ) {
+            return Err(Error::new(
+                ErrorKind::Invalid,
+                "--format",
+                "a solution sheet is of one equilibrium; --all lists several",
+            )
+            .hint("solve with --guess NAME=VALUE near one of them for its sheet"));
+        }
         return solve_all(&problem, &file, format == SolveFormat::Json);
     }
     let options = problem.report_options(&reaction).map_err(|mut e| {

@@ -445,6 +445,16 @@ fn bad_picture_input_exits_2_with_the_place() {
         ),
         (
             &[
+                "solve",
+                "problems/rod_pivot.json",
+                "--all",
+                "--format",
+                "md",
+            ],
+            "--format",
+        ),
+        (
+            &[
                 "sweep",
                 "problems/tethered_cart.json",
                 "--param",

@@ -120,7 +120,7 @@ pub(crate) fn energy(
         (q0[c] - w, q0[c] + w)
     });
     crate::sweep::check_range((from, to), samples, "range", MAX_SAMPLES)?;
-    let mut p = model.positions(&sol.poses);
+    let p = model.positions(&sol.poses);
     let ts = terms(&k);
     let at = |v: f64, p: &mut Vec<f64>| -> Option<f64> {
         let mut q = q0.clone();
@@ -167,28 +167,7 @@ pub(crate) fn energy(
         .enumerate()
         .min_by(|a, b| (a.1 - q0[c]).abs().total_cmp(&(b.1 - q0[c]).abs()))
         .map_or(0, |(i, _)| i);
-    // each minimum or maximum is refined as soon as its neighbours are known, starting from
-    // the positions of its middle sample (near, so each assembly takes a step or two)
-    let mut energy = vec![None; values.len()];
-    let mut extrema = Vec::new();
-    let p_eq = p.clone();
-    let mut prev = (start, p_eq.clone());
-    for i in start..values.len() {
-        energy[i] = at(values[i], &mut p);
-        // the middle i − 1, but not `start` (its other neighbour comes with the second walk)
-        if i >= start + 2 {
-            extrema.extend(extremum(&values, &energy, i - 1, &prev.1, &curve));
-        }
-        prev = (i, p.clone());
-    }
-    p = p_eq.clone();
-    prev = (start, p_eq);
-    for i in (0..start).rev() {
-        energy[i] = at(values[i], &mut p);
-        extrema.extend(extremum(&values, &energy, i + 1, &prev.1, &curve));
-        prev = (i, p.clone());
-    }
-    extrema.sort_by(|a: &Extremum, b: &Extremum| a.value.total_cmp(&b.value));
+    let (energy, extrema) = walk(&values, start, &p, &curve);
     let rows: Vec<EnergyRow> = values
         .iter()
         .zip(&energy)
@@ -214,6 +193,39 @@ pub(crate) fn energy(
         rows,
         extrema,
     })
+}
+
+/// V at every value, from sample `start` (whose positions are `p`) outwards, each side
+/// continued from its neighbour; each minimum or maximum refined as soon as its neighbours
+/// are known, from the positions of its middle sample (near: each assembly takes a step or
+/// two). The extrema in order of the coordinate.
+fn walk(
+    values: &[f64],
+    start: usize,
+    p: &[f64],
+    curve: &Curve,
+) -> (Vec<Option<f64>>, Vec<Extremum>) {
+    let mut energy = vec![None; values.len()];
+    let mut extrema = Vec::new();
+    let mut at = p.to_vec();
+    let mut prev = p.to_vec();
+    for i in start..values.len() {
+        energy[i] = (curve.value)(values[i], &mut at);
+        // the middle i − 1, but not `start` (its other neighbour comes with the second walk)
+        if i >= start + 2 {
+            extrema.extend(extremum(values, &energy, i - 1, &prev, curve));
+        }
+        prev.clone_from(&at);
+    }
+    at = p.to_vec();
+    prev = p.to_vec();
+    for i in (0..start).rev() {
+        energy[i] = (curve.value)(values[i], &mut at);
+        extrema.extend(extremum(values, &energy, i + 1, &prev, curve));
+        prev.clone_from(&at);
+    }
+    extrema.sort_by(|a, b| a.value.total_cmp(&b.value));
+    (energy, extrema)
 }
 
 /// Where the slope changes sign between `lo` and `hi`, by bisection to the last bit; or the

@@ -343,8 +343,13 @@ pub enum Joint {
         name: Option<String>,
         /// The two points (body points or ground [x, y]).
         points: [PointRef; 2],
-        /// The length (positive).
+        /// The length (positive): for an elastic member, its unstretched length.
         length: Value,
+        /// Its axial stiffness EA/L (force per unit stretch, positive). With it the link is an
+        /// elastic member of a structure: it stretches under load, tension k·(|AB| − length),
+        /// and solves a statically indeterminate structure. Without it the link is rigid.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        stiffness: Option<Value>,
     },
     /// A body point on the curve y = f(x), frictionless (a bead on a wire, a cam follower).
     Curve {

@@ -877,6 +877,9 @@ fn count_error(k: &Kinematics, p: &[f64], dof: usize, nc: usize, grubler: i64) -
         // suggest a body angle or point coordinate that would add rank
         let base = k.scaled_jacobian(p, true);
         let rank = |m: &DMatrix<f64>| {
+            if m.is_empty() {
+                return 0; // no joints, no coordinates: nothing holds any body
+            }
             let Some(svd) = crate::scalar::svd(m.clone(), false, false) else {
                 return 0;
             };

@@ -257,6 +257,7 @@ impl Model {
             }
         }
         let settings = file.settings.clone().unwrap_or_default();
+        check_elastic_structure(&mut b, &loads, settings.engine);
         check_names_in_settings(&mut b, &settings, &joints, &coords);
         let tolerance = settings.tolerance.unwrap_or(DEFAULT_TOLERANCE);
         if !(tolerance > 0.0 && tolerance < 1e-2) {
@@ -558,6 +559,30 @@ impl Model {
         &self.loads[l.index()]
     }
 
+    /// Whether it has elastic members (links with a stiffness): a structure that deforms,
+    /// solved in maximal coordinates.
+    pub(crate) fn is_elastic(&self) -> bool {
+        self.loads.iter().any(|l| l.kind.is_elastic_link())
+    }
+
+    /// The same structure with every elastic member rigid (a rigid link in its place): its
+    /// collapse modes are the motions that stretch no elastic member to first order.
+    pub(crate) fn with_rigid_members(&self) -> Model {
+        let mut m = self.clone();
+        let loads = std::mem::take(&mut m.loads);
+        for l in loads {
+            match l.kind.as_rigid_link() {
+                Some(kind) => m.joints.push(JointDef {
+                    name: l.name,
+                    kind,
+                    path: l.path,
+                }),
+                None => m.loads.push(l),
+            }
+        }
+        m
+    }
+
     /// The index of the coordinate named `name`.
     pub(crate) fn coord_index(&self, name: &str) -> Option<usize> {
         self.coords.iter().position(|c| c.name == name)
@@ -812,6 +837,15 @@ fn build_joints(b: &mut Resolver) -> Vec<JointDef> {
     let mut out: Vec<JointDef> = Vec::new();
     let mut names = std::collections::HashSet::new();
     for (i, j) in file.joints.iter().enumerate() {
+        if matches!(
+            j,
+            format::Joint::Link {
+                stiffness: Some(_),
+                ..
+            }
+        ) {
+            continue; // an elastic link is a load: build_loads resolves it
+        }
         let path = format!("joints[{i}]");
         let (name, kind) = JointKind::from_file(b, j, i);
         check_name(b, &name, &format!("{path}.name"), "joint");
@@ -859,7 +893,58 @@ fn build_loads(b: &mut Resolver, joints: &[JointDef]) -> Vec<LoadDef> {
             });
         }
     }
+    // the elastic links of the joints: loads that act along members
+    for (i, j) in file.joints.iter().enumerate() {
+        let Some((name, kind)) = crate::elements::load::elastic_link_from_joint(b, j, i) else {
+            continue;
+        };
+        let path = format!("joints[{i}]");
+        check_name(b, &name, &format!("{path}.name"), "joint");
+        if !names.insert(name.clone()) {
+            b.err(
+                ErrorKind::Invalid,
+                &format!("{path}.name"),
+                format!("an elastic link is named \"{name}\" like a load"),
+            );
+        }
+        if let Some(kind) = LoadKind::from_elastic_link(kind) {
+            out.push(LoadDef {
+                name,
+                kind,
+                unknown: None,
+                path,
+            });
+        }
+    }
     out
+}
+
+/// An elastic member makes a structure that deforms: it is solved with no coordinates and no
+/// unknowns, in maximal coordinates.
+fn check_elastic_structure(b: &mut Resolver, loads: &[LoadDef], engine: Option<format::Engine>) {
+    let Some(first) = loads.iter().find(|l| l.kind.is_elastic_link()) else {
+        return;
+    };
+    let path = format!("{}.stiffness", first.path);
+    let file = b.file;
+    if !file.coordinates.is_empty() || !file.unknowns.is_empty() {
+        b.err(
+            ErrorKind::Invalid,
+            &path,
+            "an elastic member makes this a structure that deforms under its loads: it takes no coordinates and no unknowns (every reaction and member force is reported)",
+        )
+        .hints
+        .push("write \"coordinates\": [] and \"unknowns\": []; for an elastic element in a mechanism use a spring with a rest_length".to_string());
+    }
+    if engine == Some(format::Engine::Reduced) {
+        b.err(
+            ErrorKind::Invalid,
+            "settings.engine",
+            "a structure with elastic members is solved in maximal coordinates (the nodes' displacements): the reduced engine cannot",
+        )
+        .hints
+        .push("leave settings.engine out, or write \"maximal\"".to_string());
+    }
 }
 
 fn build_coords(b: &mut Resolver) -> Vec<CoordDef> {

@@ -69,6 +69,7 @@ pub fn text(sol: &Solution, opts: &ReportOptions) -> String {
     unknowns(&mut o, sol, opts);
     displacements(&mut o, sol);
     virtual_work(&mut o, sol);
+    deformation(&mut o, sol);
     distributed_loads(&mut o, sol);
     solver(&mut o, sol);
     cross_check(&mut o, sol);
@@ -211,7 +212,12 @@ fn virtual_work(o: &mut String, sol: &Solution) {
     // solved by the sparse engine only those asked)
     let coords: Vec<&String> = sol.generalized_forces.keys().collect();
     if coords.is_empty() {
-        if sol.stability.kind == StabilityKind::Rigid {
+        if sol.deformation.is_some() {
+            let _ = writeln!(
+                o,
+                "\nVirtual work\n  a structure with elastic members: δW = 0 for every virtual displacement of its bodies (each elastic member's work is −(its tension)·δ(its length)); with the joints' multipliers these are the equations solved, on the deformed shape and, for the small-displacement answer, on the undeformed one"
+            );
+        } else if sol.stability.kind == StabilityKind::Rigid {
             let _ = writeln!(
                 o,
                 "\nVirtual work\n  a structure has no virtual displacement of its own: each reaction and member force is found by virtual work by releasing its constraint (the column \"by virtual work\" below; --reaction NAME shows one beside Newton–Euler)"
@@ -345,6 +351,12 @@ fn solver(o: &mut String, sol: &Solution) {
             " (the Grübler count gives {}: redundant constraints {})",
             dof.grubler,
             dof.redundant.join(", ")
+        );
+    }
+    if sol.deformation.is_some() {
+        let _ = write!(
+            o,
+            " (the bodies' displacements, held by the elastic members' stiffness)"
         );
     }
     let _ = writeln!(o);
@@ -560,6 +572,42 @@ fn released_unknown(o: &mut String, name: &str, r: &crate::solution::Released) {
     );
 }
 
+/// How a structure with elastic members moves from its undeformed shape.
+fn deformation(o: &mut String, sol: &Solution) {
+    let Some(d) = &sol.deformation else {
+        return;
+    };
+    let _ = writeln!(
+        o,
+        "\nDeformation (each body's displacement from the undeformed shape)"
+    );
+    let header: Vec<String> = ["  body", "dx", "dy", "rotation", "dx (small)", "dy (small)"]
+        .map(String::from)
+        .to_vec();
+    let dash = || "—".to_string();
+    let rows: Vec<Vec<String>> = d
+        .displacements
+        .iter()
+        .map(|(n, e)| {
+            let small = d.small_displacements.get(n);
+            vec![
+                format!("  {n}"),
+                fmt_num(e.dx),
+                fmt_num(e.dy),
+                e.rotation.map_or_else(dash, fmt_num),
+                small.map_or_else(dash, |s| fmt_num(s.dx)),
+                small.map_or_else(dash, |s| fmt_num(s.dy)),
+            ]
+        })
+        .collect();
+    table(o, &header, &rows);
+    let _ = writeln!(
+        o,
+        "  the largest displacement is {} of the length scale: the small-displacement answer (equilibrium on the undeformed shape) differs from the exact one by about that fraction",
+        fmt_num(d.largest_relative)
+    );
+}
+
 /// The members' axial forces, and the zero-force members by name.
 fn members(o: &mut String, sol: &Solution) {
     if sol.members.is_empty() {
@@ -567,17 +615,22 @@ fn members(o: &mut String, sol: &Solution) {
     }
     let _ = writeln!(o);
     let _ = writeln!(o, "  members (axial force, tension positive)");
-    let header: Vec<String> = ["  member", "kind", "force", "state"]
+    let elastic = sol.deformation.is_some();
+    let mut header: Vec<String> = ["  member", "kind", "force", "state"]
         .map(String::from)
         .to_vec();
+    if elastic {
+        header.extend(["small-displacement force", "stretch"].map(String::from));
+    }
+    let dash = || "—".to_string();
     let rows: Vec<Vec<String>> = sol
         .members
         .iter()
         .map(|(n, m)| {
-            vec![
+            let mut row = vec![
                 format!("  {n}"),
                 m.kind.clone(),
-                m.force.map_or("—".to_string(), fmt_num),
+                m.force.map_or_else(dash, fmt_num),
                 match m.state {
                     crate::solution::MemberState::Tension => "tension",
                     crate::solution::MemberState::Compression => "compression",
@@ -585,10 +638,21 @@ fn members(o: &mut String, sol: &Solution) {
                     crate::solution::MemberState::Indeterminate => "indeterminate",
                 }
                 .to_string(),
-            ]
+            ];
+            if elastic {
+                row.push(m.small_displacement.map_or_else(dash, fmt_num));
+                row.push(m.stretch.map_or_else(dash, fmt_num));
+            }
+            row
         })
         .collect();
     table(o, &header, &rows);
+    if elastic {
+        let _ = writeln!(
+            o,
+            "  force: on the deformed shape (geometrically exact); small-displacement: on the undeformed shape (linear)"
+        );
+    }
     let zero: Vec<&str> = sol
         .members
         .iter()

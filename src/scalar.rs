@@ -8,14 +8,15 @@ pub trait Scalar: DualNum<f64> + Copy {}
 
 impl<T: DualNum<f64> + Copy> Scalar for T {}
 
-/// The SVD of a matrix, or `None` when an entry is not finite (nalgebra's SVD panics while
-/// sorting NaN singular values, and its iterations need not end on them).
+/// The SVD of a matrix, or `None` when it is empty or an entry is not finite (nalgebra's SVD
+/// panics while sorting NaN singular values, and its iterations need not end on them).
 pub(crate) fn svd(
     m: nalgebra::DMatrix<f64>,
     u: bool,
     v: bool,
 ) -> Option<nalgebra::SVD<f64, nalgebra::Dyn, nalgebra::Dyn>> {
-    if m.iter().all(|x| x.is_finite()) {
+    // nalgebra's SVD panics on an empty matrix too
+    if !m.is_empty() && m.iter().all(|x| x.is_finite()) {
         Some(m.svd(u, v))
     } else {
         None

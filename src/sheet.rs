@@ -146,19 +146,42 @@ fn blocks(sol: &Solution, opts: &ReportOptions) -> Vec<Block> {
     }
     if !sol.members.is_empty() {
         out.push(Block::Heading("Members (tension positive)".into()));
+        let elastic = sol.deformation.is_some();
+        let header: &[&str] = if elastic {
+            &[
+                "member",
+                "force",
+                "state",
+                "small-displacement force",
+                "stretch",
+            ]
+        } else {
+            &["member", "force", "state"]
+        };
+        let dash = || "—".to_string();
         out.push(Block::Table(table(
-            &["member", "force", "state"],
+            header,
             sol.members
                 .iter()
                 .map(|(n, m)| {
-                    vec![
+                    let mut row = vec![
                         n.clone(),
                         m.force.map_or("indeterminate".into(), fmt_num),
                         format!("{:?}", m.state).to_lowercase(),
-                    ]
+                    ];
+                    if elastic {
+                        row.push(m.small_displacement.map_or_else(dash, fmt_num));
+                        row.push(m.stretch.map_or_else(dash, fmt_num));
+                    }
+                    row
                 })
                 .collect(),
         )));
+        if elastic {
+            out.push(Block::Para(
+                "force: on the deformed shape (geometrically exact); small-displacement: on the undeformed shape (linear).".into(),
+            ));
+        }
     }
     out
 }

@@ -52,6 +52,36 @@ pub struct Solution {
     /// axial force from the free-body solution, tension positive (present when there is one).
     #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
     pub members: IndexMap<String, Member>,
+    /// A structure with elastic members: how its bodies move from the undeformed shape, exact
+    /// and by the small-displacement answer (present only then).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub deformation: Option<Deformation>,
+}
+
+/// How a structure with elastic members deforms under its loads.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Deformation {
+    /// Each body's displacement from the undeformed shape to the equilibrium (geometrically
+    /// exact: equilibrium on the deformed shape).
+    pub displacements: IndexMap<String, BodyDisplacement>,
+    /// The same by the small-displacement (linear) answer: the equilibrium equations written
+    /// on the undeformed shape, solved once (the first Newton step from it).
+    pub small_displacements: IndexMap<String, BodyDisplacement>,
+    /// The largest displacement of a body's origin, exact, over the length scale: where this
+    /// is not small the two answers differ.
+    pub largest_relative: f64,
+}
+
+/// A body's displacement: its origin's, and its rotation (absent for a particle).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BodyDisplacement {
+    /// Along x.
+    pub dx: f64,
+    /// Along y.
+    pub dy: f64,
+    /// Its rotation (rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotation: Option<f64>,
 }
 
 fn is_zero(n: &usize) -> bool {
@@ -296,8 +326,16 @@ pub struct Member {
     pub force: Option<f64>,
     /// Tension, compression, zero (below 1e-9 of the loads' size), or indeterminate.
     pub state: MemberState,
-    /// `link` or `bar`.
+    /// `link`, `bar` or `elastic link`.
     pub kind: String,
+    /// An elastic link's stretch |AB| − L at the equilibrium (its force over its stiffness).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stretch: Option<f64>,
+    /// In a structure with elastic members, the force of the small-displacement (linear)
+    /// answer: equilibrium on the undeformed shape, the first Newton step from it. `force` is
+    /// the geometrically exact one, on the deformed shape.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub small_displacement: Option<f64>,
 }
 
 /// Whether a member pulls or pushes.

@@ -170,3 +170,14 @@ pub(crate) const DENSE_FALLBACK_BODIES: usize = 200;
 /// The sparse engine shows the virtual-work table of at most this many coordinates by default;
 /// beyond, only those asked for (`settings.displacements`, `--displacements`).
 pub(crate) const SHOWN_COORDINATES: usize = 12;
+
+/// A structure whose elastic members are far stiffer than its loads are large (k·L ≫ F) has
+/// member forces that are differences of nearly equal positions: their round-off is about
+/// ε·k·L, which can exceed the tolerance times the loads. The engine judges its force balance
+/// against at least this fraction of the stiffest elastic member's k·L (its tolerance 1e-12
+/// then stays some 45 ε above that round-off).
+pub(crate) const ELASTIC_BALANCE_FLOOR: f64 = 1e-2;
+
+/// The same floor for the Newton–Euler cross-check (tolerance 1e-8 by default): its force
+/// scale is at least this fraction of each elastic member's k·|AB|.
+pub(crate) const ELASTIC_CHECK_FLOOR: f64 = 1e-6;

@@ -110,6 +110,10 @@ fn the_bundled_problems_agree_between_the_engines() {
     for name in common::BUNDLED {
         let path = format!("{}/problems/{name}", env!("CARGO_MANIFEST_DIR"));
         let text = std::fs::read_to_string(&path).unwrap();
+        if text.contains("\"stiffness\": \"EA") {
+            // elastic members: maximal coordinates only (tests/elastic.rs refuses "reduced")
+            continue;
+        }
         let dense = solve_text(&with_settings(&text, json!({ "engine": "reduced" })));
         let sparse = solve_text(&with_settings(&text, json!({ "engine": "maximal" })));
         let fs = dense.cross_check.force_scale;

@@ -64,7 +64,7 @@ pub(super) fn resolve_target(model: &Model, name: &str) -> Result<Target, String
             }
         }
     }
-    // a member's force: a link's name (or F_ and its name), a bar's name, or a reaction or
+    // a member's force: a link's name (rigid or elastic; or F_ and its name), a bar's name, or a reaction or
     // member force the file lists in unknowns
     let bare = name.strip_prefix("F_").unwrap_or(name);
     let is_link = |n: &str| {
@@ -72,6 +72,10 @@ pub(super) fn resolve_target(model: &Model, name: &str) -> Result<Target, String
             .joints
             .iter()
             .any(|j| j.name == n && matches!(j.kind, crate::elements::joint::Kind::Link(_)))
+            || model
+                .loads
+                .iter()
+                .any(|l| l.name == n && l.kind.is_elastic_link())
     };
     if model.released.iter().any(|(n, ..)| n == name) {
         return Ok(Target::Member(name.to_string()));

@@ -319,6 +319,9 @@ pub(super) fn truth(
     is_base: bool,
     near: Option<(&[f64], &[f64])>,
 ) -> Result<Truth, Error> {
+    if model.is_elastic() {
+        return elastic_truth(model, params);
+    }
     let inst = model.instantiate(params)?;
     let eq = set_up(model, &inst, near)?;
     let (ev, report, _) = if is_base {
@@ -406,6 +409,53 @@ pub(super) fn truth(
         force_scale: ev.load_size,
         members: std::sync::OnceLock::new(),
         variants: std::sync::OnceLock::new(),
+    })
+}
+
+/// A structure with elastic members at one draw: no coordinates or unknowns, its members'
+/// small-displacement forces from the full solution (maximal coordinates: the minimal-coordinate evaluation
+/// behind the other steps does not apply to it).
+fn elastic_truth(model: &Model, params: &[f64]) -> Result<Truth, Error> {
+    let s = crate::solve::solve(model, params)?;
+    let inst = model.instantiate(params)?;
+    let k = crate::kinematics::Kinematics::new(model, &inst);
+    let p = model.positions(&s.poses);
+    let l = inst.length_scale;
+    // the applied loads' size (Σ |f| + Σ |M|/L), the members' own forces left out
+    let force_scale = virtual_work::terms(&k)
+        .iter()
+        .filter(|t| !model.load(t.load).kind.is_elastic_link())
+        .flat_map(|t| virtual_work::applied(&k, t, &p, 1.0))
+        .map(|a| match a {
+            Action::Force(_, f) => f[0].hypot(f[1]),
+            Action::Couple(_, m) => m.abs() / l,
+        })
+        .sum();
+    // graded against the small-displacement answer, the textbook's (the exact one differs
+    // by the order of the displacements over the lengths)
+    let members: IndexMap<String, f64> = s
+        .members
+        .iter()
+        .filter_map(|(n, m)| Some((n.clone(), m.small_displacement.or(m.force)?)))
+        .collect();
+    Ok(Truth {
+        params: params.to_vec(),
+        unknowns: Vec::new(),
+        unknown_scales: Vec::new(),
+        length: l,
+        p,
+        q: Vec::new(),
+        velocity: vec![Vec::new(); model.points.len()],
+        dq: Vec::new(),
+        samples: vec![Sample {
+            q: Vec::new(),
+            u: Vec::new(),
+            forces: Vec::new(),
+            scales: Vec::new(),
+        }],
+        force_scale,
+        members: std::sync::OnceLock::from(members),
+        variants: std::sync::OnceLock::from(Vec::new()),
     })
 }
 

@@ -17,6 +17,7 @@
 //! [`crate::tolerances::DENSE_FALLBACK_BODIES`] the dense path takes over what it refuses);
 //! `settings.engine` chooses for any problem.
 
+mod elastic;
 mod report;
 mod saddle;
 
@@ -58,9 +59,35 @@ pub(crate) fn solve(model: &Model, inst: &Instance, deadline: Instant) -> Result
     count(model, &k)?;
     let p0 = k.initial_guess();
     let force = force_scale(&k, &terms, &p0);
+    if model.is_elastic() {
+        return solve_elastic(&k, &terms, &p0, force, deadline);
+    }
     let sys = Saddle::new(&k, &terms, &inst.coords, force);
     let (found, sys) = newton(sys, &p0, model, deadline, true)?;
     report::solution(model, &k, &terms, &sys, found)
+}
+
+/// A structure with elastic members: from its undeformed shape, the small-displacement answer
+/// (one step) and the exact one (Newton to convergence), reported side by side.
+fn solve_elastic(
+    k: &Kinematics,
+    terms: &[virtual_work::Term],
+    p0: &[f64],
+    force: f64,
+    deadline: Instant,
+) -> Result<Solution, Error> {
+    let model = k.model;
+    let pu = elastic::undeformed(k, terms, p0, force, deadline)?;
+    let sys = Saddle::new(k, terms, &[], force);
+    let (group, ngroups) = sys.groups();
+    let mut linear = SaddleSolve::new(model.dim, group, ngroups);
+    let Some(small) = elastic::small_displacement(&sys, &pu, &mut linear) else {
+        return Err(elastic::collapse(model, &k.inst.params));
+    };
+    let (found, sys) = newton(sys, &pu, model, deadline, true)?;
+    let mut s = report::solution(model, k, terms, &sys, found)?;
+    elastic::add_deformation(&mut s, k, terms, &pu, (&small.0, &small.1));
+    Ok(s)
 }
 
 /// Newton in maximal coordinates from the poses `p0`, the known coordinates held at their
@@ -100,6 +127,12 @@ fn count(model: &Model, k: &Kinematics) -> Result<(), Error> {
     }
     let dof = np - nc;
     let nq = model.coords.len();
+    if model.is_elastic() {
+        // a structure that deforms: its elastic members hold the degrees of freedom that the
+        // joints leave (the model allows no coordinates and no unknowns here); a collapse
+        // mode they do not hold shows as a singular system
+        return Ok(());
+    }
     if nq != dof {
         return Err(Error::new(
             ErrorKind::IllPosed,

@@ -69,8 +69,9 @@ pub(crate) fn solution(
             model.coords.len()
         ));
     }
-    let stability = if model.coords.is_empty() {
-        // a structure: nothing moves (the joints fix every body)
+    let stability = if model.dim == k.constraints.len() {
+        // a rigid structure: nothing moves (the joints fix every body); one with elastic
+        // members moves by deforming them, and its stiffness is judged like a mechanism's
         Stability {
             kind: StabilityKind::Rigid,
             eigenvalues: Vec::new(),
@@ -107,6 +108,7 @@ pub(crate) fn solution(
     let poses = model.poses(p);
     let dof = model.dim - k.constraints.len();
     Ok(Solution {
+        deformation: None,
         distributed_loads: crate::notes::distributed_loads(k, &ev.p),
         members,
         released,

@@ -24,7 +24,7 @@ use crate::kinematics::Kinematics;
 use crate::pose::SparseGrad;
 use crate::solver::ScaledResidual;
 use crate::sparse::{SaddleSolve, Triplets};
-use crate::tolerances::{STEP_LIMIT_ANGLE, STEP_LIMIT_LENGTH};
+use crate::tolerances::{ELASTIC_BALANCE_FLOOR, STEP_LIMIT_ANGLE, STEP_LIMIT_LENGTH};
 use crate::virtual_work::{self, Term};
 use argmin::core::{CostFunction, Jacobian, Operator};
 use nalgebra::DVector;
@@ -45,6 +45,9 @@ pub(crate) struct Saddle<'k, 'a> {
     col_s: Vec<f64>,
     /// Which p columns are angles.
     angle: Vec<bool>,
+    /// The least force the balance is judged against, over the force scale: 1, or for stiff
+    /// elastic members a fraction of their k·L ([`ELASTIC_BALANCE_FLOOR`]).
+    force_floor: f64,
 }
 
 impl<'k, 'a> Saddle<'k, 'a> {
@@ -88,7 +91,15 @@ impl<'k, 'a> Saddle<'k, 'a> {
             let moment = model.load(load).kind.magnitude_is_moment();
             col_s.push(if moment { f * l } else { f });
         }
+        let stiffest = k
+            .inst
+            .loads
+            .iter()
+            .filter_map(crate::elements::load::Load::elastic_stiffness)
+            .fold(0.0f64, f64::max);
+        let force_floor = (ELASTIC_BALANCE_FLOOR * stiffest * l / f).max(1.0);
         Saddle {
+            force_floor,
             k,
             terms,
             known,
@@ -125,13 +136,16 @@ impl<'k, 'a> Saddle<'k, 'a> {
         (p.to_vec(), lambda.to_vec(), u.to_vec())
     }
 
-    /// The unweighted residual.
-    fn residual(&self, p: &[f64], lambda: &[f64], u: &[f64]) -> Vec<f64> {
+    /// The unweighted residual, the elastic members' forces in it or not.
+    fn residual_of(&self, p: &[f64], lambda: &[f64], u: &[f64], elastic: bool) -> Vec<f64> {
         let k = self.k;
         let g = k.layout();
         let mut out = vec![0.0; self.equations()];
         let mut grad = SparseGrad(Vec::with_capacity(8));
         for t in self.terms {
+            if !elastic && k.model.load(t.load).kind.is_elastic_link() {
+                continue;
+            }
             virtual_work::term_force_sparse_into(k, t, p, u, &mut grad);
             for &(c, v) in &grad.0 {
                 out[c] += v;
@@ -236,8 +250,18 @@ impl<'k, 'a> Saddle<'k, 'a> {
 
     /// The weighted residual at the scaled unknowns.
     pub(crate) fn scaled_residual(&self, xs: &[f64]) -> Vec<f64> {
+        self.scaled_residual_of(xs, true)
+    }
+
+    /// The weighted residual at the scaled unknowns without the elastic members' forces (the
+    /// loads on a stress-free shape).
+    pub(crate) fn scaled_residual_without_elastic(&self, xs: &[f64]) -> Vec<f64> {
+        self.scaled_residual_of(xs, false)
+    }
+
+    fn scaled_residual_of(&self, xs: &[f64], elastic: bool) -> Vec<f64> {
         let (p, lambda, u) = self.split(xs);
-        let mut r = self.residual(&p, &lambda, &u);
+        let mut r = self.residual_of(&p, &lambda, &u, elastic);
         for (v, w) in r.iter_mut().zip(&self.row_w) {
             *v *= w;
         }
@@ -323,7 +347,9 @@ impl<'k, 'a> Saddle<'k, 'a> {
     /// relative to the largest force in the system (a load or a reaction), the joints and
     /// coordinates relative to the length scale.
     pub(crate) fn cost_of(&self, xs: &[f64], r: &[f64]) -> f64 {
-        let forces = xs[self.np..].iter().fold(1.0f64, |a, v| a.max(v.abs()));
+        let forces = xs[self.np..]
+            .iter()
+            .fold(self.force_floor, |a, v| a.max(v.abs()));
         let balance = r[..self.np].iter().fold(0.0f64, |a, v| a.max(v.abs())) / forces;
         let rest = r[self.np..].iter().fold(0.0f64, |a, v| a.max(v.abs()));
         let c = balance.max(rest);

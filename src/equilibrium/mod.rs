@@ -113,6 +113,15 @@ impl<'a> Equilibrium<'a> {
 
     fn assembled_from(k: Kinematics<'a>, q0: &[f64], p0: &[f64]) -> Result<Self, Error> {
         let model = k.model;
+        if model.is_elastic() {
+            // its degrees of freedom are the members' stretches, which no coordinate names
+            return Err(Error::new(
+                ErrorKind::IllPosed,
+                "joints",
+                "a structure with elastic members is solved in maximal coordinates only (the nodes' displacements); this minimal-coordinate route does not apply to it",
+            )
+            .hint("solve it (virtwork solve): every member force, the deformation and the small-displacement answer are reported"));
+        }
         let assembly = assemble_checked(&k, q0, p0)?;
         let terms = virtual_work::terms(&k);
         let mut z_coords = Vec::new();
@@ -595,6 +604,10 @@ mod tests {
             let name = name.as_str();
             let p = bundled(name);
             let model = p.model();
+            if model.is_elastic() {
+                // no minimal coordinates (its members stretch): tests/structures.rs checks it
+                continue;
+            }
             let mut rng = Rng::new(42);
             for params in parameter_sets(&p, 10, 7) {
                 let inst = model.instantiate(&params).unwrap();

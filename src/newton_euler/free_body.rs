@@ -13,6 +13,7 @@ use crate::kinematics::Kinematics;
 use crate::model::{BodyKind, Model};
 use crate::pose::{cross, sub};
 use crate::solution::BodyResidual;
+use crate::tolerances::ELASTIC_CHECK_FLOOR;
 use crate::tolerances::{FREE_BODY_RANK_TOL, NULL_COMPONENT, NULL_PROJECTOR};
 
 /// Above this many entries (equations × reaction components) the free-body system is solved
@@ -135,6 +136,11 @@ impl<'a> System<'a> {
             for (_, f) in per_body {
                 force_scale = force_scale.max(f[0].hypot(f[1])).max(f[2].abs() / sys.l);
             }
+            // an elastic member's force is known only to its round-off, about ε·k·|AB|
+            if let Some((_, stiffness, len)) = k.inst.load(t.load).elastic_member(k.layout(), &ev.p)
+            {
+                force_scale = force_scale.max(ELASTIC_CHECK_FLOOR * stiffness * len);
+            }
         }
         sys.force_scale = if force_scale == 0.0 { 1.0 } else { force_scale };
         sys
@@ -192,6 +198,13 @@ impl<'a> System<'a> {
                 _ => 1.0,
             })
             .collect();
+        if nc == 0 || neq == 0 {
+            // nothing to solve for (bodies held by elastic members only), or no equations
+            return Ok(Solved {
+                x: vec![0.0; nc],
+                undetermined: vec![neq == 0; nc],
+            });
+        }
         let b = DVector::from_iterator(neq, self.rhs.iter().enumerate().map(|(r, v)| v * row_w[r]));
         if neq.saturating_mul(nc) > DENSE_FREE_BODY {
             return self.solve_sparse(&row_w, &col_w, b.as_slice());

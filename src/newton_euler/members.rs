@@ -1,4 +1,4 @@
-//! Members: every link, and every massless bar held by exactly two joints at two distinct
+//! Members: every link (rigid or elastic), and every massless bar held by exactly two joints at two distinct
 //! points, with no joint locking its rotation and no load but at those two points (a load on a
 //! pin of a truss is a load at a member's end). Each carries a force along the line between
 //! its ends: tension positive.
@@ -15,7 +15,8 @@ use indexmap::IndexMap;
 /// A member's axial force is "zero" below this fraction of the loads' size.
 const ZERO_MEMBER: f64 = 1e-9;
 
-/// Name → member: the links (by the joint's name) in the joints' order, then the bars.
+/// Name → member: the rigid links (by the joint's name) in the joints' order, the elastic
+/// links, then the bars.
 pub(super) fn members(
     model: &Model,
     k: &Kinematics,
@@ -38,11 +39,21 @@ pub(super) fn members(
             MemberState::Compression
         },
         kind: kind.to_string(),
+        stretch: None,
+        small_displacement: None,
     };
     let mut out = IndexMap::new();
     for (name, r) in reactions {
         if let (Some(axial), "link") = (r.axial, r.kind.as_str()) {
             out.insert(name.clone(), member(axial, r.determined, "link"));
+        }
+    }
+    // the elastic links: their force is their stretch times their stiffness
+    for t in terms {
+        if let Some((tension, k_axial, _)) = k.inst.load(t.load).elastic_member(g, p) {
+            let mut m = member(tension, true, "elastic link");
+            m.stretch = Some(tension / k_axial);
+            out.insert(model.load(t.load).name.clone(), m);
         }
     }
     // one pass over the loads and one over the joints: where each body is loaded, where it is

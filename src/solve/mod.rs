@@ -77,6 +77,9 @@ fn amplification_warning(eq: &Equilibrium, ev: &Evaluation) -> Option<String> {
 /// Whether the sparse maximal-coordinate engine solves this problem (`settings.engine`; by
 /// default above [`DENSE_BODIES`] bodies).
 pub(crate) fn uses_sparse_engine(model: &Model) -> bool {
+    if model.is_elastic() {
+        return true; // its nodes' displacements are the unknowns (the model refuses "reduced")
+    }
     match model.engine {
         crate::format::Engine::Auto => model.bodies.len() > DENSE_BODIES,
         crate::format::Engine::Reduced => false,
@@ -126,6 +129,7 @@ pub(crate) fn solve_with(
             // where it is affordable and the engine was not asked for by name
             Err(e)
                 if model.engine == crate::format::Engine::Auto
+                    && !model.is_elastic()
                     && model.bodies.len() <= DENSE_FALLBACK_BODIES
                     && matches!(
                         e.kind,
@@ -326,6 +330,7 @@ fn finish(
         )?
     };
     Ok(Solution {
+        deformation: None,
         distributed_loads: crate::notes::distributed_loads(k, &ev.p),
         members,
         released,

@@ -18,6 +18,7 @@ pub const BUNDLED: &[&str] = &[
     "pratt_truss.json",
     "beam.json",
     "a_frame.json",
+    "three_bar_truss.json",
 ];
 
 /// Loads a bundled problem file.

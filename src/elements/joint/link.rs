@@ -34,38 +34,68 @@ pub(super) fn from_file(
     j: &format::Joint,
     path: &str,
 ) -> Option<super::FromFile<Link>> {
+    // an elastic link is a load (crate::elements::load), resolved with the loads
     let format::Joint::Link {
         name,
         points,
         length,
+        stiffness: None,
     } = j
     else {
         return None;
     };
+    let ends = member_ends(r, points, path);
+    let length = r.expr(length, &format!("{path}.length"));
+    Some((name.clone(), ends.map(|(a, b)| Link { a, b, length })))
+}
+
+/// A member's two end points (`path.points`), or `None` with the error recorded: two ground
+/// points, or a point joined to itself.
+pub(crate) fn member_ends(
+    r: &mut Resolver,
+    points: &[format::PointRef; 2],
+    path: &str,
+) -> Option<(PointId, PointId)> {
     let a = r.point_ref(&points[0], &format!("{path}.points[0]"));
     let b = r.point_ref(&points[1], &format!("{path}.points[1]"));
-    let length = r.expr(length, &format!("{path}.length"));
-    let def = match (a, b) {
-        (Some(a), Some(b)) if r.point_def(a).body.is_none() && r.point_def(b).body.is_none() => {
-            r.err(
-                ErrorKind::Invalid,
-                &format!("{path}.points"),
-                "a link between two ground points constrains nothing",
-            );
-            None
-        }
-        (Some(a), Some(b)) if a == b || (r.point_def(a).body.is_some() && r.point_def(a).body == r.point_def(b).body && r.point_def(a).at == r.point_def(b).at) => {
-            r.err(
-                ErrorKind::Invalid,
-                &format!("{path}.points"),
-                "a link joins a point to itself: a member needs two different points",
-            );
-            None
-        }
-        (Some(a), Some(b)) => Some(Link { a, b, length }),
-        _ => None,
-    };
-    Some((name.clone(), def))
+    let (a, b) = a.zip(b)?;
+    let (da, db) = (r.point_def(a), r.point_def(b));
+    if da.body.is_none() && db.body.is_none() {
+        r.err(
+            ErrorKind::Invalid,
+            &format!("{path}.points"),
+            "a link between two ground points constrains nothing",
+        );
+        return None;
+    }
+    if a == b || (da.body.is_some() && da.body == db.body && da.at == db.at) {
+        r.err(
+            ErrorKind::Invalid,
+            &format!("{path}.points"),
+            "a link joins a point to itself: a member needs two different points",
+        );
+        return None;
+    }
+    Some((a, b))
+}
+
+/// A rigid link of the given length between `a` and `b`.
+pub(crate) fn rigid_link(a: PointId, b: PointId, length: Expr) -> super::Kind {
+    super::Kind::Link(Link { a, b, length })
+}
+
+/// A member between `a` and `b` as drawn: a bar, a pin at a body's end, a support at ground.
+pub(crate) fn member_marks(g: &Layout, p: &[f64], a: PointId, b: PointId) -> Vec<Mark> {
+    let mut out = vec![Mark::Link(g.pos(a, p), g.pos(b, p))];
+    for pt in [a, b] {
+        let at = g.pos(pt, p);
+        out.push(if g.body_of(pt).is_none() {
+            Mark::Support(at)
+        } else {
+            Mark::Pin(at)
+        });
+    }
+    out
 }
 
 impl JointDefKind for Link {
@@ -100,16 +130,7 @@ impl LinkNum {
 
 impl JointKind for LinkNum {
     fn sketch(&self, g: &Layout, p: &[f64], _view: &Extent) -> Vec<Mark> {
-        let mut out = vec![Mark::Link(g.pos(self.a, p), g.pos(self.b, p))];
-        for pt in [self.a, self.b] {
-            let at = g.pos(pt, p);
-            out.push(if g.body_of(pt).is_none() {
-                Mark::Support(at)
-            } else {
-                Mark::Pin(at)
-            });
-        }
-        out
+        member_marks(g, p, self.a, self.b)
     }
 
     fn rows(&self, _g: &Layout) -> Vec<(Row, Component)> {

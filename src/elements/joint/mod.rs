@@ -356,6 +356,8 @@ joint_kinds! {
     Weld => weld::Weld,
 }
 
+pub(crate) use link::{member_ends, member_marks, rigid_link};
+
 /// A pair of point forces, equal and opposite: +f at `a`, −f at `b`.
 pub(crate) fn opposite(a: PointId, b: PointId, f: [f64; 2]) -> Vec<Action> {
     vec![Action::Force(a, f), Action::Force(b, [-f[0], -f[1]])]

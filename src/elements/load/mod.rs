@@ -319,7 +319,10 @@ load_kinds! {
     TorsionSpring => torsion_spring::TorsionSpring,
     Tether => tether::Tether,
     Distributed => distributed::Distributed,
+    ElasticLink => elastic_link::ElasticLink,
 }
+
+pub(crate) use elastic_link::from_link as elastic_link_from_joint;
 
 impl Load {
     /// A distributed load's resultant and the point of its bar where it acts, at p (`None` for
@@ -336,5 +339,50 @@ impl Load {
             }
             _ => None,
         }
+    }
+
+    /// An elastic link's tension at p, its stiffness and its length there (`None` for every
+    /// other kind).
+    pub(crate) fn elastic_member(&self, g: &Layout, p: &[f64]) -> Option<(f64, f64, f64)> {
+        match self {
+            Load::ElasticLink(e) => Some((e.tension(g, p), e.stiffness(), e.length(g, p))),
+            _ => None,
+        }
+    }
+
+    /// An elastic link's stiffness (`None` for every other kind).
+    pub(crate) fn elastic_stiffness(&self) -> Option<f64> {
+        match self {
+            Load::ElasticLink(e) => Some(e.stiffness()),
+            _ => None,
+        }
+    }
+
+    /// An elastic link's ends (`None` for every other kind).
+    pub(crate) fn member_ends(&self) -> Option<(PointId, PointId)> {
+        match self {
+            Load::ElasticLink(e) => Some(e.ends()),
+            _ => None,
+        }
+    }
+}
+
+impl Kind {
+    /// Whether it is an elastic link (a member that stretches).
+    pub(crate) fn is_elastic_link(&self) -> bool {
+        matches!(self, Kind::ElasticLink(_))
+    }
+
+    /// An elastic link as a rigid one (`None` for every other kind).
+    pub(crate) fn as_rigid_link(&self) -> Option<crate::elements::joint::Kind> {
+        match self {
+            Kind::ElasticLink(e) => Some(e.rigid()),
+            _ => None,
+        }
+    }
+
+    /// An elastic link resolved from the joints (`None` when that failed).
+    pub(crate) fn from_elastic_link(e: Option<elastic_link::ElasticLink>) -> Option<Kind> {
+        e.map(Kind::ElasticLink)
     }
 }

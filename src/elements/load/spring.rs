@@ -81,6 +81,27 @@ impl LoadDefKind for Spring {
 }
 
 impl SpringNum {
+    /// A spring of stiffness `k` and rest length `rest` between `a` and `b` (an elastic link's
+    /// numbers).
+    pub(super) fn new(a: PointId, b: PointId, k: f64, rest: f64) -> SpringNum {
+        SpringNum { a, b, k, rest }
+    }
+
+    /// Its ends.
+    pub(super) fn ends(&self) -> (PointId, PointId) {
+        (self.a, self.b)
+    }
+
+    /// Its tension k (|d| − L0) at p.
+    pub(super) fn tension(&self, g: &Layout, p: &[f64]) -> f64 {
+        self.state(g, p).0
+    }
+
+    /// Its stiffness k.
+    pub(super) fn stiffness(&self) -> f64 {
+        self.k
+    }
+
     /// The tension k (|d| − L0), the unit vector from the first end to the second, and |d|.
     fn state<S: Scalar>(&self, g: &Layout, p: &[S]) -> (S, [S; 2], S) {
         let (e, len) = unit_and_length(sub(g.pos(self.b, p), g.pos(self.a, p)));

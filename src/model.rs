@@ -131,6 +131,9 @@ pub(crate) struct Model {
     /// component's name when given, the path in the file). Not counted among the unknowns that
     /// match the degrees of freedom.
     pub(crate) released: Vec<(String, String, Option<String>, String)>,
+    /// Bars to find the axial force of by virtual work (listed by the bar's name): (the name,
+    /// the bar, the path in the file). Each is released at one of its pins, opened along it.
+    pub(crate) released_bars: Vec<(String, BodyId, String)>,
     /// Loads whose magnitude is unknown, in the order of their magnitude index.
     pub(crate) magnitude_loads: Vec<LoadId>,
     /// Size of the maximal coordinates p.
@@ -224,7 +227,7 @@ impl Model {
         let joints = build_joints(&mut b);
         let mut loads = build_loads(&mut b, &joints);
         let mut coords = build_coords(&mut b);
-        let (unknowns, magnitude_loads, released) =
+        let (unknowns, magnitude_loads, released, released_bars) =
             build_unknowns(&mut b, &mut loads, &mut coords, &joints);
         // A load whose magnitude is missing must be an unknown.
         for (i, l) in loads.iter().enumerate() {
@@ -299,6 +302,7 @@ impl Model {
             coords,
             unknowns,
             released,
+            released_bars,
             magnitude_loads,
             dim,
             tolerance,
@@ -581,6 +585,15 @@ impl Model {
             }
         }
         m
+    }
+
+    /// The names of the reactions and member forces found by releasing their constraint, in
+    /// the order they are reported (joints' components and links, then bars).
+    pub(crate) fn released_names(&self) -> impl Iterator<Item = &str> {
+        self.released
+            .iter()
+            .map(|r| r.0.as_str())
+            .chain(self.released_bars.iter().map(|r| r.0.as_str()))
     }
 
     /// The index of the coordinate named `name`.
@@ -1035,6 +1048,7 @@ type Unknowns = (
     Vec<(String, UnknownTarget)>,
     Vec<LoadId>,
     Vec<(String, String, Option<String>, String)>,
+    Vec<(String, BodyId, String)>,
 );
 
 fn build_unknowns(
@@ -1047,6 +1061,7 @@ fn build_unknowns(
     let mut out: Vec<(String, UnknownTarget)> = Vec::new();
     let mut mags = Vec::new();
     let mut released = Vec::new();
+    let mut bars = Vec::new();
     let mut listed = std::collections::HashSet::new();
     let mut coord_at = std::collections::HashMap::new();
     for (i, c) in coords.iter().enumerate() {
@@ -1107,6 +1122,13 @@ fn build_unknowns(
                     released.push((u.clone(), joint, component, path));
                     continue;
                 }
+                // a bar's axial force (it must be a member at the equilibrium: checked there)
+                if let Some(bi) = b.bodies.iter().position(|bd| bd.name == *u) {
+                    if b.bodies[bi].kind == BodyKind::Bar {
+                        bars.push((u.clone(), BodyId::new(bi), path));
+                        continue;
+                    }
+                }
                 let mut names: Vec<&str> = coords.iter().map(|c| c.name.as_str()).collect();
                 names.extend(loads.iter().map(|l| l.name.as_str()));
                 let hint = format!(
@@ -1123,7 +1145,7 @@ fn build_unknowns(
             }
         }
     }
-    (out, mags, released)
+    (out, mags, released, bars)
 }
 
 /// A body's mass and the point where it sits: its `mass_center` (a point name or local

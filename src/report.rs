@@ -522,7 +522,7 @@ fn distributed_loads(o: &mut String, sol: &Solution) {
 /// each load's work, and the one equation.
 fn released_unknown(o: &mut String, name: &str, r: &crate::solution::Released) {
     let what = if r.component == "axial" {
-        format!("Member {name} by virtual work: the link released (two equal and opposite forces along it), moved by a unit shortening")
+        format!("Member {name} by virtual work: released (two equal and opposite forces along it at its ends; a bar's pin opened along it), moved by a unit shortening")
     } else {
         format!(
             "Reaction {name} by virtual work: {}'s {} constraint released, its point moved by a unit along the reaction",

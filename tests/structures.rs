@@ -583,3 +583,73 @@ fn the_checker_grades_member_forces() {
         Verdict::Correct
     );
 }
+
+/// The A-frame with a load P at the middle of AC and Q at the apex on BC's end: BC is a
+/// two-force member (loads only at its ends). Moments about A on AC with the node C:
+/// (r_mid − A) × P + (C − A) × (Q + N u_CB) = 0.
+fn a_frame_bc(b: f64, h: f64, p: f64, q: [f64; 2]) -> f64 {
+    let cross = |u: [f64; 2], v: [f64; 2]| u[0] * v[1] - u[1] * v[0];
+    let (a, c, bb) = ([-b, 0.0], [0.0, h], [b, 0.0]);
+    let mid = [(a[0] + c[0]) / 2.0, (a[1] + c[1]) / 2.0];
+    let l = b.hypot(h);
+    let u_cb = [(bb[0] - c[0]) / l, (bb[1] - c[1]) / l];
+    let ac = [c[0] - a[0], c[1] - a[1]];
+    let m = cross([mid[0] - a[0], mid[1] - a[1]], [0.0, -p]) + cross(ac, q);
+    -m / cross(ac, u_cb)
+}
+
+#[test]
+fn a_bar_member_by_virtual_work_on_both_engines() {
+    let text = std::fs::read_to_string(format!(
+        "{}/problems/a_frame.json",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    let asked = text.replace(
+        r#""unknowns": ["A.x", "A.y", "B.x", "B.y"]"#,
+        r#""unknowns": ["BC"]"#,
+    );
+    assert_ne!(asked, text);
+    let with_q = asked.replace(
+        r#""vector": [0, "-P"] } ]"#,
+        r#""vector": [0, "-P"] }, { "name": "Q", "type": "force", "point": "BC.end", "vector": [300, -500] } ]"#,
+    );
+    assert_ne!(with_q, asked);
+    for (file, q) in [(&asked, [0.0, 0.0]), (&with_q, [300.0, -500.0])] {
+        for engine in ["reduced", "maximal"] {
+            let f = file.replacen(
+                '{',
+                &format!(r#"{{ "settings": {{ "engine": "{engine}" }},"#),
+                1,
+            );
+            let s = Problem::from_json(&f).unwrap().solve().unwrap();
+            let want = a_frame_bc(1.5, 2.0, 800.0, q);
+            let r = &s.released["BC"];
+            assert!(
+                (r.value - want).abs() <= 1e-9 * want.abs(),
+                "{engine}: BC = {}, want {want}",
+                r.value
+            );
+            assert!((s.unknowns["BC"] - want).abs() <= 1e-9 * want.abs());
+            assert!(s.cross_check.agrees);
+            assert!((r.newton_euler.unwrap() - want).abs() <= 1e-9 * want.abs());
+            // δW = BC · 1 + Σ work = 0
+            let sum: f64 = r.terms.values().sum();
+            assert!((r.value + sum).abs() <= 1e-9 * want.abs());
+        }
+    }
+    // no loads at its apex end: the work of P alone, 250 per unit shortening (BC = −P√(b²+H²)/(4H))
+    let s = Problem::from_json(&asked).unwrap().solve().unwrap();
+    assert!((s.released["BC"].terms["P"] - 250.0).abs() < 1e-9);
+    // AC carries P between its ends: not a member
+    let e = Problem::from_json(&asked.replace(r#"["BC"]"#, r#"["AC"]"#))
+        .unwrap()
+        .solve()
+        .unwrap_err();
+    assert_eq!(e.kind, virtwork::ErrorKind::Invalid);
+    assert!(
+        e.to_string()
+            .contains("unknowns[0]: bar \"AC\" is not a two-force member here"),
+        "{e}"
+    );
+}

@@ -310,10 +310,10 @@ impl Checker {
         }
         if quantities.is_empty() && model.unknowns.is_empty() {
             // a structure: what its file lists to find, else every member
-            let names: Vec<String> = if model.released.is_empty() {
+            let names: Vec<String> = if model.released_names().next().is_none() {
                 base.member_values(model).keys().cloned().collect()
             } else {
-                model.released.iter().map(|(n, ..)| n.clone()).collect()
+                model.released_names().map(str::to_string).collect()
             };
             quantities = names
                 .into_iter()

@@ -77,7 +77,7 @@ pub(super) fn resolve_target(model: &Model, name: &str) -> Result<Target, String
                 .iter()
                 .any(|l| l.name == n && l.kind.is_elastic_link())
     };
-    if model.released.iter().any(|(n, ..)| n == name) {
+    if model.released_names().any(|n| n == name) {
         return Ok(Target::Member(name.to_string()));
     }
     if is_link(bare) || (name.starts_with("F_") && model.bodies.iter().any(|b| b.name == bare)) {

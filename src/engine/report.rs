@@ -104,7 +104,13 @@ pub(crate) fn solution(
     let (mut cross_check, members) =
         crate::newton_euler::cross_check(model, k, &ev, &unknowns, &by_virtual_work, 0.0)?;
     let mut unknowns = unknowns;
-    let released = released(k, terms, (p, &found.u), (&mut cross_check, &mut unknowns))?;
+    let released = released(
+        k,
+        terms,
+        (p, &found.u),
+        (&mut cross_check, &mut unknowns),
+        &members,
+    )?;
     let poses = model.poses(p);
     let dof = model.dim - k.constraints.len();
     Ok(Solution {
@@ -197,8 +203,9 @@ fn released(
     terms: &[Term],
     (p, u): (&[f64], &[f64]),
     listed: (&mut crate::solution::CrossCheck, &mut IndexMap<String, f64>),
+    members: &IndexMap<String, crate::solution::Member>,
 ) -> Result<IndexMap<String, crate::solution::Released>, Error> {
-    if k.model.released.is_empty() {
+    if k.model.released_names().next().is_none() {
         return Ok(IndexMap::new());
     }
     let np = k.dim();
@@ -220,6 +227,7 @@ fn released(
             motion: &motion,
         },
         listed,
+        members,
     )
 }
 

@@ -307,7 +307,7 @@ fn finish(
     )?;
     // reactions and member forces asked by name, each by releasing its constraint
     let mut unknowns = unknowns;
-    let released = if model.released.is_empty() {
+    let released = if model.released_names().next().is_none() {
         IndexMap::new()
     } else {
         let lu = k.square_lu(&ev.p, &eq.used);
@@ -327,6 +327,7 @@ fn finish(
                 motion: &motion,
             },
             (&mut cross_check, &mut unknowns),
+            &members,
         )?
     };
     Ok(Solution {

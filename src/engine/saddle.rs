@@ -281,6 +281,24 @@ impl<'k, 'a> Saddle<'k, 'a> {
         let r = self.scaled_residual(x0.as_slice());
         let np = self.np;
         let mut x = x0;
+        if self.nu == 0 && self.known.is_empty() && self.nc == np {
+            // a rigid structure: Bᵀλ = −g is square, one sparse LU (Newton then has nothing
+            // left to do where the joints already hold)
+            let mut a = Triplets::new(np, np, j.entries().count());
+            for (row, col, v) in j.entries() {
+                if row < np && col >= np {
+                    a.push(row, col - np, v);
+                }
+            }
+            let rhs: Vec<f64> = r[..np].iter().map(|v| -v).collect();
+            if let Some(sol) = crate::sparse::SparseLu::default()
+                .factor(&a)
+                .and_then(|f| f.solve(&rhs))
+            {
+                x.as_mut_slice()[np..].copy_from_slice(&sol);
+                return x;
+            }
+        }
         if self.nu == 0 && self.known.is_empty() {
             // [[I, Bᵀ], [B, 0]] [y; λ] = [−g; 0]: λ minimizes |g + Bᵀλ|
             let mut m = Triplets::new(j.nrows(), j.ncols(), j.entries().count());

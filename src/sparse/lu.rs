@@ -251,6 +251,12 @@ pub(crate) fn least_squares(
     if m < n || !a.is_finite() || group.len() != m {
         return None;
     }
+    if m == n {
+        // square (a structure's free bodies): one LU, which refuses a singular A
+        if let Some(x) = SparseLu::default().factor(a).and_then(|f| f.solve(b)) {
+            return Some(x);
+        }
+    }
     let mut k = Triplets::new(m + n, m + n, m + 2 * a.entries.len());
     for i in 0..m {
         k.push(i, i, 1.0);

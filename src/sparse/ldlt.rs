@@ -53,12 +53,18 @@ pub(crate) fn block_order(
     for (a, b) in edges {
         join(group[a], group[b]);
     }
+    // each row of B makes the groups it touches a clique (its ρBᵀB block, and its own
+    // elimination, join them all)
+    let mut groups: Vec<usize> = Vec::new();
     for t in touches {
-        for w in t.windows(2) {
-            join(group[w[0]], group[w[1]]);
-        }
-        if let (Some(&first), Some(&last)) = (t.first(), t.last()) {
-            join(group[first], group[last]);
+        groups.clear();
+        groups.extend(t.iter().map(|&c| group[c]));
+        groups.sort_unstable();
+        groups.dedup();
+        for (i, &a) in groups.iter().enumerate() {
+            for &b in &groups[i + 1..] {
+                join(a, b);
+            }
         }
     }
     let mut col_ptr = Vec::with_capacity(ngroups + 1);

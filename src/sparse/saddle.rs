@@ -125,7 +125,12 @@ impl SaddleSolve {
             .iter()
             .map(|row| row.iter().map(|&(c, _)| c).collect())
             .collect();
-        let edges = all.iter().copied().filter(|&(r, c)| r < np && c < np);
+        // the group graph from K's own entries (the ρBᵀB pairs join what `touches` joins)
+        let edges = plan
+            .positions
+            .iter()
+            .copied()
+            .filter(|&(r, c)| r < np && c < np);
         plan.ldlt = block_order(&self.group, self.ngroups, edges, &touches)
             .and_then(|order| Ldlt::analyze_positions(n, all, &order));
         plan

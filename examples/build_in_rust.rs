@@ -21,6 +21,7 @@ fn main() -> Result<(), virtwork::Error> {
             points,
             mass: None,
             mass_center: None,
+            inertia: None,
             guess: None,
         }],
         joints: vec![Joint::Pivot {
@@ -50,6 +51,7 @@ fn main() -> Result<(), virtwork::Error> {
             reference: None,
             value: Some(0.0.into()),
             guess: None,
+            velocity: None,
         }],
         unknowns: vec!["R".into()],
         ..Default::default()

@@ -25,6 +25,8 @@ pub(crate) struct BodyDef {
     pub(crate) length: Option<Expr>,
     /// The mass and the point where it sits.
     pub(crate) mass: Option<(Expr, PointId)>,
+    /// The moment of inertia about the mass centre, when given.
+    pub(crate) inertia: Option<Expr>,
     /// Starting guesses for x, y and the angle.
     pub(crate) guess: [Option<Expr>; 3],
     /// JSON path of the body in the file.

@@ -237,6 +237,10 @@ pub enum Body {
         /// Where the mass sits: local [x, y] or a point name.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         mass_center: Option<LocalPoint>,
+        /// The moment of inertia about the mass centre, for dynamics (default m·length²/12: a
+        /// uniform bar; 0 for a point mass at the end of a massless rod).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        inertia: Option<Value>,
         /// Starting guess for the pose.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         guess: Option<PoseGuess>,
@@ -255,6 +259,10 @@ pub enum Body {
         /// Where the mass sits (default `origin`).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         mass_center: Option<LocalPoint>,
+        /// The moment of inertia about the mass centre, for dynamics (required for a block
+        /// with a mass that can rotate).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        inertia: Option<Value>,
         /// Starting guess for the pose.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         guess: Option<PoseGuess>,
@@ -443,6 +451,29 @@ pub enum Load {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         rest_angle: Option<Value>,
     },
+    /// A linear dashpot (a damper) between two points: force −c·(the rate of change of the
+    /// distance between them) along the line, resisting the motion. It exerts nothing at rest
+    /// (statics); dynamics (`virtwork modes`, `virtwork simulate`) reads it.
+    Dashpot {
+        /// Its name, as the report uses it (default: the kind and its place, `dashpot3`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// The two points (body points or ground [x, y]).
+        points: [PointRef; 2],
+        /// The coefficient c (force per unit speed).
+        coefficient: Value,
+    },
+    /// A torsional dashpot at a pivot or pin: moment −c_t·(the rate of the angle) on the second
+    /// body and the opposite on the first (the angle as a torsion spring's). Nothing at rest.
+    TorsionDashpot {
+        /// Its name, as the report uses it (default: the kind and its place).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// The pivot or pin joint's name.
+        joint: String,
+        /// The coefficient c_t (moment per unit angular speed).
+        coefficient: Value,
+    },
     /// A load distributed along a bar: `intensity` per unit length at `from` and at `to`
     /// (positions along the bar's local x from its start; default the whole bar), varying
     /// linearly between (equal for a uniform load), along a fixed `direction` [dx, dy] or
@@ -510,6 +541,9 @@ pub enum Coordinate {
         /// Starting guess when it is an unknown (default: `value`, else 0).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         guess: Option<Value>,
+        /// Its initial rate, for `virtwork simulate` (default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity: Option<Value>,
     },
     /// A point's x coordinate.
     X {
@@ -523,6 +557,9 @@ pub enum Coordinate {
         /// Starting guess.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         guess: Option<Value>,
+        /// Its initial rate, for `virtwork simulate` (default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity: Option<Value>,
     },
     /// A point's y coordinate.
     Y {
@@ -536,6 +573,9 @@ pub enum Coordinate {
         /// Starting guess.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         guess: Option<Value>,
+        /// Its initial rate, for `virtwork simulate` (default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity: Option<Value>,
     },
     /// The angle of the second body relative to the first (at a pin).
     RelativeAngle {
@@ -549,6 +589,9 @@ pub enum Coordinate {
         /// Starting guess.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         guess: Option<Value>,
+        /// Its initial rate, for `virtwork simulate` (default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity: Option<Value>,
     },
     /// The distance between two points.
     Distance {
@@ -562,6 +605,9 @@ pub enum Coordinate {
         /// Starting guess.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         guess: Option<Value>,
+        /// Its initial rate, for `virtwork simulate` (default 0).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity: Option<Value>,
     },
 }
 
@@ -574,6 +620,17 @@ impl Coordinate {
             | Coordinate::Y { name, .. }
             | Coordinate::RelativeAngle { name, .. }
             | Coordinate::Distance { name, .. } => name,
+        }
+    }
+
+    /// Its initial rate (`velocity`).
+    pub fn velocity(&self) -> &Option<Value> {
+        match self {
+            Coordinate::Angle { velocity, .. }
+            | Coordinate::X { velocity, .. }
+            | Coordinate::Y { velocity, .. }
+            | Coordinate::RelativeAngle { velocity, .. }
+            | Coordinate::Distance { velocity, .. } => velocity,
         }
     }
 
@@ -611,6 +668,9 @@ pub struct Settings {
     /// up to 200 bodies what the engine refuses), `reduced` or `maximal`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub engine: Option<Engine>,
+    /// The time t at which a statics problem is solved: loads may depend on `t` (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time: Option<f64>,
     /// Coordinates whose virtual-work table is shown when the sparse engine solves the problem
     /// (default: all of them when there are at most 12, else none), as `--displacements` does.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]

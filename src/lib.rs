@@ -32,6 +32,7 @@
 mod body;
 pub mod check;
 pub mod draw;
+pub mod dynamics;
 mod elements;
 pub mod energy;
 mod engine;
@@ -441,6 +442,54 @@ impl Problem {
         steps: usize,
     ) -> Result<energy::EnergyCurve, Error> {
         energy::energy(&self.model, &self.parameter_values()?, name, range, steps)
+    }
+
+    /// The modes of vibration about the equilibrium (solved first): natural frequencies,
+    /// damping ratios, mode shapes, and M, C, K.
+    ///
+    /// ```
+    /// let text = std::fs::read_to_string("problems/cart_pendulum_dynamics.json").unwrap();
+    /// let p = virtwork::Problem::from_json(&text).unwrap();
+    /// let modes = p.modes().unwrap();
+    /// assert_eq!(modes.modes.len(), 2);
+    /// assert!(modes.stable && modes.modes[0].omega < modes.modes[1].omega);
+    /// ```
+    ///
+    /// # Errors
+    /// The statics solve's errors; an unknown load magnitude; a block that can rotate with a
+    /// mass and no `inertia`; a mass matrix that is not positive definite.
+    pub fn modes(&self) -> Result<dynamics::modes::Modes, Error> {
+        dynamics::modes::modes(&self.model, &self.parameter_values()?)
+    }
+
+    /// Integrates the equations of motion from the file's coordinates (`value`, else `guess`)
+    /// and velocities (`velocity`) at `settings.time` to `to`, a row every `dt` (default: 200
+    /// rows), with relative tolerance `tolerance` (1e-8 is a good default).
+    ///
+    /// # Errors
+    /// As [`Problem::modes`] for the set-up; a bad `to` or `dt`; a state where the mechanism
+    /// does not assemble; the integrator's failure or the time limit.
+    pub fn simulate(
+        &self,
+        to: f64,
+        dt: Option<f64>,
+        tolerance: f64,
+    ) -> Result<dynamics::simulate::Simulation, Error> {
+        dynamics::simulate::simulate(&self.model, &self.parameter_values()?, to, dt, tolerance)
+    }
+
+    /// The equations of motion at the coordinates `q`, their rates `qdot` and the time `t`
+    /// (every coordinate, in file order).
+    ///
+    /// # Errors
+    /// As [`Problem::modes`] for the set-up; a state where the mechanism does not assemble.
+    pub fn equations_of_motion(
+        &self,
+        q: &[f64],
+        qdot: &[f64],
+        t: f64,
+    ) -> Result<dynamics::EquationsOfMotion, Error> {
+        dynamics::equations_of_motion(&self.model, &self.parameter_values()?, (q, qdot, t))
     }
 
     /// Solves at explicit parameter values (in file order).

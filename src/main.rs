@@ -36,6 +36,16 @@ enum Command {
     ///
     /// Exit codes: 0 done; 1 no equilibrium to start from; 2 bad input.
     Energy(EnergyArgs),
+    /// Vibration about the equilibrium: the mass, damping and stiffness matrices, natural
+    /// frequencies, damping ratios and mode shapes (Lagrange's equations, linearized).
+    ///
+    /// Exit codes: 0 done; 1 no equilibrium or a singular mass matrix; 2 bad input.
+    Modes(ModesArgs),
+    /// Integrate the equations of motion in time from the file's coordinates and their
+    /// `velocity` (Dormand–Prince, adaptive), with the energy balance as the check.
+    ///
+    /// Exit codes: 0 done; 1 the integration failed; 2 bad input.
+    Simulate(SimulateArgs),
     /// Check students' answers (numbers or formulas in the parameters) against the solver.
     ///
     /// Exit codes: 0 when the check ran (whatever the verdicts); 2 for bad input.
@@ -208,6 +218,42 @@ struct EnergyArgs {
     start: Start,
     #[command(flatten)]
     out: TableOutput,
+}
+
+/// The arguments of `modes`.
+#[derive(clap::Args)]
+struct ModesArgs {
+    /// The problem file (JSON), or `-` for standard input.
+    file: String,
+    /// Print JSON instead of the text report.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    start: Start,
+}
+
+/// The arguments of `simulate`.
+#[derive(clap::Args)]
+struct SimulateArgs {
+    /// The problem file (JSON), or `-` for standard input.
+    file: String,
+    /// The end time (from settings.time, default 0).
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
+    to: f64,
+    /// The output step (default: 200 rows).
+    #[arg(long, value_name = "DT")]
+    dt: Option<f64>,
+    /// The integrator's relative tolerance.
+    #[arg(long, default_value_t = 1e-8)]
+    tolerance: f64,
+    /// Print CSV rows instead of the text table.
+    #[arg(long, conflicts_with = "json")]
+    csv: bool,
+    /// Print JSON instead of the text table.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    start: Start,
 }
 
 /// The course platforms `grade` runs in.
@@ -452,6 +498,8 @@ fn run(cli: Cli) -> Result<u8, Error> {
         Command::Draw(a) => draw_command(a),
         Command::Sweep(a) => sweep_command(a),
         Command::Energy(a) => energy_command(a),
+        Command::Modes(a) => modes_command(a),
+        Command::Simulate(a) => simulate_command(a),
         Command::Schema => {
             emit(&format!("{}\n", virtwork::format::schema_json()));
             Ok(0)
@@ -644,6 +692,41 @@ fn energy_command(a: EnergyArgs) -> Result<u8, Error> {
         emit(&(to_json(&curve)? + "\n"));
     } else {
         emit(&curve.text());
+    }
+    Ok(0)
+}
+
+/// `virtwork modes`.
+fn modes_command(a: ModesArgs) -> Result<u8, Error> {
+    let problem = load_problem(&a.file, &a.start)?;
+    let modes = problem.modes().map_err(|e| in_file(as_flag(e), &a.file))?;
+    if a.json {
+        emit(&(to_json(&modes)? + "\n"));
+    } else {
+        emit(&modes.text());
+    }
+    Ok(0)
+}
+
+/// `virtwork simulate`.
+fn simulate_command(a: SimulateArgs) -> Result<u8, Error> {
+    if !(a.tolerance > 0.0 && a.tolerance < 1e-2) {
+        return Err(Error::new(
+            ErrorKind::Invalid,
+            "--tolerance",
+            "the tolerance must be in (0, 0.01)",
+        ));
+    }
+    let problem = load_problem(&a.file, &a.start)?;
+    let sim = problem
+        .simulate(a.to, a.dt, a.tolerance)
+        .map_err(|e| in_file(as_flag(e), &a.file))?;
+    if a.csv {
+        emit(&sim.csv());
+    } else if a.json {
+        emit(&(to_json(&sim)? + "\n"));
+    } else {
+        emit(&sim.text());
     }
     Ok(0)
 }

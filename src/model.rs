@@ -80,6 +80,8 @@ pub(crate) struct CoordDef {
     pub(crate) kind: CoordKind,
     pub(crate) value: Option<Expr>,
     pub(crate) guess: Option<Expr>,
+    /// Its initial rate (dynamics).
+    pub(crate) velocity: Option<Expr>,
     pub(crate) unknown: bool,
     pub(crate) path: String,
 }
@@ -146,6 +148,11 @@ pub(crate) struct Model {
     pub(crate) cross_check_tolerance: f64,
     /// Joints whose released-constraint reaction the report shows (`settings.reactions`).
     pub(crate) reactions: Vec<String>,
+    /// The time statics is solved at (`settings.time`, default 0).
+    pub(crate) time: f64,
+    /// Whether `t` is the time in expressions (slot after the parameters): unless a parameter
+    /// is named t.
+    pub(crate) time_slot: bool,
     /// Which engine solves it (`settings.engine`).
     pub(crate) engine: crate::format::Engine,
     /// Coordinates whose virtual-work table the sparse engine shows (`settings.displacements`).
@@ -157,12 +164,17 @@ pub(crate) struct Model {
 pub(crate) struct Instance {
     /// Parameter values.
     pub(crate) params: Vec<f64>,
+    /// The time t the loads were evaluated at.
+    pub(crate) time: f64,
     /// Each joint's numbers.
     pub(crate) joints: Vec<Joint>,
     /// Each load's numbers (unknown magnitudes are 1 here: the unit load).
     pub(crate) loads: Vec<Load>,
     /// Each body's mass and mass point.
     pub(crate) masses: Vec<Option<(f64, PointId)>>,
+    /// Each body's moment of inertia about its mass centre (`None`: a block with a mass whose
+    /// inertia the file does not give; dynamics asks for it where the block can rotate).
+    pub(crate) inertias: Vec<Option<f64>>,
     /// Each coordinate's value, or its guess when it is an unknown.
     pub(crate) coords: Vec<f64>,
     /// Each angle coordinate's reference angle (0 for others).
@@ -215,7 +227,14 @@ impl Model {
         }
         let mut b = Resolver {
             errors: Vec::new(),
-            param_names: file.parameters.keys().cloned().collect(),
+            // `t`, the time, after the parameters (unless a parameter is named t): loads may
+            // depend on it; statics reads it at settings.time
+            param_names: file
+                .parameters
+                .keys()
+                .cloned()
+                .chain((!file.parameters.contains_key("t")).then(|| "t".to_string()))
+                .collect(),
             file,
             points: Vec::new(),
             bodies: Vec::new(),
@@ -310,6 +329,8 @@ impl Model {
             cross_check_tolerance,
             reactions: settings.reactions.clone(),
             engine: settings.engine.unwrap_or_default(),
+            time: settings.time.unwrap_or(0.0),
+            time_slot: !file.parameters.contains_key("t"),
             displacements: settings.displacements.clone(),
         })
     }
@@ -363,8 +384,22 @@ impl Model {
     /// An expression undefined at these values (division by zero…), a length that is not
     /// positive, a zero direction, a negative mass.
     pub(crate) fn instantiate(&self, params: &[f64]) -> Result<Instance, Error> {
+        self.instantiate_at(params, self.time)
+    }
+
+    /// [`Model::instantiate`] at the time `time` (what the loads that depend on `t` read).
+    ///
+    /// # Errors
+    /// As [`Model::instantiate`].
+    pub(crate) fn instantiate_at(&self, params: &[f64], time: f64) -> Result<Instance, Error> {
+        // the expressions' variables: the parameters, then the time when it has a slot
+        let vars: Vec<f64> = if self.time_slot {
+            params.iter().copied().chain([time]).collect()
+        } else {
+            params.to_vec()
+        };
         let ev = |e: &Expr, path: &str| -> Result<f64, Error> {
-            e.eval(params).map_err(|err| {
+            e.eval(&vars).map_err(|err| {
                 Error::new(
                     ErrorKind::Expression,
                     path,
@@ -399,8 +434,9 @@ impl Model {
             points.push(at);
         }
         let mut masses = Vec::with_capacity(self.bodies.len());
+        let mut inertias = Vec::with_capacity(self.bodies.len());
         let mut guesses = Vec::with_capacity(self.bodies.len());
-        for b in &self.bodies {
+        for (bi, b) in self.bodies.iter().enumerate() {
             masses.push(match &b.mass {
                 Some((m, pt)) => {
                     let v = ev(m, &format!("{}.mass", b.path))?;
@@ -415,6 +451,31 @@ impl Model {
                 }
                 None => None,
             });
+            inertias.push(match &b.inertia {
+                Some(e) => {
+                    let v = ev(e, &format!("{}.inertia", b.path))?;
+                    if v < 0.0 {
+                        return Err(Error::new(
+                            ErrorKind::Invalid,
+                            format!("{}.inertia", b.path),
+                            format!(
+                                "the inertia of \"{}\" is {v}; it must not be negative",
+                                b.name
+                            ),
+                        ));
+                    }
+                    Some(v)
+                }
+                // a uniform bar's about its centre; a particle has none; a block's must be given
+                None => match (b.kind, masses[bi]) {
+                    (BodyKind::Particle, _) | (_, None) => Some(0.0),
+                    (BodyKind::Bar, Some((m, _))) => {
+                        let l = b.length.as_ref().map_or(Ok(0.0), |l| ev(l, &b.path))?;
+                        Some(m * l * l / 12.0)
+                    }
+                    (BodyKind::Block, Some((m, _))) => (m == 0.0).then_some(0.0),
+                },
+            });
             let mut g = [None; 3];
             for (k, field) in ["x", "y", "angle"].iter().enumerate() {
                 if let Some(e) = &b.guess[k] {
@@ -424,7 +485,7 @@ impl Model {
             guesses.push(g);
         }
         let values = crate::resolve::Values {
-            params,
+            params: &vars,
             masses: &masses,
         };
         let mut joints = Vec::with_capacity(self.joints.len());
@@ -483,14 +544,16 @@ impl Model {
                 .zip(&points)
                 .map(|(d, at)| (d.body, *at))
                 .collect(),
-            params.to_vec(),
+            vars,
         );
         Ok(Instance {
+            time,
             params: params.to_vec(),
             layout,
             joints,
             loads,
             masses,
+            inertias,
             coords,
             references,
             guesses,
@@ -769,6 +832,12 @@ fn build_bodies(b: &mut Resolver) {
                 (BodyKind::Particle, None, None, mass, None, guess)
             }
         };
+        let inertia = match body {
+            format::Body::Bar { inertia, .. } | format::Body::Block { inertia, .. } => inertia
+                .as_ref()
+                .map(|v| b.expr(v, &format!("{path}.inertia"))),
+            format::Body::Particle { .. } => None,
+        };
         let length = length.map(|l| b.expr(l, &format!("{path}.length")));
         let g = guess.clone().unwrap_or_default();
         let guess = [
@@ -793,6 +862,7 @@ fn build_bodies(b: &mut Resolver) {
             offset,
             length: length.clone(),
             mass: None,
+            inertia,
             guess,
             path: path.clone(),
         });
@@ -1028,12 +1098,17 @@ fn build_coords(b: &mut Resolver) -> Vec<CoordDef> {
         let (value, guess) = c.value_guess();
         let value = value.as_ref().map(|v| b.expr(v, &format!("{path}.value")));
         let guess = guess.as_ref().map(|v| b.expr(v, &format!("{path}.guess")));
+        let velocity = c
+            .velocity()
+            .as_ref()
+            .map(|v| b.expr(v, &format!("{path}.velocity")));
         if let Some(kind) = kind {
             out.push(CoordDef {
                 name,
                 kind,
                 value,
                 guess,
+                velocity,
                 unknown: false,
                 path,
             });

@@ -227,6 +227,27 @@ impl Layout {
         }
     }
 
+    /// The acceleration of a point moving at ṗ with p̈: (∂r/∂p) p̈ − φ̇² (r − origin) for a
+    /// point of a body that rotates (its centripetal part).
+    pub(crate) fn acceleration(
+        &self,
+        pt: PointId,
+        p: &[f64],
+        pdot: &[f64],
+        pddot: &[f64],
+    ) -> [f64; 2] {
+        let mut a = self.velocity(pt, p, pddot);
+        if let Some(b) = self.body_of(pt) {
+            if let Some(c) = self.angle_col(b) {
+                let (r, o) = (self.pos(pt, p), self.origin(b, p));
+                let w2 = pdot[c] * pdot[c];
+                a[0] -= w2 * (r[0] - o[0]);
+                a[1] -= w2 * (r[1] - o[1]);
+            }
+        }
+        a
+    }
+
     /// The velocity of a point along a motion ṗ: (∂r/∂p) ṗ.
     pub(crate) fn velocity(&self, pt: PointId, p: &[f64], pdot: &[f64]) -> [f64; 2] {
         let mut v = [0.0, 0.0];

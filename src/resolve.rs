@@ -71,15 +71,19 @@ impl Resolver<'_> {
                         let msg =
                             format!("expression \"{}\" {e}", crate::fmt::excerpt(s, e.position));
                         let hint = if e.unknown_name.is_some() {
+                            let time = self.file.parameters.len() < self.param_names.len();
+                            let params =
+                                &self.param_names[..visible.min(self.file.parameters.len())];
                             Some(if visible < self.param_names.len() {
                                 format!(
                                     "a parameter may use only the parameters before it: {}",
-                                    quoted_list(names.iter().map(String::as_str))
+                                    quoted_list(params.iter().map(String::as_str))
                                 )
                             } else {
                                 format!(
-                                    "the parameters are {}",
-                                    quoted_list(names.iter().map(String::as_str))
+                                    "the parameters are {}{}",
+                                    quoted_list(params.iter().map(String::as_str)),
+                                    if time { "; t is the time" } else { "" }
                                 )
                             })
                         } else {

@@ -19,6 +19,7 @@ pub const BUNDLED: &[&str] = &[
     "beam.json",
     "a_frame.json",
     "three_bar_truss.json",
+    "cart_pendulum_dynamics.json",
 ];
 
 /// Loads a bundled problem file.

@@ -81,6 +81,11 @@ pub(crate) trait LoadKind {
     fn scale(&self, part: usize, g: &Layout, p: &[f64], s: f64, pdot: &[f64]) -> f64;
     /// Where the report reads its virtual displacements.
     fn sites(&self, part: usize, g: &Layout) -> Vec<Site>;
+    /// What it applies beyond [`LoadKind::applied`] when the bodies move at ṗ: a dashpot's
+    /// resistance (nothing for every load that does not depend on the velocities).
+    fn rate_applied(&self, _part: usize, _g: &Layout, _p: &[f64], _pdot: &[f64]) -> Vec<Action> {
+        Vec::new()
+    }
     /// How it looks in a drawing at p (magnitude scaled by `s`): by default an arrow for each
     /// force it applies and a curved arrow for each couple.
     fn sketch(&self, part: usize, g: &Layout, p: &[f64], s: f64) -> Vec<Mark> {
@@ -300,6 +305,19 @@ macro_rules! load_kinds {
                 }
             }
 
+            /// See [`LoadKind::rate_applied`].
+            pub(crate) fn rate_applied(
+                &self,
+                part: usize,
+                g: &Layout,
+                p: &[f64],
+                pdot: &[f64],
+            ) -> Vec<Action> {
+                match self {
+                    $(Load::$variant(l) => l.rate_applied(part, g, p, pdot),)*
+                }
+            }
+
             /// See [`LoadKind::sketch`].
             pub(crate) fn sketch(&self, part: usize, g: &Layout, p: &[f64], s: f64) -> Vec<Mark> {
                 match self {
@@ -320,6 +338,8 @@ load_kinds! {
     Tether => tether::Tether,
     Distributed => distributed::Distributed,
     ElasticLink => elastic_link::ElasticLink,
+    Dashpot => dashpot::Dashpot,
+    TorsionDashpot => torsion_dashpot::TorsionDashpot,
 }
 
 pub(crate) use elastic_link::from_link as elastic_link_from_joint;

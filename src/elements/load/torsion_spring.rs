@@ -54,17 +54,28 @@ pub(super) fn from_file(
         Some(v) => r.expr(v, &format!("{path}.rest_angle")),
         None => Expr::Num(0.0),
     };
-    let at = format!("{path}.joint");
-    let Some(ji) = joints.names.iter().position(|n| n == joint) else {
-        let names = quoted_list(joints.names.iter().copied());
-        r.err(
-            ErrorKind::Invalid,
-            &at,
-            format!("unknown joint \"{joint}\""),
-        )
-        .hints
-        .push(format!("joints are {names}"));
+    let Some((a, b)) = hinge_bodies(r, joints, joint, &format!("{path}.joint"), "a torsion spring")
+    else {
         return Some((name.clone(), None));
+    };
+    Some((name.clone(), Some(TorsionSpring { a, b, k, rest })))
+}
+
+/// The two bodies at the pivot or pin `joint` (`at` its path): the first (`None`: ground) and
+/// the second, both able to rotate; `None` with the error recorded. `what` names the load.
+pub(super) fn hinge_bodies(
+    r: &mut Resolver,
+    joints: &super::JointSites,
+    joint: &str,
+    at: &str,
+    what: &str,
+) -> Option<(Option<BodyId>, BodyId)> {
+    let Some(ji) = joints.names.iter().position(|n| *n == joint) else {
+        let names = quoted_list(joints.names.iter().copied());
+        r.err(ErrorKind::Invalid, at, format!("unknown joint \"{joint}\""))
+            .hints
+            .push(format!("joints are {names}"));
+        return None;
     };
     let (a, b) = match joints.hinges[ji] {
         Some(Hinge::Ground(pt)) => (None, r.point_def(pt).body),
@@ -72,26 +83,24 @@ pub(super) fn from_file(
         None => {
             r.err(
                 ErrorKind::Invalid,
-                &at,
+                at,
                 format!("joint \"{joint}\" is not a pivot or a pin"),
             )
             .hints
-            .push("a torsion spring sits at a pivot or a pin".to_string());
-            return Some((name.clone(), None));
+            .push(format!("{what} sits at a pivot or a pin"));
+            return None;
         }
     };
-    let Some(b) = b else {
-        return Some((name.clone(), None));
-    };
+    let b = b?;
     let particle = |body: BodyId| r.body_def(body).kind == BodyKind::Particle;
     if a.is_some_and(particle) || (a.is_some() && particle(b)) {
         r.err(
             ErrorKind::Invalid,
-            &at,
-            "a torsion spring needs bodies that rotate, not particles",
+            at,
+            format!("{what} needs bodies that rotate, not particles"),
         );
     }
-    Some((name.clone(), Some(TorsionSpring { a, b, k, rest })))
+    Some((a, b))
 }
 
 impl LoadDefKind for TorsionSpring {

@@ -701,3 +701,46 @@ fn guess_and_all_find_the_other_equilibria() {
         o.stderr
     );
 }
+
+#[test]
+fn modes_and_simulate_from_the_command_line() {
+    let file = problems("cart_pendulum_dynamics.json");
+    let out = run(&["modes", &file], None);
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    assert!(out.stdout.contains("mode 1: ω = 3.51775"), "{}", out.stdout);
+    assert!(out.stdout.contains("stable"), "{}", out.stdout);
+    let out = run(&["modes", &file, "--json"], None);
+    assert_eq!(out.code, 0);
+    let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
+    let modes = v["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 2);
+    for key in ["omega", "frequency_hz", "damping_ratio", "shape"] {
+        assert!(!modes[0][key].is_null(), "{key}");
+    }
+    assert_eq!(v["equilibrium"]["x"], 0.0);
+    let out = run(
+        &["simulate", &file, "--to", "1", "--dt", "0.5", "--csv"],
+        None,
+    );
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    let lines: Vec<&str> = out.stdout.lines().collect();
+    assert_eq!(lines.len(), 4, "{}", out.stdout);
+    assert!(lines[0].starts_with("t,x,theta,xdot,thetadot,T,V"));
+    let out = run(&["simulate", &file, "--to", "1", "--json"], None);
+    let v: serde_json::Value = serde_json::from_str(&out.stdout).unwrap();
+    assert_eq!(v["rows"].as_array().unwrap().len(), 201);
+    // bad input: exit 2 with the flag
+    let out = run(&["simulate", &file, "--to", "-3"], None);
+    assert_eq!(out.code, 2);
+    assert!(out.stderr.contains("--to"), "{}", out.stderr);
+    let out = run(
+        &["simulate", &file, "--to", "1", "--tolerance", "0.5"],
+        None,
+    );
+    assert_eq!(out.code, 2);
+    assert!(out.stderr.contains("--tolerance"), "{}", out.stderr);
+    // a structure does not move
+    let out = run(&["modes", &problems("roof_truss.json")], None);
+    assert_ne!(out.code, 0);
+    assert!(out.stderr.contains("nothing moves"), "{}", out.stderr);
+}

@@ -153,10 +153,14 @@ pub(crate) fn simulate(
     let n = d.q0.len();
     let inst = model.instantiate(params)?;
     let mut y0 = DVector::zeros(2 * n + 2);
-    for i in 0..n {
-        y0[i] = d.q0[i];
-        y0[n + i] = match &model.coords[i].velocity {
-            Some(e) => inst_value(e, &inst, &model.coords[i].path)?,
+    for (i, c) in model.coords.iter().enumerate() {
+        // the initial configuration: each coordinate's value (an unknown's guess without one)
+        y0[i] = match &c.value {
+            Some(e) => inst_value(e, &inst, &format!("{}.value", c.path))?,
+            None => d.q0[i],
+        };
+        y0[n + i] = match &c.velocity {
+            Some(e) => inst_value(e, &inst, &format!("{}.velocity", c.path))?,
             None => 0.0,
         };
     }

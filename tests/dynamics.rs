@@ -1,0 +1,352 @@
+//! Dynamics (issue 14): Lagrange's equations from the statics kinematics, against the closed
+//! forms of the lecture's cart with a pendulum, a damped pendulum, and an inverted one; the
+//! Newton–Euler accelerations; energy in simulations.
+
+mod common;
+use virtwork::{ErrorKind, Problem};
+
+const M: f64 = 2.0;
+const MP: f64 = 1.0;
+const L: f64 = 1.0;
+const K: f64 = 100.0;
+const C: f64 = 2.0;
+const KT: f64 = 5.0;
+const CT: f64 = 0.5;
+const G: f64 = 9.81;
+const F0: f64 = 10.0;
+const W: f64 = 3.0;
+
+fn cart() -> Problem {
+    common::problem("cart_pendulum_dynamics.json")
+}
+
+fn close(what: &str, got: f64, want: f64, tol: f64) {
+    assert!(
+        (got - want).abs() <= tol * want.abs().max(1.0),
+        "{what}: got {got}, want {want}"
+    );
+}
+
+/// The lecture's equations of motion solved for (ẍ, θ̈):
+/// (M + m) ẍ + m l (θ̈ cos θ − θ̇² sin θ) + k x = −c ẋ + F,
+/// m l² θ̈ + m l ẍ cos θ + m g l sin θ + k_t θ = −c_t θ̇ + F l cos θ.
+fn lecture_accelerations(q: [f64; 2], qd: [f64; 2], t: f64) -> [f64; 2] {
+    let (x, th) = (q[0], q[1]);
+    let (xd, thd) = (qd[0], qd[1]);
+    let f = F0 * (W * t).sin();
+    let a = [[M + MP, MP * L * th.cos()], [MP * L * th.cos(), MP * L * L]];
+    let b = [
+        -C * xd + f + MP * L * thd * thd * th.sin() - K * x,
+        -CT * thd + f * L * th.cos() - MP * G * L * th.sin() - KT * th,
+    ];
+    let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+    [
+        (b[0] * a[1][1] - a[0][1] * b[1]) / det,
+        (a[0][0] * b[1] - a[1][0] * b[0]) / det,
+    ]
+}
+
+#[test]
+fn the_equations_of_motion_are_the_lectures_at_random_states() {
+    let p = cart();
+    let mut seed = 7u64;
+    let mut uniform = |lo: f64, hi: f64| {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    for _ in 0..20 {
+        let q = [uniform(-0.5, 0.5), uniform(-2.5, 2.5)];
+        let qd = [uniform(-3.0, 3.0), uniform(-5.0, 5.0)];
+        let t = uniform(0.0, 4.0);
+        let e = p.equations_of_motion(&q, &qd, t).unwrap();
+        let want = lecture_accelerations(q, qd, t);
+        for i in 0..2 {
+            close("Lagrange q̈", e.accelerations[i], want[i], 1e-9);
+            close(
+                "Newton–Euler q̈",
+                e.newton_euler_accelerations[i],
+                want[i],
+                1e-9,
+            );
+        }
+        // M(q) and h(q, q̇) as the lecture writes them
+        let th = q[1];
+        close("M_xx", e.mass_matrix[0][0], M + MP, 1e-12);
+        close("M_xθ", e.mass_matrix[0][1], MP * L * th.cos(), 1e-12);
+        close("M_θθ", e.mass_matrix[1][1], MP * L * L, 1e-12);
+        close(
+            "h_x",
+            e.velocity_terms[0],
+            -MP * L * qd[1] * qd[1] * th.sin(),
+            1e-9,
+        );
+        close("h_θ", e.velocity_terms[1], 0.0, 1e-9);
+        // the dashpots' part of Q: −c ẋ, −c_t θ̇
+        close("Q_x dashpot", e.dashpot_forces[0], -C * qd[0], 1e-12);
+        close("Q_θ dashpot", e.dashpot_forces[1], -CT * qd[1], 1e-12);
+        // Q with the time force: Q_x = −c ẋ − k x + F0 sin ωt, Q_θ = … + F0 sin ωt · l cos θ
+        let f = F0 * (W * t).sin();
+        close(
+            "Q_x",
+            e.generalized_forces[0],
+            -C * qd[0] - K * q[0] + f,
+            1e-9,
+        );
+        close(
+            "Q_θ",
+            e.generalized_forces[1],
+            -CT * qd[1] - KT * th - MP * G * L * th.sin() + f * L * th.cos(),
+            1e-9,
+        );
+        let kinetic = 0.5 * (M + MP) * qd[0] * qd[0]
+            + MP * L * qd[0] * qd[1] * th.cos()
+            + 0.5 * MP * L * L * qd[1] * qd[1];
+        close("T", e.kinetic_energy, kinetic, 1e-12);
+        // V = ½ k x² + ½ k_t θ² − m g l cos θ (the spring's rest length puts its zero at x = 0)
+        let v = 0.5 * K * q[0] * q[0] + 0.5 * KT * th * th - MP * G * L * th.cos();
+        close("V", e.potential_energy, v, 1e-9);
+    }
+}
+
+#[test]
+fn the_cart_pendulums_modes_solve_det_k_minus_w2_m() {
+    let m = cart().modes().unwrap();
+    assert_eq!(m.coordinates, ["x", "theta"]);
+    let want_m = [[M + MP, MP * L], [MP * L, MP * L * L]];
+    let want_k = [[K, 0.0], [0.0, MP * G * L + KT]];
+    let want_c = [[C, 0.0], [0.0, CT]];
+    for i in 0..2 {
+        for j in 0..2 {
+            close("M", m.mass_matrix[i][j], want_m[i][j], 1e-12);
+            close("K", m.stiffness_matrix[i][j], want_k[i][j], 1e-9);
+            close("C", m.damping_matrix[i][j], want_c[i][j], 1e-12);
+        }
+    }
+    // det(K − ω² M) = 0: a (ω²)² − b ω² + c = 0
+    let a = want_m[0][0] * want_m[1][1] - want_m[0][1] * want_m[1][0];
+    let b = want_k[0][0] * want_m[1][1] + want_k[1][1] * want_m[0][0];
+    let c = want_k[0][0] * want_k[1][1];
+    let disc = (b * b - 4.0 * a * c).sqrt();
+    let w = [
+        ((b - disc) / (2.0 * a)).sqrt(),
+        ((b + disc) / (2.0 * a)).sqrt(),
+    ];
+    assert!(m.stable, "{}", m.statement);
+    for i in 0..2 {
+        close("ω", m.modes[i].omega, w[i], 1e-10);
+        close(
+            "Hz",
+            m.modes[i].frequency_hz,
+            w[i] / (2.0 * std::f64::consts::PI),
+            1e-10,
+        );
+        // the shape solves (K − ω² M) v = 0, its largest entry 1
+        let v = [m.modes[i].shape["x"], m.modes[i].shape["theta"]];
+        let w2 = w[i] * w[i];
+        let r = (want_k[0][0] - w2 * want_m[0][0]) * v[0] - w2 * want_m[0][1] * v[1];
+        assert!(r.abs() < 1e-8 * K, "mode {i}: residual {r}");
+        assert!(v.iter().any(|x| (x - 1.0).abs() < 1e-12));
+        assert!(m.modes[i].damping_ratio > 0.0 && m.modes[i].damping_ratio < 0.2);
+    }
+}
+
+/// A point mass m on a massless rod of length l from a pivot, a torsion dashpot c_t there:
+/// ω_n = √(g/l), ζ = c_t / (2 m l² ω_n), ω_d = ω_n √(1 − ζ²). The same with a uniform bar
+/// (inertia m l²/12 by default): ω_n = √(3g/(2l)).
+fn pendulum(inertia: &str, c_t: f64, hang: &str) -> Problem {
+    let text = format!(
+        r#"{{ "parameters": {{ "m": 2, "l": 1.5, "g": 9.81, "c_t": {c_t} }},
+  "bodies": [ {{ "name": "rod", "type": "bar", "length": "l", "mass": "m", "mass_center": "{hang}"{inertia} }} ],
+  "joints": [ {{ "name": "O", "type": "pivot", "point": "rod.start", "at": [0, 0] }} ],
+  "loads": [ {{ "type": "gravity", "g": "g" }}, {{ "type": "torsion_dashpot", "joint": "O", "coefficient": "c_t" }} ],
+  "coordinates": [ {{ "name": "theta", "type": "angle", "body": "rod", "reference": "down", "guess": 0.1 }} ],
+  "unknowns": ["theta"] }}"#
+    );
+    Problem::from_json(&text).unwrap()
+}
+
+#[test]
+fn a_damped_pendulum_has_w_d_equal_w_n_sqrt_one_minus_zeta_squared() {
+    let (m, l, g) = (2.0f64, 1.5f64, 9.81f64);
+    for c_t in [0.0, 0.8, 3.0] {
+        let modes = pendulum(r#", "inertia": 0"#, c_t, "end").modes().unwrap();
+        let wn = (g / l).sqrt();
+        let zeta = c_t / (2.0 * m * l * l * wn);
+        let mode = &modes.modes[0];
+        close("ω_n", mode.omega, wn, 1e-10);
+        close("ζ", mode.damping_ratio, zeta, 1e-9);
+        close(
+            "ω_d",
+            mode.damped_omega,
+            wn * (1.0 - zeta * zeta).sqrt(),
+            1e-9,
+        );
+        close("θ₀", modes.equilibrium["theta"], 0.0, 1e-12);
+    }
+    // a uniform bar: the default inertia m l²/12 about its centre
+    let modes = pendulum("", 0.0, "center").modes().unwrap();
+    close(
+        "ω_n bar",
+        modes.modes[0].omega,
+        (3.0 * g / (2.0 * l)).sqrt(),
+        1e-10,
+    );
+}
+
+#[test]
+fn an_inverted_pendulum_is_unstable_with_its_divergence_rate() {
+    // balanced upright by a torsion spring weaker than gravity: ω² = (k_t − m g l)/(m l²) < 0
+    let text = r#"{ "parameters": { "m": 1, "l": 1, "g": 9.81, "k_t": 4 },
+      "bodies": [ { "name": "rod", "type": "bar", "length": "l", "mass": "m", "mass_center": "end", "inertia": 0 } ],
+      "joints": [ { "name": "O", "type": "pivot", "point": "rod.start", "at": [0, 0] } ],
+      "loads": [ { "type": "gravity", "g": "g" }, { "type": "torsion_spring", "joint": "O", "stiffness": "k_t", "rest_angle": "90 deg" } ],
+      "coordinates": [ { "name": "theta", "type": "angle", "body": "rod", "reference": "up", "guess": 0 } ],
+      "unknowns": ["theta"] }"#;
+    let modes = Problem::from_json(text).unwrap().modes().unwrap();
+    assert!(!modes.stable);
+    assert!(
+        modes.statement.starts_with("unstable"),
+        "{}",
+        modes.statement
+    );
+    let rate = modes.modes[0].divergence_rate.unwrap();
+    close("divergence rate", rate, (9.81f64 - 4.0).sqrt(), 1e-10);
+}
+
+/// T and V of the cart and pendulum from a row of the simulation, by the lecture's formulas.
+fn energy(row: &[f64], k: f64, k_t: f64) -> f64 {
+    let (x, th, xd, thd) = (row[1], row[2], row[3], row[4]);
+    0.5 * (M + MP) * xd * xd
+        + MP * L * xd * thd * th.cos()
+        + 0.5 * MP * L * L * thd * thd
+        + 0.5 * k * x * x
+        + 0.5 * k_t * th * th
+        - MP * G * L * th.cos()
+}
+
+#[test]
+fn without_dashpots_or_forcing_t_plus_v_stays_constant() {
+    let text = std::fs::read_to_string(format!(
+        "{}/problems/cart_pendulum_dynamics.json",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+    .replace(
+        r#""guess": 0 },
+    { "name": "theta""#,
+        r#""guess": 0, "value": 0.05, "velocity": 0.3 },
+    { "name": "theta""#,
+    )
+    .replace(
+        r#""reference": "down", "guess": 0 }"#,
+        r#""reference": "down", "guess": 0, "value": 0.8, "velocity": -1 }"#,
+    );
+    let mut p = Problem::from_json(&text).unwrap();
+    for (name, v) in [("c", 0.0), ("c_t", 0.0), ("F0", 0.0)] {
+        p.set_parameter(name, v).unwrap();
+    }
+    let sim = p.simulate(10.0, Some(0.05), 1e-10).unwrap();
+    assert_eq!(sim.rows.len(), 201);
+    assert_eq!(sim.rows[0][1..5], [0.05, 0.8, 0.3, -1.0]);
+    let e0 = energy(&sim.rows[0], K, KT);
+    for row in &sim.rows {
+        let e = energy(row, K, KT);
+        assert!(
+            (e - e0).abs() <= 1e-7 * e0.abs(),
+            "t = {}: {e} vs {e0}",
+            row[0]
+        );
+    }
+    assert!(sim.relative_energy_error < 1e-7);
+    assert!((sim.rows.last().unwrap()[0] - 10.0).abs() < 1e-12);
+}
+
+#[test]
+fn with_dashpots_and_forcing_the_energy_balance_holds() {
+    let sim = cart().simulate(5.0, Some(0.01), 1e-10).unwrap();
+    let col = |name: &str| sim.columns.iter().position(|c| c == name).unwrap();
+    let (d, w) = (col("dissipated"), col("work_in"));
+    // dissipated = ∫ (c ẋ² + c_t θ̇²) dt, by the trapezoidal rule on the rows
+    let mut integral = 0.0;
+    for pair in sim.rows.windows(2) {
+        let power = |r: &[f64]| C * r[3] * r[3] + CT * r[4] * r[4];
+        integral += 0.5 * (pair[1][0] - pair[0][0]) * (power(&pair[0]) + power(&pair[1]));
+    }
+    let last = sim.rows.last().unwrap();
+    assert!(last[d] > 0.1, "the dashpots dissipate: {}", last[d]);
+    close("dissipated", last[d], integral, 1e-3);
+    for row in &sim.rows {
+        let balance = energy(row, K, KT) + row[d] - row[w] - energy(&sim.rows[0], K, KT);
+        assert!(
+            balance.abs() < 1e-6 * last[w].abs().max(1.0),
+            "t = {}: {balance}",
+            row[0]
+        );
+    }
+}
+
+#[test]
+fn statics_reads_the_time_from_settings() {
+    // at t = π/(2ω) the force is F0: the statics answer of problems/cart_pendulum.json
+    let text = std::fs::read_to_string(format!(
+        "{}/problems/cart_pendulum_dynamics.json",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    let at_peak = text.replacen(
+        '{',
+        &format!(
+            r#"{{ "settings": {{ "time": {} }},"#,
+            std::f64::consts::PI / (2.0 * W)
+        ),
+        1,
+    );
+    let s = Problem::from_json(&at_peak).unwrap().solve().unwrap();
+    close("x", s.unknowns["x"], F0 / K, 1e-10);
+    let th = s.unknowns["theta"];
+    close(
+        "θ balance",
+        MP * G * L * th.sin() + KT * th,
+        F0 * L * th.cos(),
+        1e-9,
+    );
+    let s = cart().solve().unwrap(); // t = 0: no force
+    close("x at t = 0", s.unknowns["x"], 0.0, 1e-12);
+    assert!(!s.parameters.contains_key("t"), "t is not a parameter");
+}
+
+#[test]
+fn dynamics_input_that_cannot_work_says_where() {
+    let text = std::fs::read_to_string(format!(
+        "{}/problems/cart_pendulum_dynamics.json",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    // a block that turns needs an inertia
+    let turning = r#"{ "parameters": {}, "bodies": [ { "name": "b", "type": "block", "mass": 1, "points": { "P": [1, 0] }, "mass_center": "P" } ],
+      "joints": [ { "name": "O", "type": "pivot", "point": "b.origin", "at": [0, 0] } ],
+      "loads": [ { "type": "gravity", "g": 9.81 } ],
+      "coordinates": [ { "name": "phi", "type": "angle", "body": "b", "guess": -1 } ], "unknowns": ["phi"] }"#;
+    let e = Problem::from_json(turning).unwrap().modes().unwrap_err();
+    assert_eq!(e.kind, ErrorKind::Invalid);
+    assert!(e.to_string().contains("bodies[0].inertia"), "{e}");
+    let e = Problem::from_json(&text.replace(r#""coefficient": "c" "#, r#""coefficient": "-c" "#))
+        .unwrap()
+        .solve()
+        .unwrap_err();
+    assert!(e.to_string().contains("loads[2].coefficient"), "{e}");
+    let e = cart().simulate(-1.0, None, 1e-8).unwrap_err();
+    assert_eq!(e.kind, ErrorKind::Invalid);
+    assert!(e.to_string().contains("--to"), "{e}");
+    let e = cart().simulate(1.0, Some(1e-9), 1e-8).unwrap_err();
+    assert_eq!(e.kind, ErrorKind::Limit);
+    // a torsion dashpot needs a pivot or a pin
+    let e = Problem::from_json(&text.replace(
+        r#""joint": "hinge", "coefficient""#,
+        r#""joint": "rail", "coefficient""#,
+    ))
+    .unwrap_err();
+    assert!(e.to_string().contains("is not a pivot or a pin"), "{e}");
+}

@@ -134,17 +134,17 @@ fn the_cart_pendulums_modes_solve_det_k_minus_w2_m() {
         ((b + disc) / (2.0 * a)).sqrt(),
     ];
     assert!(m.stable, "{}", m.statement);
-    for i in 0..2 {
-        close("ω", m.modes[i].omega, w[i], 1e-10);
+    for (i, &wi) in w.iter().enumerate() {
+        close("ω", m.modes[i].omega, wi, 1e-10);
         close(
             "Hz",
             m.modes[i].frequency_hz,
-            w[i] / (2.0 * std::f64::consts::PI),
+            wi / (2.0 * std::f64::consts::PI),
             1e-10,
         );
         // the shape solves (K − ω² M) v = 0, its largest entry 1
         let v = [m.modes[i].shape["x"], m.modes[i].shape["theta"]];
-        let w2 = w[i] * w[i];
+        let w2 = wi * wi;
         let r = (want_k[0][0] - w2 * want_m[0][0]) * v[0] - w2 * want_m[0][1] * v[1];
         assert!(r.abs() < 1e-8 * K, "mode {i}: residual {r}");
         assert!(v.iter().any(|x| (x - 1.0).abs() < 1e-12));

@@ -62,14 +62,9 @@ fn the_equations_of_motion_are_the_lectures_at_random_states() {
         let t = uniform(0.0, 4.0);
         let e = p.equations_of_motion(&q, &qd, t).unwrap();
         let want = lecture_accelerations(q, qd, t);
-        for i in 0..2 {
-            close("Lagrange q̈", e.accelerations[i], want[i], 1e-9);
-            close(
-                "Newton–Euler q̈",
-                e.newton_euler_accelerations[i],
-                want[i],
-                1e-9,
-            );
+        for (i, &w) in want.iter().enumerate() {
+            close("Lagrange q̈", e.accelerations[i], w, 1e-9);
+            close("Newton–Euler q̈", e.newton_euler_accelerations[i], w, 1e-9);
         }
         // M(q) and h(q, q̇) as the lecture writes them
         let th = q[1];

@@ -143,7 +143,8 @@ pub struct GradescopeOptions {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Quantity {
-    /// An unknown (`R`), or a step: `dy_B/dtheta`, `Q_theta`, `V`, `equilibrium`.
+    /// An unknown (`R`), or a step: `dy_B/dtheta`, `Q_theta`, `V`, `equilibrium`; in
+    /// dynamics `T`, `eom_theta` (an equation of motion), and `Q_theta` and `V` in motion.
     pub name: String,
     /// Points (default 1).
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -150,6 +150,8 @@ pub(crate) struct Model {
     pub(crate) reactions: Vec<String>,
     /// The time statics is solved at (`settings.time`, default 0).
     pub(crate) time: f64,
+    /// Whether some expression uses the time `t`.
+    pub(crate) uses_time: bool,
     /// Whether `t` is the time in expressions (slot after the parameters): unless a parameter
     /// is named t.
     pub(crate) time_slot: bool,
@@ -240,6 +242,7 @@ impl Model {
             bodies: Vec::new(),
             body_points: Vec::new(),
             body_lookup: std::collections::HashMap::new(),
+            uses_time: std::cell::Cell::new(false),
         };
         let params = build_params(&mut b);
         build_bodies(&mut b);
@@ -330,6 +333,7 @@ impl Model {
             reactions: settings.reactions.clone(),
             engine: settings.engine.unwrap_or_default(),
             time: settings.time.unwrap_or(0.0),
+            uses_time: b.uses_time.get(),
             time_slot: !file.parameters.contains_key("t"),
             displacements: settings.displacements.clone(),
         })
@@ -624,6 +628,16 @@ impl Model {
     /// A load.
     pub(crate) fn load(&self, l: LoadId) -> &LoadDef {
         &self.loads[l.index()]
+    }
+
+    /// Whether its generalized forces depend on the rates or the time: a dashpot, or a load
+    /// that reads `t` (the checker's steps then take q̇ and t).
+    pub(crate) fn is_dynamic(&self) -> bool {
+        self.uses_time
+            || self
+                .loads
+                .iter()
+                .any(|l| matches!(l.kind.kind_name(), "dashpot" | "torsion_dashpot"))
     }
 
     /// Whether it has elastic members (links with a stiffness): a structure that deforms,

@@ -19,6 +19,8 @@ pub(crate) struct Resolver<'a> {
     /// body name → index (the first body of that name), so that lookups stay O(1) in large
     /// mechanisms
     pub(crate) body_lookup: std::collections::HashMap<String, usize>,
+    /// Whether an expression has used the time `t`.
+    pub(crate) uses_time: std::cell::Cell<bool>,
 }
 
 pub(crate) fn item_name(name: &Option<String>, kind: &str, i: usize) -> String {
@@ -59,11 +61,18 @@ impl Resolver<'_> {
             }
             Value::Expr(s) => {
                 let names = &self.param_names[..visible];
+                let time_slot = (self.param_names.len() > self.file.parameters.len())
+                    .then_some(self.file.parameters.len());
+                let uses_time = &self.uses_time;
                 let resolve = |n: &str| {
                     if x_slot.is_some() && n == "x" {
                         return x_slot;
                     }
-                    names.iter().position(|m| m == n)
+                    let slot = names.iter().position(|m| m == n);
+                    if slot.is_some() && slot == time_slot {
+                        uses_time.set(true);
+                    }
+                    slot
                 };
                 match Expr::parse(s, &resolve) {
                     Ok(e) => e,

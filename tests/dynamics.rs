@@ -345,3 +345,81 @@ fn dynamics_input_that_cannot_work_says_where() {
     .unwrap_err();
     assert!(e.to_string().contains("is not a pivot or a pin"), "{e}");
 }
+
+/// The lecture's printed answers for the cart and pendulum, and the slips printed derivations
+/// of it make, each told by its sentence.
+#[test]
+fn the_checker_grades_the_lectures_dynamics_steps() {
+    use virtwork::check::{Checker, Verdict};
+    let p = cart();
+    let c = Checker::new(&p, p.file().exercise.as_ref()).unwrap();
+    let asked: Vec<&str> = c.quantities().map(|q| q.0).collect();
+    assert_eq!(asked, ["T", "V", "Q_x", "Q_theta", "eom_x", "eom_theta"]);
+    let grade = |n: &str, a: &str| c.check_one(n, a, 1.0, virtwork::check::NUMBER_TOL);
+    let right = [
+        ("T", "(M+m)*xdot^2/2 + m*l*xdot*thetadot*cos(theta) + m*l^2*thetadot^2/2"),
+        ("V", "k*x^2/2 + k_t*theta^2/2 - m*g*l*cos(theta)"),
+        ("Q_x", "-c*xdot + F0*sin(omega*t) - k*x"),
+        (
+            "Q_theta",
+            "-c_t*thetadot + F0*sin(omega*t)*l*cos(theta) - k_t*theta - m*g*l*sin(theta)",
+        ),
+        (
+            "eom_x",
+            "(M+m)*xddot + m*l*(thetaddot*cos(theta) - thetadot^2*sin(theta)) + k*x = -c*xdot + F0*sin(omega*t)",
+        ),
+        (
+            "eom_theta",
+            "m*l^2*thetaddot + m*l*xddot*cos(theta) + m*g*l*sin(theta) + k_t*theta = -c_t*thetadot + F0*sin(omega*t)*l*cos(theta)",
+        ),
+        // the same equation divided by l, rearranged: still right
+        (
+            "eom_theta",
+            "m*l*thetaddot + m*xddot*cos(theta) + m*g*sin(theta) + k_t*theta/l + c_t*thetadot/l - F0*sin(omega*t)*cos(theta) = 0",
+        ),
+    ];
+    for (n, a) in right {
+        let r = grade(n, a);
+        assert_eq!(r.verdict, Verdict::Correct, "{n} = {a}: {}", r.feedback);
+    }
+    let slips = [
+        (
+            "eom_x",
+            "(M+m)*xddot + m*l*thetaddot*cos(theta) + k*x = -c*xdot + F0*sin(omega*t)",
+            "misses the velocity terms",
+        ),
+        (
+            "eom_theta",
+            "m*l^2*thetaddot + m*l*xddot*cos(theta) + m*g*l*sin(theta) + k_t*theta = -c_t*theta + F0*sin(omega*t)*l*cos(theta)",
+            "proportional to a rate: −c_t θ̇, not −c_t θ",
+        ),
+        (
+            "Q_theta",
+            "-c_t*theta + F0*sin(omega*t)*l*cos(theta) - k_t*theta - m*g*l*sin(theta)",
+            "proportional to a rate",
+        ),
+        (
+            "V",
+            "k*xdot^2/2 + k_t*theta^2/2 - m*g*l*cos(theta)",
+            "depends on the rate xdot",
+        ),
+        (
+            "eom_x",
+            "(M+m)*xddot + m*thetaddot*cos(theta) - m*l*thetadot^2*sin(theta) + k*x = -c*xdot + F0*sin(omega*t)",
+            "lacks a factor l",
+        ),
+        (
+            "T",
+            "(M+m)*xdot^2/2 + m*l^2*thetadot^2/2",
+            "is not the kinetic energy",
+        ),
+    ];
+    for (n, a, why) in slips {
+        let r = grade(n, a);
+        assert_eq!(r.verdict, Verdict::Incorrect, "{n} = {a}");
+        assert!(r.feedback.contains(why), "{n} = {a}: {}", r.feedback);
+    }
+    // a rate's name outside a step is not a parameter
+    let r = grade("eom_x", "xddot = ");
+    assert_eq!(r.verdict, Verdict::Invalid, "{}", r.feedback);
+}

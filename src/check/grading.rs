@@ -20,7 +20,7 @@ pub(super) enum EqFault {
 }
 
 /// Where a formula fails among the graded points, in words that do not give the point away.
-fn where_graded(set: &DrawSet, i: usize) -> &'static str {
+pub(super) fn where_graded(set: &DrawSet, i: usize) -> &'static str {
     if i == 0 {
         "at the file's own parameters"
     } else if i <= set.corners {
@@ -43,7 +43,7 @@ impl Checker {
             return (v, m, None);
         }
         let text = match target {
-            Target::Equation(_) => match answer.split_once('=') {
+            Target::Equation(_) | Target::Eom(_) => match answer.split_once('=') {
                 Some((l, r)) if !r.contains('=') => format!("({l}) - ({r})"),
                 Some(_) => {
                     let (v, m) = invalid("an equation has one '=': write lhs = rhs");
@@ -67,7 +67,13 @@ impl Checker {
             Err(m) => return (Verdict::Invalid, m, None),
         };
         if target.is_step_formula() {
-            let (v, m) = self.assess_step(target, name, &expr);
+            let dynamic = matches!(target, Target::T | Target::Eom(_))
+                || (matches!(target, Target::Q(_) | Target::V) && self.model.is_dynamic());
+            let (v, m) = if dynamic {
+                self.assess_dyn_step(target, name, &expr)
+            } else {
+                self.assess_step(target, name, &expr)
+            };
             return (v, m, None);
         }
         if expr.is_constant() {

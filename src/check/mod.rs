@@ -36,6 +36,7 @@ mod grading;
 pub mod limits;
 mod memo;
 mod mistakes;
+mod motion;
 mod output;
 pub mod platform;
 mod submission;
@@ -52,6 +53,7 @@ use feedback::*;
 pub use grading::number_matches;
 use grading::*;
 use mistakes::*;
+use motion::*;
 pub use output::{gradescope, prairielearn, text};
 pub use submission::Submission;
 use targets::*;
@@ -622,10 +624,27 @@ impl Checker {
             return Some(p);
         }
         if step {
+            let nu = self.model.magnitude_loads.len();
             for (m, &li) in self.model.magnitude_loads.iter().enumerate() {
                 if self.model.load(li).name == name {
                     return Some(np + nc + m);
                 }
+            }
+            // the motion: a coordinate's rate (`xdot`) and acceleration (`xddot`), the time
+            if let Some(c) = name
+                .strip_suffix("ddot")
+                .and_then(|n| self.model.coord_index(n))
+            {
+                return Some(np + nc + nu + nc + c);
+            }
+            if let Some(c) = name
+                .strip_suffix("dot")
+                .and_then(|n| self.model.coord_index(n))
+            {
+                return Some(np + nc + nu + c);
+            }
+            if name == "t" && self.model.time_slot {
+                return Some(np + nc + nu + 2 * nc);
             }
         }
         None

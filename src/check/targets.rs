@@ -16,6 +16,10 @@ pub(super) enum Target {
     Q(usize),
     V,
     Equation(usize),
+    /// The kinetic energy T (dynamics).
+    T,
+    /// An equation of motion, of a coordinate (dynamics).
+    Eom(usize),
     /// A member's axial force (tension positive) or a reaction listed in `unknowns`, by its
     /// name in the solution.
     Member(String),
@@ -23,7 +27,10 @@ pub(super) enum Target {
 
 impl Target {
     pub(super) fn is_step_formula(&self) -> bool {
-        matches!(self, Target::Q(_) | Target::V | Target::Equation(_))
+        matches!(
+            self,
+            Target::Q(_) | Target::V | Target::Equation(_) | Target::T | Target::Eom(_)
+        )
     }
 }
 
@@ -38,6 +45,15 @@ pub(super) fn resolve_target(model: &Model, name: &str) -> Result<Target, String
     }
     if name == "V" {
         return Ok(Target::V);
+    }
+    if name == "T" {
+        return Ok(Target::T);
+    }
+    if name == "eom" && model.coords.len() == 1 {
+        return Ok(Target::Eom(0));
+    }
+    if let Some(c) = name.strip_prefix("eom_").and_then(coord) {
+        return Ok(Target::Eom(c));
     }
     if name == "equilibrium" && model.coords.len() == 1 {
         return Ok(Target::Equation(0));
@@ -88,6 +104,8 @@ pub(super) fn resolve_target(model: &Model, name: &str) -> Result<Target, String
         names.push(format!("Q_{}", c.name));
     }
     names.push("V".to_string());
+    names.push("T".to_string());
+    names.extend(model.coords.iter().map(|c| format!("eom_{}", c.name)));
     if model.coords.len() == 1 {
         names.push("equilibrium".to_string());
     } else {

@@ -19,6 +19,8 @@ pub(super) struct Truth {
     pub(super) params: Vec<f64>,
     /// Unknown values, in `Model::unknowns` order.
     pub(super) unknowns: Vec<f64>,
+    /// The time statics is solved at.
+    pub(super) time: f64,
     /// The size each unknown is judged against when it is near zero: 1 rad for an angle, the
     /// length scale for a length, the loads' size (in the magnitude's own unit) for a magnitude.
     pub(super) unknown_scales: Vec<f64>,
@@ -41,6 +43,9 @@ pub(super) struct Truth {
     /// Derivation-based wrong answers: (sentence, unknown values), found when a wrong answer
     /// first needs them.
     pub(super) variants: std::sync::OnceLock<Vec<(String, Vec<f64>)>>,
+    /// Random states in motion and the right values there (the dynamics steps), found when
+    /// first asked for.
+    pub(super) dynamic: std::sync::OnceLock<Result<Vec<DynSample>, String>>,
 }
 
 impl Truth {
@@ -96,6 +101,7 @@ impl Truth {
             f64::NAN,
             model.coords.len() + model.magnitude_loads.len(),
         ));
+        extend_motion(&mut v, model);
         v
     }
 
@@ -104,8 +110,16 @@ impl Truth {
         let mut v = self.params.clone();
         v.extend(&s.q);
         v.extend(&s.u);
+        v.extend(std::iter::repeat_n(f64::NAN, 2 * s.q.len()));
+        v.push(self.time);
         v
     }
+}
+
+/// The motion slots of a statics state: no rates or accelerations (undefined), the time.
+fn extend_motion(v: &mut Vec<f64>, model: &Model) {
+    v.extend(std::iter::repeat_n(f64::NAN, 2 * model.coords.len()));
+    v.push(model.time);
 }
 
 /// Parameters that are angles: written with `deg`, or giving an angle coordinate's value.
@@ -397,6 +411,7 @@ pub(super) fn truth(
         }
     }
     Ok(Truth {
+        time: model.time,
         params: params.to_vec(),
         unknowns,
         unknown_scales,
@@ -409,6 +424,7 @@ pub(super) fn truth(
         force_scale: ev.load_size,
         members: std::sync::OnceLock::new(),
         variants: std::sync::OnceLock::new(),
+        dynamic: std::sync::OnceLock::new(),
     })
 }
 
@@ -439,6 +455,7 @@ fn elastic_truth(model: &Model, params: &[f64]) -> Result<Truth, Error> {
         .filter_map(|(n, m)| Some((n.clone(), m.small_displacement.or(m.force)?)))
         .collect();
     Ok(Truth {
+        time: model.time,
         params: params.to_vec(),
         unknowns: Vec::new(),
         unknown_scales: Vec::new(),
@@ -456,6 +473,7 @@ fn elastic_truth(model: &Model, params: &[f64]) -> Result<Truth, Error> {
         force_scale,
         members: std::sync::OnceLock::from(members),
         variants: std::sync::OnceLock::from(Vec::new()),
+        dynamic: std::sync::OnceLock::new(),
     })
 }
 

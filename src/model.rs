@@ -243,11 +243,14 @@ impl Model {
             body_points: Vec::new(),
             body_lookup: std::collections::HashMap::new(),
             uses_time: std::cell::Cell::new(false),
+            time_allowed: false,
         };
         let params = build_params(&mut b);
         build_bodies(&mut b);
         let joints = build_joints(&mut b);
+        b.time_allowed = true;
         let mut loads = build_loads(&mut b, &joints);
+        b.time_allowed = false;
         let mut coords = build_coords(&mut b);
         let (unknowns, magnitude_loads, released, released_bars) =
             build_unknowns(&mut b, &mut loads, &mut coords, &joints);

@@ -21,6 +21,14 @@ pub(crate) struct Resolver<'a> {
     pub(crate) body_lookup: std::collections::HashMap<String, usize>,
     /// Whether an expression has used the time `t`.
     pub(crate) uses_time: std::cell::Cell<bool>,
+    /// Whether the expressions being resolved may use `t` (the loads'; geometry may not).
+    pub(crate) time_allowed: bool,
+}
+
+/// Whether `word` occurs in `text` as a whole identifier.
+fn has_word(text: &str, word: &str) -> bool {
+    text.split(|c: char| !(c.is_alphanumeric() || c == '_'))
+        .any(|w| w == word)
 }
 
 pub(crate) fn item_name(name: &Option<String>, kind: &str, i: usize) -> String {
@@ -60,6 +68,19 @@ impl Resolver<'_> {
                 Expr::Num(*n)
             }
             Value::Expr(s) => {
+                let time_here = self.param_names.len() > self.file.parameters.len()
+                    && visible == self.param_names.len();
+                if time_here && !self.time_allowed && has_word(s, "t") {
+                    self.err(
+                        ErrorKind::Invalid,
+                        path,
+                        format!(
+                            "expression \"{}\" uses t, the time, which only a load may use: lengths, points, joints and coordinates do not change in time",
+                            crate::fmt::excerpt(s, 0)
+                        ),
+                    );
+                    return Expr::Num(f64::NAN);
+                }
                 let names = &self.param_names[..visible];
                 let time_slot = (self.param_names.len() > self.file.parameters.len())
                     .then_some(self.file.parameters.len());

@@ -63,8 +63,8 @@ fn the_equations_of_motion_are_the_lectures_at_random_states() {
         let e = p.equations_of_motion(&q, &qd, t).unwrap();
         let want = lecture_accelerations(q, qd, t);
         for (i, &w) in want.iter().enumerate() {
-            close("Lagrange q̈", e.accelerations[i], w, 1e-9);
-            close("Newton–Euler q̈", e.newton_euler_accelerations[i], w, 1e-9);
+            close("Lagrange q̈", e.accelerations[i], w, 1e-10);
+            close("Newton–Euler q̈", e.newton_euler_accelerations[i], w, 1e-10);
         }
         // M(q) and h(q, q̇) as the lecture writes them
         let th = q[1];
@@ -337,6 +337,32 @@ fn dynamics_input_that_cannot_work_says_where() {
     assert!(e.to_string().contains("--to"), "{e}");
     let e = cart().simulate(1.0, Some(1e-9), 1e-8).unwrap_err();
     assert_eq!(e.kind, ErrorKind::Limit);
+    // t only in loads; no negative inertia; a dashpot's joint must exist
+    let e = Problem::from_json(&text.replace(
+        r#""length": "l", "mass": "m""#,
+        r#""length": "l*(1 + t)", "mass": "m""#,
+    ))
+    .unwrap_err();
+    assert_eq!(e.kind, ErrorKind::Invalid);
+    assert!(
+        e.to_string().contains("bodies[1].length") && e.to_string().contains("only a load may use"),
+        "{e}"
+    );
+    let e = Problem::from_json(&text.replace(r#""inertia": 0"#, r#""inertia": -1"#))
+        .unwrap()
+        .solve()
+        .unwrap_err();
+    assert!(e.to_string().contains("bodies[1].inertia"), "{e}");
+    let e = Problem::from_json(&text.replace(
+        r#""joint": "hinge", "coefficient""#,
+        r#""joint": "elbow", "coefficient""#,
+    ))
+    .unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("loads[4].joint: unknown joint \"elbow\""),
+        "{e}"
+    );
     // a torsion dashpot needs a pivot or a pin
     let e = Problem::from_json(&text.replace(
         r#""joint": "hinge", "coefficient""#,
@@ -422,4 +448,81 @@ fn the_checker_grades_the_lectures_dynamics_steps() {
     // a rate's name outside a step is not a parameter
     let r = grade("eom_x", "xddot = ");
     assert_eq!(r.verdict, Verdict::Invalid, "{}", r.feedback);
+}
+
+/// Newton–Euler's q̈ (each body's ΣF = m a_G, ΣM = I α, the reactions unknown) equals
+/// Lagrange's at 100 random states of every bundled problem that moves. Massless bodies are
+/// given a mass first (a massless mechanism has no dynamics), an unknown magnitude holds its
+/// equilibrium value.
+#[test]
+fn newton_euler_agrees_with_lagrange_on_every_bundled_problem() {
+    let mut tested = 0;
+    for name in common::BUNDLED {
+        let text =
+            std::fs::read_to_string(format!("{}/problems/{name}", env!("CARGO_MANIFEST_DIR")))
+                .unwrap();
+        let mut file: virtwork::ProblemFile = serde_json::from_str(&text).unwrap();
+        if file.coordinates.is_empty() {
+            continue; // a structure: nothing moves
+        }
+        for body in &mut file.bodies {
+            use virtwork::format::Body;
+            match body {
+                Body::Bar { mass, .. } | Body::Particle { mass, .. } => {
+                    mass.get_or_insert(1.5.into());
+                }
+                Body::Block { mass, inertia, .. } => {
+                    mass.get_or_insert(1.5.into());
+                    inertia.get_or_insert(0.7.into());
+                }
+            }
+        }
+        let angle: Vec<bool> = file
+            .coordinates
+            .iter()
+            .map(|c| {
+                matches!(
+                    c,
+                    virtwork::format::Coordinate::Angle { .. }
+                        | virtwork::format::Coordinate::RelativeAngle { .. }
+                )
+            })
+            .collect();
+        let p = Problem::new(file).unwrap();
+        let base = p.solve().unwrap_or_else(|e| panic!("{name}: {e}"));
+        let q0: Vec<f64> = base.coordinates.values().copied().collect();
+        let mut seed = 11u64;
+        let mut uniform = |lo: f64, hi: f64| {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
+        };
+        for _ in 0..100 {
+            let q: Vec<f64> = q0
+                .iter()
+                .zip(&angle)
+                .map(|(v, &a)| {
+                    v + if a {
+                        uniform(-0.15, 0.15)
+                    } else {
+                        uniform(-0.02, 0.02)
+                    }
+                })
+                .collect();
+            let qd: Vec<f64> = q.iter().map(|_| uniform(-1.0, 1.0)).collect();
+            let e = p
+                .equations_of_motion(&q, &qd, uniform(0.0, 2.0))
+                .unwrap_or_else(|e| panic!("{name} at {q:?}: {e}"));
+            let scale = e.accelerations.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+            for (l, n) in e.accelerations.iter().zip(&e.newton_euler_accelerations) {
+                assert!(
+                    (l - n).abs() <= 1e-10 * scale,
+                    "{name} at {q:?}, {qd:?}: Lagrange {l}, Newton–Euler {n}"
+                );
+            }
+        }
+        tested += 1;
+    }
+    assert!(tested >= 8, "only {tested} problems move");
 }

@@ -129,6 +129,8 @@ pub(crate) fn equations_of_motion(
 pub(crate) struct Dynamics<'m> {
     pub(crate) model: &'m Model,
     pub(crate) params: Vec<f64>,
+    /// The unknown magnitudes, at their equilibrium values.
+    pub(crate) u: Vec<f64>,
     /// Independent constraint rows.
     pub(crate) used: Vec<usize>,
     /// The file's configuration, assembled.
@@ -140,28 +142,28 @@ impl<'m> Dynamics<'m> {
     /// Sets up the dynamics at `params`: the mechanism assembled at the file's coordinates.
     ///
     /// # Errors
-    /// Unknown load magnitudes (dynamics needs every load given), a block whose inertia is
-    /// needed and missing, counting and assembly errors.
+    /// A structure (nothing moves), a block whose inertia is needed and missing, counting and
+    /// assembly errors; an unknown magnitude that statics cannot find (it is held at its
+    /// equilibrium value).
     pub(crate) fn new(model: &'m Model, params: &[f64]) -> Result<Self, Error> {
-        if let Some(&l) = model.magnitude_loads.first() {
-            let load = model.load(l);
-            return Err(Error::new(
-                ErrorKind::Invalid,
-                load.path.as_str(),
-                format!(
-                    "\"{}\" has an unknown magnitude: dynamics needs every load given",
-                    load.name
-                ),
-            )
-            .hint("give its magnitude (list only coordinates in \"unknowns\")"));
-        }
-        if model.coords.is_empty() {
+        if model.coords.is_empty() || model.is_elastic() {
             return Err(Error::new(
                 ErrorKind::IllPosed,
                 "coordinates",
                 "this problem has no coordinates (a structure): nothing moves",
             ));
         }
+        // an unknown magnitude holds its equilibrium value (the one statics finds)
+        let u: Vec<f64> = if model.magnitude_loads.is_empty() {
+            Vec::new()
+        } else {
+            let s = crate::solve::solve(model, params)?;
+            model
+                .magnitude_loads
+                .iter()
+                .map(|&l| s.unknowns.get(&model.load(l).name).copied().unwrap_or(0.0))
+                .collect()
+        };
         let inst = model.instantiate(params)?;
         let k = Kinematics::new(model, &inst);
         let assembly = assemble_checked(&k, &inst.coords, &k.initial_guess())?;
@@ -186,6 +188,7 @@ impl<'m> Dynamics<'m> {
         }
         Ok(Dynamics {
             model,
+            u,
             params: params.to_vec(),
             used: assembly.used,
             p0: assembly.p,
@@ -254,7 +257,7 @@ impl<'m> Dynamics<'m> {
         let pddot0 = lu.solve(&rhs);
         // generalized forces: the loads at rest, the dashpots at ṗ
         let terms = virtual_work::terms(&k);
-        let table = virtual_work::term_table(&k, &terms, &p, &[], &dpdq);
+        let table = virtual_work::term_table(&k, &terms, &p, &self.u, &dpdq);
         let q_static = DVector::from_vec(virtual_work::generalized_forces(&table, n));
         let mut q_external = DVector::zeros(n);
         for (t, row) in terms.iter().zip(&table) {

@@ -86,7 +86,8 @@ pub(crate) fn accelerations(d: &Dynamics, motion: &Motion, t: f64) -> Result<DVe
     // the loads (at rest, and the dashpots at ṗ) on the right
     let mut applied: Vec<Action> = Vec::new();
     for term in virtual_work::terms(&k) {
-        applied.extend(virtual_work::applied(&k, &term, p, 1.0));
+        let s = model.load(term.load).unknown.map_or(1.0, |i| d.u[i]);
+        applied.extend(virtual_work::applied(&k, &term, p, s));
         applied.extend(
             inst.load(term.load)
                 .rate_applied(term.part, g, p, &motion.pdot),

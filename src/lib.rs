@@ -462,6 +462,28 @@ impl Problem {
         dynamics::modes::modes(&self.model, &self.parameter_values()?)
     }
 
+    /// The steady-state response to the loads that depend on t, over their frequency
+    /// parameter `param` from `from` to `to` in `steps` steps: each coordinate's amplitude
+    /// and phase, from (K − Ω² M + iΩ C) X̂ = F̂ at the equilibrium.
+    ///
+    /// # Errors
+    /// As [`Problem::modes`]; an unknown parameter, a bad range, no load that depends on t,
+    /// an undamped resonance exactly on a step.
+    pub fn forced_response(
+        &self,
+        param: &str,
+        from: f64,
+        to: f64,
+        steps: usize,
+    ) -> Result<dynamics::forced::Response, Error> {
+        dynamics::forced::response(
+            &self.model,
+            &self.parameter_values()?,
+            (param, from, to),
+            steps,
+        )
+    }
+
     /// Integrates the equations of motion from the file's coordinates (`value`, else `guess`)
     /// and velocities (`velocity`) at `settings.time` to `to`, a row every `dt` (default: 200
     /// rows), with relative tolerance `tolerance` (1e-8 is a good default).

@@ -225,9 +225,15 @@ struct EnergyArgs {
 struct ModesArgs {
     /// The problem file (JSON), or `-` for standard input.
     file: String,
-    /// Print JSON instead of the text report.
-    #[arg(long)]
-    json: bool,
+    /// The steady-state response to the loads that depend on t, over their frequency
+    /// parameter: NAME=FROM..TO (e.g. omega=0.5..20): each coordinate's amplitude and phase.
+    #[arg(long, value_name = "NAME=FROM..TO")]
+    forced: Option<String>,
+    /// Number of equal frequency steps with --forced.
+    #[arg(long, default_value_t = 200, requires = "forced")]
+    steps: usize,
+    #[command(flatten)]
+    out: TableOutput,
     #[command(flatten)]
     start: Start,
 }
@@ -699,8 +705,44 @@ fn energy_command(a: EnergyArgs) -> Result<u8, Error> {
 /// `virtwork modes`.
 fn modes_command(a: ModesArgs) -> Result<u8, Error> {
     let problem = load_problem(&a.file, &a.start)?;
+    let TableOutput { csv, json, plot } = a.out;
+    if let Some(forced) = &a.forced {
+        let (name, range) = forced.split_once('=').ok_or_else(|| {
+            Error::new(
+                ErrorKind::Invalid,
+                "--forced",
+                format!("\"{forced}\" is not NAME=FROM..TO"),
+            )
+            .hint("for example --forced omega=0.5..20")
+        })?;
+        let (from, to) = parse_range(range, "--forced")?;
+        let r = problem
+            .forced_response(name.trim(), from, to, a.steps)
+            .map_err(|e| in_file(as_flag(e), &a.file))?;
+        if let Some(out) = &plot {
+            write_output(
+                Some(out),
+                &virtwork::plot::response_svg(&r).map_err(as_flag)?,
+            )?;
+        }
+        if csv {
+            emit(&r.csv());
+        } else if json {
+            emit(&(to_json(&r)? + "\n"));
+        } else {
+            emit(&r.text());
+        }
+        return Ok(0);
+    }
+    if csv || plot.is_some() {
+        return Err(Error::new(
+            ErrorKind::Invalid,
+            if csv { "--csv" } else { "--plot" },
+            "a table and a plot are of the forced response: give --forced NAME=FROM..TO",
+        ));
+    }
     let modes = problem.modes().map_err(|e| in_file(as_flag(e), &a.file))?;
-    if a.json {
+    if json {
         emit(&(to_json(&modes)? + "\n"));
     } else {
         emit(&modes.text());

@@ -276,3 +276,47 @@ pub fn energy_svg(e: &EnergyCurve) -> Result<String, Error> {
     }
     Ok(out)
 }
+
+/// The forced response: each coordinate's amplitude over the forcing frequency.
+///
+/// # Errors
+/// Plotters' failure to draw.
+pub fn response_svg(r: &crate::dynamics::forced::Response) -> Result<String, Error> {
+    let xs: Vec<f64> = r.rows.iter().map(|row| row.omega).collect();
+    let (x0, x1) = extent(&xs);
+    let all: Vec<f64> = r
+        .rows
+        .iter()
+        .flat_map(|row| row.amplitude.values().copied())
+        .collect();
+    let (_, y1) = range_of(&all, false);
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, SIZE).into_drawing_area();
+        let mut chart = chart(
+            &root,
+            format!("Steady-state amplitude over {}", r.parameter),
+            ((x0, x1), (0.0, y1.max(f64::MIN_POSITIVE))),
+            (&r.parameter, false, "amplitude"),
+        )?;
+        for (i, c) in r.coordinates.iter().take(PLOTTED).enumerate() {
+            let color = PALETTE[i % PALETTE.len()];
+            chart
+                .draw_series(LineSeries::new(
+                    r.rows.iter().map(|row| (row.omega, row.amplitude[c])),
+                    color.stroke_width(2),
+                ))
+                .map_err(failed)?
+                .label(c.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(failed)?;
+        root.present().map_err(failed)?;
+    }
+    Ok(out)
+}

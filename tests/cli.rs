@@ -739,6 +739,35 @@ fn modes_and_simulate_from_the_command_line() {
     );
     assert_eq!(out.code, 2);
     assert!(out.stderr.contains("--tolerance"), "{}", out.stderr);
+    // the forced response: a CSV row per frequency, and its plot
+    let svg = std::env::temp_dir().join(format!("virtwork-response-{}.svg", std::process::id()));
+    let svg_path = svg.to_str().unwrap();
+    let out = run(
+        &[
+            "modes",
+            &file,
+            "--forced",
+            "omega=1..10",
+            "--steps",
+            "9",
+            "--csv",
+            "--plot",
+            svg_path,
+        ],
+        None,
+    );
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    let lines: Vec<&str> = out.stdout.lines().collect();
+    assert_eq!(lines.len(), 11, "{}", out.stdout);
+    assert!(lines[0].starts_with("omega,x_amplitude,x_phase_deg,theta_amplitude"));
+    let drawn = std::fs::read_to_string(&svg).unwrap();
+    assert!(drawn.starts_with("<svg") && drawn.contains("theta"));
+    let _ = std::fs::remove_file(&svg);
+    let out = run(&["modes", &file, "--forced", "zeta=1..2"], None);
+    assert_eq!(out.code, 2);
+    assert!(out.stderr.contains("--forced"), "{}", out.stderr);
+    let out = run(&["modes", &file, "--csv"], None);
+    assert_eq!(out.code, 2);
     // a structure does not move
     let out = run(&["modes", &problems("roof_truss.json")], None);
     assert_ne!(out.code, 0);

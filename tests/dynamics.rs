@@ -526,3 +526,71 @@ fn newton_euler_agrees_with_lagrange_on_every_bundled_problem() {
     }
     assert!(tested >= 8, "only {tested} problems move");
 }
+
+#[test]
+fn the_forced_response_is_the_closed_forms() {
+    // one degree of freedom: |X| = F0/√((k − M Ω²)² + (c Ω)²), lagging by atan2(c Ω, k − M Ω²)
+    let text = r#"{ "parameters": { "M": 2, "k": 50, "c": 3, "F0": 4, "omega": 1 },
+      "bodies": [ { "name": "cart", "type": "block", "mass": "M" } ],
+      "joints": [ { "name": "rail", "type": "slider", "point": "cart", "direction": [1, 0], "rotation": false } ],
+      "loads": [
+        { "type": "spring", "points": [[-1, 0], "cart"], "stiffness": "k", "rest_length": 1 },
+        { "type": "dashpot", "points": [[-1, 0], "cart"], "coefficient": "c" },
+        { "type": "force", "point": "cart", "vector": ["F0*sin(omega*t)", 0] } ],
+      "coordinates": [ { "name": "x", "type": "x", "point": "cart", "guess": 0 } ],
+      "unknowns": ["x"] }"#;
+    let r = Problem::from_json(text)
+        .unwrap()
+        .forced_response("omega", 1.0, 10.0, 18)
+        .unwrap();
+    assert_eq!(r.rows.len(), 19);
+    for row in &r.rows {
+        let w = row.omega;
+        let (re, im) = (50.0 - 2.0 * w * w, 3.0 * w);
+        close("|X|", row.amplitude["x"], 4.0 / re.hypot(im), 1e-10);
+        close(
+            "phase",
+            row.phase_deg["x"],
+            -im.atan2(re).to_degrees(),
+            1e-9,
+        );
+    }
+    // the cart and pendulum at Ω = 2: (K − Ω² M + iΩ C) X̂ = F̂, F̂ = −i F0 (1, l)
+    let r = cart().forced_response("omega", 2.0, 3.0, 1).unwrap();
+    let w = 2.0;
+    let a = [
+        [K - w * w * (M + MP), -w * w * MP * L],
+        [-w * w * MP * L, MP * G * L + KT - w * w * MP * L * L],
+    ];
+    let b = [[w * C, 0.0], [0.0, w * CT]];
+    // solve the complex 2×2 system by Cramer's rule
+    type Cx = (f64, f64);
+    let mul = |x: Cx, y: Cx| (x.0 * y.0 - x.1 * y.1, x.0 * y.1 + x.1 * y.0);
+    let sub = |x: Cx, y: Cx| (x.0 - y.0, x.1 - y.1);
+    let div = |x: Cx, y: Cx| {
+        let d = y.0 * y.0 + y.1 * y.1;
+        ((x.0 * y.0 + x.1 * y.1) / d, (x.1 * y.0 - x.0 * y.1) / d)
+    };
+    let m = |i: usize, j: usize| (a[i][j], b[i][j]);
+    let f = [(0.0, -F0), (0.0, -F0 * L)];
+    let det = sub(mul(m(0, 0), m(1, 1)), mul(m(0, 1), m(1, 0)));
+    let x = div(sub(mul(f[0], m(1, 1)), mul(m(0, 1), f[1])), det);
+    let th = div(sub(mul(m(0, 0), f[1]), mul(m(1, 0), f[0])), det);
+    close("|x|", r.rows[0].amplitude["x"], x.0.hypot(x.1), 1e-10);
+    close("|θ|", r.rows[0].amplitude["theta"], th.0.hypot(th.1), 1e-10);
+    // the phase relative to the forcing (−i F0: −90°)
+    let phase = |z: Cx| {
+        let mut p = (z.1.atan2(z.0) + std::f64::consts::FRAC_PI_2).to_degrees();
+        if p > 180.0 {
+            p -= 360.0;
+        }
+        p
+    };
+    close("x phase", r.rows[0].phase_deg["x"], phase(x), 1e-9);
+    close("θ phase", r.rows[0].phase_deg["theta"], phase(th), 1e-9);
+    // nothing forces a problem whose loads do not depend on t
+    let e = pendulum(r#", "inertia": 0"#, 0.5, "end")
+        .forced_response("m", 1.0, 2.0, 4)
+        .unwrap_err();
+    assert!(e.to_string().contains("no load depends on t"), "{e}");
+}

@@ -16,6 +16,7 @@
 //! an independent route: each body's ΣF = m a_G and ΣM = I α with the joints' reactions as
 //! unknowns.
 
+pub mod forced;
 pub mod modes;
 pub(crate) mod newton_euler;
 pub mod simulate;
@@ -126,6 +127,7 @@ pub(crate) fn equations_of_motion(
 }
 
 /// The dynamics of a model at its parameters: what every state's evaluation shares.
+#[derive(Debug, Clone)]
 pub(crate) struct Dynamics<'m> {
     pub(crate) model: &'m Model,
     pub(crate) params: Vec<f64>,

@@ -128,35 +128,14 @@ fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
 /// The statics solve's errors; a mass matrix that is not positive definite (a coordinate
 /// that moves no mass).
 pub(crate) fn modes(model: &Model, params: &[f64]) -> Result<Modes, Error> {
-    let sol = crate::solve::solve(model, params)?;
-    let q0: Vec<f64> = model
-        .coords
-        .iter()
-        .map(|c| sol.coordinates[&c.name])
-        .collect();
-    let d = Dynamics::new(model, params)?;
+    let Linear {
+        q0,
+        mass,
+        damping,
+        stiffness,
+        ..
+    } = linearize(model, params)?;
     let n = q0.len();
-    let p_near = model.positions(&sol.poses);
-    let t = model.time;
-    let zero = vec![0.0; n];
-    let at_rest = d.motion((&q0, &zero, t), &p_near)?;
-    let mass = at_rest.mass.clone();
-    // K = −∂Q/∂q at rest, exact (the statics Jacobian, geometric stiffness included)
-    let inst = model.instantiate_at(params, t)?;
-    let eq = crate::equilibrium::Equilibrium::new_near(model, &inst, &q0, &at_rest.p)?;
-    let ev = eq.evaluate_at(&q0, &[], &at_rest.p)?;
-    let dq = eq.derivatives(&ev)?;
-    let stiffness = DMatrix::from_fn(n, n, |i, j| -dq[(i, j)]);
-    // C = −∂Q/∂q̇: the dashpots' forces are linear in q̇
-    let mut damping = DMatrix::zeros(n, n);
-    for j in 0..n {
-        let mut e = vec![0.0; n];
-        e[j] = 1.0;
-        let m = d.motion((&q0, &e, t), &at_rest.p)?;
-        for i in 0..n {
-            damping[(i, j)] = -m.q_rate[i];
-        }
-    }
     let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
     let chol = mass.clone().cholesky().ok_or_else(|| {
         let still = (0..n)
@@ -279,6 +258,60 @@ pub(crate) fn modes(model: &Model, params: &[f64]) -> Result<Modes, Error> {
         damping_matrix: rows(&damping),
         stiffness_matrix: rows(&stiffness),
         coordinates: names,
+    })
+}
+
+/// The motion linearized about the equilibrium.
+pub(crate) struct Linear<'m> {
+    /// The equilibrium's coordinates and maximal coordinates.
+    pub(crate) q0: Vec<f64>,
+    pub(crate) p: Vec<f64>,
+    pub(crate) mass: DMatrix<f64>,
+    pub(crate) damping: DMatrix<f64>,
+    pub(crate) stiffness: DMatrix<f64>,
+    pub(crate) dynamics: Dynamics<'m>,
+}
+
+/// M, C = −∂Q/∂q̇ and K = −∂Q/∂q (exact: the statics Jacobian, geometric stiffness included)
+/// at the equilibrium of `model` at `params` (solved first), at `settings.time`.
+///
+/// # Errors
+/// The statics solve's errors, and the dynamics' set-up errors.
+pub(crate) fn linearize<'m>(model: &'m Model, params: &[f64]) -> Result<Linear<'m>, Error> {
+    let sol = crate::solve::solve(model, params)?;
+    let q0: Vec<f64> = model
+        .coords
+        .iter()
+        .map(|c| sol.coordinates.get(&c.name).copied().unwrap_or(0.0))
+        .collect();
+    let d = Dynamics::new(model, params)?;
+    let n = q0.len();
+    let p_near = model.positions(&sol.poses);
+    let t = model.time;
+    let zero = vec![0.0; n];
+    let at_rest = d.motion((&q0, &zero, t), &p_near)?;
+    let inst = model.instantiate_at(params, t)?;
+    let eq = crate::equilibrium::Equilibrium::new_near(model, &inst, &q0, &at_rest.p)?;
+    let ev = eq.evaluate_at(&q0, &d.u, &at_rest.p)?;
+    let dq = eq.derivatives(&ev)?;
+    let stiffness = DMatrix::from_fn(n, n, |i, j| -dq[(i, j)]);
+    // C = −∂Q/∂q̇: the dashpots' forces are linear in q̇
+    let mut damping = DMatrix::zeros(n, n);
+    for j in 0..n {
+        let mut e = vec![0.0; n];
+        e[j] = 1.0;
+        let m = d.motion((&q0, &e, t), &at_rest.p)?;
+        for i in 0..n {
+            damping[(i, j)] = -m.q_rate[i];
+        }
+    }
+    Ok(Linear {
+        q0,
+        p: at_rest.p,
+        mass: at_rest.mass,
+        damping,
+        stiffness,
+        dynamics: d,
     })
 }
 

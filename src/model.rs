@@ -287,32 +287,7 @@ impl Model {
         let settings = file.settings.clone().unwrap_or_default();
         check_elastic_structure(&mut b, &loads, settings.engine);
         check_names_in_settings(&mut b, &settings, &joints, &coords);
-        let tolerance = settings.tolerance.unwrap_or(DEFAULT_TOLERANCE);
-        if !(tolerance > 0.0 && tolerance < 1e-2) {
-            b.err(
-                ErrorKind::Invalid,
-                "settings.tolerance",
-                "the tolerance must be in (0, 0.01)",
-            );
-        }
-        let cross_check_tolerance = settings
-            .cross_check_tolerance
-            .unwrap_or(DEFAULT_CROSS_CHECK_TOLERANCE);
-        if !(cross_check_tolerance > 0.0 && cross_check_tolerance < 1.0) {
-            b.err(
-                ErrorKind::Invalid,
-                "settings.cross_check_tolerance",
-                "the cross-check tolerance must be in (0, 1)",
-            );
-        }
-        let max_iterations = settings.max_iterations.unwrap_or(DEFAULT_MAX_ITERATIONS);
-        if max_iterations == 0 || max_iterations > 100_000 {
-            b.err(
-                ErrorKind::Invalid,
-                "settings.max_iterations",
-                "max_iterations must be in 1..=100000",
-            );
-        }
+        let (tolerance, cross_check_tolerance, max_iterations) = solver_settings(&mut b, &settings);
         if let Some(e) = Error::bundle(std::mem::take(&mut b.errors)) {
             return Err(e);
         }
@@ -458,31 +433,7 @@ impl Model {
                 }
                 None => None,
             });
-            inertias.push(match &b.inertia {
-                Some(e) => {
-                    let v = ev(e, &format!("{}.inertia", b.path))?;
-                    if v < 0.0 {
-                        return Err(Error::new(
-                            ErrorKind::Invalid,
-                            format!("{}.inertia", b.path),
-                            format!(
-                                "the inertia of \"{}\" is {v}; it must not be negative",
-                                b.name
-                            ),
-                        ));
-                    }
-                    Some(v)
-                }
-                // a uniform bar's about its centre; a particle has none; a block's must be given
-                None => match (b.kind, masses[bi]) {
-                    (BodyKind::Particle, _) | (_, None) => Some(0.0),
-                    (BodyKind::Bar, Some((m, _))) => {
-                        let l = b.length.as_ref().map_or(Ok(0.0), |l| ev(l, &b.path))?;
-                        Some(m * l * l / 12.0)
-                    }
-                    (BodyKind::Block, Some((m, _))) => (m == 0.0).then_some(0.0),
-                },
-            });
+            inertias.push(inertia_of(b, masses[bi].map(|m| m.0), &ev)?);
             let mut g = [None; 3];
             for (k, field) in ["x", "y", "angle"].iter().enumerate() {
                 if let Some(e) = &b.guess[k] {
@@ -690,6 +641,72 @@ impl Model {
     pub(crate) fn param_index(&self, name: &str) -> Option<usize> {
         self.params.iter().position(|p| p.name == name)
     }
+}
+
+/// The solver's settings (tolerance, cross-check tolerance, iteration cap), each checked.
+fn solver_settings(b: &mut Resolver, settings: &format::Settings) -> (f64, f64, u64) {
+    let tolerance = settings.tolerance.unwrap_or(DEFAULT_TOLERANCE);
+    if !(tolerance > 0.0 && tolerance < 1e-2) {
+        b.err(
+            ErrorKind::Invalid,
+            "settings.tolerance",
+            "the tolerance must be in (0, 0.01)",
+        );
+    }
+    let cross_check_tolerance = settings
+        .cross_check_tolerance
+        .unwrap_or(DEFAULT_CROSS_CHECK_TOLERANCE);
+    if !(cross_check_tolerance > 0.0 && cross_check_tolerance < 1.0) {
+        b.err(
+            ErrorKind::Invalid,
+            "settings.cross_check_tolerance",
+            "the cross-check tolerance must be in (0, 1)",
+        );
+    }
+    let max_iterations = settings.max_iterations.unwrap_or(DEFAULT_MAX_ITERATIONS);
+    if max_iterations == 0 || max_iterations > 100_000 {
+        b.err(
+            ErrorKind::Invalid,
+            "settings.max_iterations",
+            "max_iterations must be in 1..=100000",
+        );
+    }
+    (tolerance, cross_check_tolerance, max_iterations)
+}
+
+/// A body's moment of inertia about its mass centre: the file's, else a uniform bar's
+/// m·length²/12, nothing for a particle or a body without mass; `None` for a block with a mass
+/// and no inertia given (dynamics asks for it where the block turns).
+fn inertia_of(
+    b: &BodyDef,
+    mass: Option<f64>,
+    ev: &dyn Fn(&Expr, &str) -> Result<f64, Error>,
+) -> Result<Option<f64>, Error> {
+    if let Some(e) = &b.inertia {
+        let v = ev(e, &format!("{}.inertia", b.path))?;
+        if v < 0.0 {
+            return Err(Error::new(
+                ErrorKind::Invalid,
+                format!("{}.inertia", b.path),
+                format!(
+                    "the inertia of \"{}\" is {v}; it must not be negative",
+                    b.name
+                ),
+            ));
+        }
+        return Ok(Some(v));
+    }
+    Ok(match (b.kind, mass) {
+        (BodyKind::Particle, _) | (_, None) => Some(0.0),
+        (BodyKind::Bar, Some(m)) => {
+            let l = match &b.length {
+                Some(l) => ev(l, &format!("{}.length", b.path))?,
+                None => 0.0,
+            };
+            Some(m * l * l / 12.0)
+        }
+        (BodyKind::Block, Some(m)) => (m == 0.0).then_some(0.0),
+    })
 }
 
 /// The joints and coordinates that `settings` names must exist.

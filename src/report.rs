@@ -233,6 +233,38 @@ fn virtual_work(o: &mut String, sol: &Solution) {
     if let Some(tb) = virtual_work_table(sol) {
         table(o, &tb.header, &tb.rows);
     }
+    // what the table at rest does not show: the dashpots' terms in motion, the loads in time
+    for (c, g) in &sol.generalized_forces {
+        for (label, rates) in &g.rate_terms {
+            let parts: Vec<String> = rates
+                .iter()
+                .map(|(r, v)| format!("{}·{r}", fmt_num(*v)))
+                .collect();
+            let _ = writeln!(
+                o,
+                "  in motion {label} adds {} to Q_{c} (nothing at rest)",
+                parts.join(" + ")
+            );
+        }
+    }
+    if !sol.time_dependent.is_empty() {
+        let _ = writeln!(
+            o,
+            "  {} {} on t: {} terms are at t = {}",
+            sol.time_dependent.join(", "),
+            if sol.time_dependent.len() == 1 {
+                "depends"
+            } else {
+                "depend"
+            },
+            if sol.time_dependent.len() == 1 {
+                "its"
+            } else {
+                "their"
+            },
+            fmt_num(sol.time)
+        );
+    }
 }
 
 /// Each load's term in each Q_j (an unknown magnitude's with its coefficient), their sums and

@@ -52,6 +52,12 @@ pub struct Solution {
     /// axial force from the free-body solution, tension positive (present when there is one).
     #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
     pub members: IndexMap<String, Member>,
+    /// The loads whose terms depend on the time t (their terms are at `time`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub time_dependent: Vec<String>,
+    /// The time the loads were read at (`settings.time`, default 0).
+    #[serde(default, skip_serializing_if = "is_zero_f64")]
+    pub time: f64,
     /// A structure with elastic members: how its bodies move from the undeformed shape, exact
     /// and by the small-displacement answer (present only then).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -88,6 +94,10 @@ fn is_zero(n: &usize) -> bool {
     *n == 0
 }
 
+fn is_zero_f64(x: &f64) -> bool {
+    *x == 0.0
+}
+
 /// One generalized force.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GeneralizedForce {
@@ -97,6 +107,10 @@ pub struct GeneralizedForce {
     pub scale: f64,
     /// Each load's term in Q_j at the solution.
     pub terms: IndexMap<String, f64>,
+    /// In motion, each dashpot's term in Q_j per unit of each rate (`xdot`): Q_j gains
+    /// Σ coefficient·rate (present when there is a dashpot; at rest it is 0).
+    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    pub rate_terms: IndexMap<String, IndexMap<String, f64>>,
     /// For each unknown magnitude, its coefficient: Q_j = (known terms) + Σ coefficient·u.
     pub coefficients: IndexMap<String, f64>,
 }

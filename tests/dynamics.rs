@@ -594,3 +594,31 @@ fn the_forced_response_is_the_closed_forms() {
         .unwrap_err();
     assert!(e.to_string().contains("no load depends on t"), "{e}");
 }
+
+#[test]
+fn the_statics_report_names_the_terms_in_motion_and_in_time() {
+    // the lecture's Q_x = −c ẋ + F0 sin ωt, Q_θ = −c_t θ̇ + F0 sin ωt · l cos θ: at rest the
+    // dashpots' terms vanish, and the solution says what they become in motion
+    let s = cart().solve().unwrap();
+    let gx = &s.generalized_forces["x"];
+    close("∂Q_x/∂ẋ", gx.rate_terms["dashpot"]["xdot"], -C, 1e-12);
+    let gt = &s.generalized_forces["theta"];
+    close(
+        "∂Q_θ/∂θ̇",
+        gt.rate_terms["torsion_dashpot"]["thetadot"],
+        -CT,
+        1e-12,
+    );
+    assert!(!gx.rate_terms.contains_key("torsion_dashpot"));
+    assert_eq!(s.time_dependent, ["F"]);
+    let report = virtwork::report::text(&s, &virtwork::report::ReportOptions::default());
+    assert!(
+        report.contains("in motion dashpot adds -2·xdot to Q_x"),
+        "{report}"
+    );
+    assert!(report.contains("F depends on t"), "{report}");
+    // a problem without dashpots or time says nothing of them
+    let s = common::problem("cart_pendulum.json").solve().unwrap();
+    assert!(s.time_dependent.is_empty());
+    assert!(s.generalized_forces["x"].rate_terms.is_empty());
+}

@@ -21,7 +21,6 @@ pub mod modes;
 pub(crate) mod newton_euler;
 pub mod simulate;
 
-use crate::elements::Action;
 use crate::error::{Error, ErrorKind};
 use crate::kinematics::{assemble_checked, Kinematics};
 use crate::model::Model;
@@ -273,7 +272,7 @@ impl<'m> Dynamics<'m> {
         for t in &terms {
             let actions = inst.load(t.load).rate_applied(t.part, g, &p, &pdot);
             for (j, col) in dpdq.iter().enumerate() {
-                q_rate[j] += work(g, &actions, &p, col);
+                q_rate[j] += virtual_work::work(g, &actions, &p, col);
             }
         }
         // M and h, body by body
@@ -335,18 +334,4 @@ fn stores_energy(kind: &str) -> bool {
         kind,
         "gravity" | "spring" | "torsion_spring" | "elastic link"
     )
-}
-
-/// The virtual work of `actions` along the motion ṗ = `col`.
-pub(crate) fn work(g: &crate::pose::Layout, actions: &[Action], p: &[f64], col: &[f64]) -> f64 {
-    actions
-        .iter()
-        .map(|a| match a {
-            Action::Force(pt, f) => {
-                let v = g.velocity(*pt, p, col);
-                f[0] * v[0] + f[1] * v[1]
-            }
-            Action::Couple(b, m) => g.angle_col(*b).map_or(0.0, |c| m * col[c]),
-        })
-        .sum()
 }

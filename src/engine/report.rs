@@ -114,6 +114,8 @@ pub(crate) fn solution(
     let poses = model.poses(p);
     let dof = model.dim - k.constraints.len();
     Ok(Solution {
+        time: k.inst.time,
+        time_dependent: Vec::new(),
         deformation: None,
         distributed_loads: crate::notes::distributed_loads(k, &ev.p),
         members,
@@ -315,6 +317,7 @@ fn generalized_forces(
                 value,
                 scale,
                 terms: terms_map,
+                rate_terms: IndexMap::new(),
                 coefficients,
             },
         );

@@ -268,6 +268,7 @@ fn finish(
                 value: ev.forces[j],
                 scale: ev.scales[j],
                 terms: terms_map,
+                rate_terms: virtual_work::rate_terms(k, &eq.terms, &ev.p, &ev.dpdq, j),
                 coefficients,
             },
         );
@@ -331,6 +332,8 @@ fn finish(
         )?
     };
     Ok(Solution {
+        time: k.inst.time,
+        time_dependent: virtual_work::time_dependent(k, &eq.terms, (&ev.p, &ev.u))?,
         deformation: None,
         distributed_loads: crate::notes::distributed_loads(k, &ev.p),
         members,

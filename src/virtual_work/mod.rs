@@ -254,3 +254,81 @@ pub(crate) fn displacements(
     }
     out
 }
+
+/// In motion, each dashpot term's share of Q_j per unit of each coordinate's rate (`xdot`):
+/// the virtual work along ∂p/∂q_j of what it applies when the mechanism moves at ∂p/∂q_k.
+pub(crate) fn rate_terms(
+    k: &Kinematics,
+    terms: &[Term],
+    p: &[f64],
+    dpdq: &[Vec<f64>],
+    j: usize,
+) -> IndexMap<String, IndexMap<String, f64>> {
+    let g = k.layout();
+    let mut out = indexmap::IndexMap::new();
+    for t in terms {
+        let load = k.inst.load(t.load);
+        let mut per_rate = indexmap::IndexMap::new();
+        for (c, col) in dpdq.iter().enumerate() {
+            let actions = load.rate_applied(t.part, g, p, col);
+            if actions.is_empty() {
+                continue;
+            }
+            let w = work(g, &actions, p, &dpdq[j]);
+            if w != 0.0 {
+                per_rate.insert(format!("{}dot", k.model.coords[c].name), w);
+            }
+        }
+        if !per_rate.is_empty() {
+            out.insert(t.label.clone(), per_rate);
+        }
+    }
+    out
+}
+
+/// The labels of the terms that depend on the time: what they apply at p changes when t
+/// does (the model read at settings.time and at a time an irrational step later).
+///
+/// # Errors
+/// An expression undefined at the later time.
+pub(crate) fn time_dependent(
+    k: &Kinematics,
+    terms: &[Term],
+    (p, u): (&[f64], &[f64]),
+) -> Result<Vec<String>, crate::error::Error> {
+    let model = k.model;
+    if !model.uses_time {
+        return Ok(Vec::new());
+    }
+    let later = model.instantiate_at(&k.inst.params, k.inst.time + 0.739_085_133_215_160_6)?;
+    let k2 = Kinematics::new(model, &later);
+    let mut out = Vec::new();
+    for t in terms {
+        let s = factor(k, t.load, u);
+        let (a, b) = (applied(k, t, p, s), applied(&k2, t, p, s));
+        let same = a.len() == b.len()
+            && a.iter().zip(&b).all(|(x, y)| match (x, y) {
+                (Action::Force(_, f), Action::Force(_, h)) => f == h,
+                (Action::Couple(_, m), Action::Couple(_, n)) => m == n,
+                _ => false,
+            });
+        if !same && !out.contains(&t.label) {
+            out.push(t.label.clone());
+        }
+    }
+    Ok(out)
+}
+
+/// The virtual work of `actions` along the motion ṗ = `col`.
+pub(crate) fn work(g: &crate::pose::Layout, actions: &[Action], p: &[f64], col: &[f64]) -> f64 {
+    actions
+        .iter()
+        .map(|a| match a {
+            Action::Force(pt, f) => {
+                let v = g.velocity(*pt, p, col);
+                f[0] * v[0] + f[1] * v[1]
+            }
+            Action::Couple(b, m) => g.angle_col(*b).map_or(0.0, |c| m * col[c]),
+        })
+        .sum()
+}

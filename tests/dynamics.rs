@@ -115,7 +115,7 @@ fn the_cart_pendulums_modes_solve_det_k_minus_w2_m() {
     for i in 0..2 {
         for j in 0..2 {
             close("M", m.mass_matrix[i][j], want_m[i][j], 1e-12);
-            close("K", m.stiffness_matrix[i][j], want_k[i][j], 1e-9);
+            close("K", m.stiffness_matrix[i][j], want_k[i][j], 1e-10);
             close("C", m.damping_matrix[i][j], want_c[i][j], 1e-12);
         }
     }
@@ -348,6 +348,11 @@ fn dynamics_input_that_cannot_work_says_where() {
         e.to_string().contains("bodies[1].length") && e.to_string().contains("only a load may use"),
         "{e}"
     );
+    let e = Problem::from_json(&text.replace(r#""mass": "m""#, r#""mass": "-m""#))
+        .unwrap()
+        .solve()
+        .unwrap_err();
+    assert!(e.to_string().contains("bodies[1].mass"), "{e}");
     let e = Problem::from_json(&text.replace(r#""inertia": 0"#, r#""inertia": -1"#))
         .unwrap()
         .solve()

@@ -133,6 +133,19 @@ pub(crate) fn response(
         .hint("write the harmonic load with t, e.g. \"vector\": [\"F0*sin(omega*t)\", 0]"));
     }
     let lin = linearize(model, params)?;
+    if !(lin
+        .mass
+        .iter()
+        .chain(&lin.stiffness)
+        .chain(&lin.damping)
+        .all(|v| v.is_finite()))
+    {
+        return Err(Error::new(
+            ErrorKind::Singular,
+            "coordinates",
+            "the mass, damping or stiffness matrix is not finite at the equilibrium",
+        ));
+    }
     let n = lin.q0.len();
     let zero = vec![0.0; n];
     let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();

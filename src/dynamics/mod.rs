@@ -28,6 +28,9 @@ use crate::virtual_work;
 use nalgebra::{DMatrix, DVector};
 use num_dual::Dual64;
 
+/// Most bodies a problem in motion may have: its kinematics and matrices are dense.
+pub const MAX_BODIES: usize = 200;
+
 /// The equations of motion at one state, M q̈ + h = Q.
 #[derive(Debug, Clone)]
 pub(crate) struct Motion {
@@ -147,6 +150,16 @@ impl<'m> Dynamics<'m> {
     /// assembly errors; an unknown magnitude that statics cannot find (it is held at its
     /// equilibrium value).
     pub(crate) fn new(model: &'m Model, params: &[f64]) -> Result<Self, Error> {
+        if model.bodies.len() > MAX_BODIES {
+            return Err(Error::new(
+                ErrorKind::Limit,
+                "bodies",
+                format!(
+                    "{} bodies: dynamics is dense (the mass matrix, M⁻¹), at most {MAX_BODIES} bodies",
+                    model.bodies.len()
+                ),
+            ));
+        }
         if model.coords.is_empty() || model.is_elastic() {
             return Err(Error::new(
                 ErrorKind::IllPosed,

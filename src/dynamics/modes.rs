@@ -137,6 +137,18 @@ pub(crate) fn modes(model: &Model, params: &[f64]) -> Result<Modes, Error> {
     } = linearize(model, params)?;
     let n = q0.len();
     let names: Vec<String> = model.coords.iter().map(|c| c.name.clone()).collect();
+    if !(mass
+        .iter()
+        .chain(&stiffness)
+        .chain(&damping)
+        .all(|v| v.is_finite()))
+    {
+        return Err(Error::new(
+            ErrorKind::Singular,
+            "coordinates",
+            "the mass, damping or stiffness matrix is not finite at the equilibrium",
+        ));
+    }
     let chol = mass.clone().cholesky().ok_or_else(|| {
         let still = (0..n)
             .filter(|&i| mass[(i, i)] <= 1e-14 * mass.amax().max(f64::MIN_POSITIVE))

@@ -277,17 +277,20 @@ impl<'k, 'a> Saddle<'k, 'a> {
         let zeros_l = vec![0.0; self.nc];
         let zeros_u = vec![0.0; self.nu];
         let x0 = self.scaled(p, &zeros_l, &zeros_u);
-        let j = self.scaled_jacobian(x0.as_slice());
         let r = self.scaled_residual(x0.as_slice());
         let np = self.np;
         let mut x = x0;
         if self.nu == 0 && self.known.is_empty() && self.nc == np {
             // a rigid structure: Bᵀλ = −g is square, one sparse LU (Newton then has nothing
-            // left to do where the joints already hold)
-            let mut a = Triplets::new(np, np, j.entries().count());
-            for (row, col, v) in j.entries() {
-                if row < np && col >= np {
-                    a.push(row, col - np, v);
+            // left to do where the joints already hold); B from the rows' gradients alone,
+            // scaled as the Jacobian is
+            let g = self.k.layout();
+            let mut grad = SparseGrad(Vec::with_capacity(8));
+            let mut a = Triplets::new(np, np, 6 * self.nc);
+            for (row, cr) in self.k.constraints.iter().enumerate() {
+                cr.row.grad_sparse_into(g, p, &mut grad);
+                for &(c, v) in &grad.0 {
+                    a.push(c, row, v * self.row_w[c] * self.col_s[np + row]);
                 }
             }
             let rhs: Vec<f64> = r[..np].iter().map(|v| -v).collect();
@@ -299,6 +302,7 @@ impl<'k, 'a> Saddle<'k, 'a> {
                 return x;
             }
         }
+        let j = self.scaled_jacobian(x.as_slice());
         if self.nu == 0 && self.known.is_empty() {
             // [[I, Bᵀ], [B, 0]] [y; λ] = [−g; 0]: λ minimizes |g + Bᵀλ|
             let mut m = Triplets::new(j.nrows(), j.ncols(), j.entries().count());

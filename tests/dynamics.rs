@@ -171,12 +171,12 @@ fn a_damped_pendulum_has_w_d_equal_w_n_sqrt_one_minus_zeta_squared() {
         let zeta = c_t / (2.0 * m * l * l * wn);
         let mode = &modes.modes[0];
         close("ω_n", mode.omega, wn, 1e-10);
-        close("ζ", mode.damping_ratio, zeta, 1e-9);
+        close("ζ", mode.damping_ratio, zeta, 1e-10);
         close(
             "ω_d",
             mode.damped_omega,
             wn * (1.0 - zeta * zeta).sqrt(),
-            1e-9,
+            1e-10,
         );
         close("θ₀", modes.equilibrium["theta"], 0.0, 1e-12);
     }

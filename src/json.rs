@@ -9,7 +9,7 @@ use std::fmt;
 
 /// The first key that appears twice in one object of `text`, as its JSON path
 /// (`parameters.F`, `joints[2].name`); `None` when there is none or the text is not JSON (the
-/// parser proper reports that).
+/// parser proper reports that). One pass, no string built until a duplicate is found.
 pub(crate) fn duplicate_key(text: &str) -> Option<String> {
     let mut path = Vec::new();
     let mut found = None;
@@ -22,20 +22,63 @@ pub(crate) fn duplicate_key(text: &str) -> Option<String> {
     found
 }
 
+/// One step of a JSON path: an array index or an object key.
+enum Segment {
+    Index(usize),
+    Key(String),
+}
+
 /// Walks any JSON value, keeping the path to where it is.
 struct Walker<'a> {
-    path: &'a mut Vec<String>,
+    path: &'a mut Vec<Segment>,
     found: &'a mut Option<String>,
 }
 
 impl Walker<'_> {
+    /// The path of `key` in the object here, written out.
     fn here(&self, key: &str) -> String {
-        let mut s: String = self.path.concat();
+        let mut s = String::new();
+        for seg in self.path.iter() {
+            match seg {
+                Segment::Index(i) => s.push_str(&format!("[{i}]")),
+                Segment::Key(k) => {
+                    if !s.is_empty() {
+                        s.push('.');
+                    }
+                    s.push_str(k);
+                }
+            }
+        }
         if !s.is_empty() {
             s.push('.');
         }
         s.push_str(key);
         s
+    }
+}
+
+/// The keys met so far in one object: a short list, a hash set once it grows (an uploaded file
+/// may hold an object of many keys).
+#[derive(Default)]
+struct Seen {
+    few: Vec<String>,
+    many: Option<HashSet<String>>,
+}
+
+impl Seen {
+    /// Whether `key` was met before; records it.
+    fn repeat(&mut self, key: String) -> bool {
+        if let Some(set) = &mut self.many {
+            return !set.insert(key);
+        }
+        if self.few.contains(&key) {
+            return true;
+        }
+        self.few.push(key);
+        if self.few.len() > 16 {
+            self.many = Some(self.few.drain(..).collect());
+        }
+        false
     }
 }
 
@@ -75,7 +118,7 @@ impl<'de> Visitor<'de> for Walker<'_> {
     fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<(), A::Error> {
         let mut i = 0usize;
         loop {
-            self.path.push(format!("[{i}]"));
+            self.path.push(Segment::Index(i));
             let more = seq.next_element_seed(Walker {
                 path: &mut *self.path,
                 found: &mut *self.found,
@@ -89,17 +132,12 @@ impl<'de> Visitor<'de> for Walker<'_> {
     }
 
     fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<(), A::Error> {
-        let mut seen = HashSet::new();
+        let mut seen = Seen::default();
         while let Some(key) = map.next_key::<String>()? {
-            if !seen.insert(key.clone()) && self.found.is_none() {
+            if self.found.is_none() && seen.repeat(key.clone()) {
                 *self.found = Some(self.here(&key));
             }
-            let segment = if self.path.is_empty() {
-                key
-            } else {
-                format!(".{key}")
-            };
-            self.path.push(segment);
+            self.path.push(Segment::Key(key));
             map.next_value_seed(Walker {
                 path: &mut *self.path,
                 found: &mut *self.found,

@@ -380,25 +380,25 @@ impl Model {
         } else {
             params.to_vec()
         };
-        let ev = |e: &Expr, path: &str| -> Result<f64, Error> {
+        let ev = |e: &Expr, path: &dyn std::fmt::Display| -> Result<f64, Error> {
             e.eval(&vars).map_err(|err| {
                 Error::new(
                     ErrorKind::Expression,
-                    path,
+                    path.to_string(),
                     format!("the expression is undefined here: {err}"),
                 )
             })
         };
         let ev2 = |e: &[Expr; 2], path: &str| -> Result<[f64; 2], Error> {
             Ok([
-                ev(&e[0], &format!("{path}[0]"))?,
-                ev(&e[1], &format!("{path}[1]"))?,
+                ev(&e[0], &format_args!("{path}[0]"))?,
+                ev(&e[1], &format_args!("{path}[1]"))?,
             ])
         };
         let mut scale: f64 = 0.0;
         for b in &self.bodies {
             if let Some(l) = &b.length {
-                let v = ev(l, &format!("{}.length", b.path))?;
+                let v = ev(l, &format_args!("{}.length", b.path))?;
                 if v <= 0.0 {
                     return Err(Error::new(
                         ErrorKind::Invalid,
@@ -421,7 +421,7 @@ impl Model {
         for (bi, b) in self.bodies.iter().enumerate() {
             masses.push(match &b.mass {
                 Some((m, pt)) => {
-                    let v = ev(m, &format!("{}.mass", b.path))?;
+                    let v = ev(m, &format_args!("{}.mass", b.path))?;
                     if v < 0.0 {
                         return Err(Error::new(
                             ErrorKind::Invalid,
@@ -437,7 +437,7 @@ impl Model {
             let mut g = [None; 3];
             for (k, field) in ["x", "y", "angle"].iter().enumerate() {
                 if let Some(e) = &b.guess[k] {
-                    g[k] = Some(ev(e, &format!("{}.guess.{field}", b.path))?);
+                    g[k] = Some(ev(e, &format_args!("{}.guess.{field}", b.path))?);
                 }
             }
             guesses.push(g);
@@ -461,13 +461,13 @@ impl Model {
         for c in &self.coords {
             let v = if c.unknown {
                 match (&c.guess, &c.value) {
-                    (Some(g), _) => ev(g, &format!("{}.guess", c.path))?,
-                    (None, Some(v)) => ev(v, &format!("{}.value", c.path))?,
+                    (Some(g), _) => ev(g, &format_args!("{}.guess", c.path))?,
+                    (None, Some(v)) => ev(v, &format_args!("{}.value", c.path))?,
                     (None, None) => 0.0,
                 }
             } else {
                 match &c.value {
-                    Some(v) => ev(v, &format!("{}.value", c.path))?,
+                    Some(v) => ev(v, &format_args!("{}.value", c.path))?,
                     None => 0.0,
                 }
             };
@@ -477,7 +477,7 @@ impl Model {
             coords.push(v);
             references.push(match &c.kind {
                 CoordKind::Angle { reference, .. } => {
-                    ev(reference, &format!("{}.reference", c.path))?
+                    ev(reference, &format_args!("{}.reference", c.path))?
                 }
                 _ => 0.0,
             });
@@ -680,10 +680,10 @@ fn solver_settings(b: &mut Resolver, settings: &format::Settings) -> (f64, f64, 
 fn inertia_of(
     b: &BodyDef,
     mass: Option<f64>,
-    ev: &dyn Fn(&Expr, &str) -> Result<f64, Error>,
+    ev: &dyn Fn(&Expr, &dyn std::fmt::Display) -> Result<f64, Error>,
 ) -> Result<Option<f64>, Error> {
     if let Some(e) = &b.inertia {
-        let v = ev(e, &format!("{}.inertia", b.path))?;
+        let v = ev(e, &format_args!("{}.inertia", b.path))?;
         if v < 0.0 {
             return Err(Error::new(
                 ErrorKind::Invalid,
@@ -700,7 +700,7 @@ fn inertia_of(
         (BodyKind::Particle, _) | (_, None) => Some(0.0),
         (BodyKind::Bar, Some(m)) => {
             let l = match &b.length {
-                Some(l) => ev(l, &format!("{}.length", b.path))?,
+                Some(l) => ev(l, &format_args!("{}.length", b.path))?,
                 None => 0.0,
             };
             Some(m * l * l / 12.0)

@@ -7,6 +7,7 @@ use crate::error::{quoted_list, Error, ErrorKind};
 use crate::expr::Expr;
 use crate::format::{self, PointRef, ProblemFile, Value};
 use crate::ids::{BodyId, PointId};
+use std::fmt;
 
 pub(crate) struct Resolver<'a> {
     pub(crate) errors: Vec<Error>,
@@ -268,12 +269,12 @@ pub(crate) fn check_name(b: &mut Resolver, name: &str, path: &str, what: &str) {
     }
 }
 
-pub(crate) fn unit(v: [f64; 2], path: &str) -> Result<[f64; 2], Error> {
+pub(crate) fn unit(v: [f64; 2], path: impl fmt::Display) -> Result<[f64; 2], Error> {
     let n = v[0].hypot(v[1]);
     if n == 0.0 || !n.is_finite() {
         return Err(Error::new(
             ErrorKind::Invalid,
-            path,
+            path.to_string(),
             "the direction is the zero vector; give a nonzero [x, y]",
         ));
     }
@@ -289,37 +290,46 @@ pub(crate) struct Values<'a> {
 }
 
 impl Values<'_> {
-    /// The value of `e`; `path` names the field in messages.
-    pub(crate) fn num(&self, e: &Expr, path: &str) -> Result<f64, Error> {
+    /// The value of `e`; `path` names the field in messages (written out only for one).
+    pub(crate) fn num(&self, e: &Expr, path: impl fmt::Display) -> Result<f64, Error> {
         e.eval(self.params).map_err(|err| {
             Error::new(
                 ErrorKind::Expression,
-                path,
+                path.to_string(),
                 format!("the expression is undefined here: {err}"),
             )
         })
     }
 
     /// The value of a pair `[x, y]`.
-    pub(crate) fn vec2(&self, e: &[Expr; 2], path: &str) -> Result<[f64; 2], Error> {
+    pub(crate) fn vec2(&self, e: &[Expr; 2], path: impl fmt::Display) -> Result<[f64; 2], Error> {
         Ok([
-            self.num(&e[0], &format!("{path}[0]"))?,
-            self.num(&e[1], &format!("{path}[1]"))?,
+            self.num(&e[0], format_args!("{path}[0]"))?,
+            self.num(&e[1], format_args!("{path}[1]"))?,
         ])
     }
 
     /// A direction, normalized; the zero vector is an error.
-    pub(crate) fn direction(&self, e: &[Expr; 2], path: &str) -> Result<[f64; 2], Error> {
-        unit(self.vec2(e, path)?, path)
+    pub(crate) fn direction(
+        &self,
+        e: &[Expr; 2],
+        path: impl fmt::Display,
+    ) -> Result<[f64; 2], Error> {
+        unit(self.vec2(e, &path)?, path)
     }
 
     /// A length that must be positive; `what` names it (`link "AB"`).
-    pub(crate) fn length(&self, e: &Expr, path: &str, what: &str) -> Result<f64, Error> {
-        let v = self.num(e, path)?;
+    pub(crate) fn length(
+        &self,
+        e: &Expr,
+        path: impl fmt::Display,
+        what: impl fmt::Display,
+    ) -> Result<f64, Error> {
+        let v = self.num(e, &path)?;
         if v <= 0.0 {
             return Err(Error::new(
                 ErrorKind::Invalid,
-                path,
+                path.to_string(),
                 format!("the length of {what} is {v}; it must be positive"),
             ));
         }

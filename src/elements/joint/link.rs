@@ -108,8 +108,8 @@ impl JointDefKind for Link {
             b: self.b,
             length: v.length(
                 &self.length,
-                &format!("{path}.length"),
-                &format!("link \"{name}\""),
+                format_args!("{path}.length"),
+                format_args!("link \"{name}\""),
             )?,
         })
     }

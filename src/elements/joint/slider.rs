@@ -101,13 +101,13 @@ impl JointDefKind for Slider {
 
     fn instantiate(&self, v: &Values, path: &str, _name: &str) -> Result<SliderNum, Error> {
         let lock = match &self.lock {
-            Some(e) => Some(v.num(e, &format!("{path}.angle"))?),
+            Some(e) => Some(v.num(e, format_args!("{path}.angle"))?),
             None => None,
         };
         Ok(SliderNum {
             point: self.point,
-            through: v.vec2(&self.through, &format!("{path}.through"))?,
-            direction: v.direction(&self.direction, &format!("{path}.direction"))?,
+            through: v.vec2(&self.through, format_args!("{path}.through"))?,
+            direction: v.direction(&self.direction, format_args!("{path}.direction"))?,
             lock,
         })
     }

@@ -97,7 +97,7 @@ impl JointDefKind for Weld {
             a: self.a,
             b: self.b,
             bodies: self.bodies,
-            angle: v.num(&self.angle, &format!("{path}.angle"))?,
+            angle: v.num(&self.angle, format_args!("{path}.angle"))?,
         })
     }
 

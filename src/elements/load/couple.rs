@@ -58,7 +58,7 @@ impl LoadDefKind for Couple {
 
     fn instantiate(&self, v: &Values, path: &str, unknown: bool) -> Result<CoupleNum, Error> {
         let moment = match &self.moment {
-            Some(e) if !unknown => v.num(e, &format!("{path}.moment"))?,
+            Some(e) if !unknown => v.num(e, format_args!("{path}.moment"))?,
             _ => 1.0,
         };
         Ok(CoupleNum {

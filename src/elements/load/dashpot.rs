@@ -54,7 +54,7 @@ impl LoadDefKind for Dashpot {
     const KIND: &'static str = "dashpot";
 
     fn instantiate(&self, v: &Values, path: &str, _unknown: bool) -> Result<DashpotNum, Error> {
-        let c = v.num(&self.c, &format!("{path}.coefficient"))?;
+        let c = v.num(&self.c, format_args!("{path}.coefficient"))?;
         if c < 0.0 {
             return Err(Error::new(
                 ErrorKind::Invalid,

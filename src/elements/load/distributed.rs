@@ -135,9 +135,9 @@ impl LoadDefKind for Distributed {
     const KIND: &'static str = "distributed";
 
     fn instantiate(&self, v: &Values, path: &str, _unknown: bool) -> Result<DistributedNum, Error> {
-        let length = v.num(&self.length, &format!("{path}.body"))?;
-        let from = v.num(&self.from, &format!("{path}.from"))?;
-        let to = v.num(&self.to, &format!("{path}.to"))?;
+        let length = v.num(&self.length, format_args!("{path}.body"))?;
+        let from = v.num(&self.from, format_args!("{path}.from"))?;
+        let to = v.num(&self.to, format_args!("{path}.to"))?;
         if !(0.0 <= from && from < to && to <= length * (1.0 + 1e-12)) {
             return Err(Error::new(
                 ErrorKind::Invalid,
@@ -148,10 +148,10 @@ impl LoadDefKind for Distributed {
             )
             .hint("from and to are distances along the bar from its start, 0 ≤ from < to ≤ length"));
         }
-        let [w1, w2] = v.vec2(&self.intensity, &format!("{path}.intensity"))?;
+        let [w1, w2] = v.vec2(&self.intensity, format_args!("{path}.intensity"))?;
         let l = to - from;
         let dir = match &self.way {
-            Way::Fixed(d) => Some(v.direction(d, &format!("{path}.direction"))?),
+            Way::Fixed(d) => Some(v.direction(d, format_args!("{path}.direction"))?),
             Way::Normal => None,
         };
         Ok(DistributedNum {

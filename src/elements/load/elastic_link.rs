@@ -81,8 +81,8 @@ impl LoadDefKind for ElasticLink {
     const KIND: &'static str = "elastic link";
 
     fn instantiate(&self, v: &Values, path: &str, _unknown: bool) -> Result<ElasticLinkNum, Error> {
-        let length = v.length(&self.length, &format!("{path}.length"), "an elastic link")?;
-        let k = v.num(&self.k, &format!("{path}.stiffness"))?;
+        let length = v.length(&self.length, format_args!("{path}.length"), "an elastic link")?;
+        let k = v.num(&self.k, format_args!("{path}.stiffness"))?;
         if !(k > 0.0 && k.is_finite()) {
             return Err(Error::new(
                 ErrorKind::Invalid,

@@ -92,14 +92,14 @@ impl LoadDefKind for Force {
 
     fn instantiate(&self, v: &Values, path: &str, unknown: bool) -> Result<ForceNum, Error> {
         let f = match &self.spec {
-            Spec::Vector(e) => v.vec2(e, &format!("{path}.vector"))?,
+            Spec::Vector(e) => v.vec2(e, format_args!("{path}.vector"))?,
             Spec::Directed {
                 direction,
                 magnitude,
             } => {
-                let d = v.direction(direction, &format!("{path}.direction"))?;
+                let d = v.direction(direction, format_args!("{path}.direction"))?;
                 let m = match magnitude {
-                    Some(e) if !unknown => v.num(e, &format!("{path}.magnitude"))?,
+                    Some(e) if !unknown => v.num(e, format_args!("{path}.magnitude"))?,
                     _ => 1.0,
                 };
                 [d[0] * m, d[1] * m]

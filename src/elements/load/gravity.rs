@@ -44,7 +44,7 @@ impl LoadDefKind for Gravity {
 
     fn instantiate(&self, v: &Values, path: &str, _unknown: bool) -> Result<GravityNum, Error> {
         Ok(GravityNum {
-            g: v.num(&self.g, &format!("{path}.g"))?,
+            g: v.num(&self.g, format_args!("{path}.g"))?,
             masses: v
                 .masses
                 .iter()

@@ -62,8 +62,8 @@ impl LoadDefKind for Spring {
     const KIND: &'static str = "spring";
 
     fn instantiate(&self, v: &Values, path: &str, _unknown: bool) -> Result<SpringNum, Error> {
-        let k = v.num(&self.k, &format!("{path}.stiffness"))?;
-        let rest = v.num(&self.rest, &format!("{path}.rest_length"))?;
+        let k = v.num(&self.k, format_args!("{path}.stiffness"))?;
+        let rest = v.num(&self.rest, format_args!("{path}.rest_length"))?;
         if rest < 0.0 {
             return Err(Error::new(
                 ErrorKind::Invalid,

@@ -64,7 +64,7 @@ impl LoadDefKind for Tether {
 
     fn instantiate(&self, v: &Values, path: &str, unknown: bool) -> Result<TetherNum, Error> {
         let tension = match &self.tension {
-            Some(e) if !unknown => v.num(e, &format!("{path}.tension"))?,
+            Some(e) if !unknown => v.num(e, format_args!("{path}.tension"))?,
             _ => 1.0,
         };
         Ok(TetherNum {

@@ -60,7 +60,7 @@ impl LoadDefKind for TorsionDashpot {
         path: &str,
         _unknown: bool,
     ) -> Result<TorsionDashpotNum, Error> {
-        let c = v.num(&self.c, &format!("{path}.coefficient"))?;
+        let c = v.num(&self.c, format_args!("{path}.coefficient"))?;
         if c < 0.0 {
             return Err(Error::new(
                 ErrorKind::Invalid,

@@ -116,8 +116,8 @@ impl LoadDefKind for TorsionSpring {
         Ok(TorsionSpringNum {
             a: self.a,
             b: self.b,
-            k: v.num(&self.k, &format!("{path}.stiffness"))?,
-            rest: v.num(&self.rest, &format!("{path}.rest_angle"))?,
+            k: v.num(&self.k, format_args!("{path}.stiffness"))?,
+            rest: v.num(&self.rest, format_args!("{path}.rest_angle"))?,
         })
     }
 }

@@ -124,10 +124,14 @@ pub(crate) struct Ldlt {
     /// The permuted upper triangle, column by column.
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
-    parent: Vec<usize>,
     lp: Vec<usize>,
-    // the numbers
+    /// The pattern of each row of L (row k: `rpat[rp[k]..rp[k + 1]]`), in an order in which
+    /// the up-looking elimination may use it (each column before those it updates).
+    rp: Vec<usize>,
+    rpat: Vec<usize>,
+    /// The rows of L's entries, column by column (known from the pattern alone).
     li: Vec<usize>,
+    // the numbers
     lx: Vec<f64>,
     d: Vec<f64>,
 }
@@ -216,6 +220,40 @@ impl Ldlt {
             lp[k + 1] = lp[k] + lnz[k];
         }
         let total = lp[n];
+        // each row's pattern (the reach of its entries in the elimination tree), once: the
+        // numeric factorization then only does arithmetic
+        let mut rp = Vec::with_capacity(n + 1);
+        let mut rpat = Vec::with_capacity(total);
+        let mut li = vec![0usize; total];
+        let mut filled = vec![0usize; n];
+        let mut stack = vec![0usize; n];
+        flag.fill(NONE);
+        rp.push(0);
+        for k in 0..n {
+            flag[k] = k;
+            let mut top = n;
+            for &i0 in &row_idx[col_ptr[k]..col_ptr[k + 1]] {
+                let mut len = 0;
+                let mut i = i0;
+                while i < k && flag[i] != k {
+                    stack[len] = i;
+                    len += 1;
+                    flag[i] = k;
+                    i = parent[i];
+                }
+                while len > 0 {
+                    top -= 1;
+                    len -= 1;
+                    stack[top] = stack[len];
+                }
+            }
+            for &i in &stack[top..n] {
+                li[lp[i] + filled[i]] = k;
+                filled[i] += 1;
+            }
+            rpat.extend_from_slice(&stack[top..n]);
+            rp.push(rpat.len());
+        }
         Some(Ldlt {
             n,
             pinv,
@@ -223,9 +261,10 @@ impl Ldlt {
             slot,
             col_ptr,
             row_idx,
-            parent,
             lp,
-            li: vec![0; total],
+            rp,
+            rpat,
+            li,
             lx: vec![0.0; total],
             d: vec![0.0; n],
         })
@@ -270,49 +309,34 @@ impl Ldlt {
         }
         let tiny = zero_tol * scale.max(f64::MIN_POSITIVE);
         let mut y = vec![0.0f64; n];
-        let mut pattern = vec![0usize; n];
-        let mut flag = vec![NONE; n];
         let mut filled = vec![0usize; n];
         let mut zero = 0;
         for k in 0..n {
-            let mut top = n;
-            flag[k] = k;
             let (lo, hi) = (self.col_ptr[k], self.col_ptr[k + 1]);
-            for (&i0, &v) in self.row_idx[lo..hi].iter().zip(&vals[lo..hi]) {
-                y[i0] += v;
-                let mut len = 0;
-                let mut i = i0;
-                while i < k && flag[i] != k {
-                    pattern[len] = i;
-                    len += 1;
-                    flag[i] = k;
-                    i = self.parent[i];
-                }
-                while len > 0 {
-                    top -= 1;
-                    len -= 1;
-                    pattern[top] = pattern[len];
-                }
+            for (&i, &v) in self.row_idx[lo..hi].iter().zip(&vals[lo..hi]) {
+                y[i] += v;
             }
             let mut dk = y[k];
             y[k] = 0.0;
-            for &i in &pattern[top..n] {
+            for &i in &self.rpat[self.rp[k]..self.rp[k + 1]] {
                 let yi = y[i];
                 y[i] = 0.0;
                 let start = self.lp[i];
-                for q in start..start + filled[i] {
-                    y[self.li[q]] -= self.lx[q] * yi;
+                let end = start + filled[i];
+                for (&r, &l) in self.li[start..end].iter().zip(&self.lx[start..end]) {
+                    y[r] -= l * yi;
                 }
-                if self.d[i] == 0.0 {
-                    if yi.abs() <= tiny {
-                        continue;
+                let l_ki = if self.d[i] == 0.0 {
+                    // a zero pivot: what it would divide must vanish too
+                    if yi.abs() > tiny {
+                        return None;
                     }
-                    return None;
-                }
-                let l_ki = yi / self.d[i];
+                    0.0
+                } else {
+                    yi / self.d[i]
+                };
                 dk -= l_ki * yi;
-                self.li[start + filled[i]] = k;
-                self.lx[start + filled[i]] = l_ki;
+                self.lx[end] = l_ki;
                 filled[i] += 1;
             }
             if !dk.is_finite() {
@@ -323,13 +347,6 @@ impl Ldlt {
                 zero += 1;
             }
             self.d[k] = dk;
-        }
-        // entries of L that a skipped zero pivot left unwritten
-        for (i, &f) in filled.iter().enumerate() {
-            for q in self.lp[i] + f..self.lp[i + 1] {
-                self.li[q] = i;
-                self.lx[q] = 0.0;
-            }
         }
         let positive = self.d.iter().filter(|&&v| v > 0.0).count();
         let negative = self.d.iter().filter(|&&v| v < 0.0).count();

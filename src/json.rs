@@ -286,5 +286,12 @@ mod tests {
         // the same key in different objects is fine
         assert_eq!(duplicate_key(r#"[{"x": 1}, {"x": 2}]"#), None);
         assert_eq!(duplicate_key("not json"), None);
+        // past the short list, in an object of many keys
+        let mut many: Vec<String> = (0..40).map(|i| format!("\"k{i}\": {i}")).collect();
+        many.push("\"k31\": 0".to_string());
+        let text = format!("{{\"parameters\": {{{}}}}}", many.join(", "));
+        assert_eq!(duplicate_key(&text).as_deref(), Some("parameters.k31"));
+        let nested = r#"{"a": [{"b": 1}, {"c": {"d": 1, "e": 2, "d": 3}}]}"#;
+        assert_eq!(duplicate_key(nested).as_deref(), Some("a[1].c.d"));
     }
 }

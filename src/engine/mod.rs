@@ -375,6 +375,9 @@ impl ScaledResidual for Offset<'_, '_, '_> {
     fn step_limits(&self) -> DVector<f64> {
         self.sys.step_limits()
     }
+    fn cost_from_residual(&self, x: &DVector<f64>, r: &DVector<f64>) -> Option<f64> {
+        Some(self.sys.cost_of(x.as_slice(), r.as_slice()))
+    }
     fn singular(&self) -> &'static str {
         self.sys.singular()
     }

@@ -416,6 +416,10 @@ impl CostFunction for Saddle<'_, '_> {
 }
 
 impl ScaledResidual for Saddle<'_, '_> {
+    fn cost_from_residual(&self, x: &DVector<f64>, r: &DVector<f64>) -> Option<f64> {
+        Some(self.cost_of(x.as_slice(), r.as_slice()))
+    }
+
     fn step_limits(&self) -> DVector<f64> {
         let mut lim = DVector::from_element(self.len(), f64::INFINITY);
         for (i, &a) in self.angle.iter().enumerate() {

@@ -6,6 +6,7 @@ use crate::error::Error;
 use crate::solver::ScaledResidual;
 use argmin::core::{CostFunction, Jacobian, Operator};
 use nalgebra::{DMatrix, DVector};
+use std::cell::RefCell;
 
 /// The reduced (minimal-coordinate) problem.
 pub(crate) struct Reduced<'e, 'a> {
@@ -16,6 +17,9 @@ pub(crate) struct Reduced<'e, 'a> {
     warm: Vec<f64>,
     /// The evaluation at the last accepted iterate (its Jacobian is taken there next).
     last: Option<(DVector<f64>, Evaluation)>,
+    /// The evaluation of the last residual, from the same warm start: the cost at that point
+    /// and its acceptance read it instead of evaluating again.
+    recent: RefCell<Option<(DVector<f64>, Evaluation)>>,
 }
 
 impl<'e, 'a> Reduced<'e, 'a> {
@@ -25,6 +29,7 @@ impl<'e, 'a> Reduced<'e, 'a> {
             eq,
             warm,
             last: None,
+            recent: RefCell::new(None),
         }
     }
 
@@ -71,7 +76,9 @@ impl Operator for Reduced<'_, '_> {
     type Output = DVector<f64>;
     fn apply(&self, z: &Self::Param) -> Result<Self::Output, argmin::core::Error> {
         let ev = self.evaluate(z.as_slice()).map_err(to_argmin)?;
-        Ok(self.weighted(&ev.forces))
+        let r = self.weighted(&ev.forces);
+        *self.recent.borrow_mut() = Some((z.clone(), ev));
+        Ok(r)
     }
 }
 
@@ -97,8 +104,19 @@ impl ScaledResidual for Reduced<'_, '_> {
         self.eq.step_limits()
     }
 
+    fn cost_from_residual(&self, z: &DVector<f64>, _r: &DVector<f64>) -> Option<f64> {
+        match &*self.recent.borrow() {
+            Some((at, ev)) if at == z => Some(self.eq.relative(ev)),
+            _ => None,
+        }
+    }
+
     fn accept(&mut self, z: &DVector<f64>) -> Result<(), argmin::core::Error> {
-        let ev = self.evaluate(z.as_slice()).map_err(to_argmin)?;
+        // the warm start changes here: what was evaluated from the old one is spent
+        let ev = match self.recent.take() {
+            Some((at, ev)) if at == *z => ev,
+            _ => self.evaluate(z.as_slice()).map_err(to_argmin)?,
+        };
         self.warm.clone_from(&ev.p);
         self.last = Some((z.clone(), ev));
         Ok(())

@@ -127,7 +127,7 @@ where
                 text: "DampedNewton needs a starting point".to_string(),
             })?;
         let r = problem.apply(&x)?;
-        let cost = problem.cost(&x)?;
+        let cost = cost_at(problem, &x, &r)?;
         Ok((state.param(x).residuals(r).cost(cost), None))
     }
 
@@ -180,7 +180,7 @@ where
                 let ft = half_sq(&rt);
                 // Armijo on ½‖r‖²: its slope along the Newton direction is −2·f0
                 if ft.is_finite() && ft <= f0 * (1.0 - 2.0 * self.armijo * t) {
-                    let c = problem.cost(&trial)?;
+                    let c = cost_at(problem, &trial, &rt)?;
                     self.history.push(c);
                     let kv = argmin::kv!("step" => t;);
                     return Ok((state.param(trial).residuals(rt).cost(c), Some(kv)));
@@ -216,6 +216,18 @@ where
             }
         }
         TerminationStatus::NotTerminated
+    }
+}
+
+/// The cost at `x` whose residual `r` was just evaluated: from `r` when the problem can say it,
+/// else by its own evaluation.
+fn cost_at<O>(problem: &mut Problem<O>, x: &DVector<f64>, r: &DVector<f64>) -> Result<f64, Error>
+where
+    O: CostFunction<Param = DVector<f64>, Output = f64> + ScaledResidual,
+{
+    match problem.problem("cost_from_residual", |o| Ok(o.cost_from_residual(x, r)))? {
+        Some(c) => Ok(c),
+        None => problem.cost(x),
     }
 }
 

@@ -44,6 +44,13 @@ pub(crate) trait ScaledResidual {
         Ok(())
     }
 
+    /// The cost at `x` from its residual `r` (just evaluated there), when the cost is a
+    /// function of the residual: spares the solver a second evaluation. `None`: evaluate the
+    /// cost itself.
+    fn cost_from_residual(&self, _x: &DVector<f64>, _r: &DVector<f64>) -> Option<f64> {
+        None
+    }
+
     /// What a singular Jacobian means for this problem, for the stopping reason.
     fn singular(&self) -> &'static str {
         "the Jacobian of the generalized forces is singular here (a neutral equilibrium or a singular position)"

@@ -80,14 +80,11 @@ pub(crate) fn applied(k: &Kinematics, term: &Term, p: &[f64], s: f64) -> Vec<Act
 /// A term's generalized force in maximal coordinates, f · ∂r/∂p (dense, length `dim`), with the
 /// unknown magnitudes `u`.
 pub(crate) fn term_force<S: Scalar>(k: &Kinematics, term: &Term, p: &[S], u: &[S]) -> Vec<S> {
-    let g = k.layout();
     let mut out = vec![S::from(0.0); k.dim()];
-    for action in applied_with(k, term, p, u) {
-        match action {
-            Action::Force(pt, f) => g.add_force(out.as_mut_slice(), pt, f, p),
-            Action::Couple(b, m) => g.add_couple(out.as_mut_slice(), b, m),
-        }
-    }
+    let s = factor(k, term.load, u);
+    k.inst
+        .load(term.load)
+        .add_generalized(term.part, k.layout(), p, s, out.as_mut_slice());
     #[cfg(test)]
     if FLIP_TERM.with(|f| f.get()) == Some(term.load.index()) {
         for x in out.iter_mut() {
@@ -118,14 +115,11 @@ pub(crate) fn term_force_sparse_into<S: Scalar>(
     u: &[S],
     out: &mut crate::pose::SparseGrad<S>,
 ) {
-    let g = k.layout();
     out.0.clear();
-    for action in applied_with(k, term, p, u) {
-        match action {
-            Action::Force(pt, f) => g.add_force(out, pt, f, p),
-            Action::Couple(b, m) => g.add_couple(out, b, m),
-        }
-    }
+    let s = factor(k, term.load, u);
+    k.inst
+        .load(term.load)
+        .add_generalized(term.part, k.layout(), p, s, out);
     #[cfg(test)]
     if FLIP_TERM.with(|f| f.get()) == Some(term.load.index()) {
         for x in out.0.iter_mut() {

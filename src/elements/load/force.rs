@@ -8,7 +8,7 @@ use crate::error::{Error, ErrorKind};
 use crate::expr::Expr;
 use crate::format;
 use crate::ids::PointId;
-use crate::pose::Layout;
+use crate::pose::{Accumulate, Layout};
 use crate::resolve::{Resolver, Values};
 use crate::scalar::Scalar;
 
@@ -141,6 +141,16 @@ impl LoadKind for ForceNum {
 
     fn applied<S: Scalar>(&self, _part: usize, _g: &Layout, _p: &[S], s: S) -> Vec<Action<S>> {
         vec![Action::Force(self.point, [s * self.f[0], s * self.f[1]])]
+    }
+    fn add_generalized<S: Scalar, A: Accumulate<S> + ?Sized>(
+        &self,
+        _part: usize,
+        g: &Layout,
+        p: &[S],
+        s: S,
+        out: &mut A,
+    ) {
+        g.add_force(out, self.point, [s * self.f[0], s * self.f[1]], p);
     }
     fn potential<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], s: S) -> S {
         // a constant force: V = −F · r

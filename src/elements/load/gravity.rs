@@ -7,7 +7,7 @@ use crate::error::Error;
 use crate::expr::Expr;
 use crate::format;
 use crate::ids::{BodyId, PointId};
-use crate::pose::Layout;
+use crate::pose::{Accumulate, Layout};
 use crate::resolve::{Resolver, Values};
 use crate::scalar::Scalar;
 
@@ -65,6 +65,17 @@ impl LoadKind for GravityNum {
     fn applied<S: Scalar>(&self, part: usize, _g: &Layout, _p: &[S], _s: S) -> Vec<Action<S>> {
         let (_, m, pt) = self.masses[part];
         vec![Action::Force(pt, [S::from(0.0), S::from(-m * self.g)])]
+    }
+    fn add_generalized<S: Scalar, A: Accumulate<S> + ?Sized>(
+        &self,
+        part: usize,
+        g: &Layout,
+        p: &[S],
+        _s: S,
+        out: &mut A,
+    ) {
+        let (_, m, pt) = self.masses[part];
+        g.add_axis_force(out, pt, 1, S::from(-m * self.g), p);
     }
     fn potential<S: Scalar>(&self, part: usize, g: &Layout, p: &[S], _s: S) -> S {
         let (_, m, pt) = self.masses[part];

@@ -22,7 +22,7 @@ use crate::elements::Action;
 use crate::error::{Error, ErrorKind};
 use crate::format;
 use crate::ids::{BodyId, PointId};
-use crate::pose::Layout;
+use crate::pose::{Accumulate, Layout};
 use crate::resolve::{Resolver, Values};
 use crate::scalar::Scalar;
 
@@ -69,6 +69,24 @@ pub(crate) trait LoadKind {
     }
     /// What it applies at p, its magnitude scaled by `s`.
     fn applied<S: Scalar>(&self, part: usize, g: &Layout, p: &[S], s: S) -> Vec<Action<S>>;
+    /// Adds its generalized force f · ∂r/∂p at p (magnitude scaled by `s`) into `out`: by
+    /// default from [`LoadKind::applied`]; a load whose actions are fixed in number writes it
+    /// directly, with no allocation (what every Newton step of a large mechanism does).
+    fn add_generalized<S: Scalar, A: Accumulate<S> + ?Sized>(
+        &self,
+        part: usize,
+        g: &Layout,
+        p: &[S],
+        s: S,
+        out: &mut A,
+    ) {
+        for action in self.applied(part, g, p, s) {
+            match action {
+                Action::Force(pt, f) => g.add_force(out, pt, f, p),
+                Action::Couple(b, m) => g.add_couple(out, b, m),
+            }
+        }
+    }
     /// Its potential energy at p (magnitude scaled by `s`).
     fn potential<S: Scalar>(&self, part: usize, g: &Layout, p: &[S], s: S) -> S;
     /// Whether [`LoadKind::potential`] is its potential energy (a pressure that turns with its
@@ -254,6 +272,20 @@ macro_rules! load_kinds {
             pub(crate) fn parts(&self) -> Vec<Option<BodyId>> {
                 match self {
                     $(Load::$variant(l) => l.parts(),)*
+                }
+            }
+
+            /// See [`LoadKind::add_generalized`].
+            pub(crate) fn add_generalized<S: Scalar, A: Accumulate<S> + ?Sized>(
+                &self,
+                part: usize,
+                g: &Layout,
+                p: &[S],
+                s: S,
+                out: &mut A,
+            ) {
+                match self {
+                    $(Load::$variant(l) => l.add_generalized(part, g, p, s, out),)*
                 }
             }
 

@@ -179,24 +179,7 @@ pub(crate) fn modes(model: &Model, params: &[f64]) -> Result<Modes, Error> {
     let eig = a.symmetric_eigen();
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
-    // the damped eigenvalues: [[0, I], [−M⁻¹K, −M⁻¹C]]
-    let minv = mass
-        .clone()
-        .try_inverse()
-        .unwrap_or_else(|| DMatrix::zeros(n, n));
-    let mut state = DMatrix::zeros(2 * n, 2 * n);
-    for i in 0..n {
-        state[(i, n + i)] = 1.0;
-    }
-    let mk = -&minv * &stiffness;
-    let mc = -&minv * &damping;
-    for i in 0..n {
-        for j in 0..n {
-            state[(n + i, j)] = mk[(i, j)];
-            state[(n + i, n + j)] = mc[(i, j)];
-        }
-    }
-    let lambdas: Vec<Complex<f64>> = state.complex_eigenvalues().iter().copied().collect();
+    let lambdas = state_space_eigenvalues(&mass, &damping, &stiffness);
     let pairs = damped_pairs(&lambdas);
     let scale = stiffness.amax().max(f64::MIN_POSITIVE);
     let mut out = Vec::with_capacity(n);
@@ -241,7 +224,48 @@ pub(crate) fn modes(model: &Model, params: &[f64]) -> Result<Modes, Error> {
             shape,
         });
     }
-    let statement = if stable {
+    let statement = statement(stable, &out);
+    Ok(Modes {
+        equilibrium: names.iter().cloned().zip(q0.iter().copied()).collect(),
+        stable,
+        statement,
+        modes: out,
+        mass_matrix: rows(&mass),
+        damping_matrix: rows(&damping),
+        stiffness_matrix: rows(&stiffness),
+        coordinates: names,
+    })
+}
+
+/// The eigenvalues of the state-space matrix [[0, I], [−M⁻¹K, −M⁻¹C]]: the damped motion's.
+fn state_space_eigenvalues(
+    mass: &DMatrix<f64>,
+    damping: &DMatrix<f64>,
+    stiffness: &DMatrix<f64>,
+) -> Vec<Complex<f64>> {
+    let n = mass.nrows();
+    let minv = mass
+        .clone()
+        .try_inverse()
+        .unwrap_or_else(|| DMatrix::zeros(n, n));
+    let mut state = DMatrix::zeros(2 * n, 2 * n);
+    for i in 0..n {
+        state[(i, n + i)] = 1.0;
+    }
+    let mk = -&minv * stiffness;
+    let mc = -&minv * damping;
+    for i in 0..n {
+        for j in 0..n {
+            state[(n + i, j)] = mk[(i, j)];
+            state[(n + i, n + j)] = mc[(i, j)];
+        }
+    }
+    state.complex_eigenvalues().iter().copied().collect()
+}
+
+/// What the modes say of the equilibrium.
+fn statement(stable: bool, out: &[Mode]) -> String {
+    if stable {
         format!(
             "stable: {} about the equilibrium",
             if out.len() == 1 {
@@ -260,17 +284,7 @@ pub(crate) fn modes(model: &Model, params: &[f64]) -> Result<Modes, Error> {
             "unstable: K has a negative eigenvalue, so a small disturbance grows (divergence rate {} 1/s, an imaginary frequency)",
             rates.join(", ")
         )
-    };
-    Ok(Modes {
-        equilibrium: names.iter().cloned().zip(q0.iter().copied()).collect(),
-        stable,
-        statement,
-        modes: out,
-        mass_matrix: rows(&mass),
-        damping_matrix: rows(&damping),
-        stiffness_matrix: rows(&stiffness),
-        coordinates: names,
-    })
+    }
 }
 
 /// The motion linearized about the equilibrium.

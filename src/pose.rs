@@ -250,11 +250,54 @@ impl Layout {
 
     /// The velocity of a point along a motion ṗ: (∂r/∂p) ṗ.
     pub(crate) fn velocity(&self, pt: PointId, p: &[f64], pdot: &[f64]) -> [f64; 2] {
-        let mut v = [0.0, 0.0];
-        for (c, d) in self.pos_grad(pt, p) {
-            v[0] += d[0] * pdot[c];
-            v[1] += d[1] * pdot[c];
+        let (body, rho) = self.points[pt.index()];
+        let Some(b) = body else {
+            return [0.0, 0.0];
+        };
+        let (o, rotates) = self.bodies[b.index()];
+        let mut v = [pdot[o], pdot[o + 1]];
+        if rotates {
+            // the column of the angle in ∂r/∂p, as in `pos_grad`
+            let d = rotate_derivative(p[o + 2], rho);
+            v[0] += d[0] * pdot[o + 2];
+            v[1] += d[1] * pdot[o + 2];
         }
         v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A bar at (0.3, −0.2) turned by 0.7 and a particle: the velocity of a point along ṗ is
+    /// the central difference of its position along ṗ.
+    #[test]
+    fn velocity_is_the_derivative_of_position_along_the_motion() {
+        let g = Layout::new(
+            vec![(0, true), (3, false)],
+            vec![
+                (Some(BodyId::new(0)), [1.2, -0.4]),
+                (Some(BodyId::new(1)), [0.0, 0.0]),
+                (None, [2.0, 1.0]),
+            ],
+            Vec::new(),
+        );
+        let p = [0.3, -0.2, 0.7, 1.5, 0.5];
+        let pdot = [0.4, -1.1, 2.3, -0.6, 0.9];
+        let h = 1e-6;
+        for k in 0..3 {
+            let pt = PointId::new(k);
+            let at = |s: f64| -> [f64; 2] {
+                let q: Vec<f64> = p.iter().zip(&pdot).map(|(a, b)| a + s * b).collect();
+                g.pos(pt, &q)
+            };
+            let (a, b) = (at(h), at(-h));
+            let v = g.velocity(pt, &p, &pdot);
+            for i in 0..2 {
+                let fd = (a[i] - b[i]) / (2.0 * h);
+                assert!((v[i] - fd).abs() < 1e-8, "point {k}: {v:?} against {fd}");
+            }
+        }
     }
 }

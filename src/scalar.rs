@@ -1,12 +1,33 @@
 //! The number type the kinematics is generic over: `f64`, or a dual number (num-dual) when a
 //! derivative is wanted exactly, and a small dense LU that works for both.
 
+use crate::tolerances::CLEAR_PIVOT_TOL;
 use num_dual::DualNum;
 
 /// A real number or a dual number over `f64`.
 pub trait Scalar: DualNum<f64> + Copy {}
 
 impl<T: DualNum<f64> + Copy> Scalar for T {}
+
+/// The LU with full pivoting of a square, finite `m` whose smallest pivot is above
+/// [`CLEAR_PIVOT_TOL`] of its largest: a matrix that is far from singular, so that a rank test by
+/// the SVD would say the same; `None` otherwise (not square, empty, not finite, or a small
+/// pivot: the SVD decides).
+pub(crate) fn clear_lu(
+    m: nalgebra::DMatrix<f64>,
+) -> Option<nalgebra::linalg::FullPivLU<f64, nalgebra::Dyn, nalgebra::Dyn>> {
+    let n = m.nrows();
+    if n == 0 || m.ncols() != n || !m.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let lu = m.full_piv_lu();
+    let u = lu.u();
+    let (lo, hi) = (0..n).fold((f64::INFINITY, 0.0f64), |(lo, hi), i| {
+        let d = u[(i, i)].abs();
+        (lo.min(d), hi.max(d))
+    });
+    (lo > CLEAR_PIVOT_TOL * hi).then_some(lu)
+}
 
 /// The SVD of a matrix, or `None` when it is empty or an entry is not finite (nalgebra's SVD
 /// panics while sorting NaN singular values, and its iterations need not end on them).

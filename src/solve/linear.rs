@@ -95,23 +95,20 @@ pub(super) fn solve_linear(
             s[(j, i)] = a[(j, i)] * eq.weight(j) / unit;
         }
     }
-    let Some(svd) = crate::scalar::svd(s.clone(), true, true) else {
+    let Some((smin, smax)) = singular_extremes(&s) else {
         return Err(Error::new(
             ErrorKind::Singular,
             "unknowns",
             "the virtual work of the unknowns is not finite at this configuration (a zero-length link, spring or tether?)",
         ));
     };
-    let sv = &svd.singular_values;
-    let smin = sv.iter().fold(f64::INFINITY, |x, &y| x.min(y));
-    let smax = sv.iter().fold(0.0f64, |x, &y| x.max(y));
     let sensitivity = if smin > 0.0 {
         1.0 / smin
     } else {
         f64::INFINITY
     };
     if sensitivity >= SINGULAR || sensitivity.is_nan() {
-        return Err(singular_linear(eq, &ev1, &svd));
+        return Err(singular_linear(eq, &ev1, &s));
     }
     let condition = (smax / smin).max(sensitivity);
     if condition > NEAR_SINGULAR {
@@ -124,7 +121,7 @@ pub(super) fn solve_linear(
     let lu = a.clone().lu();
     let u = lu
         .solve(&rhs)
-        .ok_or_else(|| singular_linear(eq, &ev1, &svd))?;
+        .ok_or_else(|| singular_linear(eq, &ev1, &s))?;
     let mut z = eq.z0();
     for &(zi, m) in &eq.z_mags {
         z[zi] = u[m];
@@ -144,15 +141,27 @@ pub(super) fn solve_linear(
     Ok((ev, report))
 }
 
-fn singular_linear(
-    eq: &Equilibrium,
-    ev: &Evaluation,
-    svd: &nalgebra::SVD<f64, nalgebra::Dyn, nalgebra::Dyn>,
-) -> Error {
+/// The smallest and largest singular values of the scaled system `s`: |s| itself for one
+/// unknown (the lecture problems: no SVD), by the SVD for more; `None` when it is not finite.
+fn singular_extremes(s: &DMatrix<f64>) -> Option<(f64, f64)> {
+    if s.nrows() == 1 && s.ncols() == 1 {
+        let v = s[(0, 0)].abs();
+        return v.is_finite().then_some((v, v));
+    }
+    let svd = crate::scalar::svd(s.clone(), false, false)?;
+    let sv = &svd.singular_values;
+    let smin = sv.iter().fold(f64::INFINITY, |x, &y| x.min(y));
+    let smax = sv.iter().fold(0.0f64, |x, &y| x.max(y));
+    Some((smin, smax))
+}
+
+/// The error of a singular system `s` (scaled): the unknowns in its null direction named.
+fn singular_linear(eq: &Equilibrium, ev: &Evaluation, s: &DMatrix<f64>) -> Error {
     let model = eq.k.model;
     // the unknowns in the null direction
     let mut involved = Vec::new();
-    if let Some(vt) = &svd.v_t {
+    let svd = crate::scalar::svd(s.clone(), false, true);
+    if let Some((svd, vt)) = svd.as_ref().and_then(|d| Some((d, d.v_t.as_ref()?))) {
         let (i, _) = crate::kinematics::smallest_singular(&svd.singular_values);
         for (m, v) in vt.row(i).iter().enumerate() {
             if v.abs() > NULL_LOAD {

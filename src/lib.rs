@@ -544,6 +544,14 @@ fn parse_file(text: &str) -> Result<ProblemFile, Error> {
         )
         .hint("keep one of them: JSON parsers would silently use the last"));
     }
+    // a file that reads is read once, without tracking the path; only one that fails is read
+    // again with the path kept, for the message
+    let mut fast = serde_json::Deserializer::from_str(text);
+    if let Ok(file) = <ProblemFile as serde::Deserialize>::deserialize(&mut fast) {
+        if fast.end().is_ok() {
+            return Ok(file);
+        }
+    }
     let mut de = serde_json::Deserializer::from_str(text);
     let file: ProblemFile = match serde_path_to_error::deserialize(&mut de) {
         Ok(f) => f,

@@ -1,7 +1,6 @@
 //! The number type the kinematics is generic over: `f64`, or a dual number (num-dual) when a
 //! derivative is wanted exactly, and a small dense LU that works for both.
 
-use crate::tolerances::CLEAR_PIVOT_TOL;
 use num_dual::DualNum;
 
 /// A real number or a dual number over `f64`.
@@ -9,15 +8,19 @@ pub trait Scalar: DualNum<f64> + Copy {}
 
 impl<T: DualNum<f64> + Copy> Scalar for T {}
 
-/// The LU with full pivoting of a square, finite `m` whose smallest pivot is above
-/// [`CLEAR_PIVOT_TOL`] of its largest: a matrix that is far from singular, so that a rank test by
-/// the SVD would say the same; `None` otherwise (not square, empty, not finite, or a small
-/// pivot: the SVD decides).
+/// The LU with full pivoting of a square, finite `m` that is provably far from rank
+/// deficiency: its smallest singular value above `rank_tol` times its largest, the test an SVD
+/// would make. With complete pivoting |l_ij| ≤ 1 and |u_ij| ≤ |u_ii|, so ‖L⁻¹‖ and
+/// ‖(D⁻¹U)⁻¹‖ are at most 2ⁿ⁻¹ and σ_min/σ_max ≥ (min |u_ii| / max |u_ii|) / (n·4ⁿ⁻¹); the
+/// LU is returned when that bound (with a factor 10 for round-off) clears `rank_tol`, which it
+/// does for the small, well-scaled systems of the lecture problems. `None` otherwise (not
+/// square, empty, not finite, or a pivot too small for the bound): the SVD decides.
 pub(crate) fn clear_lu(
     m: nalgebra::DMatrix<f64>,
+    rank_tol: f64,
 ) -> Option<nalgebra::linalg::FullPivLU<f64, nalgebra::Dyn, nalgebra::Dyn>> {
     let n = m.nrows();
-    if n == 0 || m.ncols() != n || !m.iter().all(|v| v.is_finite()) {
+    if n == 0 || n > 64 || m.ncols() != n || !m.iter().all(|v| v.is_finite()) {
         return None;
     }
     let lu = m.full_piv_lu();
@@ -26,7 +29,8 @@ pub(crate) fn clear_lu(
         let d = u[(i, i)].abs();
         (lo.min(d), hi.max(d))
     });
-    (lo > CLEAR_PIVOT_TOL * hi).then_some(lu)
+    let growth = n as f64 * 4f64.powi(n as i32 - 1);
+    (lo > 10.0 * rank_tol * growth * hi).then_some(lu)
 }
 
 /// The SVD of a matrix, or `None` when it is empty or an entry is not finite (nalgebra's SVD
@@ -121,6 +125,35 @@ impl<S: Scalar> DenseLu<S> {
 mod tests {
     use super::*;
     use num_dual::Dual64;
+
+    #[test]
+    fn clear_lu_passes_only_what_the_svd_would_call_full_rank() {
+        use nalgebra::DMatrix;
+        // well conditioned: passes, and solves
+        let a = DMatrix::from_row_slice(3, 3, &[4.0, 1.0, 0.0, 1.0, 3.0, 1.0, 0.0, 1.0, 2.0]);
+        let lu = clear_lu(a.clone(), 1e-9).expect("full rank");
+        let b = nalgebra::DVector::from_vec(vec![1.0, 2.0, 3.0]);
+        let x = lu.solve(&b).expect("solves");
+        assert!((&a * x - b).amax() < 1e-14);
+        // singular, or nearly: the SVD decides
+        let s = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0 + 1e-13]);
+        assert!(clear_lu(s, 1e-9).is_none());
+        // unit pivots but σ_min ≈ 2⁻²⁹ (1 on the diagonal, −1 above it): the pivots alone
+        // would pass it, the bound does not
+        let n = 30;
+        let k = DMatrix::from_fn(n, n, |i, j| match i.cmp(&j) {
+            std::cmp::Ordering::Equal => 1.0,
+            std::cmp::Ordering::Less => -1.0,
+            std::cmp::Ordering::Greater => 0.0,
+        });
+        let sv = svd(k.clone(), false, false)
+            .expect("finite")
+            .singular_values;
+        let ratio = sv.min() / sv.max();
+        assert!(ratio < 1e-9, "{ratio}");
+        assert!(clear_lu(k, 1e-9).is_none());
+        assert!(clear_lu(DMatrix::from_element(2, 2, f64::NAN), 1e-9).is_none());
+    }
 
     #[test]
     fn solves_and_differentiates() {

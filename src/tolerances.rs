@@ -54,12 +54,6 @@ pub(crate) const RANK_TOL: f64 = 1e-9;
 /// reaction components and unknown magnitudes.
 pub(crate) const FREE_BODY_RANK_TOL: f64 = 1e-10;
 
-/// The smallest pivot of an LU with full pivoting, relative to the largest, for a square system
-/// to be called nonsingular without an SVD: many orders above [`RANK_TOL`] and
-/// [`FREE_BODY_RANK_TOL`], so that no matrix the SVD would call rank-deficient passes (on
-/// the way to 5 µs for the small problems: no SVD where an LU with a pivot test says the same).
-pub(crate) const CLEAR_PIVOT_TOL: f64 = 1e-6;
-
 /// A free-body column takes part in a null vector when its entry there exceeds this (the
 /// vectors are unit): that component is statically indeterminate.
 pub(crate) const NULL_COMPONENT: f64 = 1e-8;

@@ -306,7 +306,7 @@ impl<'a> System<'a> {
 /// A square system whose every column is clearly determined ([`crate::scalar::clear_lu`]): its
 /// solution; `None` for the SVD to decide.
 fn square_solve(m: &DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
-    let x = crate::scalar::clear_lu(m.clone())?.solve(b)?;
+    let x = crate::scalar::clear_lu(m.clone(), FREE_BODY_RANK_TOL)?.solve(b)?;
     x.iter().all(|v| v.is_finite()).then_some(x)
 }
 

@@ -197,37 +197,15 @@ impl Ldlt {
             }
             col_ptr[c + 1] = row_idx.len();
         }
-        // elimination tree and column counts
+        // one pass over the elimination tree: its parents, and each row's pattern of L (the
+        // reach of its entries, in an order the up-looking elimination may use), so that the
+        // numeric factorization only does arithmetic
         let mut parent = vec![NONE; n];
         let mut flag = vec![NONE; n];
         let mut lnz = vec![0usize; n];
-        for k in 0..n {
-            flag[k] = k;
-            for &i0 in &row_idx[col_ptr[k]..col_ptr[k + 1]] {
-                let mut i = i0;
-                while i < k && flag[i] != k {
-                    if parent[i] == NONE {
-                        parent[i] = k;
-                    }
-                    lnz[i] += 1;
-                    flag[i] = k;
-                    i = parent[i];
-                }
-            }
-        }
-        let mut lp = vec![0usize; n + 1];
-        for k in 0..n {
-            lp[k + 1] = lp[k] + lnz[k];
-        }
-        let total = lp[n];
-        // each row's pattern (the reach of its entries in the elimination tree), once: the
-        // numeric factorization then only does arithmetic
-        let mut rp = Vec::with_capacity(n + 1);
-        let mut rpat = Vec::with_capacity(total);
-        let mut li = vec![0usize; total];
-        let mut filled = vec![0usize; n];
         let mut stack = vec![0usize; n];
-        flag.fill(NONE);
+        let mut rp = Vec::with_capacity(n + 1);
+        let mut rpat = Vec::new();
         rp.push(0);
         for k in 0..n {
             flag[k] = k;
@@ -236,6 +214,10 @@ impl Ldlt {
                 let mut len = 0;
                 let mut i = i0;
                 while i < k && flag[i] != k {
+                    if parent[i] == NONE {
+                        parent[i] = k;
+                    }
+                    lnz[i] += 1;
                     stack[len] = i;
                     len += 1;
                     flag[i] = k;
@@ -247,12 +229,22 @@ impl Ldlt {
                     stack[top] = stack[len];
                 }
             }
-            for &i in &stack[top..n] {
+            rpat.extend_from_slice(&stack[top..n]);
+            rp.push(rpat.len());
+        }
+        let mut lp = vec![0usize; n + 1];
+        for k in 0..n {
+            lp[k + 1] = lp[k] + lnz[k];
+        }
+        let total = lp[n];
+        // the rows of each column's entries, in the order the rows are eliminated
+        let mut li = vec![0usize; total];
+        let mut filled = vec![0usize; n];
+        for k in 0..n {
+            for &i in &rpat[rp[k]..rp[k + 1]] {
                 li[lp[i] + filled[i]] = k;
                 filled[i] += 1;
             }
-            rpat.extend_from_slice(&stack[top..n]);
-            rp.push(rpat.len());
         }
         Some(Ldlt {
             n,

@@ -210,13 +210,17 @@ impl SaddleSolve {
         Some(y)
     }
 
-    /// J x = b through J_ρ, refined once; `None` where the factorization breaks down or the
+    /// J x = b through J_ρ, refined once unless the residual is at round-off already; `None` where the factorization breaks down or the
     /// refined solution does not hold to 1e-8.
     fn refined(&mut self, jac: &Triplets, b: &[f64]) -> Option<Vec<f64>> {
         let j = values_of(jac);
         let (rho, _) = self.factor(jac, &j, 1.0, 0.0)?;
         let mut x = self.ldlt_solve(&j, rho, b)?;
-        let (r, _) = residual(jac, &x, b);
+        let (r, rel) = residual(jac, &x, b);
+        if rel <= ALREADY_REFINED {
+            // a refinement step could not improve on a residual at round-off
+            return Some(x);
+        }
         let d = self.ldlt_solve(&j, rho, &r)?;
         for (x, d) in x.iter_mut().zip(&d) {
             *x += d;
@@ -224,6 +228,10 @@ impl SaddleSolve {
         (residual(jac, &x, b).1 <= 1e-8).then_some(x)
     }
 }
+
+/// A relative residual (max norm) at which the solve is left as it is: 64 ε, where a
+/// refinement step only moves round-off.
+const ALREADY_REFINED: f64 = 64.0 * f64::EPSILON;
 
 /// The values of `jac`'s entries, in order.
 fn values_of(jac: &Triplets) -> Vec<f64> {

@@ -42,7 +42,7 @@ pub(super) fn members(
         stretch: None,
         small_displacement: None,
     };
-    let mut out = IndexMap::new();
+    let mut out = IndexMap::with_capacity(reactions.len());
     for (name, r) in reactions {
         if let (Some(axial), "link") = (r.axial, r.kind.as_str()) {
             out.insert(name.clone(), member(axial, r.determined, "link"));

@@ -44,24 +44,32 @@ pub(super) fn reactions(
             force_scale
         }
     };
+    let nj = model.joints.len();
     let mut found = Found {
-        reactions: IndexMap::new(),
+        reactions: IndexMap::with_capacity(nj),
         indeterminate: Vec::new(),
         max_discrepancy: 0.0,
     };
-    // each joint's columns, and its reactions by virtual work, in one pass each
-    let mut cols_of: Vec<Vec<(usize, Component)>> = vec![Vec::new(); model.joints.len()];
-    for (c, col) in sys.cols.iter().enumerate() {
-        if let Col::Reaction(jj, comp) = col {
-            cols_of[jj.index()].push((c, *comp));
-        }
-    }
-    let mut vw_of: Vec<Vec<(Component, f64)>> = vec![Vec::new(); model.joints.len()];
-    for &(jj, c, v) in by_virtual_work {
-        vw_of[jj.index()].push((c, v));
-    }
+    // each joint's columns, and its reactions by virtual work, grouped by joint in one pass
+    // each (no list per joint)
+    let cols_of = Grouped::new(
+        nj,
+        sys.cols
+            .iter()
+            .enumerate()
+            .filter_map(|(c, col)| match col {
+                Col::Reaction(jj, comp) => Some((jj.index(), (c, *comp))),
+                _ => None,
+            }),
+    );
+    let vw_of = Grouped::new(
+        nj,
+        by_virtual_work
+            .iter()
+            .map(|&(jj, c, v)| (jj.index(), (c, v))),
+    );
     for (j, jd) in model.joints.iter().enumerate() {
-        let comps = &cols_of[j];
+        let comps = cols_of.of(j);
         let determined = comps.iter().all(|(c, _)| !solved.undetermined[*c]);
         for (c, comp) in comps {
             if solved.undetermined[*c] {
@@ -78,9 +86,9 @@ pub(super) fn reactions(
         };
         let joint = &k.inst.joints[j];
         let parts = joint.reaction(&value, g, p);
-        let mut by_vw = IndexMap::new();
+        let mut by_vw = IndexMap::with_capacity(vw_of.of(j).len());
         let mut disc: f64 = 0.0;
-        for &(comp, v) in &vw_of[j] {
+        for &(comp, v) in vw_of.of(j) {
             by_vw.insert(comp.name().to_string(), clean(v, scale_of(comp)));
             if let (true, Some(ne)) = (determined, value(comp)) {
                 disc = disc.max((ne - v).abs() / ne.abs().max(v.abs()).max(scale_of(comp)));
@@ -125,4 +133,36 @@ pub(super) fn reactions(
         );
     }
     found
+}
+
+/// Items grouped by an index below `n`, in the order they came: the index's items are one
+/// slice (one allocation for all, where a list per index would be one each).
+struct Grouped<T> {
+    start: Vec<usize>,
+    items: Vec<T>,
+}
+
+impl<T: Copy> Grouped<T> {
+    fn new(n: usize, pairs: impl Iterator<Item = (usize, T)> + Clone) -> Self {
+        let mut start = vec![0usize; n + 1];
+        for (i, _) in pairs.clone() {
+            start[i + 1] += 1;
+        }
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        let mut next = start.clone();
+        let mut items = Vec::with_capacity(start[n]);
+        let mut slots: Vec<Option<T>> = vec![None; start[n]];
+        for (i, t) in pairs {
+            slots[next[i]] = Some(t);
+            next[i] += 1;
+        }
+        items.extend(slots.into_iter().flatten());
+        Grouped { start, items }
+    }
+
+    fn of(&self, i: usize) -> &[T] {
+        &self.items[self.start[i]..self.start[i + 1]]
+    }
 }

@@ -99,9 +99,9 @@ impl<'a> Kinematics<'a> {
         row.value(&self.inst.layout, p)
     }
 
-    /// Gradient of a row (dense, length `dim`).
-    pub(crate) fn row_grad<S: Scalar>(&self, row: &Row, p: &[S]) -> Vec<S> {
-        row.grad(&self.inst.layout, p)
+    /// Gradient of a row (dense, length `dim`) into `out` (overwritten): no allocation.
+    pub(crate) fn row_grad_into<S: Scalar>(&self, row: &Row, p: &[S], out: &mut [S]) {
+        row.grad_dense_into(&self.inst.layout, p, out);
     }
 
     /// The rows of the square system: the constraint rows in `used`, then the coordinates.
@@ -225,8 +225,9 @@ impl<'a> Kinematics<'a> {
         let n = self.dim();
         let l = self.inst.length_scale;
         let mut m = DMatrix::zeros(rows.len(), n);
+        let mut g = vec![0.0; n];
         for (i, r) in rows.iter().enumerate() {
-            let g = self.row_grad(r, p);
+            self.row_grad_into(r, p, &mut g);
             let w = self.weight(r);
             for (j, v) in g.iter().enumerate() {
                 m[(i, j)] = v * w * self.col_scale(j, l);
@@ -311,8 +312,9 @@ impl<'a> Kinematics<'a> {
             let mut step = lu.as_ref().and_then(|lu| lu.solve(&rhs));
             if step.is_none() {
                 let mut jm = DMatrix::zeros(m, n);
+                let mut g = vec![0.0; n];
                 for (i, r) in rows.iter().enumerate() {
-                    let g = self.row_grad(r, &p);
+                    self.row_grad_into(r, &p, &mut g);
                     let w = self.weight(r);
                     for (j, v) in g.iter().enumerate() {
                         jm[(i, j)] = v * w;
@@ -418,9 +420,10 @@ impl<'a> Kinematics<'a> {
     /// The square Jacobian J = [Φ_p(used); s_p] at p, row-major.
     pub(crate) fn square_jacobian<S: Scalar>(&self, p: &[S], used: &[usize]) -> Vec<S> {
         let rows = self.system_rows(used);
-        let mut out = Vec::with_capacity(rows.len() * self.dim());
-        for r in rows {
-            out.extend(self.row_grad(r, p));
+        let n = self.dim();
+        let mut out = vec![S::from(0.0); rows.len() * n];
+        for (r, slot) in rows.iter().zip(out.chunks_exact_mut(n.max(1))) {
+            self.row_grad_into(r, p, slot);
         }
         out
     }
@@ -436,10 +439,11 @@ impl<'a> Kinematics<'a> {
             return None;
         }
         let (w, c) = self.square_scaling(used);
-        let mut m = Vec::with_capacity(n * n);
-        for (i, r) in rows.iter().enumerate() {
-            for (j, v) in self.row_grad(r, p).into_iter().enumerate() {
-                m.push(v * (w[i] * c[j]));
+        let mut m = vec![S::from(0.0); n * n];
+        for (i, (r, slot)) in rows.iter().zip(m.chunks_exact_mut(n.max(1))).enumerate() {
+            self.row_grad_into(r, p, slot);
+            for (v, cj) in slot.iter_mut().zip(&c) {
+                *v *= w[i] * cj;
             }
         }
         Some(SquareLu {

@@ -71,7 +71,6 @@ pub(crate) struct Layout {
     points: Vec<(Option<BodyId>, [f64; 2])>,
     /// The parameter values (curves are expressions over them).
     params: Vec<f64>,
-    dim: usize,
 }
 
 impl Layout {
@@ -81,22 +80,11 @@ impl Layout {
         points: Vec<(Option<BodyId>, [f64; 2])>,
         params: Vec<f64>,
     ) -> Layout {
-        let dim = bodies
-            .iter()
-            .map(|&(o, r)| o + if r { 3 } else { 2 })
-            .max()
-            .unwrap_or(0);
         Layout {
             bodies,
             points,
             params,
-            dim,
         }
-    }
-
-    /// The size of p.
-    pub(crate) fn dim(&self) -> usize {
-        self.dim
     }
 
     /// The parameter values.

@@ -85,11 +85,10 @@ impl Row {
         }
     }
 
-    /// The row's gradient at p (dense, length `dim`).
-    pub(crate) fn grad<S: Scalar>(&self, g: &Layout, p: &[S]) -> Vec<S> {
-        let mut out = vec![S::from(0.0); g.dim()];
-        self.grad_into(g, p, out.as_mut_slice());
-        out
+    /// The row's gradient at p into `out` (dense, length `dim`; overwritten).
+    pub(crate) fn grad_dense_into<S: Scalar>(&self, g: &Layout, p: &[S], out: &mut [S]) {
+        out.fill(S::from(0.0));
+        self.grad_into(g, p, out);
     }
 
     /// The row's gradient at p as sparse entries (at most two bodies' columns).

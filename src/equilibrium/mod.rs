@@ -321,14 +321,7 @@ impl<'a> Equilibrium<'a> {
         }
         let lu_t = crate::scalar::DenseLu::new(dim, jt, PIVOT_TOL).ok_or_else(singular_here)?;
         let mut g = vec![0.0; dim];
-        for t in &self.terms {
-            for (a, b) in g
-                .iter_mut()
-                .zip(virtual_work::term_force(&self.k, t, &ev.p, &ev.u))
-            {
-                *a += b;
-            }
-        }
+        virtual_work::add_total_force(&self.k, &self.terms, &ev.p, &ev.u, &mut g);
         let cg: Vec<f64> = g.iter().zip(&cs).map(|(v, c)| v * c).collect();
         let mu: Vec<f64> = lu_t
             .solve(&cg)
@@ -350,15 +343,9 @@ impl<'a> Equilibrium<'a> {
                     .map(|(i, &v)| Dual64::new(v, if n + i == col { 1.0 } else { 0.0 }))
                     .collect();
             // Ġ
-            let mut gdot = vec![0.0; dim];
-            for t in &self.terms {
-                for (a, b) in gdot
-                    .iter_mut()
-                    .zip(virtual_work::term_force(&self.k, t, &ps, &u))
-                {
-                    *a += b.eps;
-                }
-            }
+            let mut gd = vec![Dual64::from(0.0); dim];
+            virtual_work::add_total_force(&self.k, &self.terms, &ps, &u, &mut gd);
+            let mut gdot: Vec<f64> = gd.iter().map(|v| v.eps).collect();
             // − μᵀ J̇ (only where p moves)
             if col < n {
                 let jd = self.k.square_jacobian(&ps, &self.used);
@@ -527,14 +514,7 @@ impl<'a> Equilibrium<'a> {
         let (k, terms, used) = (&self.k, &self.terms, &self.used);
         let n = k.dim();
         let mut g = vec![0.0; n];
-        for t in terms {
-            for (a, b) in g
-                .iter_mut()
-                .zip(virtual_work::term_force(k, t, &ev.p, &ev.u))
-            {
-                *a += b;
-            }
-        }
+        virtual_work::add_total_force(k, terms, &ev.p, &ev.u, &mut g);
         let Some(lu) = k.square_lu(&ev.p, used) else {
             return Vec::new();
         };

@@ -81,17 +81,44 @@ pub(crate) fn applied(k: &Kinematics, term: &Term, p: &[f64], s: f64) -> Vec<Act
 /// unknown magnitudes `u`.
 pub(crate) fn term_force<S: Scalar>(k: &Kinematics, term: &Term, p: &[S], u: &[S]) -> Vec<S> {
     let mut out = vec![S::from(0.0); k.dim()];
+    add_term_force(k, term, p, u, &mut out);
+    out
+}
+
+/// Adds a term's generalized force in maximal coordinates (see [`term_force`]) into `out`
+/// (length `dim`): no allocation.
+pub(crate) fn add_term_force<S: Scalar>(
+    k: &Kinematics,
+    term: &Term,
+    p: &[S],
+    u: &[S],
+    out: &mut [S],
+) {
     let s = factor(k, term.load, u);
+    #[cfg(test)]
+    let before = out.to_vec();
     k.inst
         .load(term.load)
-        .add_generalized(term.part, k.layout(), p, s, out.as_mut_slice());
+        .add_generalized(term.part, k.layout(), p, s, out);
     #[cfg(test)]
     if FLIP_TERM.with(|f| f.get()) == Some(term.load.index()) {
-        for x in out.iter_mut() {
-            *x = -*x;
+        for (x, b) in out.iter_mut().zip(before) {
+            *x = b + b - *x;
         }
     }
-    out
+}
+
+/// Adds every term's generalized force at p into `out` (length `dim`): G = Σ f·∂r/∂p.
+pub(crate) fn add_total_force<S: Scalar>(
+    k: &Kinematics,
+    terms: &[Term],
+    p: &[S],
+    u: &[S],
+    out: &mut [S],
+) {
+    for t in terms {
+        add_term_force(k, t, p, u, out);
+    }
 }
 
 /// A term's generalized force in maximal coordinates as sparse entries (the columns of the
@@ -145,10 +172,12 @@ pub(crate) fn term_table<S: Scalar>(
     u: &[S],
     dpdq: &[Vec<S>],
 ) -> Vec<Vec<S>> {
+    let mut g = vec![S::from(0.0); k.dim()];
     terms
         .iter()
         .map(|t| {
-            let g = term_force(k, t, p, u);
+            g.fill(S::from(0.0));
+            add_term_force(k, t, p, u, &mut g);
             dpdq.iter()
                 .map(|col| {
                     g.iter()

@@ -161,32 +161,40 @@ impl Ldlt {
         if pinv.contains(&NONE) || positions.iter().any(|&(r, c)| r >= n || c >= n) {
             return None;
         }
-        // the permuted upper triangle by columns (a bucket per column, each sorted by row)
-        let mut count = vec![0usize; n + 1];
-        for &(r, c) in &positions {
+        // the permuted upper triangle by columns, each sorted by row: two stable counting
+        // sorts (by row, then by column), linear in the entries
+        let upper = |&(r, c): &(usize, usize)| {
             let (r, c) = (pinv[r], pinv[c]);
-            if r <= c {
-                count[c + 1] += 1;
-            }
+            (r <= c).then_some((r, c))
+        };
+        let mut by_row = vec![0usize; n + 1];
+        let mut count = vec![0usize; n + 1];
+        for (r, c) in positions.iter().filter_map(upper) {
+            by_row[r + 1] += 1;
+            count[c + 1] += 1;
         }
-        for c in 0..n {
-            count[c + 1] += count[c];
+        for k in 0..n {
+            by_row[k + 1] += by_row[k];
+            count[k + 1] += count[k];
+        }
+        let mut rows_first = vec![(0usize, 0usize, 0usize); count[n]];
+        for (i, e) in positions.iter().enumerate() {
+            if let Some((r, c)) = upper(e) {
+                rows_first[by_row[r]] = (r, c, i);
+                by_row[r] += 1;
+            }
         }
         let mut next = count.clone();
         let mut bucket = vec![(0usize, 0usize); count[n]];
-        for (i, &(r, c)) in positions.iter().enumerate() {
-            let (r, c) = (pinv[r], pinv[c]);
-            if r <= c {
-                bucket[next[c]] = (r, i);
-                next[c] += 1;
-            }
+        for &(r, c, i) in &rows_first {
+            bucket[next[c]] = (r, i);
+            next[c] += 1;
         }
         let mut slot = vec![NONE; positions.len()];
         let mut col_ptr = vec![0usize; n + 1];
         let mut row_idx = Vec::with_capacity(bucket.len());
         for c in 0..n {
-            let col = &mut bucket[count[c]..count[c + 1]];
-            col.sort_unstable();
+            let col = &bucket[count[c]..count[c + 1]];
             let mut last = NONE;
             for &(r, i) in col.iter() {
                 if r != last {
@@ -359,8 +367,9 @@ impl Ldlt {
         // L y = b
         for j in 0..n {
             let xj = x[j];
-            for q in self.lp[j]..self.lp[j + 1] {
-                x[self.li[q]] -= self.lx[q] * xj;
+            let (lo, hi) = (self.lp[j], self.lp[j + 1]);
+            for (&r, &l) in self.li[lo..hi].iter().zip(&self.lx[lo..hi]) {
+                x[r] -= l * xj;
             }
         }
         for (v, d) in x.iter_mut().zip(&self.d) {
@@ -371,10 +380,11 @@ impl Ldlt {
         }
         // Lᵀ x = y
         for j in (0..n).rev() {
-            let mut s = x[j];
-            for q in self.lp[j]..self.lp[j + 1] {
-                s -= self.lx[q] * x[self.li[q]];
-            }
+            let (lo, hi) = (self.lp[j], self.lp[j + 1]);
+            let s = self.li[lo..hi]
+                .iter()
+                .zip(&self.lx[lo..hi])
+                .fold(x[j], |s, (&r, &l)| s - l * x[r]);
             x[j] = s;
         }
         let mut out = vec![0.0; n];

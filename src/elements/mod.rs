@@ -10,6 +10,11 @@ pub(crate) mod sketch;
 
 use crate::ids::{BodyId, PointId};
 
+/// What one load (or one part of it), or one unit reaction, applies: at most two actions in
+/// every kind there is, kept inline (a list on the heap for each would be an allocation per
+/// load per evaluation).
+pub(crate) type Actions<S = f64> = smallvec::SmallVec<[Action<S>; 2]>;
+
 /// What a load, or a unit reaction, applies to the bodies: a force at a point, or a couple.
 /// Generic over the scalar, so that the derivatives of what loads apply are exact.
 #[derive(Debug, Clone, Copy, PartialEq)]

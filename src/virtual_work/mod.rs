@@ -9,7 +9,7 @@
 mod released;
 pub(crate) use released::{released, Release};
 
-use crate::elements::Action;
+use crate::elements::{Action, Actions};
 use crate::kinematics::Kinematics;
 use crate::model::LoadId;
 use crate::scalar::Scalar;
@@ -61,19 +61,14 @@ thread_local! {
 }
 
 /// What a term applies to the bodies at p, with the unknown magnitudes `u`.
-pub(crate) fn applied_with<S: Scalar>(
-    k: &Kinematics,
-    term: &Term,
-    p: &[S],
-    u: &[S],
-) -> Vec<Action<S>> {
+pub(crate) fn applied_with<S: Scalar>(k: &Kinematics, term: &Term, p: &[S], u: &[S]) -> Actions<S> {
     let s = factor(k, term.load, u);
     k.inst.load(term.load).applied(term.part, k.layout(), p, s)
 }
 
 /// What a term applies to the bodies at p, with magnitude factor `s` for an unknown magnitude:
 /// the loads as Newton–Euler and the report see them.
-pub(crate) fn applied(k: &Kinematics, term: &Term, p: &[f64], s: f64) -> Vec<Action> {
+pub(crate) fn applied(k: &Kinematics, term: &Term, p: &[f64], s: f64) -> Actions {
     k.inst.load(term.load).applied(term.part, k.layout(), p, s)
 }
 

@@ -2,7 +2,7 @@
 //! a wire, a cam follower, a ball in a bowl). Locks the normal to the curve; its reaction is
 //! the normal force.
 
-use super::{Component, JointDefKind, JointKind, Placement, ReactionParts};
+use super::{Component, JointDefKind, JointKind, Placement, ReactionParts, UnitReactions};
 use crate::elements::sketch::{Extent, Mark};
 use crate::elements::row::{curve_slope, curve_value, Row};
 use crate::elements::Action;
@@ -106,10 +106,10 @@ impl JointKind for Curve {
         true
     }
 
-    fn unit_reactions(&self, g: &Layout, p: &[f64]) -> Vec<(Component, Vec<Action>)> {
-        vec![(
+    fn unit_reactions(&self, g: &Layout, p: &[f64]) -> UnitReactions {
+        smallvec::smallvec![(
             Component::Normal,
-            vec![Action::Force(self.point, self.normal(g, p))],
+            smallvec::smallvec![Action::Force(self.point, self.normal(g, p))],
         )]
     }
 

@@ -2,10 +2,9 @@
 //! truss member, a cable held taut). Locks the distance; its reaction is the axial force,
 //! tension positive.
 
-use super::{opposite, Component, JointDefKind, JointKind, Placement, ReactionParts};
+use super::{opposite, Component, JointDefKind, JointKind, Placement, ReactionParts, UnitReactions};
 use crate::elements::sketch::{Extent, Mark};
 use crate::elements::row::Row;
-use crate::elements::Action;
 use crate::error::{Error, ErrorKind};
 use crate::expr::Expr;
 use crate::format;
@@ -148,9 +147,9 @@ impl JointKind for LinkNum {
         false // a link leaves its far body free to swing: position analysis closes it
     }
 
-    fn unit_reactions(&self, g: &Layout, p: &[f64]) -> Vec<(Component, Vec<Action>)> {
+    fn unit_reactions(&self, g: &Layout, p: &[f64]) -> UnitReactions {
         let (e, _) = self.axis(g, p);
-        vec![(Component::Axial, opposite(self.a, self.b, e))]
+        smallvec::smallvec![(Component::Axial, opposite(self.a, self.b, e))]
     }
 
     fn reaction(

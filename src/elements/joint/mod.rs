@@ -16,7 +16,7 @@
 
 use crate::elements::row::Row;
 use crate::elements::sketch::{Extent, Mark};
-use crate::elements::Action;
+use crate::elements::{Action, Actions};
 use crate::error::Error;
 use crate::format;
 use crate::ids::{BodyId, PointId};
@@ -154,7 +154,7 @@ pub(crate) trait JointKind {
     fn place(&self, s: &mut Placement) -> bool;
     /// The free-body column of each component: what a unit value of it applies to the bodies,
     /// from the joint's geometry at p.
-    fn unit_reactions(&self, g: &Layout, p: &[f64]) -> Vec<(Component, Vec<Action>)>;
+    fn unit_reactions(&self, g: &Layout, p: &[f64]) -> UnitReactions;
     /// The reaction read off its components' values (absent components are 0).
     fn reaction(
         &self,
@@ -298,7 +298,7 @@ macro_rules! joint_kinds {
                 &self,
                 g: &Layout,
                 p: &[f64],
-            ) -> Vec<(Component, Vec<Action>)> {
+            ) -> UnitReactions {
                 match self {
                     $(Joint::$variant(j) => j.unit_reactions(g, p),)*
                 }
@@ -359,6 +359,10 @@ joint_kinds! {
 pub(crate) use link::{member_ends, member_marks, rigid_link};
 
 /// A pair of point forces, equal and opposite: +f at `a`, −f at `b`.
-pub(crate) fn opposite(a: PointId, b: PointId, f: [f64; 2]) -> Vec<Action> {
-    vec![Action::Force(a, f), Action::Force(b, [-f[0], -f[1]])]
+pub(crate) fn opposite(a: PointId, b: PointId, f: [f64; 2]) -> Actions {
+    smallvec::smallvec![Action::Force(a, f), Action::Force(b, [-f[0], -f[1]])]
 }
+
+/// A joint's free-body columns: each component with what a unit value of it applies (at most
+/// three components, kept inline).
+pub(crate) type UnitReactions = smallvec::SmallVec<[(Component, Actions); 3]>;

@@ -2,10 +2,9 @@
 //! Locks the relative x and y; its reaction is the force on the first body (the second gets
 //! the opposite).
 
-use super::{opposite, Component, Hinge, JointDefKind, JointKind, Placement, ReactionParts};
+use super::{opposite, Component, Hinge, JointDefKind, JointKind, Placement, ReactionParts, UnitReactions};
 use crate::elements::sketch::{Extent, Mark};
 use crate::elements::row::Row;
-use crate::elements::Action;
 use crate::error::{Error, ErrorKind};
 use crate::format;
 use crate::ids::PointId;
@@ -90,8 +89,8 @@ impl JointKind for Pin {
         true
     }
 
-    fn unit_reactions(&self, _g: &Layout, _p: &[f64]) -> Vec<(Component, Vec<Action>)> {
-        vec![
+    fn unit_reactions(&self, _g: &Layout, _p: &[f64]) -> UnitReactions {
+        smallvec::smallvec![
             (Component::X, opposite(self.a, self.b, [1.0, 0.0])),
             (Component::Y, opposite(self.a, self.b, [0.0, 1.0])),
         ]

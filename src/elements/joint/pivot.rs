@@ -1,7 +1,7 @@
 //! A pivot: a body point pinned to a fixed ground point (a revolute joint to ground, a hinge,
 //! a fixed pin support). Locks x and y; its reaction is a force.
 
-use super::{Component, Hinge, JointDefKind, JointKind, Placement, ReactionParts};
+use super::{Component, Hinge, JointDefKind, JointKind, Placement, ReactionParts, UnitReactions};
 use crate::elements::sketch::{Extent, Mark};
 use crate::elements::row::Row;
 use crate::elements::Action;
@@ -70,10 +70,10 @@ impl JointKind for Pivot {
         true
     }
 
-    fn unit_reactions(&self, _g: &Layout, _p: &[f64]) -> Vec<(Component, Vec<Action>)> {
-        vec![
-            (Component::X, vec![Action::Force(self.point, [1.0, 0.0])]),
-            (Component::Y, vec![Action::Force(self.point, [0.0, 1.0])]),
+    fn unit_reactions(&self, _g: &Layout, _p: &[f64]) -> UnitReactions {
+        smallvec::smallvec![
+            (Component::X, smallvec::smallvec![Action::Force(self.point, [1.0, 0.0])]),
+            (Component::Y, smallvec::smallvec![Action::Force(self.point, [0.0, 1.0])]),
         ]
     }
 

@@ -2,7 +2,7 @@
 //! support). Locks the normal to the line; with `rotation: false` the body also keeps its angle
 //! (a cart on rails), which locks a moment too.
 
-use super::{Component, JointDefKind, JointKind, Placement, ReactionParts};
+use super::{Component, JointDefKind, JointKind, Placement, ReactionParts, UnitReactions};
 use crate::body::BodyKind;
 use crate::elements::sketch::{Extent, Mark};
 use crate::elements::row::Row;
@@ -168,10 +168,10 @@ impl JointKind for SliderNum {
         true
     }
 
-    fn unit_reactions(&self, g: &Layout, _p: &[f64]) -> Vec<(Component, Vec<Action>)> {
-        let mut cols = vec![(
+    fn unit_reactions(&self, g: &Layout, _p: &[f64]) -> UnitReactions {
+        let mut cols = smallvec::smallvec![(
             Component::Normal,
-            vec![Action::Force(self.point, self.normal())],
+            smallvec::smallvec![Action::Force(self.point, self.normal())],
         )];
         if self.lock.is_some() {
             let couple = g

@@ -6,7 +6,7 @@
 //! `{ "type": "weld", "points": ["A.end", "B.start"], "angle": "-90 deg" }`: the angle is the
 //! second body's angle minus the first's (default 0).
 
-use super::{opposite, Component, JointDefKind, JointKind, Placement, ReactionParts};
+use super::{opposite, Component, JointDefKind, JointKind, Placement, ReactionParts, UnitReactions};
 use crate::body::BodyKind;
 use crate::elements::sketch::{Extent, Mark};
 use crate::elements::row::Row;
@@ -147,14 +147,14 @@ impl JointKind for WeldNum {
         true
     }
 
-    fn unit_reactions(&self, _g: &Layout, _p: &[f64]) -> Vec<(Component, Vec<Action>)> {
+    fn unit_reactions(&self, _g: &Layout, _p: &[f64]) -> UnitReactions {
         let [ba, bb] = self.bodies;
-        vec![
+        smallvec::smallvec![
             (Component::X, opposite(self.a, self.b, [1.0, 0.0])),
             (Component::Y, opposite(self.a, self.b, [0.0, 1.0])),
             (
                 Component::Moment,
-                vec![Action::Couple(ba, 1.0), Action::Couple(bb, -1.0)],
+                smallvec::smallvec![Action::Couple(ba, 1.0), Action::Couple(bb, -1.0)],
             ),
         ]
     }

@@ -3,7 +3,7 @@
 
 use super::{LoadDefKind, LoadKind, Refusal, Site};
 use crate::body::BodyKind;
-use crate::elements::Action;
+use crate::elements::{Action, Actions};
 use crate::error::{Error, ErrorKind};
 use crate::expr::Expr;
 use crate::format;
@@ -79,8 +79,8 @@ impl LoadDefKind for Couple {
 impl LoadKind for CoupleNum {
     const MOVES_WITH_POSITIONS: bool = false;
 
-    fn applied<S: Scalar>(&self, _part: usize, _g: &Layout, _p: &[S], s: S) -> Vec<Action<S>> {
-        vec![Action::Couple(self.body, s * self.moment)]
+    fn applied<S: Scalar>(&self, _part: usize, _g: &Layout, _p: &[S], s: S) -> Actions<S> {
+        smallvec::smallvec![Action::Couple(self.body, s * self.moment)]
     }
     fn potential<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], s: S) -> S {
         -g.angle(self.body, p) * self.moment * s

@@ -4,7 +4,7 @@
 
 use super::{LoadDefKind, LoadKind, Site};
 use crate::elements::sketch::Mark;
-use crate::elements::Action;
+use crate::elements::{Action, Actions};
 use crate::error::{Error, ErrorKind};
 use crate::expr::Expr;
 use crate::format;
@@ -71,8 +71,8 @@ impl LoadDefKind for Dashpot {
 }
 
 impl LoadKind for DashpotNum {
-    fn applied<S: Scalar>(&self, _part: usize, _g: &Layout, _p: &[S], _s: S) -> Vec<Action<S>> {
-        Vec::new() // nothing at rest
+    fn applied<S: Scalar>(&self, _part: usize, _g: &Layout, _p: &[S], _s: S) -> Actions<S> {
+        Actions::new() // nothing at rest
     }
 
     fn potential<S: Scalar>(&self, _part: usize, _g: &Layout, _p: &[S], _s: S) -> S {

@@ -8,7 +8,7 @@
 
 use super::{speed, LoadDefKind, LoadKind, Site};
 use crate::elements::sketch::Mark;
-use crate::elements::Action;
+use crate::elements::{Action, Actions};
 use crate::error::{Error, ErrorKind};
 use crate::expr::Expr;
 use crate::format;
@@ -205,10 +205,10 @@ impl LoadKind for DistributedNum {
     // a pressure's direction turns with its bar: the angle's derivative is enough
     const MOVES_WITH_POSITIONS: bool = false;
 
-    fn applied<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], s: S) -> Vec<Action<S>> {
+    fn applied<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], s: S) -> Actions<S> {
         let d = self.direction(g, p);
         let (fa, fb) = (s * self.fa, s * self.fb);
-        vec![
+        smallvec::smallvec![
             Action::Force(self.a, [fa * d[0], fa * d[1]]),
             Action::Force(self.b, [fb * d[0], fb * d[1]]),
         ]

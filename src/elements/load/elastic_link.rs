@@ -8,7 +8,7 @@ use super::spring::SpringNum;
 use super::{LoadDefKind, LoadKind, Refusal, Site};
 use crate::elements::joint::{member_ends, member_marks};
 use crate::elements::sketch::Mark;
-use crate::elements::Action;
+use crate::elements::Actions;
 use crate::error::{Error, ErrorKind};
 use crate::expr::Expr;
 use crate::format;
@@ -127,7 +127,7 @@ impl ElasticLinkNum {
 }
 
 impl LoadKind for ElasticLinkNum {
-    fn applied<S: Scalar>(&self, part: usize, g: &Layout, p: &[S], s: S) -> Vec<Action<S>> {
+    fn applied<S: Scalar>(&self, part: usize, g: &Layout, p: &[S], s: S) -> Actions<S> {
         self.0.applied(part, g, p, s)
     }
 

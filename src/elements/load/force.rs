@@ -3,7 +3,7 @@
 //! reaction released by hand, a holding force).
 
 use super::{speed, LoadDefKind, LoadKind, Refusal, Site};
-use crate::elements::Action;
+use crate::elements::{Action, Actions};
 use crate::error::{Error, ErrorKind};
 use crate::expr::Expr;
 use crate::format;
@@ -139,8 +139,8 @@ impl LoadDefKind for Force {
 impl LoadKind for ForceNum {
     const MOVES_WITH_POSITIONS: bool = false;
 
-    fn applied<S: Scalar>(&self, _part: usize, _g: &Layout, _p: &[S], s: S) -> Vec<Action<S>> {
-        vec![Action::Force(self.point, [s * self.f[0], s * self.f[1]])]
+    fn applied<S: Scalar>(&self, _part: usize, _g: &Layout, _p: &[S], s: S) -> Actions<S> {
+        smallvec::smallvec![Action::Force(self.point, [s * self.f[0], s * self.f[1]])]
     }
     fn add_generalized<S: Scalar, A: Accumulate<S> + ?Sized>(
         &self,

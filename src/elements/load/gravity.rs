@@ -2,7 +2,7 @@
 //! virtual-work table per body with a mass: `gravity on OB`.
 
 use super::{speed, LoadDefKind, LoadKind, Site};
-use crate::elements::Action;
+use crate::elements::{Action, Actions};
 use crate::error::Error;
 use crate::expr::Expr;
 use crate::format;
@@ -62,9 +62,9 @@ impl LoadKind for GravityNum {
         self.masses.iter().map(|(b, _, _)| Some(*b)).collect()
     }
 
-    fn applied<S: Scalar>(&self, part: usize, _g: &Layout, _p: &[S], _s: S) -> Vec<Action<S>> {
+    fn applied<S: Scalar>(&self, part: usize, _g: &Layout, _p: &[S], _s: S) -> Actions<S> {
         let (_, m, pt) = self.masses[part];
-        vec![Action::Force(pt, [S::from(0.0), S::from(-m * self.g)])]
+        smallvec::smallvec![Action::Force(pt, [S::from(0.0), S::from(-m * self.g)])]
     }
     fn add_generalized<S: Scalar, A: Accumulate<S> + ?Sized>(
         &self,

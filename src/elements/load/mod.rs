@@ -18,7 +18,7 @@
 
 use crate::elements::joint::Hinge;
 use crate::elements::sketch::Mark;
-use crate::elements::Action;
+use crate::elements::{Action, Actions};
 use crate::error::{Error, ErrorKind};
 use crate::format;
 use crate::ids::{BodyId, PointId};
@@ -68,7 +68,7 @@ pub(crate) trait LoadKind {
         vec![None]
     }
     /// What it applies at p, its magnitude scaled by `s`.
-    fn applied<S: Scalar>(&self, part: usize, g: &Layout, p: &[S], s: S) -> Vec<Action<S>>;
+    fn applied<S: Scalar>(&self, part: usize, g: &Layout, p: &[S], s: S) -> Actions<S>;
     /// Adds its generalized force f · ∂r/∂p at p (magnitude scaled by `s`) into `out`: by
     /// default from [`LoadKind::applied`]; a load whose actions are fixed in number writes it
     /// directly, with no allocation (what every Newton step of a large mechanism does).
@@ -296,7 +296,7 @@ macro_rules! load_kinds {
                 g: &Layout,
                 p: &[S],
                 s: S,
-            ) -> Vec<Action<S>> {
+            ) -> Actions<S> {
                 match self {
                     $(Load::$variant(l) => l.applied(part, g, p, s),)*
                 }

@@ -3,7 +3,7 @@
 
 use super::{speed, LoadDefKind, LoadKind, Site};
 use crate::elements::sketch::Mark;
-use crate::elements::Action;
+use crate::elements::{Action, Actions};
 use crate::error::{Error, ErrorKind};
 use crate::expr::Expr;
 use crate::format;
@@ -124,9 +124,9 @@ impl SpringNum {
 }
 
 impl LoadKind for SpringNum {
-    fn applied<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], _s: S) -> Vec<Action<S>> {
+    fn applied<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], _s: S) -> Actions<S> {
         let f = self.force(g, p);
-        vec![
+        smallvec::smallvec![
             Action::Force(self.a, f),
             Action::Force(self.b, [-f[0], -f[1]]),
         ]

@@ -4,7 +4,7 @@
 
 use super::{speed, LoadDefKind, LoadKind, Refusal, Site};
 use crate::elements::sketch::Mark;
-use crate::elements::Action;
+use crate::elements::{Action, Actions};
 use crate::error::Error;
 use crate::expr::Expr;
 use crate::format;
@@ -88,13 +88,13 @@ impl LoadDefKind for Tether {
 }
 
 impl LoadKind for TetherNum {
-    fn applied<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], s: S) -> Vec<Action<S>> {
+    fn applied<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], s: S) -> Actions<S> {
         let (e, len) = unit_and_length(sub(g.pos(self.anchor, p), g.pos(self.point, p)));
         if len.re() == 0.0 {
-            return Vec::new(); // at its anchor a tether has no direction
+            return Actions::new(); // at its anchor a tether has no direction
         }
         let t = s * self.tension;
-        vec![Action::Force(self.point, [t * e[0], t * e[1]])]
+        smallvec::smallvec![Action::Force(self.point, [t * e[0], t * e[1]])]
     }
     fn potential<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], s: S) -> S {
         // T·|anchor − r|: pulling toward the anchor lowers it

@@ -6,7 +6,7 @@ use super::{LoadDefKind, LoadKind, Site};
 use crate::body::BodyKind;
 use crate::elements::joint::Hinge;
 use crate::elements::sketch::Mark;
-use crate::elements::Action;
+use crate::elements::{Action, Actions};
 use crate::error::{quoted_list, Error, ErrorKind};
 use crate::expr::Expr;
 use crate::format;
@@ -132,9 +132,9 @@ impl TorsionSpringNum {
 impl LoadKind for TorsionSpringNum {
     const MOVES_WITH_POSITIONS: bool = false;
 
-    fn applied<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], _s: S) -> Vec<Action<S>> {
+    fn applied<S: Scalar>(&self, _part: usize, g: &Layout, p: &[S], _s: S) -> Actions<S> {
         let m = -(self.relative(g, p) - self.rest) * self.k;
-        let mut out = vec![Action::Couple(self.b, m)];
+        let mut out = smallvec::smallvec![Action::Couple(self.b, m)];
         if let Some(a) = self.a {
             out.push(Action::Couple(a, -m));
         }

@@ -4,6 +4,7 @@
 //! serde reports only at the element, because it buffers a tagged enum before reading it.
 
 use serde::de::{DeserializeSeed, Deserializer, MapAccess, SeqAccess, Visitor};
+use std::borrow::Cow;
 use std::collections::HashSet;
 use std::fmt;
 
@@ -22,19 +23,43 @@ pub(crate) fn duplicate_key(text: &str) -> Option<String> {
     found
 }
 
-/// One step of a JSON path: an array index or an object key.
-enum Segment {
+/// One step of a JSON path: an array index or an object key (borrowed from the text unless it
+/// has escapes).
+enum Segment<'t> {
     Index(usize),
-    Key(String),
+    Key(Cow<'t, str>),
 }
 
 /// Walks any JSON value, keeping the path to where it is.
-struct Walker<'a> {
-    path: &'a mut Vec<Segment>,
+struct Walker<'a, 't> {
+    path: &'a mut Vec<Segment<'t>>,
     found: &'a mut Option<String>,
 }
 
-impl Walker<'_> {
+/// An object's key as the text has it: borrowed, with no copy, unless it has escapes.
+struct Key;
+
+impl<'de> DeserializeSeed<'de> for Key {
+    type Value = Cow<'de, str>;
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Cow<'de, str>, D::Error> {
+        d.deserialize_str(self)
+    }
+}
+
+impl<'de> Visitor<'de> for Key {
+    type Value = Cow<'de, str>;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a key")
+    }
+    fn visit_borrowed_str<E>(self, v: &'de str) -> Result<Cow<'de, str>, E> {
+        Ok(Cow::Borrowed(v))
+    }
+    fn visit_str<E>(self, v: &str) -> Result<Cow<'de, str>, E> {
+        Ok(Cow::Owned(v.to_string()))
+    }
+}
+
+impl Walker<'_, '_> {
     /// The path of `key` in the object here, written out.
     fn here(&self, key: &str) -> String {
         let mut s = String::new();
@@ -60,14 +85,14 @@ impl Walker<'_> {
 /// The keys met so far in one object: a short list, a hash set once it grows (an uploaded file
 /// may hold an object of many keys).
 #[derive(Default)]
-struct Seen {
-    few: Vec<String>,
-    many: Option<HashSet<String>>,
+struct Seen<'t> {
+    few: Vec<Cow<'t, str>>,
+    many: Option<HashSet<Cow<'t, str>>>,
 }
 
-impl Seen {
+impl<'t> Seen<'t> {
     /// Whether `key` was met before; records it.
-    fn repeat(&mut self, key: String) -> bool {
+    fn repeat(&mut self, key: Cow<'t, str>) -> bool {
         if let Some(set) = &mut self.many {
             return !set.insert(key);
         }
@@ -82,14 +107,14 @@ impl Seen {
     }
 }
 
-impl<'de> DeserializeSeed<'de> for Walker<'_> {
+impl<'de> DeserializeSeed<'de> for Walker<'_, 'de> {
     type Value = ();
     fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
         d.deserialize_any(self)
     }
 }
 
-impl<'de> Visitor<'de> for Walker<'_> {
+impl<'de> Visitor<'de> for Walker<'_, 'de> {
     type Value = ();
 
     fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
@@ -133,7 +158,7 @@ impl<'de> Visitor<'de> for Walker<'_> {
 
     fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<(), A::Error> {
         let mut seen = Seen::default();
-        while let Some(key) = map.next_key::<String>()? {
+        while let Some(key) = map.next_key_seed(Key)? {
             if self.found.is_none() && seen.repeat(key.clone()) {
                 *self.found = Some(self.here(&key));
             }
@@ -293,5 +318,14 @@ mod tests {
         assert_eq!(duplicate_key(&text).as_deref(), Some("parameters.k31"));
         let nested = r#"{"a": [{"b": 1}, {"c": {"d": 1, "e": 2, "d": 3}}]}"#;
         assert_eq!(duplicate_key(nested).as_deref(), Some("a[1].c.d"));
+    }
+
+    #[test]
+    fn a_key_written_with_an_escape_is_the_same_key() {
+        // "\u0062" is "b": the escaped key is decoded (owned), the plain one borrowed
+        let text = r#"{"p": {"a\u0062": 1, "ab": 2}}"#;
+        assert_eq!(duplicate_key(text).as_deref(), Some("p.ab"));
+        let text = r#"{"q\n": {"x": 1}, "q\n": 2}"#;
+        assert_eq!(duplicate_key(text).as_deref(), Some("q\n"));
     }
 }

@@ -724,7 +724,7 @@ fn check_names_in_settings(
             );
             b.err(
                 ErrorKind::Invalid,
-                &format!("settings.reactions[{i}]"),
+                format_args!("settings.reactions[{i}]"),
                 format!("unknown joint \"{r}\""),
             )
             .hints
@@ -735,7 +735,7 @@ fn check_names_in_settings(
         if !coords.iter().any(|c| &c.name == d) {
             b.err(
                 ErrorKind::Invalid,
-                &format!("settings.displacements[{i}]"),
+                format_args!("settings.displacements[{i}]"),
                 format!("unknown coordinate \"{d}\""),
             )
             .hints
@@ -761,8 +761,8 @@ fn build_params(b: &mut Resolver) -> Vec<ParamDef> {
         let range = match p {
             format::Parameter::Full(s) => s.range.as_ref().map(|r| {
                 [
-                    b.expr_with(&r[0], &format!("{path}.range[0]"), i, None),
-                    b.expr_with(&r[1], &format!("{path}.range[1]"), i, None),
+                    b.expr_with(&r[0], format_args!("{path}.range[0]"), i, None),
+                    b.expr_with(&r[1], format_args!("{path}.range[1]"), i, None),
                 ]
             }),
             _ => None,
@@ -815,18 +815,18 @@ fn build_bodies(b: &mut Resolver) {
     for (i, body) in file.bodies.iter().enumerate() {
         let path = format!("bodies[{i}]");
         let name = body.name().to_string();
-        check_name(b, &name, &format!("{path}.name"), "body");
+        check_name(b, &name, format_args!("{path}.name"), "body");
         if name == "ground" {
             b.err(
                 ErrorKind::Invalid,
-                &format!("{path}.name"),
+                format_args!("{path}.name"),
                 "\"ground\" is reserved for the fixed frame",
             );
         }
         if b.body_lookup.contains_key(&name) {
             b.err(
                 ErrorKind::Invalid,
-                &format!("{path}.name"),
+                format_args!("{path}.name"),
                 format!("a second body named \"{name}\""),
             )
             .hints
@@ -869,22 +869,24 @@ fn build_bodies(b: &mut Resolver) {
         let inertia = match body {
             format::Body::Bar { inertia, .. } | format::Body::Block { inertia, .. } => inertia
                 .as_ref()
-                .map(|v| b.expr(v, &format!("{path}.inertia"))),
+                .map(|v| b.expr(v, format_args!("{path}.inertia"))),
             format::Body::Particle { .. } => None,
         };
-        let length = length.map(|l| b.expr(l, &format!("{path}.length")));
+        let length = length.map(|l| b.expr(l, format_args!("{path}.length")));
         let g = guess.clone().unwrap_or_default();
         let guess = [
-            g.x.as_ref().map(|v| b.expr(v, &format!("{path}.guess.x"))),
-            g.y.as_ref().map(|v| b.expr(v, &format!("{path}.guess.y"))),
+            g.x.as_ref()
+                .map(|v| b.expr(v, format_args!("{path}.guess.x"))),
+            g.y.as_ref()
+                .map(|v| b.expr(v, format_args!("{path}.guess.y"))),
             g.angle
                 .as_ref()
-                .map(|v| b.expr(v, &format!("{path}.guess.angle"))),
+                .map(|v| b.expr(v, format_args!("{path}.guess.angle"))),
         ];
         if kind == BodyKind::Particle && guess[2].is_some() {
             b.err(
                 ErrorKind::Invalid,
-                &format!("{path}.guess.angle"),
+                format_args!("{path}.guess.angle"),
                 "a particle has no angle",
             );
         }
@@ -965,11 +967,11 @@ fn build_joints(b: &mut Resolver) -> Vec<JointDef> {
         }
         let path = format!("joints[{i}]");
         let (name, kind) = JointKind::from_file(b, j, i);
-        check_name(b, &name, &format!("{path}.name"), "joint");
+        check_name(b, &name, format_args!("{path}.name"), "joint");
         if !names.insert(name.clone()) {
             b.err(
                 ErrorKind::Invalid,
-                &format!("{path}.name"),
+                format_args!("{path}.name"),
                 format!("a second joint named \"{name}\""),
             );
         }
@@ -993,11 +995,11 @@ fn build_loads(b: &mut Resolver, joints: &[JointDef]) -> Vec<LoadDef> {
     for (i, l) in file.loads.iter().enumerate() {
         let path = format!("loads[{i}]");
         let (name, kind) = LoadKind::from_file(b, l, i, &sites, &mut seen);
-        check_name(b, &name, &format!("{path}.name"), "load");
+        check_name(b, &name, format_args!("{path}.name"), "load");
         if !names.insert(name.clone()) {
             b.err(
                 ErrorKind::Invalid,
-                &format!("{path}.name"),
+                format_args!("{path}.name"),
                 format!("a second load named \"{name}\""),
             );
         }
@@ -1016,11 +1018,11 @@ fn build_loads(b: &mut Resolver, joints: &[JointDef]) -> Vec<LoadDef> {
             continue;
         };
         let path = format!("joints[{i}]");
-        check_name(b, &name, &format!("{path}.name"), "joint");
+        check_name(b, &name, format_args!("{path}.name"), "joint");
         if !names.insert(name.clone()) {
             b.err(
                 ErrorKind::Invalid,
-                &format!("{path}.name"),
+                format_args!("{path}.name"),
                 format!("an elastic link is named \"{name}\" like a load"),
             );
         }
@@ -1074,12 +1076,12 @@ fn build_coords(b: &mut Resolver) -> Vec<CoordDef> {
             format::Coordinate::Angle {
                 body, reference, ..
             } => {
-                let bd = b.body(body, &format!("{path}.body"));
+                let bd = b.body(body, format_args!("{path}.body"));
                 if let Some(bd) = bd {
                     if b.body_def(bd).kind == BodyKind::Particle {
                         b.err(
                             ErrorKind::Invalid,
-                            &format!("{path}.body"),
+                            format_args!("{path}.body"),
                             "a particle has no angle; use an \"x\" or \"y\" coordinate",
                         );
                     }
@@ -1099,19 +1101,19 @@ fn build_coords(b: &mut Resolver) -> Vec<CoordDef> {
                             _ => 0.0,
                         })
                     }
-                    Some(v) => b.expr(v, &format!("{path}.reference")),
+                    Some(v) => b.expr(v, format_args!("{path}.reference")),
                 };
                 bd.map(|body| CoordKind::Angle { body, reference: r })
             }
             format::Coordinate::X { point, .. } => b
-                .body_point(point, &format!("{path}.point"))
+                .body_point(point, format_args!("{path}.point"))
                 .map(CoordKind::X),
             format::Coordinate::Y { point, .. } => b
-                .body_point(point, &format!("{path}.point"))
+                .body_point(point, format_args!("{path}.point"))
                 .map(CoordKind::Y),
             format::Coordinate::RelativeAngle { bodies, .. } => {
-                let a = b.body(&bodies[0], &format!("{path}.bodies[0]"));
-                let c = b.body(&bodies[1], &format!("{path}.bodies[1]"));
+                let a = b.body(&bodies[0], format_args!("{path}.bodies[0]"));
+                let c = b.body(&bodies[1], format_args!("{path}.bodies[1]"));
                 a.zip(c).map(|(a, c)| CoordKind::Relative(a, c))
             }
             format::Coordinate::Distance { points, .. } => {
@@ -1121,21 +1123,25 @@ fn build_coords(b: &mut Resolver) -> Vec<CoordDef> {
             }
         };
         let name = c.name().to_string();
-        check_name(b, &name, &format!("{path}.name"), "coordinate");
+        check_name(b, &name, format_args!("{path}.name"), "coordinate");
         if !names.insert(name.clone()) {
             b.err(
                 ErrorKind::Invalid,
-                &format!("{path}.name"),
+                format_args!("{path}.name"),
                 format!("a second coordinate named \"{name}\""),
             );
         }
         let (value, guess) = c.value_guess();
-        let value = value.as_ref().map(|v| b.expr(v, &format!("{path}.value")));
-        let guess = guess.as_ref().map(|v| b.expr(v, &format!("{path}.guess")));
+        let value = value
+            .as_ref()
+            .map(|v| b.expr(v, format_args!("{path}.value")));
+        let guess = guess
+            .as_ref()
+            .map(|v| b.expr(v, format_args!("{path}.guess")));
         let velocity = c
             .velocity()
             .as_ref()
-            .map(|v| b.expr(v, &format!("{path}.velocity")));
+            .map(|v| b.expr(v, format_args!("{path}.velocity")));
         if let Some(kind) = kind {
             out.push(CoordDef {
                 name,
@@ -1270,7 +1276,7 @@ fn resolve_mass(
         (body.name.clone(), body.path.clone(), body.kind)
     };
     if let Some(m) = mass {
-        let me = b.expr(m, &format!("{path}.mass"));
+        let me = b.expr(m, format_args!("{path}.mass"));
         let pt = match mass_center {
             None => b.body_point(
                 &format!(
@@ -1284,10 +1290,10 @@ fn resolve_mass(
                 &path,
             ),
             Some(LocalPoint::Name(n)) => {
-                b.body_point(&format!("{name}.{n}"), &format!("{path}.mass_center"))
+                b.body_point(&format!("{name}.{n}"), format_args!("{path}.mass_center"))
             }
             Some(LocalPoint::Coords(c)) => {
-                let at = b.vec2(&c, &format!("{path}.mass_center"));
+                let at = b.vec2(&c, format_args!("{path}.mass_center"));
                 Some(b.add_local(id, "mass_center", at, format!("{path}.mass_center")))
             }
         };
@@ -1297,7 +1303,7 @@ fn resolve_mass(
     } else if mass_center.is_some() {
         b.err(
             ErrorKind::Invalid,
-            &format!("{path}.mass_center"),
+            format_args!("{path}.mass_center"),
             "a mass centre without a mass",
         )
         .hints

@@ -40,16 +40,17 @@ impl Resolver<'_> {
     pub(crate) fn err(
         &mut self,
         kind: ErrorKind,
-        path: &str,
+        path: impl fmt::Display,
         msg: impl Into<String>,
     ) -> &mut Error {
-        self.errors.push(Error::new(kind, path, msg));
+        self.errors.push(Error::new(kind, path.to_string(), msg));
         let n = self.errors.len() - 1;
         &mut self.errors[n]
     }
 
     /// Parses an expression over the parameters.
-    pub(crate) fn expr(&mut self, v: &Value, path: &str) -> Expr {
+    /// `path` (where it is written) is formatted only for an error message.
+    pub(crate) fn expr(&mut self, v: &Value, path: impl fmt::Display) -> Expr {
         self.expr_with(v, path, self.param_names.len(), None)
     }
 
@@ -57,10 +58,11 @@ impl Resolver<'_> {
     pub(crate) fn expr_with(
         &mut self,
         v: &Value,
-        path: &str,
+        path: impl fmt::Display,
         visible: usize,
         x_slot: Option<usize>,
     ) -> Expr {
+        let path = &path;
         match v {
             Value::Number(n) => {
                 if !n.is_finite() {
@@ -131,10 +133,10 @@ impl Resolver<'_> {
         }
     }
 
-    pub(crate) fn vec2(&mut self, v: &format::Vec2, path: &str) -> [Expr; 2] {
+    pub(crate) fn vec2(&mut self, v: &format::Vec2, path: impl fmt::Display) -> [Expr; 2] {
         [
-            self.expr(&v[0], &format!("{path}[0]")),
-            self.expr(&v[1], &format!("{path}[1]")),
+            self.expr(&v[0], format_args!("{path}[0]")),
+            self.expr(&v[1], format_args!("{path}[1]")),
         ]
     }
 
@@ -160,7 +162,7 @@ impl Resolver<'_> {
     }
 
     /// Resolves a body by name.
-    pub(crate) fn body(&mut self, name: &str, path: &str) -> Option<BodyId> {
+    pub(crate) fn body(&mut self, name: &str, path: impl fmt::Display) -> Option<BodyId> {
         match self.body_index(name) {
             Some(i) => Some(BodyId::new(i)),
             None => {
@@ -173,7 +175,8 @@ impl Resolver<'_> {
     }
 
     /// Resolves `"body.point"` or `"body"`.
-    pub(crate) fn body_point(&mut self, s: &str, path: &str) -> Option<PointId> {
+    pub(crate) fn body_point(&mut self, s: &str, path: impl fmt::Display) -> Option<PointId> {
+        let path = &path;
         let (bname, pname) = match s.split_once('.') {
             Some((b, p)) => (b, Some(p)),
             None => (s, None),
@@ -254,7 +257,7 @@ fn show_value(v: &Value) -> String {
     }
 }
 
-pub(crate) fn check_name(b: &mut Resolver, name: &str, path: &str, what: &str) {
+pub(crate) fn check_name(b: &mut Resolver, name: &str, path: impl fmt::Display, what: &str) {
     let ok = !name.is_empty()
         && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
         && !name.starts_with(|c: char| c.is_ascii_digit());

@@ -30,9 +30,9 @@ pub(super) fn from_file(
     let format::Joint::Curve { name, point, y } = j else {
         return None;
     };
-    let p = r.body_point(point, &format!("{path}.point"));
+    let p = r.body_point(point, format_args!("{path}.point"));
     let n = r.param_names.len();
-    let f = r.expr_with(&Value::Expr(y.clone()), &format!("{path}.y"), n, Some(n));
+    let f = r.expr_with(&Value::Expr(y.clone()), format_args!("{path}.y"), n, Some(n));
     let def = p.map(|point| Curve {
         point,
         f: Arc::new(f),

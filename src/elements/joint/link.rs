@@ -44,7 +44,7 @@ pub(super) fn from_file(
         return None;
     };
     let ends = member_ends(r, points, path);
-    let length = r.expr(length, &format!("{path}.length"));
+    let length = r.expr(length, format_args!("{path}.length"));
     Some((name.clone(), ends.map(|(a, b)| Link { a, b, length })))
 }
 
@@ -62,7 +62,7 @@ pub(crate) fn member_ends(
     if da.body.is_none() && db.body.is_none() {
         r.err(
             ErrorKind::Invalid,
-            &format!("{path}.points"),
+            format_args!("{path}.points"),
             "a link between two ground points constrains nothing",
         );
         return None;
@@ -70,7 +70,7 @@ pub(crate) fn member_ends(
     if a == b || (da.body.is_some() && da.body == db.body && da.at == db.at) {
         r.err(
             ErrorKind::Invalid,
-            &format!("{path}.points"),
+            format_args!("{path}.points"),
             "a link joins a point to itself: a member needs two different points",
         );
         return None;

@@ -26,13 +26,13 @@ pub(super) fn from_file(
     let format::Joint::Pin { name, points } = j else {
         return None;
     };
-    let a = r.body_point(&points[0], &format!("{path}.points[0]"));
-    let b = r.body_point(&points[1], &format!("{path}.points[1]"));
+    let a = r.body_point(&points[0], format_args!("{path}.points[0]"));
+    let b = r.body_point(&points[1], format_args!("{path}.points[1]"));
     let def = match (a, b) {
         (Some(a), Some(b)) if r.point_def(a).body == r.point_def(b).body => {
             r.err(
                 ErrorKind::Invalid,
-                &format!("{path}.points"),
+                format_args!("{path}.points"),
                 "a pin must join two different bodies",
             );
             None

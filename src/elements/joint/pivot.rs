@@ -26,7 +26,7 @@ pub(super) fn from_file(
     let format::Joint::Pivot { name, point, at } = j else {
         return None;
     };
-    let p = r.body_point(point, &format!("{path}.point"));
+    let p = r.body_point(point, format_args!("{path}.point"));
     let at = r.ground_point(at, &format!("{path}.at"));
     Some((name.clone(), p.map(|point| Pivot { point, at })))
 }

@@ -48,27 +48,27 @@ pub(super) fn from_file(
     else {
         return None;
     };
-    let p = r.body_point(point, &format!("{path}.point"));
+    let p = r.body_point(point, format_args!("{path}.point"));
     let zero = [Value::Number(0.0), Value::Number(0.0)];
     let xdir = [Value::Number(1.0), Value::Number(0.0)];
     let through = r.vec2(
         through.as_ref().unwrap_or(&zero),
-        &format!("{path}.through"),
+        format_args!("{path}.through"),
     );
     let direction = r.vec2(
         direction.as_ref().unwrap_or(&xdir),
-        &format!("{path}.direction"),
+        format_args!("{path}.direction"),
     );
     let lock = if rotation == &Some(false) {
         Some(match angle {
-            Some(a) => r.expr(a, &format!("{path}.angle")),
+            Some(a) => r.expr(a, format_args!("{path}.angle")),
             None => Expr::Num(0.0),
         })
     } else {
         if angle.is_some() {
             r.err(
                 ErrorKind::Invalid,
-                &format!("{path}.angle"),
+                format_args!("{path}.angle"),
                 "\"angle\" locks the body's angle and needs \"rotation\": false",
             );
         }
@@ -79,7 +79,7 @@ pub(super) fn from_file(
             if r.body_def(body).kind == BodyKind::Particle {
                 r.err(
                     ErrorKind::Invalid,
-                    &format!("{path}.rotation"),
+                    format_args!("{path}.rotation"),
                     "a particle has no angle to lock",
                 );
             }

@@ -49,10 +49,10 @@ pub(super) fn from_file(
     else {
         return None;
     };
-    let a = r.body_point(&points[0], &format!("{path}.points[0]"));
-    let b = r.body_point(&points[1], &format!("{path}.points[1]"));
+    let a = r.body_point(&points[0], format_args!("{path}.points[0]"));
+    let b = r.body_point(&points[1], format_args!("{path}.points[1]"));
     let angle = match angle {
-        Some(v) => r.expr(v, &format!("{path}.angle")),
+        Some(v) => r.expr(v, format_args!("{path}.angle")),
         None => Expr::Num(0.0),
     };
     let (Some(a), Some(b)) = (a, b) else {
@@ -64,7 +64,7 @@ pub(super) fn from_file(
     if ba == bb {
         r.err(
             ErrorKind::Invalid,
-            &format!("{path}.points"),
+            format_args!("{path}.points"),
             "a weld must join two different bodies",
         );
         return Some((name.clone(), None));
@@ -73,7 +73,7 @@ pub(super) fn from_file(
         if r.body_def(body).kind == BodyKind::Particle {
             r.err(
                 ErrorKind::Invalid,
-                &format!("{path}.points[{i}]"),
+                format_args!("{path}.points[{i}]"),
                 "a particle has no angle to weld; pin it instead",
             );
             return Some((name.clone(), None));

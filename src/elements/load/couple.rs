@@ -35,19 +35,19 @@ pub(super) fn from_file(
     let format::Load::Couple { name, body, moment } = l else {
         return None;
     };
-    let b = r.body(body, &format!("{path}.body"));
+    let b = r.body(body, format_args!("{path}.body"));
     if let Some(b) = b {
         if r.body_def(b).kind == BodyKind::Particle {
             r.err(
                 ErrorKind::Invalid,
-                &format!("{path}.body"),
+                format_args!("{path}.body"),
                 "a couple cannot act on a particle (it has no rotation)",
             );
         }
     }
     let moment = moment
         .as_ref()
-        .map(|m| r.expr(m, &format!("{path}.moment")));
+        .map(|m| r.expr(m, format_args!("{path}.moment")));
     Some((name.clone(), b.map(|body| Couple { body, moment })))
 }
 

@@ -45,7 +45,7 @@ pub(super) fn from_file(
     };
     let a = r.point_ref(&points[0], &format!("{path}.points[0]"));
     let b = r.point_ref(&points[1], &format!("{path}.points[1]"));
-    let c = r.expr(coefficient, &format!("{path}.coefficient"));
+    let c = r.expr(coefficient, format_args!("{path}.coefficient"));
     Some((name.clone(), a.zip(b).map(|(a, b)| Dashpot { a, b, c })))
 }
 

@@ -67,33 +67,33 @@ pub(super) fn from_file(
         return None;
     };
     let def = (|| {
-        let b = r.body(body, &format!("{path}.body"))?;
+        let b = r.body(body, format_args!("{path}.body"))?;
         let bar = &r.bodies[b.index()];
         if bar.kind != BodyKind::Bar {
             r.err(
                 ErrorKind::Invalid,
-                &format!("{path}.body"),
+                format_args!("{path}.body"),
                 format!("\"{body}\" is not a bar: a distributed load lies along a bar"),
             );
             return None;
         }
         let length = bar.length.clone()?;
         let from = match from {
-            Some(v) => r.expr(v, &format!("{path}.from")),
+            Some(v) => r.expr(v, format_args!("{path}.from")),
             None => Expr::Num(0.0),
         };
         let to = match to {
-            Some(v) => r.expr(v, &format!("{path}.to")),
+            Some(v) => r.expr(v, format_args!("{path}.to")),
             None => length.clone(),
         };
-        let intensity = r.vec2(intensity, &format!("{path}.intensity"));
+        let intensity = r.vec2(intensity, format_args!("{path}.intensity"));
         let way = match direction {
-            format::LoadDirection::Fixed(d) => Way::Fixed(r.vec2(d, &format!("{path}.direction"))),
+            format::LoadDirection::Fixed(d) => Way::Fixed(r.vec2(d, format_args!("{path}.direction"))),
             format::LoadDirection::Word(w) if w == "normal" => Way::Normal,
             format::LoadDirection::Word(w) => {
                 r.err(
                     ErrorKind::Invalid,
-                    &format!("{path}.direction"),
+                    format_args!("{path}.direction"),
                     format!("\"{w}\" is not a direction: write [dx, dy] or \"normal\""),
                 );
                 return None;

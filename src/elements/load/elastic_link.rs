@@ -59,8 +59,8 @@ pub(crate) fn from_link(
     };
     let path = format!("joints[{i}]");
     let ends = member_ends(r, points, &path);
-    let length = r.expr(length, &format!("{path}.length"));
-    let k = r.expr(stiffness, &format!("{path}.stiffness"));
+    let length = r.expr(length, format_args!("{path}.length"));
+    let k = r.expr(stiffness, format_args!("{path}.stiffness"));
     let name = crate::resolve::item_name(name, "link", i);
     Some((
         name,

@@ -53,12 +53,12 @@ pub(super) fn from_file(
     else {
         return None;
     };
-    let p = r.body_point(point, &format!("{path}.point"));
+    let p = r.body_point(point, format_args!("{path}.point"));
     let spec = match (vector, direction, magnitude) {
-        (Some(v), None, None) => Some(Spec::Vector(r.vec2(v, &format!("{path}.vector")))),
+        (Some(v), None, None) => Some(Spec::Vector(r.vec2(v, format_args!("{path}.vector")))),
         (None, Some(d), m) => Some(Spec::Directed {
-            direction: r.vec2(d, &format!("{path}.direction")),
-            magnitude: m.as_ref().map(|m| r.expr(m, &format!("{path}.magnitude"))),
+            direction: r.vec2(d, format_args!("{path}.direction")),
+            magnitude: m.as_ref().map(|m| r.expr(m, format_args!("{path}.magnitude"))),
         }),
         (None, None, _) => {
             r.err(

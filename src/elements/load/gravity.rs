@@ -33,7 +33,7 @@ pub(super) fn from_file(
     let format::Load::Gravity { name, g } = l else {
         return None;
     };
-    let g = r.expr(g, &format!("{path}.g"));
+    let g = r.expr(g, format_args!("{path}.g"));
     Some((name.clone(), Some(Gravity { g })))
 }
 

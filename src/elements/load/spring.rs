@@ -48,9 +48,9 @@ pub(super) fn from_file(
     };
     let a = r.point_ref(&points[0], &format!("{path}.points[0]"));
     let b = r.point_ref(&points[1], &format!("{path}.points[1]"));
-    let k = r.expr(stiffness, &format!("{path}.stiffness"));
+    let k = r.expr(stiffness, format_args!("{path}.stiffness"));
     let rest = match rest_length {
-        Some(v) => r.expr(v, &format!("{path}.rest_length")),
+        Some(v) => r.expr(v, format_args!("{path}.rest_length")),
         None => Expr::Num(0.0),
     };
     let def = a.zip(b).map(|(a, b)| Spring { a, b, k, rest });

@@ -44,11 +44,11 @@ pub(super) fn from_file(
     else {
         return None;
     };
-    let p = r.body_point(point, &format!("{path}.point"));
+    let p = r.body_point(point, format_args!("{path}.point"));
     let anchor = r.ground_point(anchor, &format!("{path}.anchor"));
     let tension = tension
         .as_ref()
-        .map(|t| r.expr(t, &format!("{path}.tension")));
+        .map(|t| r.expr(t, format_args!("{path}.tension")));
     let def = p.map(|point| Tether {
         point,
         anchor,

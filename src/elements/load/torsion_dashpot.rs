@@ -44,7 +44,7 @@ pub(super) fn from_file(
     else {
         return None;
     };
-    let c = r.expr(coefficient, &format!("{path}.coefficient"));
+    let c = r.expr(coefficient, format_args!("{path}.coefficient"));
     let def = hinge_bodies(r, joints, joint, &format!("{path}.joint"), "a torsion dashpot")
         .map(|(a, b)| TorsionDashpot { a, b, c });
     Some((name.clone(), def))

@@ -49,9 +49,9 @@ pub(super) fn from_file(
     else {
         return None;
     };
-    let k = r.expr(stiffness, &format!("{path}.stiffness"));
+    let k = r.expr(stiffness, format_args!("{path}.stiffness"));
     let rest = match rest_angle {
-        Some(v) => r.expr(v, &format!("{path}.rest_angle")),
+        Some(v) => r.expr(v, format_args!("{path}.rest_angle")),
         None => Expr::Num(0.0),
     };
     let Some((a, b)) = hinge_bodies(r, joints, joint, &format!("{path}.joint"), "a torsion spring")

@@ -41,8 +41,10 @@ pub(super) struct System<'a> {
     rows: Vec<usize>,
     neq: usize,
     pub(super) cols: Vec<Col>,
-    /// Each column's entries (row, value).
-    colvecs: Vec<Vec<(usize, f64)>>,
+    /// Every column's entries (row, value), column after column: column c is
+    /// `entries[col_start[c]..col_start[c + 1]]`.
+    entries: Vec<(usize, f64)>,
+    col_start: Vec<usize>,
     /// Whether each row is a moment equation.
     moment_row: Vec<bool>,
     rhs: Vec<f64>,
@@ -84,7 +86,8 @@ impl<'a> System<'a> {
             rows,
             neq,
             cols: Vec::new(),
-            colvecs: Vec::new(),
+            entries: Vec::new(),
+            col_start: vec![0],
             moment_row,
             rhs: vec![0.0; neq],
             force_scale: 0.0,
@@ -92,9 +95,7 @@ impl<'a> System<'a> {
         };
         for (j, joint) in k.inst.joints.iter().enumerate() {
             for (component, actions) in joint.unit_reactions(k.layout(), &ev.p) {
-                let v = sys.column(&actions);
-                sys.cols.push(Col::Reaction(JointId::new(j), component));
-                sys.colvecs.push(v);
+                sys.push_column(Col::Reaction(JointId::new(j), component), &actions);
             }
         }
         for i in 0..model.magnitude_loads.len() {
@@ -105,16 +106,16 @@ impl<'a> System<'a> {
             {
                 actions.extend(virtual_work::applied(k, t, &ev.p, 1.0));
             }
-            let v = sys.column(&actions);
-            sys.cols.push(Col::Magnitude(i));
-            sys.colvecs.push(v);
+            sys.push_column(Col::Magnitude(i), &actions);
         }
         // known loads on the right (unknown magnitudes enter as columns); every load at its
         // value sets the force scale
         let mut force_scale: f64 = 0.0;
+        let mut v = Vec::new();
         for t in terms {
             let s = model.load(t.load).unknown.map_or(1.0, |i| ev.u[i]);
-            let v = sys.column(&virtual_work::applied(k, t, &ev.p, s));
+            v.clear();
+            sys.column_into(&virtual_work::applied(k, t, &ev.p, s), &mut v);
             if model.load(t.load).unknown.is_none() {
                 for &(r, x) in &v {
                     sys.rhs[r] -= x;
@@ -151,11 +152,24 @@ impl<'a> System<'a> {
         self.rows.partition_point(|&start| start <= r) - 1
     }
 
-    /// What the actions contribute to each body's Σ F and Σ M (about its origin), as entries
-    /// (row, value).
-    fn column(&self, actions: &[Action]) -> Vec<(usize, f64)> {
+    /// Appends the column `col`: what `actions` contribute to the bodies' equations.
+    fn push_column(&mut self, col: Col, actions: &[Action]) {
+        let mut entries = std::mem::take(&mut self.entries);
+        self.column_into(actions, &mut entries);
+        self.entries = entries;
+        self.col_start.push(self.entries.len());
+        self.cols.push(col);
+    }
+
+    /// The columns' entries (row, value), column by column.
+    fn columns(&self) -> impl Iterator<Item = &[(usize, f64)]> + '_ {
+        self.col_start.windows(2).map(|w| &self.entries[w[0]..w[1]])
+    }
+
+    /// What the actions contribute to each body's Σ F and Σ M (about its origin), appended to
+    /// `v` as entries (row, value).
+    fn column_into(&self, actions: &[Action], v: &mut Vec<(usize, f64)>) {
         let g = self.k.layout();
-        let mut v = Vec::with_capacity(3 * actions.len());
         for action in actions {
             match *action {
                 Action::Force(pt, f) => {
@@ -177,7 +191,6 @@ impl<'a> System<'a> {
                 }
             }
         }
-        v
     }
 
     /// Least squares with moment rows and moment columns scaled by L (dimensionless), and the
@@ -210,7 +223,7 @@ impl<'a> System<'a> {
             return self.solve_sparse(&row_w, &col_w, b.as_slice());
         }
         let mut m = DMatrix::zeros(neq, nc);
-        for (c, v) in self.colvecs.iter().enumerate() {
+        for (c, v) in self.columns().enumerate() {
             for &(r, x) in v {
                 m[(r, c)] += x * row_w[r] * col_w[c];
             }
@@ -242,9 +255,8 @@ impl<'a> System<'a> {
     /// as not determined: at this size the free-body check cannot name the redundant ones.
     fn solve_sparse(&self, row_w: &[f64], col_w: &[f64], b: &[f64]) -> Result<Solved, Error> {
         let nc = self.cols.len();
-        let mut m =
-            crate::sparse::Triplets::new(self.neq, nc, self.colvecs.iter().map(Vec::len).sum());
-        for (c, v) in self.colvecs.iter().enumerate() {
+        let mut m = crate::sparse::Triplets::new(self.neq, nc, self.entries.len());
+        for (c, v) in self.columns().enumerate() {
             for &(r, x) in v {
                 m.push(r, c, x * row_w[r] * col_w[c]);
             }
@@ -272,7 +284,7 @@ impl<'a> System<'a> {
     /// Each body's residual Σ F, Σ M at the solution, and the largest relative one.
     pub(super) fn body_residuals(&self, x: &[f64]) -> (IndexMap<String, BodyResidual>, f64) {
         let mut total: Vec<f64> = self.rhs.iter().map(|v| -v).collect();
-        for (c, v) in self.colvecs.iter().enumerate() {
+        for (c, v) in self.columns().enumerate() {
             for &(r, a) in v {
                 total[r] += a * x[c];
             }

@@ -119,12 +119,51 @@ impl<S: Scalar> DenseLu<S> {
         }
         x
     }
+
+    /// Solves `Aᵀ y = b`: with P A = L U, Aᵀ = Uᵀ Lᵀ P, so Uᵀ w = b, Lᵀ v = w, y = Pᵀ v.
+    pub(crate) fn solve_transposed(&self, b: &[S]) -> Vec<S> {
+        let n = self.n;
+        let mut v: Vec<S> = b.to_vec();
+        // Uᵀ w = b: forward, U's diagonal
+        for i in 0..n {
+            for j in 0..i {
+                let t = self.lu[j * n + i] * v[j];
+                v[i] -= t;
+            }
+            v[i] /= self.lu[i * n + i];
+        }
+        // Lᵀ v = w: backward, unit diagonal
+        for i in (0..n).rev() {
+            for j in i + 1..n {
+                let t = self.lu[j * n + i] * v[j];
+                v[i] -= t;
+            }
+        }
+        let mut y = vec![S::from(0.0); n];
+        for (i, &p) in self.perm.iter().enumerate() {
+            y[p] = v[i];
+        }
+        y
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use num_dual::Dual64;
+
+    #[test]
+    fn the_transposed_solve_solves_the_transposed_system() {
+        // a pivoting 3×3 (row swaps needed): Aᵀ y = b checked by multiplying back
+        let a = vec![0.0, 2.0, 1.0, 3.0, 1.0, -1.0, 1.0, -2.0, 4.0];
+        let lu = DenseLu::new(3, a.clone(), 1e-12).expect("regular");
+        let b = [1.0, -2.0, 0.5];
+        let y = lu.solve_transposed(&b);
+        for j in 0..3 {
+            let aty: f64 = (0..3).map(|i| a[i * 3 + j] * y[i]).sum();
+            assert!((aty - b[j]).abs() < 1e-14, "column {j}: {aty} vs {}", b[j]);
+        }
+    }
 
     #[test]
     fn clear_lu_passes_only_what_the_svd_would_call_full_rank() {

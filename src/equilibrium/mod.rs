@@ -518,12 +518,11 @@ impl<'a> Equilibrium<'a> {
         let Some(lu) = k.square_lu(&ev.p, used) else {
             return Vec::new();
         };
-        let mut out = Vec::new();
-        for (i, &c) in used.iter().enumerate() {
-            let mut e = vec![0.0; n];
-            e[i] = 1.0;
-            let dp = lu.solve(&e);
-            let work: f64 = g.iter().zip(&dp).map(|(a, b)| a * b).sum();
+        // the work of the loads in the unit displacement δp = J⁻¹ e_i is g · J⁻¹ e_i =
+        // (J⁻ᵀ g)_i: one transposed solve for every row
+        let works = lu.solve_transposed(&g);
+        let mut out = Vec::with_capacity(used.len());
+        for (&c, &work) in used.iter().zip(&works) {
             let mu = -work;
             let cr = &k.constraints[c];
             let v = k

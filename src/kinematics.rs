@@ -105,11 +105,18 @@ impl<'a> Kinematics<'a> {
     }
 
     /// The rows of the square system: the constraint rows in `used`, then the coordinates.
-    pub(crate) fn system_rows(&self, used: &[usize]) -> Vec<&Row> {
+    pub(crate) fn system_rows<'s>(
+        &'s self,
+        used: &'s [usize],
+    ) -> impl Iterator<Item = &'s Row> + Clone + 's {
         used.iter()
             .map(|&i| &self.constraints[i].row)
             .chain(self.coords.iter())
-            .collect()
+    }
+
+    /// The number of [`Kinematics::system_rows`].
+    fn system_len(&self, used: &[usize]) -> usize {
+        used.len() + self.coords.len()
     }
 
     /// Residual weight of a row: 1/L for lengths, 1 for angles.
@@ -419,10 +426,9 @@ impl<'a> Kinematics<'a> {
 
     /// The square Jacobian J = [Φ_p(used); s_p] at p, row-major.
     pub(crate) fn square_jacobian<S: Scalar>(&self, p: &[S], used: &[usize]) -> Vec<S> {
-        let rows = self.system_rows(used);
         let n = self.dim();
-        let mut out = vec![S::from(0.0); rows.len() * n];
-        for (r, slot) in rows.iter().zip(out.chunks_exact_mut(n.max(1))) {
+        let mut out = vec![S::from(0.0); self.system_len(used) * n];
+        for (r, slot) in self.system_rows(used).zip(out.chunks_exact_mut(n.max(1))) {
             self.row_grad_into(r, p, slot);
         }
         out
@@ -434,13 +440,13 @@ impl<'a> Kinematics<'a> {
     /// J x = b is then x = C M⁻¹ W b.
     pub(crate) fn square_lu<S: Scalar>(&self, p: &[S], used: &[usize]) -> Option<SquareLu<S>> {
         let n = self.dim();
-        let rows = self.system_rows(used);
-        if rows.len() != n {
+        if self.system_len(used) != n {
             return None;
         }
         let (w, c) = self.square_scaling(used);
         let mut m = vec![S::from(0.0); n * n];
-        for (i, (r, slot)) in rows.iter().zip(m.chunks_exact_mut(n.max(1))).enumerate() {
+        let rows = self.system_rows(used);
+        for (i, (r, slot)) in rows.zip(m.chunks_exact_mut(n.max(1))).enumerate() {
             self.row_grad_into(r, p, slot);
             for (v, cj) in slot.iter_mut().zip(&c) {
                 *v *= w[i] * cj;
@@ -457,11 +463,7 @@ impl<'a> Kinematics<'a> {
     /// positions) that make the square system [Φ_p(used); s_p] dimensionless.
     pub(crate) fn square_scaling(&self, used: &[usize]) -> (Vec<f64>, Vec<f64>) {
         let l = self.inst.length_scale;
-        let w = self
-            .system_rows(used)
-            .iter()
-            .map(|r| self.weight(r))
-            .collect();
+        let w = self.system_rows(used).map(|r| self.weight(r)).collect();
         let c = (0..self.dim()).map(|j| self.col_scale(j, l)).collect();
         (w, c)
     }
@@ -489,9 +491,8 @@ impl<'a> Kinematics<'a> {
     /// derivative parts are exactly ∂p/∂(whatever q carries derivatives in).
     pub(crate) fn lift<S: Scalar>(&self, p: &[f64], q: &[S], used: &[usize]) -> Option<Vec<S>> {
         let ps: Vec<S> = p.iter().map(|&v| S::from(v)).collect();
-        let rows = self.system_rows(used);
-        let mut f = Vec::with_capacity(rows.len());
-        for (i, r) in rows.iter().enumerate() {
+        let mut f = Vec::with_capacity(self.system_len(used));
+        for (i, r) in self.system_rows(used).enumerate() {
             let v = self.row_value(r, &ps);
             f.push(if i >= used.len() {
                 v - q[i - used.len()]
@@ -1011,6 +1012,17 @@ impl<S: Scalar> SquareLu<S> {
             .into_iter()
             .zip(&self.c)
             .map(|(v, c)| v * *c)
+            .collect()
+    }
+
+    /// y with Jᵀ y = b: y = W M⁻ᵀ (C b). One solve gives g · (J⁻¹ e_i) = (J⁻ᵀ g)_i for every i.
+    pub(crate) fn solve_transposed(&self, b: &[S]) -> Vec<S> {
+        let cb: Vec<S> = b.iter().zip(&self.c).map(|(v, c)| *v * *c).collect();
+        self.lu
+            .solve_transposed(&cb)
+            .into_iter()
+            .zip(&self.w)
+            .map(|(v, w)| v * *w)
             .collect()
     }
 }

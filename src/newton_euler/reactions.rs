@@ -7,6 +7,7 @@ use crate::ids::JointId;
 use crate::kinematics::Kinematics;
 use crate::model::Model;
 use crate::solution::Reaction;
+use crate::sparse::Grouped;
 use crate::tolerances::SHOWN_AS_ZERO;
 use indexmap::IndexMap;
 
@@ -133,36 +134,4 @@ pub(super) fn reactions(
         );
     }
     found
-}
-
-/// Items grouped by an index below `n`, in the order they came: the index's items are one
-/// slice (one allocation for all, where a list per index would be one each).
-struct Grouped<T> {
-    start: Vec<usize>,
-    items: Vec<T>,
-}
-
-impl<T: Copy> Grouped<T> {
-    fn new(n: usize, pairs: impl Iterator<Item = (usize, T)> + Clone) -> Self {
-        let mut start = vec![0usize; n + 1];
-        for (i, _) in pairs.clone() {
-            start[i + 1] += 1;
-        }
-        for i in 0..n {
-            start[i + 1] += start[i];
-        }
-        let mut next = start.clone();
-        let mut items = Vec::with_capacity(start[n]);
-        let mut slots: Vec<Option<T>> = vec![None; start[n]];
-        for (i, t) in pairs {
-            slots[next[i]] = Some(t);
-            next[i] += 1;
-        }
-        items.extend(slots.into_iter().flatten());
-        Grouped { start, items }
-    }
-
-    fn of(&self, i: usize) -> &[T] {
-        &self.items[self.start[i]..self.start[i + 1]]
-    }
 }

@@ -161,35 +161,24 @@ impl Ldlt {
         if pinv.contains(&NONE) || positions.iter().any(|&(r, c)| r >= n || c >= n) {
             return None;
         }
-        // the permuted upper triangle by columns, each sorted by row: two stable counting
-        // sorts (by row, then by column), linear in the entries
-        let upper = |&(r, c): &(usize, usize)| {
+        // the permuted upper triangle by columns, each sorted by row (counting sorts: linear
+        // in the entries)
+        let m = positions.len();
+        let (mut upper, mut rows, mut cols) = (
+            Vec::with_capacity(m),
+            Vec::with_capacity(m),
+            Vec::with_capacity(m),
+        );
+        for (i, &(r, c)) in positions.iter().enumerate() {
             let (r, c) = (pinv[r], pinv[c]);
-            (r <= c).then_some((r, c))
-        };
-        let mut by_row = vec![0usize; n + 1];
-        let mut count = vec![0usize; n + 1];
-        for (r, c) in positions.iter().filter_map(upper) {
-            by_row[r + 1] += 1;
-            count[c + 1] += 1;
-        }
-        for k in 0..n {
-            by_row[k + 1] += by_row[k];
-            count[k + 1] += count[k];
-        }
-        let mut rows_first = vec![(0usize, 0usize, 0usize); count[n]];
-        for (i, e) in positions.iter().enumerate() {
-            if let Some((r, c)) = upper(e) {
-                rows_first[by_row[r]] = (r, c, i);
-                by_row[r] += 1;
+            if r <= c {
+                upper.push(i);
+                rows.push(r);
+                cols.push(c);
             }
         }
-        let mut next = count.clone();
-        let mut bucket = vec![(0usize, 0usize); count[n]];
-        for &(r, c, i) in &rows_first {
-            bucket[next[c]] = (r, i);
-            next[c] += 1;
-        }
+        let (count, order) = super::order::counting_order_pairs((n, &cols), (n, &rows));
+        let bucket: Vec<(usize, usize)> = order.iter().map(|&e| (rows[e], upper[e])).collect();
         let mut slot = vec![NONE; positions.len()];
         let mut col_ptr = vec![0usize; n + 1];
         let mut row_idx = Vec::with_capacity(bucket.len());

@@ -89,23 +89,10 @@ struct Pattern {
 impl Pattern {
     fn new(a: &Triplets) -> Option<Pattern> {
         let n = a.entries.len();
-        // the entries by column (a counting sort: linear in the entries), each column by row
-        let mut start = vec![0usize; a.ncols + 1];
-        for t in &a.entries {
-            start[t.col + 1] += 1;
-        }
-        for c in 0..a.ncols {
-            start[c + 1] += start[c];
-        }
-        let mut next = start.clone();
-        let mut order = vec![0usize; n];
-        for (i, t) in a.entries.iter().enumerate() {
-            order[next[t.col]] = i;
-            next[t.col] += 1;
-        }
-        for c in 0..a.ncols {
-            order[start[c]..start[c + 1]].sort_unstable_by_key(|&i| a.entries[i].row);
-        }
+        // the entries by column, each column by row (counting sorts: linear in the entries)
+        let cols: Vec<usize> = a.entries.iter().map(|t| t.col).collect();
+        let rows: Vec<usize> = a.entries.iter().map(|t| t.row).collect();
+        let (_, order) = super::order::counting_order_pairs((a.ncols, &cols), (a.nrows, &rows));
         let mut col_ptr = vec![0usize; a.ncols + 1];
         let mut row_idx = Vec::with_capacity(n);
         let mut slot = vec![0usize; n];

@@ -5,7 +5,9 @@
 
 mod ldlt;
 mod lu;
+mod order;
 mod saddle;
 
 pub(crate) use lu::{least_squares, SparseLu, Triplets};
+pub(crate) use order::Grouped;
 pub(crate) use saddle::SaddleSolve;

@@ -210,8 +210,8 @@ impl SaddleSolve {
         Some(y)
     }
 
-    /// J x = b through J_ρ, refined once unless the residual is at round-off already; `None` where the factorization breaks down or the
-    /// refined solution does not hold to 1e-8.
+    /// J x = b through J_ρ, refined once unless the residual is at round-off already; `None`
+    /// where the factorization breaks down or the refined solution does not hold to 1e-8.
     fn refined(&mut self, jac: &Triplets, b: &[f64]) -> Option<Vec<f64>> {
         let j = values_of(jac);
         let (rho, _) = self.factor(jac, &j, 1.0, 0.0)?;

@@ -160,6 +160,15 @@ impl Layout {
         g
     }
 
+    /// For a point of a body that rotates: its angle's column in p and R(φ)ρ, the point's
+    /// offset from the body's origin (∂²r/∂φ² = −R(φ)ρ, the only second derivative of r in p).
+    /// `None` for a ground point or a particle's.
+    pub(crate) fn turned(&self, pt: PointId, p: &[f64]) -> Option<(usize, [f64; 2])> {
+        let (body, rho) = self.points[pt.index()];
+        let (o, rotates) = self.bodies[body?.index()];
+        rotates.then(|| (o + 2, rotate(p[o + 2], rho)))
+    }
+
     /// Adds the generalized force of a force `f` at point `pt` (f · ∂r/∂p) into `g`.
     pub(crate) fn add_force<S: Scalar, A: Accumulate<S> + ?Sized>(
         &self,

@@ -105,6 +105,43 @@ impl Row {
         self.grad_into(g, p, out);
     }
 
+    /// The row's second derivative in p where it is diagonal and in closed form: lines, axes
+    /// and positions are linear in the positions and the point turns with its body's angle
+    /// (∂²r/∂φ² = −R(φ)ρ), an angle row is linear. Each entry (c, v) of `out` (emptied first)
+    /// is ∂²row/∂p_c², every other entry zero. `false` (and `out` untouched) for a distance or
+    /// a curve, whose second derivative couples its columns.
+    pub(crate) fn diagonal_hessian_into(
+        &self,
+        g: &Layout,
+        p: &[f64],
+        out: &mut SparseGrad<f64>,
+    ) -> bool {
+        let turn = |out: &mut SparseGrad<f64>, pt: PointId, dir: [f64; 2]| {
+            if let Some((c, r)) = g.turned(pt, p) {
+                out.0.push((c, -(dir[0] * r[0] + dir[1] * r[1])));
+            }
+        };
+        let unit = |axis: usize, sign: f64| {
+            let mut e = [0.0; 2];
+            e[axis] = sign;
+            e
+        };
+        match self {
+            Row::Distance { .. } | Row::Curve { .. } => return false,
+            _ => out.0.clear(),
+        }
+        match self {
+            Row::Axis { a, b, axis } => {
+                turn(out, *a, unit(*axis, 1.0));
+                turn(out, *b, unit(*axis, -1.0));
+            }
+            Row::Normal { pt, n, .. } => turn(out, *pt, *n),
+            Row::Position { pt, axis } => turn(out, *pt, unit(*axis, 1.0)),
+            Row::Angle { .. } | Row::Distance { .. } | Row::Curve { .. } => {}
+        }
+        true
+    }
+
     /// Adds the row's gradient at p into `out`.
     fn grad_into<S: Scalar, A: Accumulate<S> + ?Sized>(&self, g: &Layout, p: &[S], out: &mut A) {
         let one = S::from(1.0);

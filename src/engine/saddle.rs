@@ -11,9 +11,12 @@
 //! The Jacobian is exact and assembled as triplets element by element: each constraint row gives
 //! its gradient (Φ_p and Φ_pᵀ) and λ times its second derivative (the geometric stiffness),
 //! each load term the derivative of its generalized force in the poses it acts on (the load
-//! stiffness) and in its unknown magnitude, each known coordinate its gradient. The second
-//! derivatives come from dual numbers seeded one column at a time on the few columns an
-//! element touches, so the cost is linear in the size of the mechanism.
+//! stiffness) and in its unknown magnitude, each known coordinate its gradient. Where the
+//! second derivative is diagonal and in closed form it is written directly: a line, an axis or
+//! a position row, and a load fixed in space (a force, gravity, a couple), change only as their
+//! points turn (∂²r/∂φ² = −R(φ)ρ). The others (a distance, a curve, a spring, a follower) come
+//! from dual numbers seeded one column at a time on the few columns the element touches. Either
+//! way the cost is linear in the size of the mechanism.
 //!
 //! Everything is dimensionless: unknowns are scaled (positions by L, multipliers and
 //! magnitudes by the force scale F, or F·L for moments) and equations weighted (forces by 1/F,
@@ -180,6 +183,7 @@ impl<'k, 'a> Saddle<'k, 'a> {
         let mut cols: Vec<usize> = Vec::with_capacity(8);
         let mut grad = SparseGrad(Vec::with_capacity(8));
         let mut dgrad = SparseGrad(Vec::with_capacity(8));
+        let mut hess = SparseGrad(Vec::with_capacity(4));
         // the columns an element's gradient depends on: its angles, and its positions where it
         // is curved in them (the second derivative in a position is zero otherwise)
         let angle = &self.angle;
@@ -200,6 +204,12 @@ impl<'k, 'a> Saddle<'k, 'a> {
                 t.push(np + r, c, v);
                 t.push(c, np + r, v);
             }
+            if cr.row.diagonal_hessian_into(g, p, &mut hess) {
+                for &(c, v) in &hess.0 {
+                    t.push(c, c, lambda[r] * v);
+                }
+                continue;
+            }
             distinct(&mut cols, &grad.0, cr.row.curved_in_positions());
             for &c in &cols {
                 pd[c].eps = 1.0;
@@ -211,16 +221,22 @@ impl<'k, 'a> Saddle<'k, 'a> {
             }
         }
         for term in self.terms {
-            virtual_work::term_force_sparse_into(k, term, p, u, &mut grad);
-            let moves = k.inst.load(term.load).moves_with_positions();
-            distinct(&mut cols, &grad.0, moves);
-            for &c in &cols {
-                pd[c].eps = 1.0;
-                virtual_work::term_force_sparse_into(k, term, &pd, &ud, &mut dgrad);
-                for &(c2, dv) in &dgrad.0 {
-                    t.push(c2, c, dv.eps);
+            if virtual_work::fixed_term_stiffness(k, term, p, u, &mut hess) {
+                for &(c, v) in &hess.0 {
+                    t.push(c, c, v);
                 }
-                pd[c].eps = 0.0;
+            } else {
+                virtual_work::term_force_sparse_into(k, term, p, u, &mut grad);
+                let moves = k.inst.load(term.load).moves_with_positions();
+                distinct(&mut cols, &grad.0, moves);
+                for &c in &cols {
+                    pd[c].eps = 1.0;
+                    virtual_work::term_force_sparse_into(k, term, &pd, &ud, &mut dgrad);
+                    for &(c2, dv) in &dgrad.0 {
+                        t.push(c2, c, dv.eps);
+                    }
+                    pd[c].eps = 0.0;
+                }
             }
             if let Some(m) = k.model.load(term.load).unknown {
                 ud[m].eps = 1.0;

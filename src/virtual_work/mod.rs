@@ -150,6 +150,40 @@ pub(crate) fn term_force_sparse_into<S: Scalar>(
     }
 }
 
+/// The derivative of a term's generalized force in p, into `out` (emptied first), when what it
+/// applies is fixed in space ([`crate::elements::load::Load::fixed_in_space`]): a force f at a
+/// point that turns with its body adds f · ∂²r/∂φ² = −f · R(φ)ρ at (φ, φ), and nothing else
+/// depends on p. Each entry (c, v) is at (c, c). `false` (and `out` untouched) for a load whose
+/// actions move with the bodies, which the caller differentiates otherwise.
+pub(crate) fn fixed_term_stiffness(
+    k: &Kinematics,
+    term: &Term,
+    p: &[f64],
+    u: &[f64],
+    out: &mut crate::pose::SparseGrad<f64>,
+) -> bool {
+    let load = k.inst.load(term.load);
+    if !load.fixed_in_space() {
+        return false;
+    }
+    out.0.clear();
+    let g = k.layout();
+    for action in applied_with(k, term, p, u) {
+        if let Action::Force(pt, f) = action {
+            if let Some((c, r)) = g.turned(pt, p) {
+                out.0.push((c, -(f[0] * r[0] + f[1] * r[1])));
+            }
+        }
+    }
+    #[cfg(test)]
+    if FLIP_TERM.with(|f| f.get()) == Some(term.load.index()) {
+        for x in out.0.iter_mut() {
+            x.1 = -x.1;
+        }
+    }
+    true
+}
+
 /// A term's potential energy V (for a load whose `conservative()` holds): what `energy` draws,
 /// and the independent route that tests compare −∂V/∂q with.
 pub(crate) fn term_potential<S: Scalar>(k: &Kinematics, term: &Term, p: &[S], u: &[S]) -> S {

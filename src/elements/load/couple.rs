@@ -78,6 +78,7 @@ impl LoadDefKind for Couple {
 
 impl LoadKind for CoupleNum {
     const MOVES_WITH_POSITIONS: bool = false;
+    const FIXED_IN_SPACE: bool = true;
 
     fn applied<S: Scalar>(&self, _part: usize, _g: &Layout, _p: &[S], s: S) -> Actions<S> {
         smallvec::smallvec![Action::Couple(self.body, s * self.moment)]

@@ -138,6 +138,7 @@ impl LoadDefKind for Force {
 
 impl LoadKind for ForceNum {
     const MOVES_WITH_POSITIONS: bool = false;
+    const FIXED_IN_SPACE: bool = true;
 
     fn applied<S: Scalar>(&self, _part: usize, _g: &Layout, _p: &[S], s: S) -> Actions<S> {
         smallvec::smallvec![Action::Force(self.point, [s * self.f[0], s * self.f[1]])]

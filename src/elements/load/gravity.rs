@@ -57,6 +57,7 @@ impl LoadDefKind for Gravity {
 
 impl LoadKind for GravityNum {
     const MOVES_WITH_POSITIONS: bool = false;
+    const FIXED_IN_SPACE: bool = true;
 
     fn parts(&self) -> Vec<Option<BodyId>> {
         self.masses.iter().map(|(b, _, _)| Some(*b)).collect()

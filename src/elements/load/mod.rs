@@ -62,6 +62,10 @@ pub(crate) trait LoadKind {
     /// (a spring's or a tether's force does; a fixed force, gravity and couples do not): the
     /// sparse engine differentiates its generalized force in the positions only when it does.
     const MOVES_WITH_POSITIONS: bool = true;
+    /// Whether what it applies does not depend on p at all (a fixed force, gravity, a couple):
+    /// its generalized force then changes only as its points turn with their bodies, which the
+    /// sparse engine writes in closed form (`virtual_work::fixed_term_stiffness`).
+    const FIXED_IN_SPACE: bool = false;
     /// Its rows of the virtual-work table: `None` for a load that is one row; for gravity the
     /// body of each row.
     fn parts(&self) -> Vec<Option<BodyId>> {
@@ -266,6 +270,13 @@ macro_rules! load_kinds {
             pub(crate) fn moves_with_positions(&self) -> bool {
                 match self {
                     $(Load::$variant(_) => <<$module::$ty as LoadDefKind>::Num as LoadKind>::MOVES_WITH_POSITIONS,)*
+                }
+            }
+
+            /// See [`LoadKind::FIXED_IN_SPACE`].
+            pub(crate) fn fixed_in_space(&self) -> bool {
+                match self {
+                    $(Load::$variant(_) => <<$module::$ty as LoadDefKind>::Num as LoadKind>::FIXED_IN_SPACE,)*
                 }
             }
 

@@ -17,6 +17,7 @@
 
 #[cfg(test)]
 use super::lu::Triplets;
+use super::order::{counting_order_pairs, Grouped};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::amd;
 use faer::sparse::SymbolicSparseColMat;
@@ -33,21 +34,23 @@ const NONE: usize = usize::MAX;
 
 /// The elimination order of an n = `nfirst` + (rows of B) matrix: the first-block nodes grouped
 /// by `group` (`ngroups` groups), groups in minimum-degree order on the graph of `edges`
-/// (first-block pairs joined by A) and of `touches` (for each row of B, the first-block nodes
-/// it touches), each row of B after the last group it touches.
+/// (first-block pairs joined by A) and of the rows of B (`touches.of(i)`: the first-block nodes
+/// row i touches), each row of B after the last group it touches. Linear in the entries: the
+/// graph is built by counting sorts, with no list per group.
 pub(crate) fn block_order(
     group: &[usize],
     ngroups: usize,
     edges: impl Iterator<Item = (usize, usize)>,
-    touches: &[Vec<usize>],
+    touches: &Grouped<usize>,
 ) -> Option<Vec<usize>> {
     let nfirst = group.len();
-    // the group graph, symmetric with its diagonal: adjacency lists deduplicated by a marker
-    let mut adjacent: Vec<Vec<usize>> = vec![Vec::new(); ngroups];
+    let nrows = touches.len();
+    // the group graph, symmetric with its diagonal, as (column, row) pairs with repeats
+    let (mut cols, mut rows) = (Vec::new(), Vec::new());
     let mut join = |a: usize, b: usize| {
         if a != b {
-            adjacent[a].push(b);
-            adjacent[b].push(a);
+            cols.extend([a, b]);
+            rows.extend([b, a]);
         }
     };
     for (a, b) in edges {
@@ -56,25 +59,31 @@ pub(crate) fn block_order(
     // each row of B makes the groups it touches a clique (its ρBᵀB block, and its own
     // elimination, join them all)
     let mut groups: Vec<usize> = Vec::new();
-    for t in touches {
+    for i in 0..nrows {
         groups.clear();
-        groups.extend(t.iter().map(|&c| group[c]));
+        groups.extend(touches.of(i).iter().map(|&c| group[c]));
         groups.sort_unstable();
         groups.dedup();
-        for (i, &a) in groups.iter().enumerate() {
-            for &b in &groups[i + 1..] {
+        for (k, &a) in groups.iter().enumerate() {
+            for &b in &groups[k + 1..] {
                 join(a, b);
             }
         }
     }
+    cols.extend(0..ngroups);
+    rows.extend(0..ngroups);
+    let (start, order) = counting_order_pairs((ngroups, &cols), (ngroups, &rows));
     let mut col_ptr = Vec::with_capacity(ngroups + 1);
-    let mut row_idx = Vec::new();
+    let mut row_idx = Vec::with_capacity(order.len());
     col_ptr.push(0);
-    for (g, list) in adjacent.iter_mut().enumerate() {
-        list.push(g);
-        list.sort_unstable();
-        list.dedup();
-        row_idx.extend_from_slice(list);
+    for g in 0..ngroups {
+        let mut last = NONE;
+        for &e in &order[start[g]..start[g + 1]] {
+            if rows[e] != last {
+                last = rows[e];
+                row_idx.push(last);
+            }
+        }
         col_ptr.push(row_idx.len());
     }
     let nnz = row_idx.len();
@@ -90,25 +99,25 @@ pub(crate) fn block_order(
         MemStack::new(&mut buf),
     )
     .ok()?;
-    let mut members: Vec<Vec<usize>> = vec![Vec::new(); ngroups];
-    for (node, &g) in group.iter().enumerate() {
-        members[g].push(node);
-    }
-    let mut after: Vec<Vec<usize>> = vec![Vec::new(); ngroups];
-    let mut free = Vec::new();
-    for (i, t) in touches.iter().enumerate() {
-        match t.iter().map(|&c| perm_inv[group[c]]).max() {
-            Some(last) => after[last].push(nfirst + i),
-            None => free.push(nfirst + i),
-        }
-    }
-    let mut order = Vec::with_capacity(nfirst + touches.len());
+    let members = Grouped::new(
+        ngroups,
+        group.iter().enumerate().map(|(node, &g)| (g, node)),
+    );
+    // each row of B after the last group it touches (in the order); `ngroups`: none
+    let after = Grouped::new(
+        ngroups + 1,
+        (0..nrows).map(|i| {
+            let last = touches.of(i).iter().map(|&c| perm_inv[group[c]]).max();
+            (last.unwrap_or(ngroups), nfirst + i)
+        }),
+    );
+    let mut order = Vec::with_capacity(nfirst + nrows);
     for &g in &perm {
-        order.extend(members[g].iter().copied());
-        order.extend(after[perm_inv[g]].iter().copied());
+        order.extend_from_slice(members.of(g));
+        order.extend_from_slice(after.of(perm_inv[g]));
     }
-    order.extend(free);
-    (order.len() == nfirst + touches.len()).then_some(order)
+    order.extend_from_slice(after.of(ngroups));
+    (order.len() == nfirst + nrows).then_some(order)
 }
 
 /// L D Lᵀ of a symmetric matrix in a fixed order: the symbolic part, then the numbers.
@@ -177,7 +186,7 @@ impl Ldlt {
                 cols.push(c);
             }
         }
-        let (count, order) = super::order::counting_order_pairs((n, &cols), (n, &rows));
+        let (count, order) = counting_order_pairs((n, &cols), (n, &rows));
         let bucket: Vec<(usize, usize)> = order.iter().map(|&e| (rows[e], upper[e])).collect();
         let mut slot = vec![NONE; positions.len()];
         let mut col_ptr = vec![0usize; n + 1];
@@ -402,7 +411,8 @@ mod tests {
         ] {
             k.push(r, c, v);
         }
-        let order = block_order(&[0, 1], 2, std::iter::empty(), &[vec![0, 1]]).unwrap();
+        let touches = Grouped::new(1, [(0, 0), (0, 1)].into_iter());
+        let order = block_order(&[0, 1], 2, std::iter::empty(), &touches).unwrap();
         assert_eq!(order.last(), Some(&2));
         let mut f = Ldlt::analyze(&k, &order).unwrap();
         assert!(f.matches(&k));

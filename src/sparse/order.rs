@@ -44,6 +44,7 @@ pub(crate) fn counting_order_pairs(
 
 /// Items grouped by an index below `n`, in the order they came: the index's items are one
 /// slice (one allocation for all, where a list per index would be one each).
+#[derive(Debug, Clone)]
 pub(crate) struct Grouped<T> {
     start: Vec<usize>,
     items: Vec<T>,
@@ -58,6 +59,11 @@ impl<T: Copy> Grouped<T> {
             start,
             items: order.iter().map(|&i| items[i]).collect(),
         }
+    }
+
+    /// The number of indices (groups, empty ones included).
+    pub(crate) fn len(&self) -> usize {
+        self.start.len() - 1
     }
 
     /// The items of index `i`, in the order they came.

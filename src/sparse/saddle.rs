@@ -12,6 +12,7 @@
 
 use super::ldlt::{block_order, Inertia, Ldlt};
 use super::lu::{SparseLu, Triplets};
+use super::order::Grouped;
 use crate::solver::LinearSolve;
 use nalgebra::DVector;
 
@@ -37,7 +38,7 @@ pub(crate) struct SaddleSolve {
 struct Plan {
     positions: Vec<(usize, usize)>,
     /// Per row of B: (column, index among J's entries) of its entries.
-    brows: Vec<Vec<(usize, usize)>>,
+    brows: Grouped<(usize, usize)>,
     /// Indices among J's entries of the position block's diagonal.
     diag: Vec<usize>,
     /// The L D Lᵀ analysis of J_ρ; `None` when J is not symmetric (or not of the saddle form).
@@ -88,49 +89,58 @@ impl SaddleSolve {
     fn analyze(&self, jac: &Triplets) -> Plan {
         let (n, np) = (jac.nrows(), self.np);
         let positions: Vec<(usize, usize)> = jac.entries().map(|(r, c, _)| (r, c)).collect();
+        let saddle =
+            jac.ncols() == n && n >= np && positions.iter().all(|&(r, c)| r < np || c < np);
+        if !saddle {
+            return Plan {
+                brows: Grouped::new(0, std::iter::empty()),
+                diag: Vec::new(),
+                ldlt: None,
+                positions,
+            };
+        }
+        let brows = Grouped::new(
+            n - np,
+            positions
+                .iter()
+                .enumerate()
+                .filter(|(_, &(r, _))| r >= np)
+                .map(|(i, &(r, c))| (r - np, (c, i))),
+        );
+        let diag = positions
+            .iter()
+            .enumerate()
+            .filter(|(_, &(r, c))| r < np && r == c)
+            .map(|(i, _)| i)
+            .collect();
         let mut plan = Plan {
-            brows: Vec::new(),
-            diag: Vec::new(),
+            brows,
+            diag,
             ldlt: None,
             positions,
         };
-        if jac.ncols() != n || n < np {
-            return plan;
-        }
-        let mut brows: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n - np];
-        for (i, &(r, c)) in plan.positions.iter().enumerate() {
-            if r >= np {
-                if c >= np {
-                    return plan;
-                }
-                brows[r - np].push((c, i));
-            } else if r == c {
-                plan.diag.push(i);
-            }
-        }
-        plan.brows = brows;
         if !is_symmetric(jac) {
             return plan;
         }
-        let mut all = plan.positions.clone();
-        for row in &plan.brows {
+        let extra: usize = (0..n - np).map(|i| plan.brows.of(i).len().pow(2)).sum();
+        let mut all = Vec::with_capacity(plan.positions.len() + extra);
+        all.extend_from_slice(&plan.positions);
+        for i in 0..n - np {
+            let row = plan.brows.of(i);
             for &(c1, _) in row {
-                for &(c2, _) in row {
-                    all.push((c1, c2));
-                }
+                all.extend(row.iter().map(|&(c2, _)| (c1, c2)));
             }
         }
-        let touches: Vec<Vec<usize>> = plan
-            .brows
-            .iter()
-            .map(|row| row.iter().map(|&(c, _)| c).collect())
-            .collect();
+        let touches = Grouped::new(
+            n - np,
+            (0..n - np).flat_map(|i| plan.brows.of(i).iter().map(move |&(c, _)| (i, c))),
+        );
         // the group graph from K's own entries (the ρBᵀB pairs join what `touches` joins)
         let edges = plan
             .positions
             .iter()
             .copied()
-            .filter(|&(r, c)| r < np && c < np);
+            .filter(|&(r, c)| r < np && c < np && r != c);
         plan.ldlt = block_order(&self.group, self.ngroups, edges, &touches)
             .and_then(|order| Ldlt::analyze_positions(n, all, &order));
         plan
@@ -150,7 +160,8 @@ impl SaddleSolve {
         self.plan(jac)?;
         let plan = self.plan.as_mut()?;
         let ldlt = plan.ldlt.as_mut()?;
-        let extra: usize = plan.brows.iter().map(|row| row.len() * row.len()).sum();
+        let nb = plan.brows.len();
+        let extra: usize = (0..nb).map(|i| plan.brows.of(i).len().pow(2)).sum();
         let mut values = Vec::with_capacity(j.len() + extra);
         values.extend_from_slice(j);
         let diag = plan
@@ -158,10 +169,12 @@ impl SaddleSolve {
             .iter()
             .fold(0.0f64, |a, &i| a.max(values[i].abs()));
         let rho = diag.max(1.0) * rho_factor * sign;
-        for row in &plan.brows {
+        for i in 0..nb {
+            let row = plan.brows.of(i);
             for &(_, i1) in row {
+                let v1 = rho * values[i1];
                 for &(_, i2) in row {
-                    values.push(rho * values[i1] * values[i2]);
+                    values.push(v1 * values[i2]);
                 }
             }
         }
@@ -196,15 +209,20 @@ impl SaddleSolve {
         let np = self.np;
         let half = 0.5 * rho;
         let mut tb = b.to_vec();
-        for (i, row) in plan.brows.iter().enumerate() {
+        for i in 0..plan.brows.len() {
             let bl = b[np + i];
-            for &(c, k) in row {
+            for &(c, k) in plan.brows.of(i) {
                 tb[c] += half * values[k] * bl;
             }
         }
         let mut y = plan.ldlt.as_ref()?.solve(&tb)?;
-        for (i, row) in plan.brows.iter().enumerate() {
-            let by: f64 = row.iter().map(|&(c, k)| values[k] * y[c]).sum();
+        for i in 0..plan.brows.len() {
+            let by: f64 = plan
+                .brows
+                .of(i)
+                .iter()
+                .map(|&(c, k)| values[k] * y[c])
+                .sum();
             y[np + i] += half * by;
         }
         Some(y)

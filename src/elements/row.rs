@@ -176,3 +176,85 @@ impl Row {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_dual::Dual64;
+
+    /// Every row with a closed-form diagonal second derivative, on two turned bars and a
+    /// particle: the full second derivative from dual numbers (the gradient differentiated
+    /// column by column) is that diagonal and zero elsewhere.
+    #[test]
+    fn the_closed_form_hessians_are_the_second_derivatives() {
+        let (a, b) = (BodyId::new(0), BodyId::new(1));
+        let g = Layout::new(
+            vec![(0, true), (3, true), (6, false)],
+            vec![
+                (Some(a), [1.3, -0.4]),
+                (Some(b), [-0.7, 0.9]),
+                (Some(BodyId::new(2)), [0.0, 0.0]),
+                (None, [2.0, 1.0]),
+            ],
+            Vec::new(),
+        );
+        let p = [0.3, -0.2, 0.7, 1.5, 0.5, -2.1, 0.4, 0.8];
+        let pt = PointId::new;
+        let rows = [
+            Row::Axis {
+                a: pt(0),
+                b: pt(1),
+                axis: 0,
+            },
+            Row::Axis {
+                a: pt(1),
+                b: pt(3),
+                axis: 1,
+            },
+            Row::Axis {
+                a: pt(2),
+                b: pt(0),
+                axis: 1,
+            },
+            Row::Normal {
+                pt: pt(1),
+                n: [0.6, 0.8],
+                t: [1.0, 2.0],
+            },
+            Row::Position { pt: pt(0), axis: 1 },
+            Row::Angle {
+                a: Some(a),
+                b,
+                offset: 0.2,
+            },
+        ];
+        for row in &rows {
+            let mut diag = SparseGrad(Vec::new());
+            assert!(row.diagonal_hessian_into(&g, &p, &mut diag), "{row:?}");
+            let mut want = [[0.0; 8]; 8];
+            for (c, v) in diag.0 {
+                want[c][c] += v;
+            }
+            for c in 0..p.len() {
+                let mut pd: Vec<Dual64> = p.iter().map(|&v| Dual64::from(v)).collect();
+                pd[c].eps = 1.0;
+                let mut grad = vec![Dual64::from(0.0); p.len()];
+                row.grad_dense_into(&g, &pd, &mut grad);
+                for (r, v) in grad.iter().enumerate() {
+                    assert!(
+                        (v.eps - want[r][c]).abs() < 1e-14,
+                        "{row:?}: ∂²/∂p{r}∂p{c} = {} by dual numbers, {} in closed form",
+                        v.eps,
+                        want[r][c]
+                    );
+                }
+            }
+        }
+        let curved = Row::Distance {
+            a: pt(0),
+            b: pt(1),
+            len: 1.0,
+        };
+        assert!(!curved.diagonal_hessian_into(&g, &p, &mut SparseGrad(Vec::new())));
+    }
+}

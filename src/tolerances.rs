@@ -22,6 +22,12 @@ pub(crate) const NEWTON_DIRECT_ITERATIONS: u64 = 25;
 /// iterations.
 pub(crate) const NEWTON_STALL_WINDOW: usize = 6;
 
+/// A Newton step's linear solve keeps its first solution when its relative residual is this
+/// small: the step is an inexact Newton step with forcing term 1e-10, which keeps the
+/// convergence quadratic down to the tolerances used (the next step corrects what it leaves),
+/// so a refinement step would only cost another pair of triangular solves.
+pub(crate) const NEWTON_STEP_RESIDUAL: f64 = 1e-10;
+
 /// Intermediate continuation stages need only come this near their equilibrium (relative
 /// residual); the last stage is held to the problem's tolerance.
 pub(crate) const CONTINUATION_STAGE_TOL: f64 = 1e-6;

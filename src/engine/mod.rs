@@ -29,7 +29,9 @@ use crate::solution::Solution;
 use crate::solver::ScaledResidual;
 use crate::sparse::SaddleSolve;
 use crate::tolerances::STALL_ACCEPT_CAP;
-use crate::tolerances::{CONTINUATION_STAGE_TOL, NEWTON_DIRECT_ITERATIONS, NEWTON_STALL_WINDOW};
+use crate::tolerances::{
+    CONTINUATION_STAGE_TOL, NEWTON_DIRECT_ITERATIONS, NEWTON_STALL_WINDOW, NEWTON_STEP_RESIDUAL,
+};
 use crate::virtual_work;
 use argmin::core::{CostFunction, Jacobian, Operator};
 use nalgebra::DVector;
@@ -250,7 +252,7 @@ fn newton<'k, 'a>(
     continue_on_stall: bool,
 ) -> Result<(Found, Saddle<'k, 'a>), Error> {
     let (group, ngroups) = sys.groups();
-    let mut linear = SaddleSolve::new(model.dim, group, ngroups);
+    let mut linear = SaddleSolve::new(model.dim, group, ngroups).inexact(NEWTON_STEP_RESIDUAL);
     let x0 = sys.start(p0, &mut linear);
     let tol = model.tolerance;
     let (sys, direct) = run(sys, x0.clone(), linear, budget(model, tol), model, deadline)?;

@@ -26,6 +26,8 @@ pub(crate) struct SaddleSolve {
     ngroups: usize,
     /// The sign of the ρBᵀB term.
     sign: f64,
+    /// The relative residual at which a solve keeps its first solution without refinement.
+    accept: f64,
     /// What is known about the last pattern seen.
     plan: Option<Plan>,
     lu: SparseLu,
@@ -64,8 +66,20 @@ impl SaddleSolve {
             group,
             ngroups,
             sign: -1.0,
+            accept: ALREADY_REFINED,
             plan: None,
             lu: SparseLu::default(),
+        }
+    }
+
+    /// The same solve for Newton steps: the first solution is kept when its relative residual
+    /// is at most `residual` ([`crate::tolerances::NEWTON_STEP_RESIDUAL`]), where the default
+    /// refines unless it is at round-off already. A solve whose answer is reported (the
+    /// small-displacement answer, a least-squares fit) keeps the default.
+    pub(crate) fn inexact(self, residual: f64) -> Self {
+        SaddleSolve {
+            accept: residual.max(ALREADY_REFINED),
+            ..self
         }
     }
 
@@ -235,8 +249,9 @@ impl SaddleSolve {
         let (rho, _) = self.factor(jac, &j, 1.0, 0.0)?;
         let mut x = self.ldlt_solve(&j, rho, b)?;
         let (r, rel) = residual(jac, &x, b);
-        if rel <= ALREADY_REFINED {
-            // a refinement step could not improve on a residual at round-off
+        if rel <= self.accept {
+            // at round-off a refinement step could not improve on it; a Newton step's next
+            // step corrects what this one leaves
             return Some(x);
         }
         let d = self.ldlt_solve(&j, rho, &r)?;

@@ -9,8 +9,10 @@
 //! positions it touches ([`block_order`]): the first block is grouped (a body's pose), the
 //! groups are ordered by faer's approximate minimum degree on their graph (two groups are
 //! adjacent when a row of B, or an entry of A, joins them), and each row of B follows the last
-//! group it touches. Up-looking over the elimination tree; the symbolic analysis (order, tree,
-//! where each input entry lands) is done once per pattern and reused.
+//! group it touches. Multifrontal over blocks (a group and the rows of B after it): each block's
+//! columns of L are one small dense panel and each block passes its dense Schur complement to
+//! its parent in the block elimination tree; the symbolic analysis (order, tree, panels, where
+//! each input entry lands) is done once per pattern and reused.
 //!
 //! The counts of positive, negative and zero pivots are the matrix's inertia (Sylvester's law):
 //! what the engine reads stability from.
@@ -42,7 +44,7 @@ pub(crate) fn block_order(
     ngroups: usize,
     edges: impl Iterator<Item = (usize, usize)>,
     touches: &Grouped<usize>,
-) -> Option<Vec<usize>> {
+) -> Option<(Vec<usize>, Vec<usize>)> {
     let nfirst = group.len();
     let nrows = touches.len();
     // the group graph, symmetric with its diagonal, as (column, row) pairs with repeats
@@ -112,55 +114,87 @@ pub(crate) fn block_order(
         }),
     );
     let mut order = Vec::with_capacity(nfirst + nrows);
+    let mut starts = Vec::with_capacity(ngroups + 2);
+    let mut block = |order: &mut Vec<usize>, nodes: [&[usize]; 2]| {
+        let before = order.len();
+        for n in nodes {
+            order.extend_from_slice(n);
+        }
+        if order.len() > before {
+            starts.push(before);
+        }
+    };
     for &g in &perm {
-        order.extend_from_slice(members.of(g));
-        order.extend_from_slice(after.of(perm_inv[g]));
+        block(&mut order, [members.of(g), after.of(perm_inv[g])]);
     }
-    order.extend_from_slice(after.of(ngroups));
-    (order.len() == nfirst + nrows).then_some(order)
+    block(&mut order, [after.of(ngroups), &[]]);
+    starts.push(order.len());
+    (order.len() == nfirst + nrows).then_some((order, starts))
 }
 
-/// L D Lᵀ of a symmetric matrix in a fixed order: the symbolic part, then the numbers.
+/// L D Lᵀ of a symmetric matrix in a fixed order, multifrontal over supernodes: the order is cut
+/// into blocks (a body's pose and the rows of B eliminated after it, [`block_order`]), each
+/// block's columns of L are one dense panel over the rows they reach (the block's own and those
+/// of the later blocks it is joined to), and each block hands its dense Schur complement to its
+/// parent in the block elimination tree. The symbolic part (the tree, each panel's rows, where
+/// each input entry lands, how each update matrix adds into its parent's) is done once per
+/// pattern and reused; the numbers then cost a few small dense eliminations per block.
 #[derive(Debug, Clone)]
 pub(crate) struct Ldlt {
     n: usize,
     /// Position in the order of each original index.
     pinv: Vec<usize>,
-    /// The input triplets' positions this analysis was made for.
-    positions: Vec<(usize, usize)>,
-    /// Where each input triplet lands in the permuted upper triangle (`NONE`: the lower one).
+    /// The number of input entries this analysis was made for.
+    entries: usize,
+    /// Where each input entry's value is added in the panels (`NONE`: its mirror is used).
     slot: Vec<usize>,
-    /// The permuted upper triangle, column by column.
-    col_ptr: Vec<usize>,
-    row_idx: Vec<usize>,
-    lp: Vec<usize>,
-    /// The pattern of each row of L (row k: `rpat[rp[k]..rp[k + 1]]`), in an order in which
-    /// the up-looking elimination may use it (each column before those it updates).
-    rp: Vec<usize>,
-    rpat: Vec<usize>,
-    /// The rows of L's entries, column by column (known from the pattern alone).
-    li: Vec<usize>,
+    /// Block s has the order positions `start[s]..start[s + 1]`.
+    start: Vec<usize>,
+    /// Block s's panel rows (order positions, increasing; its own first):
+    /// `rows[row_ptr[s]..row_ptr[s + 1]]`.
+    row_ptr: Vec<usize>,
+    rows: Vec<usize>,
+    /// For each panel row past a block's own: its index in the parent's panel (same layout as
+    /// `rows`).
+    rel: Vec<usize>,
+    /// The blocks whose parent is block s, in order.
+    children: Grouped<usize>,
+    /// Where block s's panel (m × ns, column by column) starts in `lx`, and its update matrix
+    /// ((m − ns)², column by column) in `upd`.
+    l_ptr: Vec<usize>,
+    u_ptr: Vec<usize>,
+    /// The widest block's front, reused block by block.
+    front: Vec<f64>,
     // the numbers
     lx: Vec<f64>,
+    upd: Vec<f64>,
     d: Vec<f64>,
 }
 
 impl Ldlt {
-    /// The symbolic analysis of the symmetric matrix `a` (both triangles given) in `order`.
+    /// The symbolic analysis of the symmetric matrix `a` (both triangles given) in `order`, every
+    /// index a block of its own.
     #[cfg(test)]
     pub(crate) fn analyze(a: &Triplets, order: &[usize]) -> Option<Ldlt> {
         let positions: Vec<(usize, usize)> = a.entries().map(|(r, c, _)| (r, c)).collect();
-        Ldlt::analyze_positions(a.nrows(), positions, order)
+        let starts: Vec<usize> = (0..=a.nrows()).collect();
+        Ldlt::analyze_positions(a.nrows(), &positions, order, &starts)
     }
 
     /// The symbolic analysis of an `n` × `n` symmetric matrix whose entries (both triangles,
-    /// repeats adding up) come at `positions`, in `order`.
+    /// repeats adding up) come at `positions`, in `order`, cut into blocks at `starts` (block s
+    /// is `order[starts[s]..starts[s + 1]]`; 0 first, n last).
     pub(crate) fn analyze_positions(
         n: usize,
-        positions: Vec<(usize, usize)>,
+        positions: &[(usize, usize)],
         order: &[usize],
+        starts: &[usize],
     ) -> Option<Ldlt> {
-        if order.len() != n {
+        if order.len() != n
+            || starts.first() != Some(&0)
+            || starts.last() != Some(&n)
+            || starts.windows(2).any(|w| w[0] >= w[1])
+        {
             return None;
         }
         let mut pinv = vec![NONE; n];
@@ -170,112 +204,139 @@ impl Ldlt {
         if pinv.contains(&NONE) || positions.iter().any(|&(r, c)| r >= n || c >= n) {
             return None;
         }
-        // the permuted upper triangle by columns, each sorted by row (counting sorts: linear
-        // in the entries)
-        let m = positions.len();
-        let (mut upper, mut rows, mut cols) = (
-            Vec::with_capacity(m),
-            Vec::with_capacity(m),
-            Vec::with_capacity(m),
+        let nb = starts.len() - 1;
+        let mut block_of = vec![0usize; n];
+        for b in 0..nb {
+            block_of[starts[b]..starts[b + 1]].fill(b);
+        }
+        // the later blocks each block's lower-triangle entries reach
+        let cross = Grouped::new(
+            nb,
+            positions.iter().filter_map(|&(r, c)| {
+                let (br, bc) = (block_of[pinv[r]], block_of[pinv[c]]);
+                (br > bc).then_some((bc, br))
+            }),
         );
-        for (i, &(r, c)) in positions.iter().enumerate() {
-            let (r, c) = (pinv[r], pinv[c]);
-            if r <= c {
-                upper.push(i);
-                rows.push(r);
-                cols.push(c);
-            }
-        }
-        let (count, order) = counting_order_pairs((n, &cols), (n, &rows));
-        let bucket: Vec<(usize, usize)> = order.iter().map(|&e| (rows[e], upper[e])).collect();
-        let mut slot = vec![NONE; positions.len()];
-        let mut col_ptr = vec![0usize; n + 1];
-        let mut row_idx = Vec::with_capacity(bucket.len());
-        for c in 0..n {
-            let col = &bucket[count[c]..count[c + 1]];
-            let mut last = NONE;
-            for &(r, i) in col.iter() {
-                if r != last {
-                    row_idx.push(r);
-                    last = r;
+        // the block elimination tree: each block reaches its entries' blocks and its children's
+        // reach, past itself; its parent is the first of them
+        let mut mark = vec![NONE; nb];
+        let mut parent = vec![NONE; nb];
+        let (mut child_head, mut next_child) = (vec![NONE; nb], vec![NONE; nb]);
+        let mut reach: Vec<usize> = Vec::new();
+        let (mut reach_ptr, mut reach_all) = (Vec::with_capacity(nb + 1), Vec::new());
+        reach_ptr.push(0);
+        for b in 0..nb {
+            reach.clear();
+            mark[b] = b;
+            for &t in cross.of(b) {
+                if mark[t] != b {
+                    mark[t] = b;
+                    reach.push(t);
                 }
-                slot[i] = row_idx.len() - 1;
             }
-            col_ptr[c + 1] = row_idx.len();
-        }
-        // one pass over the elimination tree: its parents, and each row's pattern of L (the
-        // reach of its entries, in an order the up-looking elimination may use), so that the
-        // numeric factorization only does arithmetic
-        let mut parent = vec![NONE; n];
-        let mut flag = vec![NONE; n];
-        let mut lnz = vec![0usize; n];
-        let mut stack = vec![0usize; n];
-        let mut rp = Vec::with_capacity(n + 1);
-        let mut rpat = Vec::new();
-        rp.push(0);
-        for k in 0..n {
-            flag[k] = k;
-            let mut top = n;
-            for &i0 in &row_idx[col_ptr[k]..col_ptr[k + 1]] {
-                let mut len = 0;
-                let mut i = i0;
-                while i < k && flag[i] != k {
-                    if parent[i] == NONE {
-                        parent[i] = k;
+            let mut c = child_head[b];
+            while c != NONE {
+                for &t in &reach_all[reach_ptr[c]..reach_ptr[c + 1]] {
+                    if mark[t] != b {
+                        mark[t] = b;
+                        reach.push(t);
                     }
-                    lnz[i] += 1;
-                    stack[len] = i;
-                    len += 1;
-                    flag[i] = k;
-                    i = parent[i];
                 }
-                while len > 0 {
-                    top -= 1;
-                    len -= 1;
-                    stack[top] = stack[len];
+                c = next_child[c];
+            }
+            reach.sort_unstable();
+            if let Some(&p) = reach.first() {
+                parent[b] = p;
+                next_child[b] = child_head[p];
+                child_head[p] = b;
+            }
+            reach_all.extend_from_slice(&reach);
+            reach_ptr.push(reach_all.len());
+        }
+        // the panels: own positions, then the reached blocks' positions, increasing; `offset`:
+        // where each reached block starts in its panel
+        let (mut row_ptr, mut rows) = (Vec::with_capacity(nb + 1), Vec::new());
+        let mut offset = Vec::with_capacity(reach_all.len());
+        let (mut l_ptr, mut u_ptr) = (Vec::with_capacity(nb + 1), Vec::with_capacity(nb + 1));
+        row_ptr.push(0);
+        l_ptr.push(0);
+        u_ptr.push(0);
+        let mut widest = 0;
+        for b in 0..nb {
+            rows.extend(starts[b]..starts[b + 1]);
+            for &t in &reach_all[reach_ptr[b]..reach_ptr[b + 1]] {
+                offset.push(rows.len() - row_ptr[b]);
+                rows.extend(starts[t]..starts[t + 1]);
+            }
+            row_ptr.push(rows.len());
+            let m = rows.len() - row_ptr[b];
+            let ns = starts[b + 1] - starts[b];
+            widest = widest.max(m);
+            l_ptr.push(l_ptr[b] + m * ns);
+            u_ptr.push(u_ptr[b] + (m - ns) * (m - ns));
+        }
+        // a position's index in block b's panel (the position is in it)
+        let local = |b: usize, pos: usize| -> usize {
+            let t = block_of[pos];
+            if t == b {
+                return pos - starts[b];
+            }
+            let reached = &reach_all[reach_ptr[b]..reach_ptr[b + 1]];
+            let k = reached.binary_search(&t).unwrap_or(0);
+            offset[reach_ptr[b] + k] + (pos - starts[t])
+        };
+        // where each lower-triangle entry lands in its column's panel (m × ns, by columns)
+        let slot: Vec<usize> = positions
+            .iter()
+            .map(|&(r, c)| {
+                let (r, c) = (pinv[r], pinv[c]);
+                if r < c {
+                    return NONE;
+                }
+                let b = block_of[c];
+                let m = row_ptr[b + 1] - row_ptr[b];
+                l_ptr[b] + (c - starts[b]) * m + local(b, r)
+            })
+            .collect();
+        // where each update row lands in its parent's panel
+        let mut rel = vec![NONE; rows.len()];
+        for b in 0..nb {
+            if parent[b] != NONE {
+                let ns = starts[b + 1] - starts[b];
+                for k in row_ptr[b] + ns..row_ptr[b + 1] {
+                    rel[k] = local(parent[b], rows[k]);
                 }
             }
-            rpat.extend_from_slice(&stack[top..n]);
-            rp.push(rpat.len());
         }
-        let mut lp = vec![0usize; n + 1];
-        for k in 0..n {
-            lp[k + 1] = lp[k] + lnz[k];
-        }
-        let total = lp[n];
-        // the rows of each column's entries, in the order the rows are eliminated
-        let mut li = vec![0usize; total];
-        let mut filled = vec![0usize; n];
-        for k in 0..n {
-            for &i in &rpat[rp[k]..rp[k + 1]] {
-                li[lp[i] + filled[i]] = k;
-                filled[i] += 1;
-            }
-        }
+        let children = Grouped::new(
+            nb,
+            (0..nb)
+                .filter(|&b| parent[b] != NONE)
+                .map(|b| (parent[b], b)),
+        );
         Some(Ldlt {
             n,
             pinv,
-            positions,
+            entries: positions.len(),
             slot,
-            col_ptr,
-            row_idx,
-            lp,
-            rp,
-            rpat,
-            li,
-            lx: vec![0.0; total],
+            start: starts.to_vec(),
+            row_ptr,
+            rows,
+            rel,
+            children,
+            lx: vec![0.0; l_ptr[nb]],
+            upd: vec![0.0; u_ptr[nb]],
+            front: vec![0.0; widest * widest],
+            l_ptr,
+            u_ptr,
             d: vec![0.0; n],
         })
     }
 
-    /// Whether `a` has the triplet positions this analysis was made for.
+    /// Whether `a` has as many entries as this analysis was made for.
     #[cfg(test)]
     pub(crate) fn matches(&self, a: &Triplets) -> bool {
-        a.nrows() == self.n
-            && a.entries().count() == self.positions.len()
-            && a.entries()
-                .zip(&self.positions)
-                .all(|((r, c, _), &(pr, pc))| r == pr && c == pc)
+        a.nrows() == self.n && a.entries().count() == self.entries
     }
 
     /// Factorizes the matrix with the triplets `a` (the pattern analyzed).
@@ -290,61 +351,87 @@ impl Ldlt {
     /// counts as zero and is kept at exactly zero. `None` when the factorization breaks down (a
     /// later step would divide by such a pivot) or the values do not fit the analysis.
     pub(crate) fn factor_values(&mut self, values: &[f64], zero_tol: f64) -> Option<Inertia> {
-        let n = self.n;
-        if values.len() != self.positions.len() {
+        if values.len() != self.entries {
             return None;
         }
-        let mut vals = vec![0.0; self.row_idx.len()];
+        self.lx.fill(0.0);
         let mut scale: f64 = 0.0;
         for (v, &s) in values.iter().zip(&self.slot) {
             scale = scale.max(v.abs());
             if s != NONE {
-                vals[s] += v;
+                self.lx[s] += v;
             }
         }
         if !scale.is_finite() {
             return None;
         }
         let tiny = zero_tol * scale.max(f64::MIN_POSITIVE);
-        let mut y = vec![0.0f64; n];
-        let mut filled = vec![0usize; n];
         let mut zero = 0;
-        for k in 0..n {
-            let (lo, hi) = (self.col_ptr[k], self.col_ptr[k + 1]);
-            for (&i, &v) in self.row_idx[lo..hi].iter().zip(&vals[lo..hi]) {
-                y[i] += v;
-            }
-            let mut dk = y[k];
-            y[k] = 0.0;
-            for &i in &self.rpat[self.rp[k]..self.rp[k + 1]] {
-                let yi = y[i];
-                y[i] = 0.0;
-                let start = self.lp[i];
-                let end = start + filled[i];
-                for (&r, &l) in self.li[start..end].iter().zip(&self.lx[start..end]) {
-                    y[r] -= l * yi;
+        for b in 0..self.start.len() - 1 {
+            let (s0, ns) = (self.start[b], self.start[b + 1] - self.start[b]);
+            let m = self.row_ptr[b + 1] - self.row_ptr[b];
+            let t = m - ns;
+            let (l0, u0) = (self.l_ptr[b], self.u_ptr[b]);
+            // the front (m × m, by columns; its upper triangle is never read): the block's
+            // entries, then the children's update matrices added in
+            let f = &mut self.front[..m * m];
+            f[..m * ns].copy_from_slice(&self.lx[l0..l0 + m * ns]);
+            f[m * ns..].fill(0.0);
+            for &c in self.children.of(b) {
+                let nsc = self.start[c + 1] - self.start[c];
+                let rel = &self.rel[self.row_ptr[c] + nsc..self.row_ptr[c + 1]];
+                let tc = rel.len();
+                let uc = &self.upd[self.u_ptr[c]..self.u_ptr[c] + tc * tc];
+                for (j, &pj) in rel.iter().enumerate() {
+                    let dst = &mut f[pj * m..(pj + 1) * m];
+                    for (&pi, &v) in rel[j..].iter().zip(&uc[j * tc + j..(j + 1) * tc]) {
+                        dst[pi] += v;
+                    }
                 }
-                let l_ki = if self.d[i] == 0.0 {
+            }
+            // the dense elimination of the block's own columns
+            for j in 0..ns {
+                let (left, right) = f.split_at_mut((j + 1) * m);
+                let col = &mut left[j * m..];
+                let mut dj = col[j];
+                if !dj.is_finite() {
+                    return None;
+                }
+                let below = &mut col[j + 1..];
+                if dj.abs() <= tiny {
                     // a zero pivot: what it would divide must vanish too
-                    if yi.abs() > tiny {
+                    if below.iter().any(|v| v.abs() > tiny) {
                         return None;
                     }
-                    0.0
+                    dj = 0.0;
+                    zero += 1;
+                    below.fill(0.0);
                 } else {
-                    yi / self.d[i]
-                };
-                dk -= l_ki * yi;
-                self.lx[end] = l_ki;
-                filled[i] += 1;
+                    let inv = 1.0 / dj;
+                    for v in below.iter_mut() {
+                        *v *= inv;
+                    }
+                    // the rank-one update of every column to its right (below row j)
+                    for (ck, &lk) in right.chunks_exact_mut(m).zip(below.iter()) {
+                        if lk == 0.0 {
+                            // a structural zero of the front: nothing to update
+                            continue;
+                        }
+                        let g = dj * lk;
+                        for (v, &li) in ck[j + 1..].iter_mut().zip(below.iter()) {
+                            *v -= g * li;
+                        }
+                    }
+                }
+                col[j] = 1.0;
+                self.d[s0 + j] = dj;
             }
-            if !dk.is_finite() {
-                return None;
+            self.lx[l0..l0 + m * ns].copy_from_slice(&f[..m * ns]);
+            let u = &mut self.upd[u0..u0 + t * t];
+            for q in 0..t {
+                let src = (ns + q) * m + ns;
+                u[q * t..(q + 1) * t].copy_from_slice(&f[src..src + t]);
             }
-            if dk.abs() <= tiny {
-                dk = 0.0;
-                zero += 1;
-            }
-            self.d[k] = dk;
         }
         let positive = self.d.iter().filter(|&&v| v > 0.0).count();
         let negative = self.d.iter().filter(|&&v| v < 0.0).count();
@@ -355,19 +442,26 @@ impl Ldlt {
         })
     }
 
-    /// x with A x = b (after [`Ldlt::factor`] without zero pivots).
+    /// x with A x = b (after [`Ldlt::factor_values`] without zero pivots).
     pub(crate) fn solve(&self, b: &[f64]) -> Option<Vec<f64>> {
         let n = self.n;
         let mut x = vec![0.0; n];
         for (old, &new) in self.pinv.iter().enumerate() {
             x[new] = b[old];
         }
+        let nb = self.start.len() - 1;
         // L y = b
-        for j in 0..n {
-            let xj = x[j];
-            let (lo, hi) = (self.lp[j], self.lp[j + 1]);
-            for (&r, &l) in self.li[lo..hi].iter().zip(&self.lx[lo..hi]) {
-                x[r] -= l * xj;
+        for blk in 0..nb {
+            let (s0, ns) = (self.start[blk], self.start[blk + 1] - self.start[blk]);
+            let rows = &self.rows[self.row_ptr[blk]..self.row_ptr[blk + 1]];
+            let m = rows.len();
+            let panel = &self.lx[self.l_ptr[blk]..self.l_ptr[blk] + m * ns];
+            for j in 0..ns {
+                let xj = x[s0 + j];
+                let col = &panel[j * m..(j + 1) * m];
+                for (&r, &l) in rows[j + 1..].iter().zip(&col[j + 1..]) {
+                    x[r] -= l * xj;
+                }
             }
         }
         for (v, d) in x.iter_mut().zip(&self.d) {
@@ -377,13 +471,19 @@ impl Ldlt {
             *v /= d;
         }
         // Lᵀ x = y
-        for j in (0..n).rev() {
-            let (lo, hi) = (self.lp[j], self.lp[j + 1]);
-            let s = self.li[lo..hi]
-                .iter()
-                .zip(&self.lx[lo..hi])
-                .fold(x[j], |s, (&r, &l)| s - l * x[r]);
-            x[j] = s;
+        for blk in (0..nb).rev() {
+            let (s0, ns) = (self.start[blk], self.start[blk + 1] - self.start[blk]);
+            let rows = &self.rows[self.row_ptr[blk]..self.row_ptr[blk + 1]];
+            let m = rows.len();
+            let panel = &self.lx[self.l_ptr[blk]..self.l_ptr[blk] + m * ns];
+            for j in (0..ns).rev() {
+                let col = &panel[j * m..(j + 1) * m];
+                let s = rows[j + 1..]
+                    .iter()
+                    .zip(&col[j + 1..])
+                    .fold(x[s0 + j], |s, (&r, &l)| s - l * x[r]);
+                x[s0 + j] = s;
+            }
         }
         let mut out = vec![0.0; n];
         for (old, &new) in self.pinv.iter().enumerate() {
@@ -412,7 +512,7 @@ mod tests {
             k.push(r, c, v);
         }
         let touches = Grouped::new(1, [(0, 0), (0, 1)].into_iter());
-        let order = block_order(&[0, 1], 2, std::iter::empty(), &touches).unwrap();
+        let (order, _) = block_order(&[0, 1], 2, std::iter::empty(), &touches).unwrap();
         assert_eq!(order.last(), Some(&2));
         let mut f = Ldlt::analyze(&k, &order).unwrap();
         assert!(f.matches(&k));
@@ -424,6 +524,88 @@ mod tests {
         let kx = k.mul(&x);
         for (a, b) in kx.iter().zip(&b) {
             assert!((a - b).abs() < 1e-14, "{kx:?}");
+        }
+    }
+
+    /// A chain of 12 three-coordinate groups, each coupled to the next, with two rows of B per
+    /// joint between neighbours and an indefinite first block: the multifrontal solve against
+    /// nalgebra's dense LU, and the inertia against the eigenvalues.
+    #[test]
+    fn a_chain_saddle_system_solves_and_counts_like_the_dense_matrix() {
+        let (groups, per) = (12usize, 3usize);
+        let nfirst = groups * per;
+        let nrows = 2 * (groups - 1);
+        let n = nfirst + nrows;
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let mut dense = nalgebra::DMatrix::<f64>::zeros(n, n);
+        let mut k = Triplets::new(n, n, 16 * n);
+        let mut put = |k: &mut Triplets, r: usize, c: usize, v: f64| {
+            k.push(r, c, v);
+            dense[(r, c)] += v;
+            if r != c {
+                k.push(c, r, v);
+                dense[(c, r)] += v;
+            }
+        };
+        for g in 0..groups {
+            for a in 0..per {
+                let i = g * per + a;
+                put(&mut k, i, i, 2.0 * next() + if a == 1 { -0.5 } else { 0.5 });
+                for b in 0..a {
+                    put(&mut k, i, g * per + b, 0.3 * next());
+                }
+                if g + 1 < groups {
+                    put(&mut k, i, (g + 1) * per + a, 0.2 * next());
+                }
+            }
+        }
+        let mut touches = Vec::new();
+        for j in 0..groups - 1 {
+            for row in 0..2 {
+                let r = nfirst + 2 * j + row;
+                for c in [
+                    j * per + row,
+                    j * per + 2,
+                    (j + 1) * per + row,
+                    (j + 1) * per + 2,
+                ] {
+                    put(&mut k, r, c, next());
+                    touches.push((r - nfirst, c));
+                }
+            }
+        }
+        let group: Vec<usize> = (0..nfirst).map(|i| i / per).collect();
+        let touches = Grouped::new(nrows, touches.into_iter());
+        let edges = k
+            .entries()
+            .map(|(r, c, _)| (r, c))
+            .filter(|&(r, c)| r < nfirst && c < nfirst);
+        let (order, starts) = block_order(&group, groups, edges, &touches).unwrap();
+        assert_eq!(starts.len(), groups + 1, "one block per group: {starts:?}");
+        let positions: Vec<(usize, usize)> = k.entries().map(|(r, c, _)| (r, c)).collect();
+        let mut f = Ldlt::analyze_positions(n, &positions, &order, &starts).unwrap();
+        let inertia = f.factor(&k, 1e-14).unwrap();
+        let eig = dense.clone().symmetric_eigen().eigenvalues;
+        let positive = eig.iter().filter(|&&v| v > 0.0).count();
+        let negative = eig.iter().filter(|&&v| v < 0.0).count();
+        assert_eq!(
+            (inertia.positive, inertia.negative, inertia.zero),
+            (positive, negative, 0)
+        );
+        let b: Vec<f64> = (0..n).map(|_| next()).collect();
+        let x = f.solve(&b).unwrap();
+        let want = dense.lu().solve(&nalgebra::DVector::from_vec(b)).unwrap();
+        for (i, (a, w)) in x.iter().zip(want.iter()).enumerate() {
+            assert!(
+                (a - w).abs() <= 1e-10 * (1.0 + w.abs()),
+                "x[{i}] = {a}, dense LU {w}"
+            );
         }
     }
 }

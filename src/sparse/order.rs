@@ -53,12 +53,28 @@ pub(crate) struct Grouped<T> {
 impl<T: Copy> Grouped<T> {
     /// Groups the `(index, item)` pairs by index (each below `n`).
     pub(crate) fn new(n: usize, pairs: impl Iterator<Item = (usize, T)>) -> Self {
-        let (keys, items): (Vec<usize>, Vec<T>) = pairs.unzip();
-        let (start, order) = counting_order(n, &keys);
-        Grouped {
-            start,
-            items: order.iter().map(|&i| items[i]).collect(),
+        // one counting sort of the pairs themselves: count, start, place
+        let pairs: Vec<(usize, T)> = pairs.collect();
+        let mut start = vec![0usize; n + 1];
+        for &(k, _) in &pairs {
+            start[k + 1] += 1;
         }
+        for k in 0..n {
+            start[k + 1] += start[k];
+        }
+        let Some(&(_, fill)) = pairs.first() else {
+            return Grouped {
+                start,
+                items: Vec::new(),
+            };
+        };
+        let mut next = start[..n].to_vec();
+        let mut items = vec![fill; pairs.len()];
+        for &(k, item) in &pairs {
+            items[next[k]] = item;
+            next[k] += 1;
+        }
+        Grouped { start, items }
     }
 
     /// The number of indices (groups, empty ones included).

@@ -156,7 +156,7 @@ impl SaddleSolve {
             .copied()
             .filter(|&(r, c)| r < np && c < np && r != c);
         plan.ldlt = block_order(&self.group, self.ngroups, edges, &touches)
-            .and_then(|order| Ldlt::analyze_positions(n, all, &order));
+            .and_then(|(order, starts)| Ldlt::analyze_positions(n, &all, &order, &starts));
         plan
     }
 

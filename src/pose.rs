@@ -62,6 +62,62 @@ impl<S: Scalar> Accumulate<S> for SparseGrad<S> {
     }
 }
 
+/// A point at one p, for the f64 paths ([`Layout::at`]): its position, where its body's pose
+/// starts in p (`None`: ground), and for a body that rotates its angle's column and R(φ)ρ (the
+/// point's offset from the body's origin: ∂r/∂φ = k × R(φ)ρ, ∂²r/∂φ² = −R(φ)ρ).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PointAt {
+    pub(crate) pos: [f64; 2],
+    pub(crate) offset: Option<usize>,
+    pub(crate) turn: Option<(usize, [f64; 2])>,
+}
+
+impl PointAt {
+    /// Adds the generalized force of a force `f` at the point (f · ∂r/∂p) into `g`, and when
+    /// `hess` is given its derivative in the angle (f · ∂²r/∂φ², on the diagonal) into it.
+    pub(crate) fn add_force(
+        &self,
+        g: &mut SparseGrad<f64>,
+        hess: Option<&mut SparseGrad<f64>>,
+        f: [f64; 2],
+    ) {
+        let Some(o) = self.offset else {
+            return;
+        };
+        g.0.push((o, f[0]));
+        g.0.push((o + 1, f[1]));
+        self.add_turn(g, hess, f);
+    }
+
+    /// [`PointAt::add_force`] for a force `f` along axis `axis` (0: x, 1: y), without the
+    /// other axis's structural zero.
+    pub(crate) fn add_axis_force(
+        &self,
+        g: &mut SparseGrad<f64>,
+        hess: Option<&mut SparseGrad<f64>>,
+        axis: usize,
+        f: f64,
+    ) {
+        let Some(o) = self.offset else {
+            return;
+        };
+        g.0.push((o + axis, f));
+        let mut v = [0.0; 2];
+        v[axis] = f;
+        self.add_turn(g, hess, v);
+    }
+
+    /// The angle's part of [`PointAt::add_force`].
+    fn add_turn(&self, g: &mut SparseGrad<f64>, hess: Option<&mut SparseGrad<f64>>, f: [f64; 2]) {
+        if let Some((c, r)) = self.turn {
+            g.0.push((c, f[1] * r[0] - f[0] * r[1]));
+            if let Some(h) = hess {
+                h.0.push((c, -(f[0] * r[0] + f[1] * r[1])));
+            }
+        }
+    }
+}
+
 /// Where bodies sit in p and where points sit in bodies: enough to place every point.
 #[derive(Debug, Clone)]
 pub(crate) struct Layout {
@@ -160,13 +216,46 @@ impl Layout {
         g
     }
 
-    /// For a point of a body that rotates: its angle's column in p and R(φ)ρ, the point's
-    /// offset from the body's origin (∂²r/∂φ² = −R(φ)ρ, the only second derivative of r in p).
-    /// `None` for a ground point or a particle's.
-    pub(crate) fn turned(&self, pt: PointId, p: &[f64]) -> Option<(usize, [f64; 2])> {
+    /// The sine and cosine of every body's angle at p ((0, 1) for a particle), into `out`:
+    /// computed once per evaluation, so that the f64 paths of a large mechanism's residual and
+    /// Jacobian ([`Layout::at`]) need no sine per point.
+    pub(crate) fn trig_into(&self, p: &[f64], out: &mut Vec<(f64, f64)>) {
+        out.clear();
+        out.extend(self.bodies.iter().map(|&(o, rotates)| {
+            if rotates {
+                p[o + 2].sin_cos()
+            } else {
+                (0.0, 1.0)
+            }
+        }));
+    }
+
+    /// Where a point is at p and how it moves, from the bodies' sines and cosines `trig`
+    /// ([`Layout::trig_into`] at the same p).
+    pub(crate) fn at(&self, pt: PointId, p: &[f64], trig: &[(f64, f64)]) -> PointAt {
         let (body, rho) = self.points[pt.index()];
-        let (o, rotates) = self.bodies[body?.index()];
-        rotates.then(|| (o + 2, rotate(p[o + 2], rho)))
+        let Some(b) = body else {
+            return PointAt {
+                pos: rho,
+                offset: None,
+                turn: None,
+            };
+        };
+        let (o, rotates) = self.bodies[b.index()];
+        if !rotates {
+            return PointAt {
+                pos: [p[o], p[o + 1]],
+                offset: Some(o),
+                turn: None,
+            };
+        }
+        let (s, c) = trig[b.index()];
+        let r = [c * rho[0] - s * rho[1], s * rho[0] + c * rho[1]];
+        PointAt {
+            pos: [p[o] + r[0], p[o + 1] + r[1]],
+            offset: Some(o),
+            turn: Some((o + 2, r)),
+        }
     }
 
     /// Adds the generalized force of a force `f` at point `pt` (f · ∂r/∂p) into `g`.

@@ -105,41 +105,55 @@ impl Row {
         self.grad_into(g, p, out);
     }
 
-    /// The row's second derivative in p where it is diagonal and in closed form: lines, axes
-    /// and positions are linear in the positions and the point turns with its body's angle
-    /// (∂²r/∂φ² = −R(φ)ρ), an angle row is linear. Each entry (c, v) of `out` (emptied first)
-    /// is ∂²row/∂p_c², every other entry zero. `false` (and `out` untouched) for a distance or
-    /// a curve, whose second derivative couples its columns.
-    pub(crate) fn diagonal_hessian_into(
+    /// For a row linear in the positions whose points turn with their bodies (a line, an axis,
+    /// a position, an angle): its value at p, its gradient into `grad` and, when `hess` is
+    /// given, its second derivative into `hess` (entries (c, ∂²row/∂p_c²); it is diagonal:
+    /// ∂²r/∂φ² = −R(φ)ρ), all from the bodies' sines and cosines `trig`
+    /// ([`Layout::trig_into`] at p), with no sine per point. `None` (and the outputs
+    /// untouched) for a distance or a curve, whose second derivative couples its columns.
+    pub(crate) fn linear_eval(
         &self,
         g: &Layout,
         p: &[f64],
-        out: &mut SparseGrad<f64>,
-    ) -> bool {
-        let turn = |out: &mut SparseGrad<f64>, pt: PointId, dir: [f64; 2]| {
-            if let Some((c, r)) = g.turned(pt, p) {
-                out.0.push((c, -(dir[0] * r[0] + dir[1] * r[1])));
-            }
-        };
-        let unit = |axis: usize, sign: f64| {
-            let mut e = [0.0; 2];
-            e[axis] = sign;
-            e
-        };
-        match self {
-            Row::Distance { .. } | Row::Curve { .. } => return false,
-            _ => out.0.clear(),
+        trig: &[(f64, f64)],
+        grad: &mut SparseGrad<f64>,
+        mut hess: Option<&mut SparseGrad<f64>>,
+    ) -> Option<f64> {
+        if self.curved_in_positions() {
+            return None;
         }
-        match self {
+        grad.0.clear();
+        if let Some(h) = hess.as_deref_mut() {
+            h.0.clear();
+        }
+        let value = match self {
             Row::Axis { a, b, axis } => {
-                turn(out, *a, unit(*axis, 1.0));
-                turn(out, *b, unit(*axis, -1.0));
+                let (pa, pb) = (g.at(*a, p, trig), g.at(*b, p, trig));
+                pa.add_axis_force(grad, hess.as_deref_mut(), *axis, 1.0);
+                pb.add_axis_force(grad, hess, *axis, -1.0);
+                pa.pos[*axis] - pb.pos[*axis]
             }
-            Row::Normal { pt, n, .. } => turn(out, *pt, *n),
-            Row::Position { pt, axis } => turn(out, *pt, unit(*axis, 1.0)),
-            Row::Angle { .. } | Row::Distance { .. } | Row::Curve { .. } => {}
-        }
-        true
+            Row::Normal { pt, n, t } => {
+                let at = g.at(*pt, p, trig);
+                at.add_force(grad, hess, *n);
+                (at.pos[0] - t[0]) * n[0] + (at.pos[1] - t[1]) * n[1]
+            }
+            Row::Position { pt, axis } => {
+                let at = g.at(*pt, p, trig);
+                at.add_axis_force(grad, hess, *axis, 1.0);
+                at.pos[*axis]
+            }
+            Row::Angle { a, b, offset } => {
+                g.add_couple(grad, *b, 1.0);
+                if let Some(a) = a {
+                    g.add_couple(grad, *a, -1.0);
+                }
+                let pa = a.map_or(0.0, |a| g.angle(a, p));
+                g.angle(*b, p) - pa - *offset
+            }
+            Row::Distance { .. } | Row::Curve { .. } => return None,
+        };
+        Some(value)
     }
 
     /// Adds the row's gradient at p into `out`.
@@ -182,11 +196,12 @@ mod tests {
     use super::*;
     use num_dual::Dual64;
 
-    /// Every row with a closed-form diagonal second derivative, on two turned bars and a
-    /// particle: the full second derivative from dual numbers (the gradient differentiated
-    /// column by column) is that diagonal and zero elsewhere.
+    /// Every row linear in the positions, on two turned bars and a particle: the value and
+    /// gradient from the bodies' sines and cosines are the generic ones, and the second
+    /// derivative is the full one from dual numbers (the gradient differentiated column by
+    /// column): that diagonal and zero elsewhere.
     #[test]
-    fn the_closed_form_hessians_are_the_second_derivatives() {
+    fn the_closed_form_rows_are_the_generic_ones_and_their_second_derivatives() {
         let (a, b) = (BodyId::new(0), BodyId::new(1));
         let g = Layout::new(
             vec![(0, true), (3, true), (6, false)],
@@ -199,6 +214,8 @@ mod tests {
             Vec::new(),
         );
         let p = [0.3, -0.2, 0.7, 1.5, 0.5, -2.1, 0.4, 0.8];
+        let mut trig = Vec::new();
+        g.trig_into(&p, &mut trig);
         let pt = PointId::new;
         let rows = [
             Row::Axis {
@@ -229,11 +246,21 @@ mod tests {
             },
         ];
         for row in &rows {
-            let mut diag = SparseGrad(Vec::new());
-            assert!(row.diagonal_hessian_into(&g, &p, &mut diag), "{row:?}");
+            let (mut grad, mut diag) = (SparseGrad(Vec::new()), SparseGrad(Vec::new()));
+            let v = row.linear_eval(&g, &p, &trig, &mut grad, Some(&mut diag));
+            assert!((v.unwrap() - row.value(&g, &p)).abs() < 1e-14, "{row:?}");
+            let mut dense = [0.0; 8];
+            for (c, x) in grad.0 {
+                dense[c] += x;
+            }
+            let mut generic = [0.0; 8];
+            row.grad_dense_into(&g, &p, &mut generic);
+            for c in 0..p.len() {
+                assert!((dense[c] - generic[c]).abs() < 1e-14, "{row:?}: ∂/∂p{c}");
+            }
             let mut want = [[0.0; 8]; 8];
-            for (c, v) in diag.0 {
-                want[c][c] += v;
+            for (c, x) in diag.0 {
+                want[c][c] += x;
             }
             for c in 0..p.len() {
                 let mut pd: Vec<Dual64> = p.iter().map(|&v| Dual64::from(v)).collect();
@@ -255,6 +282,7 @@ mod tests {
             b: pt(1),
             len: 1.0,
         };
-        assert!(!curved.diagonal_hessian_into(&g, &p, &mut SparseGrad(Vec::new())));
+        let mut grad = SparseGrad(Vec::new());
+        assert!(curved.linear_eval(&g, &p, &trig, &mut grad, None).is_none());
     }
 }

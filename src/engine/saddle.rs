@@ -145,18 +145,27 @@ impl<'k, 'a> Saddle<'k, 'a> {
         let g = k.layout();
         let mut out = vec![0.0; self.equations()];
         let mut grad = SparseGrad(Vec::with_capacity(8));
+        let mut trig = Vec::new();
+        g.trig_into(p, &mut trig);
         for t in self.terms {
             if !elastic && k.model.load(t.load).kind.is_elastic_link() {
                 continue;
             }
-            virtual_work::term_force_sparse_into(k, t, p, u, &mut grad);
+            if !virtual_work::fixed_term_force(k, t, (p, u), &trig, &mut grad, None) {
+                virtual_work::term_force_sparse_into(k, t, p, u, &mut grad);
+            }
             for &(c, v) in &grad.0 {
                 out[c] += v;
             }
         }
         for (r, cr) in k.constraints.iter().enumerate() {
-            out[self.np + r] = cr.row.value(g, p);
-            cr.row.grad_sparse_into(g, p, &mut grad);
+            out[self.np + r] = match cr.row.linear_eval(g, p, &trig, &mut grad, None) {
+                Some(v) => v,
+                None => {
+                    cr.row.grad_sparse_into(g, p, &mut grad);
+                    cr.row.value(g, p)
+                }
+            };
             for &(c, v) in &grad.0 {
                 out[c] += lambda[r] * v;
             }
@@ -184,6 +193,8 @@ impl<'k, 'a> Saddle<'k, 'a> {
         let mut grad = SparseGrad(Vec::with_capacity(8));
         let mut dgrad = SparseGrad(Vec::with_capacity(8));
         let mut hess = SparseGrad(Vec::with_capacity(4));
+        let mut trig = Vec::new();
+        g.trig_into(p, &mut trig);
         // the columns an element's gradient depends on: its angles, and its positions where it
         // is curved in them (the second derivative in a position is zero otherwise)
         let angle = &self.angle;
@@ -199,12 +210,15 @@ impl<'k, 'a> Saddle<'k, 'a> {
             cols.dedup();
         };
         for (r, cr) in k.constraints.iter().enumerate() {
-            cr.row.grad_sparse_into(g, p, &mut grad);
+            let linear = cr.row.linear_eval(g, p, &trig, &mut grad, Some(&mut hess));
+            if linear.is_none() {
+                cr.row.grad_sparse_into(g, p, &mut grad);
+            }
             for &(c, v) in &grad.0 {
                 t.push(np + r, c, v);
                 t.push(c, np + r, v);
             }
-            if cr.row.diagonal_hessian_into(g, p, &mut hess) {
+            if linear.is_some() {
                 for &(c, v) in &hess.0 {
                     t.push(c, c, lambda[r] * v);
                 }
@@ -221,7 +235,7 @@ impl<'k, 'a> Saddle<'k, 'a> {
             }
         }
         for term in self.terms {
-            if virtual_work::fixed_term_stiffness(k, term, p, u, &mut hess) {
+            if virtual_work::fixed_term_force(k, term, (p, u), &trig, &mut grad, Some(&mut hess)) {
                 for &(c, v) in &hess.0 {
                     t.push(c, c, v);
                 }

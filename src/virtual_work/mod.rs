@@ -150,34 +150,40 @@ pub(crate) fn term_force_sparse_into<S: Scalar>(
     }
 }
 
-/// The derivative of a term's generalized force in p, into `out` (emptied first), when what it
-/// applies is fixed in space ([`crate::elements::load::Load::fixed_in_space`]): a force f at a
-/// point that turns with its body adds f · ∂²r/∂φ² = −f · R(φ)ρ at (φ, φ), and nothing else
-/// depends on p. Each entry (c, v) is at (c, c). `false` (and `out` untouched) for a load whose
-/// actions move with the bodies, which the caller differentiates otherwise.
-pub(crate) fn fixed_term_stiffness(
+/// A term's generalized force at p into `grad` and, when `hess` is given, its derivative in p
+/// into `hess` (both emptied first), when what it applies is fixed in space
+/// ([`crate::elements::load::Load::fixed_in_space`]): a force f at a point that turns with its
+/// body adds f · ∂²r/∂φ² = −f · R(φ)ρ at (φ, φ), and nothing else depends on p. Each entry
+/// (c, v) of `hess` is at (c, c). From the bodies' sines and cosines `trig`
+/// ([`crate::pose::Layout::trig_into`] at p). `false` (and the outputs untouched) for a load
+/// whose actions move with the bodies, which the caller evaluates otherwise.
+pub(crate) fn fixed_term_force(
     k: &Kinematics,
     term: &Term,
-    p: &[f64],
-    u: &[f64],
-    out: &mut crate::pose::SparseGrad<f64>,
+    (p, u): (&[f64], &[f64]),
+    trig: &[(f64, f64)],
+    grad: &mut crate::pose::SparseGrad<f64>,
+    mut hess: Option<&mut crate::pose::SparseGrad<f64>>,
 ) -> bool {
     let load = k.inst.load(term.load);
     if !load.fixed_in_space() {
         return false;
     }
-    out.0.clear();
+    grad.0.clear();
+    if let Some(h) = hess.as_deref_mut() {
+        h.0.clear();
+    }
     let g = k.layout();
     for action in applied_with(k, term, p, u) {
-        if let Action::Force(pt, f) = action {
-            if let Some((c, r)) = g.turned(pt, p) {
-                out.0.push((c, -(f[0] * r[0] + f[1] * r[1])));
-            }
+        match action {
+            Action::Force(pt, f) => g.at(pt, p, trig).add_force(grad, hess.as_deref_mut(), f),
+            Action::Couple(b, m) => g.add_couple(grad, b, m),
         }
     }
     #[cfg(test)]
     if FLIP_TERM.with(|f| f.get()) == Some(term.load.index()) {
-        for x in out.0.iter_mut() {
+        let hess = hess.map(|h| h.0.iter_mut()).into_iter().flatten();
+        for x in grad.0.iter_mut().chain(hess) {
             x.1 = -x.1;
         }
     }

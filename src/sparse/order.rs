@@ -54,7 +54,11 @@ impl<T: Copy> Grouped<T> {
     /// Groups the `(index, item)` pairs by index (each below `n`).
     pub(crate) fn new(n: usize, pairs: impl Iterator<Item = (usize, T)>) -> Self {
         // one counting sort of the pairs themselves: count, start, place
-        let pairs: Vec<(usize, T)> = pairs.collect();
+        // room for all at once (a filtered iterator would otherwise grow it by doubling)
+        let (lower, upper) = pairs.size_hint();
+        let mut all: Vec<(usize, T)> = Vec::with_capacity(upper.unwrap_or(lower));
+        all.extend(pairs);
+        let pairs = all;
         let mut start = vec![0usize; n + 1];
         for &(k, _) in &pairs {
             start[k + 1] += 1;

@@ -50,9 +50,43 @@ pub(crate) fn excerpt(s: &str, at: usize) -> String {
     out
 }
 
+/// `a` + `sep` + `b` without the formatting machinery (a model of 10⁴ bodies builds ~10⁵ such
+/// labels and paths).
+pub(crate) fn joined(a: &str, sep: char, b: &str) -> String {
+    let mut s = String::with_capacity(a.len() + sep.len_utf8() + b.len());
+    s.push_str(a);
+    s.push(sep);
+    s.push_str(b);
+    s
+}
+
+/// `list[i]`, a path into the file, without the formatting machinery.
+pub(crate) fn indexed(list: &str, i: usize) -> String {
+    let mut digits = [0u8; 20];
+    let mut k = digits.len();
+    let mut v = i;
+    loop {
+        k -= 1;
+        // a decimal digit: v % 10 < 10
+        digits[k] = b'0' + (v % 10) as u8;
+        v /= 10;
+        if v == 0 {
+            break;
+        }
+    }
+    let mut s = String::with_capacity(list.len() + 2 + digits.len() - k);
+    s.push_str(list);
+    s.push('[');
+    for &d in &digits[k..] {
+        s.push(char::from(d));
+    }
+    s.push(']');
+    s
+}
+
 #[cfg(test)]
 mod tests {
-    use super::excerpt;
+    use super::{excerpt, indexed, joined};
 
     #[test]
     fn excerpts_are_short_and_escaped() {
@@ -65,5 +99,14 @@ mod tests {
         // near the end the window ends at the end
         let long = "x".repeat(200) + "+";
         assert!(excerpt(&long, 200).ends_with('+'));
+    }
+
+    #[test]
+    fn paths_and_labels_are_what_format_would_write() {
+        for i in [0usize, 7, 10, 99, 12345, usize::MAX] {
+            assert_eq!(indexed("bodies", i), format!("bodies[{i}]"));
+        }
+        assert_eq!(joined("bodies[3]", '.', "length"), "bodies[3].length");
+        assert_eq!(joined("lïnk", '.', "start"), "lïnk.start");
     }
 }

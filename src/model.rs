@@ -813,7 +813,7 @@ fn build_bodies(b: &mut Resolver) {
     }
     let mut offset = 0;
     for (i, body) in file.bodies.iter().enumerate() {
-        let path = format!("bodies[{i}]");
+        let path = crate::fmt::indexed("bodies", i);
         let name = body.name().to_string();
         check_name(b, &name, format_args!("{path}.name"), "body");
         if name == "ground" {
@@ -907,18 +907,9 @@ fn build_bodies(b: &mut Resolver) {
         match kind {
             BodyKind::Bar => {
                 let l = length.unwrap_or(Expr::Num(f64::NAN));
-                b.add_local(
-                    id,
-                    "start",
-                    [Expr::Num(0.0), Expr::Num(0.0)],
-                    format!("{path}.length"),
-                );
-                b.add_local(
-                    id,
-                    "end",
-                    [l.clone(), Expr::Num(0.0)],
-                    format!("{path}.length"),
-                );
+                let lpath = crate::fmt::joined(&path, '.', "length");
+                b.add_local(id, "start", [Expr::Num(0.0), Expr::Num(0.0)], lpath.clone());
+                b.add_local(id, "end", [l.clone(), Expr::Num(0.0)], lpath.clone());
                 b.add_local(
                     id,
                     "center",
@@ -926,7 +917,7 @@ fn build_bodies(b: &mut Resolver) {
                         Expr::Div(Box::new(l), Box::new(Expr::Num(2.0))),
                         Expr::Num(0.0),
                     ],
-                    format!("{path}.length"),
+                    lpath,
                 );
             }
             _ => {
@@ -965,7 +956,7 @@ fn build_joints(b: &mut Resolver) -> Vec<JointDef> {
         ) {
             continue; // an elastic link is a load: build_loads resolves it
         }
-        let path = format!("joints[{i}]");
+        let path = crate::fmt::indexed("joints", i);
         let (name, kind) = JointKind::from_file(b, j, i);
         check_name(b, &name, format_args!("{path}.name"), "joint");
         if !names.insert(name.clone()) {
@@ -993,7 +984,7 @@ fn build_loads(b: &mut Resolver, joints: &[JointDef]) -> Vec<LoadDef> {
     let mut seen = Vec::new();
     let mut names = std::collections::HashSet::new();
     for (i, l) in file.loads.iter().enumerate() {
-        let path = format!("loads[{i}]");
+        let path = crate::fmt::indexed("loads", i);
         let (name, kind) = LoadKind::from_file(b, l, i, &sites, &mut seen);
         check_name(b, &name, format_args!("{path}.name"), "load");
         if !names.insert(name.clone()) {
@@ -1017,7 +1008,7 @@ fn build_loads(b: &mut Resolver, joints: &[JointDef]) -> Vec<LoadDef> {
         let Some((name, kind)) = crate::elements::load::elastic_link_from_joint(b, j, i) else {
             continue;
         };
-        let path = format!("joints[{i}]");
+        let path = crate::fmt::indexed("joints", i);
         check_name(b, &name, format_args!("{path}.name"), "joint");
         if !names.insert(name.clone()) {
             b.err(
@@ -1071,7 +1062,7 @@ fn build_coords(b: &mut Resolver) -> Vec<CoordDef> {
     let mut out: Vec<CoordDef> = Vec::new();
     let mut names = std::collections::HashSet::new();
     for (i, c) in file.coordinates.iter().enumerate() {
-        let path = format!("coordinates[{i}]");
+        let path = crate::fmt::indexed("coordinates", i);
         let kind = match c {
             format::Coordinate::Angle {
                 body, reference, ..

@@ -237,7 +237,7 @@ impl Resolver<'_> {
         at: [Expr; 2],
         path: String,
     ) -> PointId {
-        let label = format!("{}.{}", self.bodies[body].name, name);
+        let label = crate::fmt::joined(&self.bodies[body].name, '.', name);
         self.points.push(PointDef {
             body: Some(BodyId::new(body)),
             at,

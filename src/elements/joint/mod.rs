@@ -223,7 +223,7 @@ macro_rules! joint_kinds {
                 j: &format::Joint,
                 i: usize,
             ) -> (String, Option<Kind>) {
-                let path = format!("joints[{i}]");
+                let path = crate::fmt::indexed("joints", i);
                 $(
                     if let Some((name, def)) = $module::from_file(r, j, &path) {
                         let name = crate::resolve::item_name(

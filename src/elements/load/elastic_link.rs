@@ -57,7 +57,7 @@ pub(crate) fn from_link(
     else {
         return None;
     };
-    let path = format!("joints[{i}]");
+    let path = crate::fmt::indexed("joints", i);
     let ends = member_ends(r, points, &path);
     let length = r.expr(length, format_args!("{path}.length"));
     let k = r.expr(stiffness, format_args!("{path}.stiffness"));

@@ -196,7 +196,7 @@ macro_rules! load_kinds {
                 joints: &JointSites,
                 seen: &mut Vec<&'static str>,
             ) -> (String, Option<Kind>) {
-                let path = format!("loads[{i}]");
+                let path = crate::fmt::indexed("loads", i);
                 $(
                     if let Some((name, def)) = $module::from_file(r, l, &path, joints) {
                         let kind = <$module::$ty as LoadDefKind>::KIND;

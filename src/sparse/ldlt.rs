@@ -217,42 +217,7 @@ impl Ldlt {
                 (br > bc).then_some((bc, br))
             }),
         );
-        // the block elimination tree: each block reaches its entries' blocks and its children's
-        // reach, past itself; its parent is the first of them
-        let mut mark = vec![NONE; nb];
-        let mut parent = vec![NONE; nb];
-        let (mut child_head, mut next_child) = (vec![NONE; nb], vec![NONE; nb]);
-        let mut reach: Vec<usize> = Vec::new();
-        let (mut reach_ptr, mut reach_all) = (Vec::with_capacity(nb + 1), Vec::new());
-        reach_ptr.push(0);
-        for b in 0..nb {
-            reach.clear();
-            mark[b] = b;
-            for &t in cross.of(b) {
-                if mark[t] != b {
-                    mark[t] = b;
-                    reach.push(t);
-                }
-            }
-            let mut c = child_head[b];
-            while c != NONE {
-                for &t in &reach_all[reach_ptr[c]..reach_ptr[c + 1]] {
-                    if mark[t] != b {
-                        mark[t] = b;
-                        reach.push(t);
-                    }
-                }
-                c = next_child[c];
-            }
-            reach.sort_unstable();
-            if let Some(&p) = reach.first() {
-                parent[b] = p;
-                next_child[b] = child_head[p];
-                child_head[p] = b;
-            }
-            reach_all.extend_from_slice(&reach);
-            reach_ptr.push(reach_all.len());
-        }
+        let (parent, reach_ptr, reach_all) = block_tree(&cross);
         // the panels: own positions, then the reached blocks' positions, increasing; `offset`:
         // where each reached block starts in its panel
         let (mut row_ptr, mut rows) = (Vec::with_capacity(nb + 1), Vec::new());
@@ -276,35 +241,36 @@ impl Ldlt {
             u_ptr.push(u_ptr[b] + (m - ns) * (m - ns));
         }
         // a position's index in block b's panel (the position is in it)
-        let local = |b: usize, pos: usize| -> usize {
+        // (by construction every position asked for is in that panel: `None` would be a broken
+        // analysis, which is refused rather than trusted)
+        let local = |b: usize, pos: usize| -> Option<usize> {
             let t = block_of[pos];
             if t == b {
-                return pos - starts[b];
+                return Some(pos - starts[b]);
             }
             let reached = &reach_all[reach_ptr[b]..reach_ptr[b + 1]];
-            let k = reached.binary_search(&t).unwrap_or(0);
-            offset[reach_ptr[b] + k] + (pos - starts[t])
+            let k = reached.binary_search(&t).ok()?;
+            Some(offset[reach_ptr[b] + k] + (pos - starts[t]))
         };
         // where each lower-triangle entry lands in its column's panel (m × ns, by columns)
-        let slot: Vec<usize> = positions
-            .iter()
-            .map(|&(r, c)| {
-                let (r, c) = (pinv[r], pinv[c]);
-                if r < c {
-                    return NONE;
-                }
-                let b = block_of[c];
-                let m = row_ptr[b + 1] - row_ptr[b];
-                l_ptr[b] + (c - starts[b]) * m + local(b, r)
-            })
-            .collect();
+        let mut slot = Vec::with_capacity(positions.len());
+        for &(r, c) in positions {
+            let (r, c) = (pinv[r], pinv[c]);
+            if r < c {
+                slot.push(NONE);
+                continue;
+            }
+            let b = block_of[c];
+            let m = row_ptr[b + 1] - row_ptr[b];
+            slot.push(l_ptr[b] + (c - starts[b]) * m + local(b, r)?);
+        }
         // where each update row lands in its parent's panel
         let mut rel = vec![NONE; rows.len()];
         for b in 0..nb {
             if parent[b] != NONE {
                 let ns = starts[b + 1] - starts[b];
                 for k in row_ptr[b] + ns..row_ptr[b + 1] {
-                    rel[k] = local(parent[b], rows[k]);
+                    rel[k] = local(parent[b], rows[k])?;
                 }
             }
         }
@@ -491,6 +457,49 @@ impl Ldlt {
         }
         out.iter().all(|v| v.is_finite()).then_some(out)
     }
+}
+
+/// The block elimination tree of blocks whose lower-triangle entries reach the later blocks
+/// `cross.of(b)`: each block reaches its entries' blocks and its children's reach, past itself,
+/// and its parent is the first of them. The parents (`NONE`: a root) and each block's reach,
+/// increasing (`reach_all[reach_ptr[b]..reach_ptr[b + 1]]`).
+fn block_tree(cross: &Grouped<usize>) -> (Vec<usize>, Vec<usize>, Vec<usize>) {
+    let nb = cross.len();
+    let mut mark = vec![NONE; nb];
+    let mut parent = vec![NONE; nb];
+    let (mut child_head, mut next_child) = (vec![NONE; nb], vec![NONE; nb]);
+    let mut reach: Vec<usize> = Vec::new();
+    let (mut reach_ptr, mut reach_all) = (Vec::with_capacity(nb + 1), Vec::new());
+    reach_ptr.push(0);
+    for b in 0..nb {
+        reach.clear();
+        mark[b] = b;
+        for &t in cross.of(b) {
+            if mark[t] != b {
+                mark[t] = b;
+                reach.push(t);
+            }
+        }
+        let mut c = child_head[b];
+        while c != NONE {
+            for &t in &reach_all[reach_ptr[c]..reach_ptr[c + 1]] {
+                if mark[t] != b {
+                    mark[t] = b;
+                    reach.push(t);
+                }
+            }
+            c = next_child[c];
+        }
+        reach.sort_unstable();
+        if let Some(&p) = reach.first() {
+            parent[b] = p;
+            next_child[b] = child_head[p];
+            child_head[p] = b;
+        }
+        reach_all.extend_from_slice(&reach);
+        reach_ptr.push(reach_all.len());
+    }
+    (parent, reach_ptr, reach_all)
 }
 
 #[cfg(test)]

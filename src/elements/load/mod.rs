@@ -64,7 +64,7 @@ pub(crate) trait LoadKind {
     const MOVES_WITH_POSITIONS: bool = true;
     /// Whether what it applies does not depend on p at all (a fixed force, gravity, a couple):
     /// its generalized force then changes only as its points turn with their bodies, which the
-    /// sparse engine writes in closed form (`virtual_work::fixed_term_stiffness`).
+    /// sparse engine writes in closed form (`virtual_work::fixed_term_force`).
     const FIXED_IN_SPACE: bool = false;
     /// Its rows of the virtual-work table: `None` for a load that is one row; for gravity the
     /// body of each row.

@@ -34,6 +34,12 @@ pub(crate) struct Inertia {
 
 const NONE: usize = usize::MAX;
 
+/// The most numbers the dense blocks may hold, per entry of the matrix, beyond
+/// [`FILL_FLOOR`]: a chain needs about one, a truss a few.
+const FILL_BUDGET: usize = 256;
+/// The dense blocks' numbers always allowed (8 MiB).
+const FILL_FLOOR: usize = 1 << 20;
+
 /// The elimination order of an n = `nfirst` + (rows of B) matrix: the first-block nodes grouped
 /// by `group` (`ngroups` groups), groups in minimum-degree order on the graph of `edges`
 /// (first-block pairs joined by A) and of the rows of B (`touches.of(i)`: the first-block nodes
@@ -240,9 +246,14 @@ impl Ldlt {
             l_ptr.push(l_ptr[b] + m * ns);
             u_ptr.push(u_ptr[b] + (m - ns) * (m - ns));
         }
-        // a position's index in block b's panel (the position is in it)
-        // (by construction every position asked for is in that panel: `None` would be a broken
-        // analysis, which is refused rather than trusted)
+        // dense blocks that fill in far beyond the matrix itself (a hub joined to thousands of
+        // bodies: every row of B after it couples with every other) are refused, so that memory
+        // stays proportional to the mechanism; the caller's LU, which pivots, solves those
+        if l_ptr[nb] + u_ptr[nb] + widest * widest > FILL_BUDGET * positions.len() + FILL_FLOOR {
+            return None;
+        }
+        // a position's index in block b's panel (by construction every position asked for is
+        // in it: `None` would be a broken analysis, which is refused rather than trusted)
         let local = |b: usize, pos: usize| -> Option<usize> {
             let t = block_of[pos];
             if t == b {
@@ -616,5 +627,30 @@ mod tests {
                 "x[{i}] = {a}, dense LU {w}"
             );
         }
+    }
+
+    /// A hub body joined to 3000 others, the hub eliminated last: every row of B would sit in
+    /// the hub's dense block (6003² numbers, far beyond the matrix's 10⁵ entries), so the
+    /// analysis refuses it rather than fill memory.
+    #[test]
+    fn a_hub_that_would_fill_in_quadratically_is_refused() {
+        let spokes = 3000usize;
+        let nfirst = 3 * (spokes + 1);
+        let n = nfirst + 2 * spokes;
+        let mut positions: Vec<(usize, usize)> = (0..nfirst).map(|i| (i, i)).collect();
+        for s in 0..spokes {
+            for row in 0..2 {
+                let r = nfirst + 2 * s + row;
+                // the spoke's pose and the hub's (the last group)
+                for c in [3 * s + row, 3 * s + 2, 3 * spokes + row, 3 * spokes + 2] {
+                    positions.extend([(r, c), (c, r)]);
+                }
+            }
+        }
+        // spokes first, the hub last, every pin row after the hub (in the hub's block)
+        let order: Vec<usize> = (0..n).collect();
+        let mut starts: Vec<usize> = (0..=spokes).map(|s| 3 * s).collect();
+        starts.push(n);
+        assert!(Ldlt::analyze_positions(n, &positions, &order, &starts).is_none());
     }
 }

@@ -39,6 +39,11 @@ const NONE: usize = usize::MAX;
 const FILL_BUDGET: usize = 256;
 /// The dense blocks' numbers always allowed (8 MiB).
 const FILL_FLOOR: usize = 1 << 20;
+/// The most multiply-adds the dense eliminations may take (Σ ns·m² over the blocks), per entry
+/// of the matrix, beyond [`FLOP_FLOOR`]: a chain needs about 5, a truss about a hundred.
+const FLOP_BUDGET: usize = 4096;
+/// The multiply-adds always allowed (about a tenth of a second).
+const FLOP_FLOOR: usize = 1 << 27;
 
 /// The elimination order of an n = `nfirst` + (rows of B) matrix: the first-block nodes grouped
 /// by `group` (`ngroups` groups), groups in minimum-degree order on the graph of `edges`
@@ -140,9 +145,9 @@ pub(crate) fn block_order(
 
 /// L D Lᵀ of a symmetric matrix in a fixed order, multifrontal over supernodes: the order is cut
 /// into blocks (a body's pose and the rows of B eliminated after it, [`block_order`]), each
-/// block's columns of L are one dense panel over the rows they reach (the block's own and those
-/// of the later blocks it is joined to), and each block hands its dense Schur complement to its
-/// parent in the block elimination tree. The symbolic part (the tree, each panel's rows, where
+/// block's columns of L are one dense panel over the rows they reach (the block's own, then
+/// each later row that an entry or a child's update reaches), and each block hands its dense
+/// Schur complement over those rows to its parent in the block elimination tree. The symbolic part (the tree, each panel's rows, where
 /// each input entry lands, how each update matrix adds into its parent's) is done once per
 /// pattern and reused; the numbers then cost a few small dense eliminations per block.
 #[derive(Debug, Clone)]
@@ -215,74 +220,100 @@ impl Ldlt {
         for b in 0..nb {
             block_of[starts[b]..starts[b + 1]].fill(b);
         }
-        // the later blocks each block's lower-triangle entries reach
-        let cross = Grouped::new(
+        // the lower-triangle entries (row later in the order), by their column's block
+        let lower = |i: usize| {
+            let (r, c) = positions[i];
+            (pinv[r], pinv[c])
+        };
+        let by_block = Grouped::new(
             nb,
-            positions.iter().filter_map(|&(r, c)| {
-                let (br, bc) = (block_of[pinv[r]], block_of[pinv[c]]);
-                (br > bc).then_some((bc, br))
+            (0..positions.len()).filter_map(|i| {
+                let (r, c) = lower(i);
+                (r >= c).then_some((block_of[c], i))
             }),
         );
-        let (parent, reach_ptr, reach_all) = block_tree(&cross);
-        // the panels: own positions, then the reached blocks' positions, increasing; `offset`:
-        // where each reached block starts in its panel
-        let (mut row_ptr, mut rows) = (Vec::with_capacity(nb + 1), Vec::new());
-        let mut offset = Vec::with_capacity(reach_all.len());
-        let (mut l_ptr, mut u_ptr) = (Vec::with_capacity(nb + 1), Vec::with_capacity(nb + 1));
-        row_ptr.push(0);
-        l_ptr.push(0);
-        u_ptr.push(0);
-        let mut widest = 0;
+        // the symbolic factorization: each block's panel is its own positions, then the rows
+        // its columns of L reach (its entries' rows and its children's update rows past
+        // itself), increasing; its parent is the block of the first of those
+        let mut mark = vec![NONE; n];
+        let mut parent = vec![NONE; nb];
+        let (mut child_head, mut next_child) = (vec![NONE; nb], vec![NONE; nb]);
+        let (mut row_ptr, mut rows) = (vec![0], Vec::new());
+        let (mut l_ptr, mut u_ptr) = (vec![0], vec![0]);
+        let (mut widest, mut flops) = (0, 0usize);
+        let mut reach: Vec<usize> = Vec::new();
         for b in 0..nb {
-            rows.extend(starts[b]..starts[b + 1]);
-            for &t in &reach_all[reach_ptr[b]..reach_ptr[b + 1]] {
-                offset.push(rows.len() - row_ptr[b]);
-                rows.extend(starts[t]..starts[t + 1]);
+            let (s0, s1) = (starts[b], starts[b + 1]);
+            reach.clear();
+            let mut add = |r: usize| {
+                if r >= s1 && mark[r] != b {
+                    mark[r] = b;
+                    reach.push(r);
+                }
+            };
+            for &i in by_block.of(b) {
+                add(lower(i).0);
             }
+            let mut c = child_head[b];
+            while c != NONE {
+                let own = starts[c + 1] - starts[c];
+                for &r in &rows[row_ptr[c] + own..row_ptr[c + 1]] {
+                    add(r);
+                }
+                c = next_child[c];
+            }
+            reach.sort_unstable();
+            if let Some(&r) = reach.first() {
+                let p = block_of[r];
+                parent[b] = p;
+                next_child[b] = child_head[p];
+                child_head[p] = b;
+            }
+            rows.extend(s0..s1);
+            rows.extend_from_slice(&reach);
             row_ptr.push(rows.len());
-            let m = rows.len() - row_ptr[b];
-            let ns = starts[b + 1] - starts[b];
+            let (m, ns) = (rows.len() - row_ptr[b], s1 - s0);
             widest = widest.max(m);
+            flops = flops.saturating_add(ns.saturating_mul(m).saturating_mul(m));
             l_ptr.push(l_ptr[b] + m * ns);
             u_ptr.push(u_ptr[b] + (m - ns) * (m - ns));
         }
-        // dense blocks that fill in far beyond the matrix itself (a hub joined to thousands of
-        // bodies: every row of B after it couples with every other) are refused, so that memory
-        // stays proportional to the mechanism; the caller's LU, which pivots, solves those
-        if l_ptr[nb] + u_ptr[nb] + widest * widest > FILL_BUDGET * positions.len() + FILL_FLOOR {
+        if !within_budget(
+            l_ptr[nb] + u_ptr[nb] + widest * widest,
+            flops,
+            positions.len(),
+        ) {
             return None;
         }
-        // a position's index in block b's panel (by construction every position asked for is
-        // in it: `None` would be a broken analysis, which is refused rather than trusted)
-        let local = |b: usize, pos: usize| -> Option<usize> {
-            let t = block_of[pos];
-            if t == b {
-                return Some(pos - starts[b]);
-            }
-            let reached = &reach_all[reach_ptr[b]..reach_ptr[b + 1]];
-            let k = reached.binary_search(&t).ok()?;
-            Some(offset[reach_ptr[b] + k] + (pos - starts[t]))
-        };
-        // where each lower-triangle entry lands in its column's panel (m × ns, by columns)
-        let mut slot = Vec::with_capacity(positions.len());
-        for &(r, c) in positions {
-            let (r, c) = (pinv[r], pinv[c]);
-            if r < c {
-                slot.push(NONE);
-                continue;
-            }
-            let b = block_of[c];
-            let m = row_ptr[b + 1] - row_ptr[b];
-            slot.push(l_ptr[b] + (c - starts[b]) * m + local(b, r)?);
-        }
-        // where each update row lands in its parent's panel
+        // where each lower-triangle entry lands in its column's panel (m × ns, by columns), and
+        // each child's update rows in this panel (`local`: a position's index in the panel at
+        // hand; by construction every position asked for is in it, which is checked)
+        let mut local = vec![NONE; n];
+        let mut slot = vec![NONE; positions.len()];
         let mut rel = vec![NONE; rows.len()];
         for b in 0..nb {
-            if parent[b] != NONE {
-                let ns = starts[b + 1] - starts[b];
-                for k in row_ptr[b] + ns..row_ptr[b + 1] {
-                    rel[k] = local(parent[b], rows[k])?;
+            let panel = &rows[row_ptr[b]..row_ptr[b + 1]];
+            for (k, &pos) in panel.iter().enumerate() {
+                local[pos] = k;
+            }
+            let at = |pos: usize| {
+                panel
+                    .get(local[pos])
+                    .filter(|&&p| p == pos)
+                    .map(|_| local[pos])
+            };
+            let (m, s0) = (panel.len(), starts[b]);
+            for &i in by_block.of(b) {
+                let (r, c) = lower(i);
+                slot[i] = l_ptr[b] + (c - s0) * m + at(r)?;
+            }
+            let mut c = child_head[b];
+            while c != NONE {
+                let own = starts[c + 1] - starts[c];
+                for k in row_ptr[c] + own..row_ptr[c + 1] {
+                    rel[k] = at(rows[k])?;
                 }
+                c = next_child[c];
             }
         }
         let children = Grouped::new(
@@ -470,47 +501,20 @@ impl Ldlt {
     }
 }
 
-/// The block elimination tree of blocks whose lower-triangle entries reach the later blocks
-/// `cross.of(b)`: each block reaches its entries' blocks and its children's reach, past itself,
-/// and its parent is the first of them. The parents (`NONE`: a root) and each block's reach,
-/// increasing (`reach_all[reach_ptr[b]..reach_ptr[b + 1]]`).
-fn block_tree(cross: &Grouped<usize>) -> (Vec<usize>, Vec<usize>, Vec<usize>) {
-    let nb = cross.len();
-    let mut mark = vec![NONE; nb];
-    let mut parent = vec![NONE; nb];
-    let (mut child_head, mut next_child) = (vec![NONE; nb], vec![NONE; nb]);
-    let mut reach: Vec<usize> = Vec::new();
-    let (mut reach_ptr, mut reach_all) = (Vec::with_capacity(nb + 1), Vec::new());
-    reach_ptr.push(0);
-    for b in 0..nb {
-        reach.clear();
-        mark[b] = b;
-        for &t in cross.of(b) {
-            if mark[t] != b {
-                mark[t] = b;
-                reach.push(t);
-            }
-        }
-        let mut c = child_head[b];
-        while c != NONE {
-            for &t in &reach_all[reach_ptr[c]..reach_ptr[c + 1]] {
-                if mark[t] != b {
-                    mark[t] = b;
-                    reach.push(t);
-                }
-            }
-            c = next_child[c];
-        }
-        reach.sort_unstable();
-        if let Some(&p) = reach.first() {
-            parent[b] = p;
-            next_child[b] = child_head[p];
-            child_head[p] = b;
-        }
-        reach_all.extend_from_slice(&reach);
-        reach_ptr.push(reach_all.len());
-    }
-    (parent, reach_ptr, reach_all)
+/// Whether dense blocks holding `numbers` numbers and taking `flops` multiply-adds are
+/// proportionate to a matrix of `entries` entries. Blocks that fill in far beyond the matrix (a
+/// hub joined to thousands of bodies: every row of B after it couples with every other) are
+/// refused, so that memory and time stay proportional to the mechanism; the caller's LU, which
+/// pivots, solves those.
+fn within_budget(numbers: usize, flops: usize, entries: usize) -> bool {
+    numbers
+        <= FILL_BUDGET
+            .saturating_mul(entries)
+            .saturating_add(FILL_FLOOR)
+        && flops
+            <= FLOP_BUDGET
+                .saturating_mul(entries)
+                .saturating_add(FLOP_FLOOR)
 }
 
 #[cfg(test)]
@@ -630,11 +634,17 @@ mod tests {
     }
 
     /// A hub body joined to 3000 others, the hub eliminated last: every row of B would sit in
-    /// the hub's dense block (6003² numbers, far beyond the matrix's 10⁵ entries), so the
-    /// analysis refuses it rather than fill memory.
+    /// the hub's dense block (6003² numbers and 6003³ multiply-adds, far beyond the matrix's
+    /// 10⁵ entries), so the analysis refuses it rather than fill memory and time; 200 spokes
+    /// (403² numbers, 403³ multiply-adds) are still factorized.
     #[test]
     fn a_hub_that_would_fill_in_quadratically_is_refused() {
-        let spokes = 3000usize;
+        assert!(hub_analysis(3000).is_none());
+        assert!(hub_analysis(200).is_some());
+    }
+
+    /// The analysis of a hub joined to `spokes` bodies by two rows of B each.
+    fn hub_analysis(spokes: usize) -> Option<Ldlt> {
         let nfirst = 3 * (spokes + 1);
         let n = nfirst + 2 * spokes;
         let mut positions: Vec<(usize, usize)> = (0..nfirst).map(|i| (i, i)).collect();
@@ -651,6 +661,6 @@ mod tests {
         let order: Vec<usize> = (0..n).collect();
         let mut starts: Vec<usize> = (0..=spokes).map(|s| 3 * s).collect();
         starts.push(n);
-        assert!(Ldlt::analyze_positions(n, &positions, &order, &starts).is_none());
+        Ldlt::analyze_positions(n, &positions, &order, &starts)
     }
 }

@@ -1006,23 +1006,26 @@ pub(crate) struct SquareLu<S> {
 impl<S: Scalar> SquareLu<S> {
     /// x with J x = b: x = C M⁻¹ (W b).
     pub(crate) fn solve(&self, b: &[S]) -> Vec<S> {
-        let wb: Vec<S> = b.iter().zip(&self.w).map(|(v, w)| *v * *w).collect();
-        self.lu
-            .solve(&wb)
-            .into_iter()
-            .zip(&self.c)
-            .map(|(v, c)| v * *c)
-            .collect()
+        scaled(b, &self.w, |v| self.lu.solve(v), &self.c)
     }
 
     /// y with Jᵀ y = b: y = W M⁻ᵀ (C b). One solve gives g · (J⁻¹ e_i) = (J⁻ᵀ g)_i for every i.
     pub(crate) fn solve_transposed(&self, b: &[S]) -> Vec<S> {
-        let cb: Vec<S> = b.iter().zip(&self.c).map(|(v, c)| *v * *c).collect();
-        self.lu
-            .solve_transposed(&cb)
-            .into_iter()
-            .zip(&self.w)
-            .map(|(v, w)| v * *w)
-            .collect()
+        scaled(b, &self.c, |v| self.lu.solve_transposed(v), &self.w)
     }
+}
+
+/// `after` ∘ solve(`before` ∘ b): a solve of the dimensionless system between its scalings.
+fn scaled<S: Scalar>(
+    b: &[S],
+    before: &[f64],
+    solve: impl FnOnce(&[S]) -> Vec<S>,
+    after: &[f64],
+) -> Vec<S> {
+    let scaled_b: Vec<S> = b.iter().zip(before).map(|(v, w)| *v * *w).collect();
+    solve(&scaled_b)
+        .into_iter()
+        .zip(after)
+        .map(|(v, c)| v * *c)
+        .collect()
 }

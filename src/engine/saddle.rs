@@ -210,15 +210,18 @@ impl<'k, 'a> Saddle<'k, 'a> {
             cols.dedup();
         };
         for (r, cr) in k.constraints.iter().enumerate() {
-            let linear = cr.row.linear_eval(g, p, &trig, &mut grad, Some(&mut hess));
-            if linear.is_none() {
+            let closed_form = cr
+                .row
+                .linear_eval(g, p, &trig, &mut grad, Some(&mut hess))
+                .is_some();
+            if !closed_form {
                 cr.row.grad_sparse_into(g, p, &mut grad);
             }
             for &(c, v) in &grad.0 {
                 t.push(np + r, c, v);
                 t.push(c, np + r, v);
             }
-            if linear.is_some() {
+            if closed_form {
                 for &(c, v) in &hess.0 {
                     t.push(c, c, lambda[r] * v);
                 }

@@ -47,14 +47,16 @@ const FLOP_FLOOR: usize = 1 << 27;
 
 /// The elimination order of an n = `nfirst` + (rows of B) matrix: the first-block nodes grouped
 /// by `group` (`ngroups` groups), groups in minimum-degree order on the graph of `edges`
-/// (first-block pairs joined by A) and of the rows of B (`touches.of(i)`: the first-block nodes
-/// row i touches), each row of B after the last group it touches. Linear in the entries: the
+/// (first-block pairs joined by A) and of the rows of B (`node` of each item of `touches.of(i)`:
+/// the first-block nodes row i touches), each row of B after the last group it touches. Linear
+/// in the entries: the
 /// graph is built by counting sorts, with no list per group.
-pub(crate) fn block_order(
+pub(crate) fn block_order<T: Copy>(
     group: &[usize],
     ngroups: usize,
     edges: impl Iterator<Item = (usize, usize)>,
-    touches: &Grouped<usize>,
+    touches: &Grouped<T>,
+    node: impl Fn(T) -> usize,
 ) -> Option<(Vec<usize>, Vec<usize>)> {
     let nfirst = group.len();
     let nrows = touches.len();
@@ -74,7 +76,7 @@ pub(crate) fn block_order(
     let mut groups: Vec<usize> = Vec::new();
     for i in 0..nrows {
         groups.clear();
-        groups.extend(touches.of(i).iter().map(|&c| group[c]));
+        groups.extend(touches.of(i).iter().map(|&t| group[node(t)]));
         groups.sort_unstable();
         groups.dedup();
         for (k, &a) in groups.iter().enumerate() {
@@ -120,7 +122,11 @@ pub(crate) fn block_order(
     let after = Grouped::new(
         ngroups + 1,
         (0..nrows).map(|i| {
-            let last = touches.of(i).iter().map(|&c| perm_inv[group[c]]).max();
+            let last = touches
+                .of(i)
+                .iter()
+                .map(|&t| perm_inv[group[node(t)]])
+                .max();
             (last.unwrap_or(ngroups), nfirst + i)
         }),
     );
@@ -147,9 +153,10 @@ pub(crate) fn block_order(
 /// into blocks (a body's pose and the rows of B eliminated after it, [`block_order`]), each
 /// block's columns of L are one dense panel over the rows they reach (the block's own, then
 /// each later row that an entry or a child's update reaches), and each block hands its dense
-/// Schur complement over those rows to its parent in the block elimination tree. The symbolic part (the tree, each panel's rows, where
-/// each input entry lands, how each update matrix adds into its parent's) is done once per
-/// pattern and reused; the numbers then cost a few small dense eliminations per block.
+/// Schur complement over those rows to its parent in the block elimination tree. The symbolic
+/// part (the tree, each panel's rows, where each input entry lands, how each update matrix adds
+/// into its parent's) is done once per pattern and reused; the numbers then cost a few small
+/// dense eliminations per block.
 #[derive(Debug, Clone)]
 pub(crate) struct Ldlt {
     n: usize,
@@ -285,6 +292,12 @@ impl Ldlt {
         ) {
             return None;
         }
+        let children = Grouped::new(
+            nb,
+            (0..nb)
+                .filter(|&b| parent[b] != NONE)
+                .map(|b| (parent[b], b)),
+        );
         // where each lower-triangle entry lands in its column's panel (m × ns, by columns), and
         // each child's update rows in this panel (`local`: a position's index in the panel at
         // hand; by construction every position asked for is in it, which is checked)
@@ -307,21 +320,13 @@ impl Ldlt {
                 let (r, c) = lower(i);
                 slot[i] = l_ptr[b] + (c - s0) * m + at(r)?;
             }
-            let mut c = child_head[b];
-            while c != NONE {
+            for &c in children.of(b) {
                 let own = starts[c + 1] - starts[c];
                 for k in row_ptr[c] + own..row_ptr[c + 1] {
                     rel[k] = at(rows[k])?;
                 }
-                c = next_child[c];
             }
         }
-        let children = Grouped::new(
-            nb,
-            (0..nb)
-                .filter(|&b| parent[b] != NONE)
-                .map(|b| (parent[b], b)),
-        );
         Some(Ldlt {
             n,
             pinv,
@@ -339,6 +344,11 @@ impl Ldlt {
             u_ptr,
             d: vec![0.0; n],
         })
+    }
+
+    /// The number of entry values [`Ldlt::factor_values`] takes.
+    pub(crate) fn entries(&self) -> usize {
+        self.entries
     }
 
     /// Whether `a` has as many entries as this analysis was made for.
@@ -536,7 +546,7 @@ mod tests {
             k.push(r, c, v);
         }
         let touches = Grouped::new(1, [(0, 0), (0, 1)].into_iter());
-        let (order, _) = block_order(&[0, 1], 2, std::iter::empty(), &touches).unwrap();
+        let (order, _) = block_order(&[0, 1], 2, std::iter::empty(), &touches, |c| c).unwrap();
         assert_eq!(order.last(), Some(&2));
         let mut f = Ldlt::analyze(&k, &order).unwrap();
         assert!(f.matches(&k));
@@ -610,7 +620,7 @@ mod tests {
             .entries()
             .map(|(r, c, _)| (r, c))
             .filter(|&(r, c)| r < nfirst && c < nfirst);
-        let (order, starts) = block_order(&group, groups, edges, &touches).unwrap();
+        let (order, starts) = block_order(&group, groups, edges, &touches, |c| c).unwrap();
         assert_eq!(starts.len(), groups + 1, "one block per group: {starts:?}");
         let positions: Vec<(usize, usize)> = k.entries().map(|(r, c, _)| (r, c)).collect();
         let mut f = Ldlt::analyze_positions(n, &positions, &order, &starts).unwrap();

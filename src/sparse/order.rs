@@ -6,24 +6,36 @@
 /// key's run starts: key k's items are `sorted[start[k]..start[k + 1]]`.
 pub(crate) fn counting_sort(
     n: usize,
-    items: impl ExactSizeIterator<Item = usize> + Clone,
+    items: impl Iterator<Item = usize>,
     key: impl Fn(usize) -> usize,
 ) -> (Vec<usize>, Vec<usize>) {
+    place(n, items.map(|i| (key(i), i)))
+}
+
+/// The one counting sort: the `(key, item)` pairs (keys below `n`) placed in order of key, ties
+/// in their own order, and where each key's run starts.
+fn place<T: Copy>(n: usize, pairs: impl Iterator<Item = (usize, T)>) -> (Vec<usize>, Vec<T>) {
+    // room for all at once (a filtered iterator would otherwise grow it by doubling)
+    let (lower, upper) = pairs.size_hint();
+    let mut all: Vec<(usize, T)> = Vec::with_capacity(upper.unwrap_or(lower));
+    all.extend(pairs);
     let mut start = vec![0usize; n + 1];
-    for i in items.clone() {
-        start[key(i) + 1] += 1;
+    for &(k, _) in &all {
+        start[k + 1] += 1;
     }
     for k in 0..n {
         start[k + 1] += start[k];
     }
-    let mut next = start.clone();
-    let mut sorted = vec![0usize; items.len()];
-    for i in items {
-        let k = key(i);
-        sorted[next[k]] = i;
+    let Some(&(_, fill)) = all.first() else {
+        return (start, Vec::new());
+    };
+    let mut next = start[..n].to_vec();
+    let mut items = vec![fill; all.len()];
+    for &(k, item) in &all {
+        items[next[k]] = item;
         next[k] += 1;
     }
-    (start, sorted)
+    (start, items)
 }
 
 /// The items `0..keys.len()` in order of `keys[i]` (each below `n`), as [`counting_sort`].
@@ -53,31 +65,7 @@ pub(crate) struct Grouped<T> {
 impl<T: Copy> Grouped<T> {
     /// Groups the `(index, item)` pairs by index (each below `n`).
     pub(crate) fn new(n: usize, pairs: impl Iterator<Item = (usize, T)>) -> Self {
-        // one counting sort of the pairs themselves: count, start, place
-        // room for all at once (a filtered iterator would otherwise grow it by doubling)
-        let (lower, upper) = pairs.size_hint();
-        let mut all: Vec<(usize, T)> = Vec::with_capacity(upper.unwrap_or(lower));
-        all.extend(pairs);
-        let pairs = all;
-        let mut start = vec![0usize; n + 1];
-        for &(k, _) in &pairs {
-            start[k + 1] += 1;
-        }
-        for k in 0..n {
-            start[k + 1] += start[k];
-        }
-        let Some(&(_, fill)) = pairs.first() else {
-            return Grouped {
-                start,
-                items: Vec::new(),
-            };
-        };
-        let mut next = start[..n].to_vec();
-        let mut items = vec![fill; pairs.len()];
-        for &(k, item) in &pairs {
-            items[next[k]] = item;
-            next[k] += 1;
-        }
+        let (start, items) = place(n, pairs);
         Grouped { start, items }
     }
 

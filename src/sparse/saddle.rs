@@ -145,17 +145,13 @@ impl SaddleSolve {
                 all.extend(row.iter().map(|&(c2, _)| (c1, c2)));
             }
         }
-        let touches = Grouped::new(
-            n - np,
-            (0..n - np).flat_map(|i| plan.brows.of(i).iter().map(move |&(c, _)| (i, c))),
-        );
-        // the group graph from K's own entries (the ρBᵀB pairs join what `touches` joins)
+        // the group graph from K's own entries (the ρBᵀB pairs join what each row of B joins)
         let edges = plan
             .positions
             .iter()
             .copied()
             .filter(|&(r, c)| r < np && c < np && r != c);
-        plan.ldlt = block_order(&self.group, self.ngroups, edges, &touches)
+        plan.ldlt = block_order(&self.group, self.ngroups, edges, &plan.brows, |(c, _)| c)
             .and_then(|(order, starts)| Ldlt::analyze_positions(n, &all, &order, &starts));
         plan
     }
@@ -175,8 +171,7 @@ impl SaddleSolve {
         let plan = self.plan.as_mut()?;
         let ldlt = plan.ldlt.as_mut()?;
         let nb = plan.brows.len();
-        let extra: usize = (0..nb).map(|i| plan.brows.of(i).len().pow(2)).sum();
-        let mut values = Vec::with_capacity(j.len() + extra);
+        let mut values = Vec::with_capacity(ldlt.entries());
         values.extend_from_slice(j);
         let diag = plan
             .diag

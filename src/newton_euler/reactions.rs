@@ -6,7 +6,7 @@ use crate::elements::joint::Component;
 use crate::ids::JointId;
 use crate::kinematics::Kinematics;
 use crate::model::Model;
-use crate::solution::Reaction;
+use crate::solution::{Components, Reaction};
 use crate::sparse::Grouped;
 use crate::tolerances::SHOWN_AS_ZERO;
 use indexmap::IndexMap;
@@ -87,10 +87,10 @@ pub(super) fn reactions(
         };
         let joint = &k.inst.joints[j];
         let parts = joint.reaction(&value, g, p);
-        let mut by_vw = IndexMap::with_capacity(vw_of.of(j).len());
+        let mut by_vw = Components::new();
         let mut disc: f64 = 0.0;
         for &(comp, v) in vw_of.of(j) {
-            by_vw.insert(comp.name().to_string(), clean(v, scale_of(comp)));
+            by_vw.set(comp.name(), clean(v, scale_of(comp)));
             if let (true, Some(ne)) = (determined, value(comp)) {
                 disc = disc.max((ne - v).abs() / ne.abs().max(v.abs()).max(scale_of(comp)));
             }
@@ -98,15 +98,10 @@ pub(super) fn reactions(
         if determined {
             found.max_discrepancy = found.max_discrepancy.max(disc);
         }
-        let components = comps
-            .iter()
-            .map(|(c, comp)| {
-                (
-                    comp.name().to_string(),
-                    clean(solved.x[*c], scale_of(*comp)),
-                )
-            })
-            .collect();
+        let mut components = Components::new();
+        for (c, comp) in comps {
+            components.set(comp.name(), clean(solved.x[*c], scale_of(*comp)));
+        }
         let body_name = |pt| {
             g.body_of(pt)
                 .map(|b: crate::ids::BodyId| model.body(b).name.clone())

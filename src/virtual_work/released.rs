@@ -91,19 +91,19 @@ pub(crate) fn released(
             .iter()
             .map(|d| d * unit)
             .collect();
-        let component_name = cr.component.name().to_string();
+        let component_name = cr.component.name();
         let ne = cc
             .reactions
             .get(joint)
             .filter(|r| r.determined)
-            .and_then(|r| r.components.get(&component_name).copied());
+            .and_then(|r| r.components.get(component_name).copied());
         let works = works_along(k, terms, (p, u), &v);
         let r = record(
             k,
             terms,
             p,
             (name, &v, works),
-            (joint, &component_name, ne),
+            (joint, component_name, ne),
             cc,
         );
         unknowns.insert(name.clone(), r.value);

@@ -2,6 +2,9 @@
 //!
 //! Angles are in radians and every other quantity in the problem file's own units.
 
+mod components;
+
+pub use components::Components;
 use indexmap::IndexMap;
 use serde::{Deserialize, Serialize};
 
@@ -400,9 +403,9 @@ pub struct Reaction {
     pub determined: bool,
     /// Every component the joint locks, by name (`x`, `y`, `normal`, `moment`, `axial`), as
     /// Newton–Euler found it.
-    pub components: IndexMap<String, f64>,
+    pub components: Components,
     /// The same components by virtual work (released constraint), by component name.
-    pub by_virtual_work: IndexMap<String, f64>,
+    pub by_virtual_work: Components,
     /// Largest relative difference between the two.
     pub relative_discrepancy: f64,
 }

@@ -9,6 +9,7 @@ use crate::kinematics::Kinematics;
 use crate::model::{BodyKind, Model};
 use crate::pose::sub;
 use crate::solution::{Member, MemberState, Reaction};
+use crate::sparse::Grouped;
 use crate::virtual_work;
 use indexmap::IndexMap;
 
@@ -59,7 +60,7 @@ pub(super) fn members(
     // one pass over the loads and one over the joints: where each body is loaded, where it is
     // joined, which bodies a joint holds against rotation
     let nb = model.bodies.len();
-    let mut loads_at: Vec<Vec<(PointId, [f64; 2])>> = vec![Vec::new(); nb];
+    let mut loads: Vec<(usize, (PointId, [f64; 2]))> = Vec::new();
     let mut couple = vec![false; nb];
     for t in terms {
         let s = model.load(t.load).unknown.map_or(1.0, |i| u[i]);
@@ -67,31 +68,36 @@ pub(super) fn members(
             match a {
                 Action::Force(pt, f) => {
                     if let Some(b) = g.body_of(pt) {
-                        loads_at[b.index()].push((pt, f));
+                        loads.push((b.index(), (pt, f)));
                     }
                 }
                 Action::Couple(b, m) => couple[b.index()] |= m != 0.0,
             }
         }
     }
-    let mut ends_of: Vec<Vec<(usize, PointId)>> = vec![Vec::new(); nb];
+    let loads_at = Grouped::new(nb, loads.into_iter());
     let mut rotation_locked = vec![false; nb];
-    for (j, joint) in k.inst.joints.iter().enumerate() {
-        for pt in model.joints[j].kind.points() {
-            if let Some(b) = g.body_of(pt) {
-                ends_of[b.index()].push((j, pt));
-            }
-        }
+    for joint in &k.inst.joints {
         for a in joint.unit_reactions(g, p).iter().flat_map(|(_, a)| a) {
             if let Action::Couple(bb, _) = a {
                 rotation_locked[bb.index()] = true;
             }
         }
     }
+    let ends_of = Grouped::new(
+        nb,
+        model.joints.iter().enumerate().flat_map(|(j, joint)| {
+            joint
+                .kind
+                .points()
+                .into_iter()
+                .filter_map(move |pt| g.body_of(pt).map(|b| (b.index(), (j, pt))))
+        }),
+    );
     let l = k.inst.length_scale;
     for (bi, body) in model.bodies.iter().enumerate() {
         let massive = k.inst.masses[bi].is_some_and(|(m, _)| m != 0.0);
-        let ends = &ends_of[bi];
+        let ends = ends_of.of(bi);
         if body.kind == BodyKind::Particle
             || massive
             || couple[bi]
@@ -111,7 +117,11 @@ pub(super) fn members(
             let q = k.pos(pt, p);
             (q[0] - e[0]).hypot(q[1] - e[1]) <= 1e-12 * l
         };
-        if !loads_at[bi].iter().all(|(pt, _)| at(*pt, a) || at(*pt, b)) {
+        if !loads_at
+            .of(bi)
+            .iter()
+            .all(|(pt, _)| at(*pt, a) || at(*pt, b))
+        {
             continue;
         }
         // the force on the bar at its first end: that joint's reaction (it acts on its first
@@ -121,7 +131,7 @@ pub(super) fn members(
         };
         let sign = if r.on == body.name { 1.0 } else { -1.0 };
         let mut f = [sign * r.fx, sign * r.fy];
-        for (pt, lf) in &loads_at[bi] {
+        for (pt, lf) in loads_at.of(bi) {
             if at(*pt, a) {
                 f[0] += lf[0];
                 f[1] += lf[1];

@@ -2,7 +2,7 @@
 //! a wire, a cam follower, a ball in a bowl). Locks the normal to the curve; its reaction is
 //! the normal force.
 
-use super::{Component, JointDefKind, JointKind, Placement, ReactionParts, UnitReactions};
+use super::{Points, Component, JointDefKind, JointKind, Placement, ReactionParts, UnitReactions};
 use crate::elements::sketch::{Extent, Mark};
 use crate::elements::row::{curve_slope, curve_value, Row};
 use crate::elements::Action;
@@ -48,8 +48,8 @@ impl JointDefKind for Curve {
         Ok(self.clone())
     }
 
-    fn points(&self) -> Vec<PointId> {
-        vec![self.point]
+    fn points(&self) -> Points {
+        smallvec::smallvec![self.point]
     }
 }
 

@@ -2,7 +2,7 @@
 //! truss member, a cable held taut). Locks the distance; its reaction is the axial force,
 //! tension positive.
 
-use super::{opposite, Component, JointDefKind, JointKind, Placement, ReactionParts, UnitReactions};
+use super::{Points, opposite, Component, JointDefKind, JointKind, Placement, ReactionParts, UnitReactions};
 use crate::elements::sketch::{Extent, Mark};
 use crate::elements::row::Row;
 use crate::error::{Error, ErrorKind};
@@ -113,8 +113,8 @@ impl JointDefKind for Link {
         })
     }
 
-    fn points(&self) -> Vec<PointId> {
-        vec![self.a, self.b]
+    fn points(&self) -> Points {
+        smallvec::smallvec![self.a, self.b]
     }
 }
 

@@ -51,6 +51,9 @@ impl Component {
     }
 }
 
+/// The points a joint holds: one or two.
+pub(crate) type Points = smallvec::SmallVec<[PointId; 2]>;
+
 /// A hinge: a revolute joint, where a torsion spring may sit and where the report names points.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Hinge {
@@ -188,7 +191,7 @@ pub(crate) trait JointDefKind {
     /// Its numbers at one parameter instance; `path` is its JSON path.
     fn instantiate(&self, v: &Values, path: &str, name: &str) -> Result<Self::Num, Error>;
     /// The points it holds, first point first.
-    fn points(&self) -> Vec<PointId>;
+    fn points(&self) -> Points;
     /// Whether it is a hinge, and between what.
     fn hinge(&self) -> Option<Hinge> {
         None
@@ -257,7 +260,7 @@ macro_rules! joint_kinds {
             }
 
             /// The points it holds, first point first.
-            pub(crate) fn points(&self) -> Vec<PointId> {
+            pub(crate) fn points(&self) -> Points {
                 match self {
                     $(Kind::$variant(d) => d.points(),)*
                 }

@@ -2,7 +2,7 @@
 //! Locks the relative x and y; its reaction is the force on the first body (the second gets
 //! the opposite).
 
-use super::{opposite, Component, Hinge, JointDefKind, JointKind, Placement, ReactionParts, UnitReactions};
+use super::{Points, opposite, Component, Hinge, JointDefKind, JointKind, Placement, ReactionParts, UnitReactions};
 use crate::elements::sketch::{Extent, Mark};
 use crate::elements::row::Row;
 use crate::error::{Error, ErrorKind};
@@ -51,8 +51,8 @@ impl JointDefKind for Pin {
         Ok(self.clone())
     }
 
-    fn points(&self) -> Vec<PointId> {
-        vec![self.a, self.b]
+    fn points(&self) -> Points {
+        smallvec::smallvec![self.a, self.b]
     }
 
     fn hinge(&self) -> Option<Hinge> {

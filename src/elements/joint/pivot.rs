@@ -1,7 +1,7 @@
 //! A pivot: a body point pinned to a fixed ground point (a revolute joint to ground, a hinge,
 //! a fixed pin support). Locks x and y; its reaction is a force.
 
-use super::{Component, Hinge, JointDefKind, JointKind, Placement, ReactionParts, UnitReactions};
+use super::{Points, Component, Hinge, JointDefKind, JointKind, Placement, ReactionParts, UnitReactions};
 use crate::elements::sketch::{Extent, Mark};
 use crate::elements::row::Row;
 use crate::elements::Action;
@@ -39,8 +39,8 @@ impl JointDefKind for Pivot {
         Ok(self.clone())
     }
 
-    fn points(&self) -> Vec<PointId> {
-        vec![self.point]
+    fn points(&self) -> Points {
+        smallvec::smallvec![self.point]
     }
 
     fn hinge(&self) -> Option<Hinge> {

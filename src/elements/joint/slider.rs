@@ -2,7 +2,7 @@
 //! support). Locks the normal to the line; with `rotation: false` the body also keeps its angle
 //! (a cart on rails), which locks a moment too.
 
-use super::{Component, JointDefKind, JointKind, Placement, ReactionParts, UnitReactions};
+use super::{Points, Component, JointDefKind, JointKind, Placement, ReactionParts, UnitReactions};
 use crate::body::BodyKind;
 use crate::elements::sketch::{Extent, Mark};
 use crate::elements::row::Row;
@@ -112,8 +112,8 @@ impl JointDefKind for Slider {
         })
     }
 
-    fn points(&self) -> Vec<PointId> {
-        vec![self.point]
+    fn points(&self) -> Points {
+        smallvec::smallvec![self.point]
     }
 }
 

@@ -6,7 +6,7 @@
 //! `{ "type": "weld", "points": ["A.end", "B.start"], "angle": "-90 deg" }`: the angle is the
 //! second body's angle minus the first's (default 0).
 
-use super::{opposite, Component, JointDefKind, JointKind, Placement, ReactionParts, UnitReactions};
+use super::{Points, opposite, Component, JointDefKind, JointKind, Placement, ReactionParts, UnitReactions};
 use crate::body::BodyKind;
 use crate::elements::sketch::{Extent, Mark};
 use crate::elements::row::Row;
@@ -101,8 +101,8 @@ impl JointDefKind for Weld {
         })
     }
 
-    fn points(&self) -> Vec<PointId> {
-        vec![self.a, self.b]
+    fn points(&self) -> Points {
+        smallvec::smallvec![self.a, self.b]
     }
 }
 

@@ -189,59 +189,76 @@ pub(crate) struct Ldlt {
     d: Vec<f64>,
 }
 
-impl Ldlt {
-    /// The symbolic analysis of the symmetric matrix `a` (both triangles given) in `order`, every
-    /// index a block of its own.
-    #[cfg(test)]
-    pub(crate) fn analyze(a: &Triplets, order: &[usize]) -> Option<Ldlt> {
-        let positions: Vec<(usize, usize)> = a.entries().map(|(r, c, _)| (r, c)).collect();
-        let starts: Vec<usize> = (0..=a.nrows()).collect();
-        Ldlt::analyze_positions(a.nrows(), &positions, order, &starts)
+/// The position in `order` of each of `0..n`, when `order` is a permutation of them and
+/// `starts` cuts it into nonempty blocks from 0 to n.
+fn inverse_order(n: usize, order: &[usize], starts: &[usize]) -> Option<Vec<usize>> {
+    if order.len() != n
+        || starts.first() != Some(&0)
+        || starts.last() != Some(&n)
+        || starts.windows(2).any(|w| w[0] >= w[1])
+    {
+        return None;
     }
+    let mut pinv = vec![NONE; n];
+    for (new, &old) in order.iter().enumerate() {
+        *pinv.get_mut(old)? = new;
+    }
+    (!pinv.contains(&NONE)).then_some(pinv)
+}
 
-    /// The symbolic analysis of an `n` × `n` symmetric matrix whose entries (both triangles,
-    /// repeats adding up) come at `positions`, in `order`, cut into blocks at `starts` (block s
-    /// is `order[starts[s]..starts[s + 1]]`; 0 first, n last).
-    pub(crate) fn analyze_positions(
-        n: usize,
-        positions: &[(usize, usize)],
-        order: &[usize],
+/// Each clique's order positions (`pinv` of `node` of its items), increasing, with each one's
+/// index in the clique; `None` for an index out of range.
+fn sorted_cliques<T: Copy>(
+    cliques: &Grouped<T>,
+    node: impl Fn(T) -> usize,
+    pinv: &[usize],
+) -> Option<Vec<(usize, usize)>> {
+    let mut sorted: Vec<(usize, usize)> = Vec::with_capacity(cliques.items());
+    for i in 0..cliques.len() {
+        let at = sorted.len();
+        for (k, &t) in cliques.of(i).iter().enumerate() {
+            sorted.push((*pinv.get(node(t))?, k));
+        }
+        sorted[at..].sort_unstable();
+    }
+    Some(sorted)
+}
+
+/// Where each clique's k² pairs start among the entries (after the `positions` given one by
+/// one), and the number of entries in all.
+fn pair_starts<T: Copy>(positions: usize, cliques: &Grouped<T>) -> (Vec<usize>, usize) {
+    let mut first = Vec::with_capacity(cliques.len());
+    let mut next = positions;
+    for i in 0..cliques.len() {
+        first.push(next);
+        next += cliques.of(i).len().pow(2);
+    }
+    (first, next)
+}
+
+/// The symbolic factorization by blocks: each block's panel rows (its own positions, then the
+/// later rows its columns of L reach, increasing), where its panel and update matrix sit, and
+/// its parent (the block of the first row it reaches).
+struct Panels {
+    row_ptr: Vec<usize>,
+    rows: Vec<usize>,
+    l_ptr: Vec<usize>,
+    u_ptr: Vec<usize>,
+    widest: usize,
+    flops: usize,
+    parent: Vec<usize>,
+}
+
+impl Panels {
+    /// For blocks at `starts` (order positions `block_of` each), where `entries(b, add)` calls
+    /// `add` with the row of every entry in block b's columns: the rows each block reaches are
+    /// those and its children's update rows past itself.
+    fn symbolic(
         starts: &[usize],
-    ) -> Option<Ldlt> {
-        if order.len() != n
-            || starts.first() != Some(&0)
-            || starts.last() != Some(&n)
-            || starts.windows(2).any(|w| w[0] >= w[1])
-        {
-            return None;
-        }
-        let mut pinv = vec![NONE; n];
-        for (new, &old) in order.iter().enumerate() {
-            *pinv.get_mut(old)? = new;
-        }
-        if pinv.contains(&NONE) || positions.iter().any(|&(r, c)| r >= n || c >= n) {
-            return None;
-        }
-        let nb = starts.len() - 1;
-        let mut block_of = vec![0usize; n];
-        for b in 0..nb {
-            block_of[starts[b]..starts[b + 1]].fill(b);
-        }
-        // the lower-triangle entries (row later in the order), by their column's block
-        let lower = |i: usize| {
-            let (r, c) = positions[i];
-            (pinv[r], pinv[c])
-        };
-        let by_block = Grouped::new(
-            nb,
-            (0..positions.len()).filter_map(|i| {
-                let (r, c) = lower(i);
-                (r >= c).then_some((block_of[c], i))
-            }),
-        );
-        // the symbolic factorization: each block's panel is its own positions, then the rows
-        // its columns of L reach (its entries' rows and its children's update rows past
-        // itself), increasing; its parent is the block of the first of those
+        block_of: &[usize],
+        entries: impl Fn(usize, &mut dyn FnMut(usize)),
+    ) -> Panels {
+        let (n, nb) = (block_of.len(), starts.len() - 1);
         let mut mark = vec![NONE; n];
         let mut parent = vec![NONE; nb];
         let (mut child_head, mut next_child) = (vec![NONE; nb], vec![NONE; nb]);
@@ -258,9 +275,7 @@ impl Ldlt {
                     reach.push(r);
                 }
             };
-            for &i in by_block.of(b) {
-                add(lower(i).0);
-            }
+            entries(b, &mut add);
             let mut c = child_head[b];
             while c != NONE {
                 let own = starts[c + 1] - starts[c];
@@ -285,11 +300,99 @@ impl Ldlt {
             l_ptr.push(l_ptr[b] + m * ns);
             u_ptr.push(u_ptr[b] + (m - ns) * (m - ns));
         }
-        if !within_budget(
-            l_ptr[nb] + u_ptr[nb] + widest * widest,
+        Panels {
+            row_ptr,
+            rows,
+            l_ptr,
+            u_ptr,
+            widest,
             flops,
-            positions.len(),
-        ) {
+            parent,
+        }
+    }
+}
+
+impl Ldlt {
+    /// The symbolic analysis of the symmetric matrix `a` (both triangles given) in `order`, every
+    /// index a block of its own.
+    #[cfg(test)]
+    pub(crate) fn analyze(a: &Triplets, order: &[usize]) -> Option<Ldlt> {
+        let positions: Vec<(usize, usize)> = a.entries().map(|(r, c, _)| (r, c)).collect();
+        let starts: Vec<usize> = (0..=a.nrows()).collect();
+        let none = Grouped::<usize>::new(0, std::iter::empty());
+        Ldlt::analyze_positions(a.nrows(), &positions, (&none, |i| i), order, &starts)
+    }
+
+    /// The symbolic analysis of an `n` × `n` symmetric matrix whose entries (both triangles,
+    /// repeats adding up) come at `positions` and then, for each clique i of `cliques` (the
+    /// indices `node(t)` of its items t), at every pair of its indices (row-major: k² entries
+    /// for k items, as ρBᵀB has them for a row of B), in `order`, cut into blocks at `starts`
+    /// (block s is `order[starts[s]..starts[s + 1]]`; 0 first, n last). A clique's pairs are
+    /// analyzed as one list of its indices, not one by one.
+    pub(crate) fn analyze_positions<T: Copy>(
+        n: usize,
+        positions: &[(usize, usize)],
+        (cliques, node): (&Grouped<T>, impl Fn(T) -> usize),
+        order: &[usize],
+        starts: &[usize],
+    ) -> Option<Ldlt> {
+        let pinv = inverse_order(n, order, starts)?;
+        if positions.iter().any(|&(r, c)| r >= n || c >= n) {
+            return None;
+        }
+        let nb = starts.len() - 1;
+        let mut block_of = vec![0usize; n];
+        for b in 0..nb {
+            block_of[starts[b]..starts[b + 1]].fill(b);
+        }
+        // each clique's order positions, increasing, with each one's index in the clique
+        let sorted = sorted_cliques(cliques, node, &pinv)?;
+        let clique = |i: usize| &sorted[cliques.start(i)..cliques.start(i + 1)];
+        // the lower-triangle entries (row later in the order), by their column's block; each
+        // clique's members by their block (a member's column reaches the clique's later ones)
+        let lower = |i: usize| {
+            let (r, c) = positions[i];
+            (pinv[r], pinv[c])
+        };
+        let by_block = Grouped::new(
+            nb,
+            (0..positions.len()).filter_map(|i| {
+                let (r, c) = lower(i);
+                (r >= c).then_some((block_of[c], i))
+            }),
+        );
+        let block_of_pos = &block_of;
+        let members = Grouped::new(
+            nb,
+            (0..cliques.len()).flat_map(|i| {
+                clique(i)
+                    .iter()
+                    .enumerate()
+                    .map(move |(a, &(pos, _))| (block_of_pos[pos], (i, a)))
+            }),
+        );
+        let sym = Panels::symbolic(starts, &block_of, |b, add| {
+            for &i in by_block.of(b) {
+                add(lower(i).0);
+            }
+            for &(i, a) in members.of(b) {
+                for &(pos, _) in &clique(i)[a + 1..] {
+                    add(pos);
+                }
+            }
+        });
+        let Panels {
+            row_ptr,
+            rows,
+            l_ptr,
+            u_ptr,
+            widest,
+            flops,
+            parent,
+        } = sym;
+        // where each clique's k² pairs start among the entries, and how many there are
+        let (first_pair, entries) = pair_starts(positions.len(), cliques);
+        if !within_budget(l_ptr[nb] + u_ptr[nb] + widest * widest, flops, entries) {
             return None;
         }
         let children = Grouped::new(
@@ -302,7 +405,7 @@ impl Ldlt {
         // each child's update rows in this panel (`local`: a position's index in the panel at
         // hand; by construction every position asked for is in it, which is checked)
         let mut local = vec![NONE; n];
-        let mut slot = vec![NONE; positions.len()];
+        let mut slot = vec![NONE; entries];
         let mut rel = vec![NONE; rows.len()];
         for b in 0..nb {
             let panel = &rows[row_ptr[b]..row_ptr[b + 1]];
@@ -320,6 +423,21 @@ impl Ldlt {
                 let (r, c) = lower(i);
                 slot[i] = l_ptr[b] + (c - s0) * m + at(r)?;
             }
+            for &(i, a) in members.of(b) {
+                // the pairs (row, column) with the column this member's and the row one at or
+                // after it in the order; pairs at one position twice both land (they add up)
+                let members = clique(i);
+                let k = members.len();
+                let (cpos, ci) = members[a];
+                let column = l_ptr[b] + (cpos - s0) * m;
+                for &(rpos, ri) in &members[a..] {
+                    let to = column + at(rpos)?;
+                    slot[first_pair[i] + ri * k + ci] = to;
+                    if rpos == cpos && ri != ci {
+                        slot[first_pair[i] + ci * k + ri] = to;
+                    }
+                }
+            }
             for &c in children.of(b) {
                 let own = starts[c + 1] - starts[c];
                 for k in row_ptr[c] + own..row_ptr[c + 1] {
@@ -330,7 +448,7 @@ impl Ldlt {
         Some(Ldlt {
             n,
             pinv,
-            entries: positions.len(),
+            entries,
             slot,
             start: starts.to_vec(),
             row_ptr,
@@ -623,7 +741,9 @@ mod tests {
         let (order, starts) = block_order(&group, groups, edges, &touches, |c| c).unwrap();
         assert_eq!(starts.len(), groups + 1, "one block per group: {starts:?}");
         let positions: Vec<(usize, usize)> = k.entries().map(|(r, c, _)| (r, c)).collect();
-        let mut f = Ldlt::analyze_positions(n, &positions, &order, &starts).unwrap();
+        let none = Grouped::<usize>::new(0, std::iter::empty());
+        let mut f =
+            Ldlt::analyze_positions(n, &positions, (&none, |i| i), &order, &starts).unwrap();
         let inertia = f.factor(&k, 1e-14).unwrap();
         let eig = dense.clone().symmetric_eigen().eigenvalues;
         let positive = eig.iter().filter(|&&v| v > 0.0).count();
@@ -641,6 +761,80 @@ mod tests {
                 "x[{i}] = {a}, dense LU {w}"
             );
         }
+    }
+
+    /// The pairs of each row of B given as cliques land where the same pairs given one by one
+    /// do: the two analyses factorize the same values to the same pivots and solutions, and a
+    /// clique whose member repeats a position adds both of its pairs there.
+    #[test]
+    fn cliques_are_analyzed_like_their_pairs_one_by_one() {
+        let (groups, per) = (9usize, 3usize);
+        let nfirst = groups * per;
+        let nrows = 2 * (groups - 1);
+        let n = nfirst + nrows;
+        let mut positions: Vec<(usize, usize)> = Vec::new();
+        let mut values: Vec<f64> = Vec::new();
+        let mut put = |r: usize, c: usize, v: f64| {
+            positions.push((r, c));
+            values.push(v);
+            if r != c {
+                positions.push((c, r));
+                values.push(v);
+            }
+        };
+        for i in 0..nfirst {
+            put(i, i, 1.0 + (i % 4) as f64);
+        }
+        let mut touches = Vec::new();
+        for j in 0..groups - 1 {
+            for row in 0..2 {
+                let r = nfirst + 2 * j + row;
+                // the last column twice: a row whose gradient names one position twice
+                let cols = [
+                    j * per + row,
+                    j * per + 2,
+                    (j + 1) * per + row,
+                    (j + 1) * per + 2,
+                ];
+                for (k, c) in cols.into_iter().chain([(j + 1) * per + 2]).enumerate() {
+                    put(r, c, 0.5 + 0.1 * k as f64 - 0.05 * j as f64);
+                    touches.push((r - nfirst, c));
+                }
+            }
+        }
+        let touches = Grouped::new(nrows, touches.into_iter());
+        // the pairs' values, row by row, k² each
+        let mut pairs = Vec::new();
+        for i in 0..nrows {
+            let row = touches.of(i);
+            for (a, &c1) in row.iter().enumerate() {
+                for (b, &c2) in row.iter().enumerate() {
+                    pairs.push(((c1, c2), 0.01 * (1 + a + b) as f64));
+                }
+            }
+        }
+        let group: Vec<usize> = (0..nfirst).map(|i| i / per).collect();
+        let edges = std::iter::empty();
+        let (order, starts) = block_order(&group, groups, edges, &touches, |c| c).unwrap();
+        let mut one_by_one = positions.clone();
+        one_by_one.extend(pairs.iter().map(|&(p, _)| p));
+        let none = Grouped::<usize>::new(0, std::iter::empty());
+        let mut a =
+            Ldlt::analyze_positions(n, &one_by_one, (&none, |i| i), &order, &starts).unwrap();
+        let mut b =
+            Ldlt::analyze_positions(n, &positions, (&touches, |c| c), &order, &starts).unwrap();
+        assert_eq!(a.entries(), b.entries());
+        assert_eq!(a.slot, b.slot);
+        values.extend(pairs.iter().map(|&(_, v)| v));
+        let ia = a.factor_values(&values, 1e-14).unwrap();
+        let ib = b.factor_values(&values, 1e-14).unwrap();
+        assert_eq!(ia, ib);
+        assert_eq!(
+            ia.negative, nrows,
+            "J_ρ of a positive first block: one negative per row"
+        );
+        let rhs: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
+        assert_eq!(a.solve(&rhs).unwrap(), b.solve(&rhs).unwrap());
     }
 
     /// A hub body joined to 3000 others, the hub eliminated last: every row of B would sit in
@@ -671,6 +865,7 @@ mod tests {
         let order: Vec<usize> = (0..n).collect();
         let mut starts: Vec<usize> = (0..=spokes).map(|s| 3 * s).collect();
         starts.push(n);
-        Ldlt::analyze_positions(n, &positions, &order, &starts)
+        let none = Grouped::<usize>::new(0, std::iter::empty());
+        Ldlt::analyze_positions(n, &positions, (&none, |i| i), &order, &starts)
     }
 }

@@ -74,6 +74,16 @@ impl<T: Copy> Grouped<T> {
         self.start.len() - 1
     }
 
+    /// The number of items, over all indices.
+    pub(crate) fn items(&self) -> usize {
+        self.items.len()
+    }
+
+    /// Where index `i`'s items start among all of them (`i` up to the number of indices).
+    pub(crate) fn start(&self, i: usize) -> usize {
+        self.start[i]
+    }
+
     /// The items of index `i`, in the order they came.
     pub(crate) fn of(&self, i: usize) -> &[T] {
         &self.items[self.start[i]..self.start[i + 1]]

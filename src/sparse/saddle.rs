@@ -136,15 +136,6 @@ impl SaddleSolve {
         if !is_symmetric(jac) {
             return plan;
         }
-        let extra: usize = (0..n - np).map(|i| plan.brows.of(i).len().pow(2)).sum();
-        let mut all = Vec::with_capacity(plan.positions.len() + extra);
-        all.extend_from_slice(&plan.positions);
-        for i in 0..n - np {
-            let row = plan.brows.of(i);
-            for &(c1, _) in row {
-                all.extend(row.iter().map(|&(c2, _)| (c1, c2)));
-            }
-        }
         // the group graph from K's own entries (the ρBᵀB pairs join what each row of B joins)
         let edges = plan
             .positions
@@ -152,7 +143,11 @@ impl SaddleSolve {
             .copied()
             .filter(|&(r, c)| r < np && c < np && r != c);
         plan.ldlt = block_order(&self.group, self.ngroups, edges, &plan.brows, |(c, _)| c)
-            .and_then(|(order, starts)| Ldlt::analyze_positions(n, &all, &order, &starts));
+            .and_then(|(order, starts)| {
+                // J's entries, then each row of B's clique (the ρBᵀB pairs)
+                let cliques = (&plan.brows, |(c, _): (usize, usize)| c);
+                Ldlt::analyze_positions(n, &plan.positions, cliques, &order, &starts)
+            });
         plan
     }
 

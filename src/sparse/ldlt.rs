@@ -162,9 +162,12 @@ pub(crate) struct Ldlt {
     n: usize,
     /// Position in the order of each original index.
     pinv: Vec<usize>,
-    /// The number of input entries this analysis was made for.
-    entries: usize,
-    /// Where each input entry's value is added in the panels (`NONE`: its mirror is used).
+    /// The number of entries given one by one (the rest are the cliques' pairs), and where
+    /// each clique's k² pairs start among the entries.
+    singles: usize,
+    first_pair: Vec<usize>,
+    /// Where each input entry's value is added in the panels (`NONE`: its mirror is used), for
+    /// every entry this analysis was made for.
     slot: Vec<usize>,
     /// Block s has the order positions `start[s]..start[s + 1]`.
     start: Vec<usize>,
@@ -448,7 +451,8 @@ impl Ldlt {
         Some(Ldlt {
             n,
             pinv,
-            entries,
+            singles: positions.len(),
+            first_pair,
             slot,
             start: starts.to_vec(),
             row_ptr,
@@ -465,14 +469,15 @@ impl Ldlt {
     }
 
     /// The number of entry values [`Ldlt::factor_values`] takes.
+    #[cfg(test)]
     pub(crate) fn entries(&self) -> usize {
-        self.entries
+        self.slot.len()
     }
 
     /// Whether `a` has as many entries as this analysis was made for.
     #[cfg(test)]
     pub(crate) fn matches(&self, a: &Triplets) -> bool {
-        a.nrows() == self.n && a.entries().count() == self.entries
+        a.nrows() == self.n && a.entries().count() == self.slot.len()
     }
 
     /// Factorizes the matrix with the triplets `a` (the pattern analyzed).
@@ -483,11 +488,11 @@ impl Ldlt {
     }
 
     /// Factorizes the matrix whose entry values come in `values`, in the order of the analyzed
-    /// positions, and returns its inertia; a pivot below `zero_tol` times the largest entry
-    /// counts as zero and is kept at exactly zero. `None` when the factorization breaks down (a
-    /// later step would divide by such a pivot) or the values do not fit the analysis.
+    /// entries (the cliques' pairs included), and returns its inertia, as
+    /// [`Ldlt::factor_cliques`].
+    #[cfg(test)]
     pub(crate) fn factor_values(&mut self, values: &[f64], zero_tol: f64) -> Option<Inertia> {
-        if values.len() != self.entries {
+        if values.len() != self.slot.len() {
             return None;
         }
         self.lx.fill(0.0);
@@ -498,6 +503,56 @@ impl Ldlt {
                 self.lx[s] += v;
             }
         }
+        self.eliminate(scale, zero_tol)
+    }
+
+    /// Factorizes the matrix whose entries given one by one have the values `values` (in the
+    /// analyzed order) and whose cliques' pairs (a, b) have ρ·v_a·v_b, v the clique's item
+    /// values (`value(t)`: ρBᵀB from the rows of B), and returns its inertia; a pivot below
+    /// `zero_tol` times the largest entry counts as zero and is kept at exactly zero. `None`
+    /// when the factorization breaks down (a later step would divide by such a pivot) or the
+    /// values do not fit the analysis. The pairs are added where they land, never listed.
+    pub(crate) fn factor_cliques<T: Copy>(
+        &mut self,
+        values: &[f64],
+        (cliques, value): (&Grouped<T>, impl Fn(T) -> f64),
+        rho: f64,
+        zero_tol: f64,
+    ) -> Option<Inertia> {
+        if values.len() != self.singles || cliques.len() != self.first_pair.len() {
+            return None;
+        }
+        self.lx.fill(0.0);
+        let mut scale: f64 = 0.0;
+        for (v, &s) in values.iter().zip(&self.slot) {
+            scale = scale.max(v.abs());
+            if s != NONE {
+                self.lx[s] += v;
+            }
+        }
+        for (i, &first) in self.first_pair.iter().enumerate() {
+            let items = cliques.of(i);
+            let k = items.len();
+            let slots = self.slot.get(first..first + k * k)?;
+            let mut biggest: f64 = 0.0;
+            for (&ta, row) in items.iter().zip(slots.chunks_exact(k)) {
+                let va = rho * value(ta);
+                biggest = biggest.max(va.abs());
+                for (&tb, &s) in items.iter().zip(row) {
+                    if s != NONE {
+                        self.lx[s] += va * value(tb);
+                    }
+                }
+            }
+            let most = items.iter().fold(0.0f64, |m, &t| m.max(value(t).abs()));
+            scale = scale.max(biggest * most);
+        }
+        self.eliminate(scale, zero_tol)
+    }
+
+    /// The dense eliminations, block by block, of the entries scattered into the panels; the
+    /// largest entry's size is `scale`.
+    fn eliminate(&mut self, scale: f64, zero_tol: f64) -> Option<Inertia> {
         if !scale.is_finite() {
             return None;
         }
@@ -764,14 +819,16 @@ mod tests {
     }
 
     /// The pairs of each row of B given as cliques land where the same pairs given one by one
-    /// do: the two analyses factorize the same values to the same pivots and solutions, and a
-    /// clique whose member repeats a position adds both of its pairs there.
+    /// do, a clique whose member repeats a position adding both of its pairs there; factorized
+    /// from the rows' values (ρ·b_a·b_b added where they land), the pivots and solutions are
+    /// those of the pairs listed one by one.
     #[test]
-    fn cliques_are_analyzed_like_their_pairs_one_by_one() {
+    fn cliques_are_analyzed_and_factorized_like_their_pairs_one_by_one() {
         let (groups, per) = (9usize, 3usize);
         let nfirst = groups * per;
         let nrows = 2 * (groups - 1);
         let n = nfirst + nrows;
+        let rho = 0.7;
         let mut positions: Vec<(usize, usize)> = Vec::new();
         let mut values: Vec<f64> = Vec::new();
         let mut put = |r: usize, c: usize, v: f64| {
@@ -797,44 +854,52 @@ mod tests {
                     (j + 1) * per + 2,
                 ];
                 for (k, c) in cols.into_iter().chain([(j + 1) * per + 2]).enumerate() {
-                    put(r, c, 0.5 + 0.1 * k as f64 - 0.05 * j as f64);
-                    touches.push((r - nfirst, c));
+                    let v = 0.5 + 0.1 * k as f64 - 0.05 * j as f64;
+                    put(r, c, v);
+                    touches.push((r - nfirst, (c, v)));
                 }
             }
         }
         let touches = Grouped::new(nrows, touches.into_iter());
-        // the pairs' values, row by row, k² each
-        let mut pairs = Vec::new();
+        // the pairs, row by row, k² each: ρ b_a b_b
+        let mut one_by_one = positions.clone();
+        let mut all_values = values.clone();
         for i in 0..nrows {
             let row = touches.of(i);
-            for (a, &c1) in row.iter().enumerate() {
-                for (b, &c2) in row.iter().enumerate() {
-                    pairs.push(((c1, c2), 0.01 * (1 + a + b) as f64));
+            for &(c1, v1) in row {
+                for &(c2, v2) in row {
+                    one_by_one.push((c1, c2));
+                    all_values.push(rho * v1 * v2);
                 }
             }
         }
         let group: Vec<usize> = (0..nfirst).map(|i| i / per).collect();
         let edges = std::iter::empty();
-        let (order, starts) = block_order(&group, groups, edges, &touches, |c| c).unwrap();
-        let mut one_by_one = positions.clone();
-        one_by_one.extend(pairs.iter().map(|&(p, _)| p));
+        let (order, starts) = block_order(&group, groups, edges, &touches, |(c, _)| c).unwrap();
         let none = Grouped::<usize>::new(0, std::iter::empty());
         let mut a =
             Ldlt::analyze_positions(n, &one_by_one, (&none, |i| i), &order, &starts).unwrap();
-        let mut b =
-            Ldlt::analyze_positions(n, &positions, (&touches, |c| c), &order, &starts).unwrap();
+        let cliques = (&touches, |(c, _): (usize, f64)| c);
+        let mut b = Ldlt::analyze_positions(n, &positions, cliques, &order, &starts).unwrap();
         assert_eq!(a.entries(), b.entries());
         assert_eq!(a.slot, b.slot);
-        values.extend(pairs.iter().map(|&(_, v)| v));
-        let ia = a.factor_values(&values, 1e-14).unwrap();
-        let ib = b.factor_values(&values, 1e-14).unwrap();
+        let ia = a.factor_values(&all_values, 1e-14).unwrap();
+        let ib = b.factor_values(&all_values, 1e-14).unwrap();
         assert_eq!(ia, ib);
         assert_eq!(
             ia.negative, nrows,
             "J_ρ of a positive first block: one negative per row"
         );
         let rhs: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
-        assert_eq!(a.solve(&rhs).unwrap(), b.solve(&rhs).unwrap());
+        let want = a.solve(&rhs).unwrap();
+        assert_eq!(want, b.solve(&rhs).unwrap());
+        let ic = b
+            .factor_cliques(&values, (&touches, |(_, v): (usize, f64)| v), rho, 1e-14)
+            .unwrap();
+        assert_eq!(ic, ia);
+        for (x, w) in b.solve(&rhs).unwrap().iter().zip(&want) {
+            assert!((x - w).abs() <= 1e-13 * w.abs().max(1.0), "{x} against {w}");
+        }
     }
 
     /// A hub body joined to 3000 others, the hub eliminated last: every row of B would sit in

@@ -165,24 +165,11 @@ impl SaddleSolve {
         self.plan(jac)?;
         let plan = self.plan.as_mut()?;
         let ldlt = plan.ldlt.as_mut()?;
-        let nb = plan.brows.len();
-        let mut values = Vec::with_capacity(ldlt.entries());
-        values.extend_from_slice(j);
-        let diag = plan
-            .diag
-            .iter()
-            .fold(0.0f64, |a, &i| a.max(values[i].abs()));
+        let diag = plan.diag.iter().fold(0.0f64, |a, &i| a.max(j[i].abs()));
         let rho = diag.max(1.0) * rho_factor * sign;
-        for i in 0..nb {
-            let row = plan.brows.of(i);
-            for &(_, i1) in row {
-                let v1 = rho * values[i1];
-                for &(_, i2) in row {
-                    values.push(v1 * values[i2]);
-                }
-            }
-        }
-        let inertia = ldlt.factor_values(&values, zero_tol)?;
+        // J's entries, and ρ·b_i·b_j for every pair of entries of each row of B
+        let cliques = (&plan.brows, |(_, k): (usize, usize)| j[k]);
+        let inertia = ldlt.factor_cliques(j, cliques, rho, zero_tol)?;
         Some((rho, inertia))
     }
 

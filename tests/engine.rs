@@ -384,3 +384,71 @@ fn a_chain_file_from_the_example_solves_through_the_cli() {
         "{msg}"
     );
 }
+
+/// A wheel (a block pivoted at its centre) carrying `spokes` bars, each hanging from its own
+/// point on the lower half of the rim, under their weights: every spoke hangs straight down
+/// and the wheel stays at angle 0 (the spokes' pins are symmetric about the vertical), a stable
+/// equilibrium (the weights hang below the pivot: V''(0) = −Σ w r sin θ_i > 0).
+fn hanging_wheel(spokes: usize) -> String {
+    let r = 1.0;
+    let rim =
+        |i: usize| -std::f64::consts::FRAC_PI_2 + 2.0 * (i as f64 / (spokes - 1) as f64 - 0.5);
+    let points: serde_json::Map<String, Value> = (0..spokes)
+        .map(|i| (format!("p{i}"), json!([r * rim(i).cos(), r * rim(i).sin()])))
+        .collect();
+    let mut bodies = vec![json!({ "name": "wheel", "type": "block", "points": points })];
+    let mut joints = vec![json!({ "name": "O", "type": "pivot", "point": "wheel", "at": [0, 0] })];
+    let mut loads = Vec::new();
+    let mut coords =
+        vec![json!({ "name": "alpha", "type": "angle", "body": "wheel", "guess": 0.05 })];
+    let mut unknowns = vec![json!("alpha")];
+    for i in 0..spokes {
+        let guess = -std::f64::consts::FRAC_PI_2 + 0.1 * ((i % 5) as f64 - 2.0);
+        bodies.push(json!({ "name": format!("s{i}"), "type": "bar", "length": 1, "guess": { "angle": guess } }));
+        joints.push(json!({ "name": format!("J{i}"), "type": "pin", "points": [format!("wheel.p{i}"), format!("s{i}.start")] }));
+        loads.push(json!({ "name": format!("w{i}"), "type": "force", "point": format!("s{i}.center"), "vector": [0, -1] }));
+        coords.push(json!({ "name": format!("phi{i}"), "type": "angle", "body": format!("s{i}"), "guess": guess }));
+        unknowns.push(json!(format!("phi{i}")));
+    }
+    json!({
+        "title": format!("a wheel with {spokes} hanging spokes"),
+        "settings": { "engine": "maximal" },
+        "bodies": bodies,
+        "joints": joints,
+        "loads": loads,
+        "coordinates": coords,
+        "unknowns": unknowns,
+    })
+    .to_string()
+}
+
+#[test]
+fn a_wheel_of_many_hanging_spokes_is_found_stable() {
+    // 400 spokes: with every pin's rows after the wheel the wheel's block would be 803 wide
+    // (5·10⁸ multiply-adds), over the fill budget; the rows go after their spokes instead
+    for spokes in [12usize, 400] {
+        let sol = solve_text(&hanging_wheel(spokes));
+        assert_eq!(sol.stability.kind, "stable", "{spokes} spokes");
+        assert!(sol.cross_check.agrees, "{spokes} spokes");
+        assert!(
+            sol.coordinates["alpha"].abs() <= 1e-12,
+            "{}",
+            sol.coordinates["alpha"]
+        );
+        for i in 0..spokes {
+            let phi = sol.coordinates[&format!("phi{i}")];
+            assert!(
+                (phi + std::f64::consts::FRAC_PI_2).abs() <= 1e-12,
+                "phi{i} = {phi}"
+            );
+        }
+        // each pin carries its spoke's weight; the pivot all of them
+        let r = &sol.cross_check.reactions;
+        common::close("O.fy", r["O"].fy, spokes as f64, 1e-10);
+        assert!(
+            r["O"].fx.abs() <= 1e-10 * spokes as f64,
+            "O.fx = {}",
+            r["O"].fx
+        );
+    }
+}

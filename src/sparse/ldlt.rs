@@ -5,11 +5,11 @@
 //!   [ B   0  ]
 //! ```
 //!
-//! without pivoting, in a fixed elimination order that eliminates every row of B after the
+//! without pivoting, in a fixed elimination order that eliminates every row of B after
 //! positions it touches ([`block_order`]): the first block is grouped (a body's pose), the
 //! groups are ordered by faer's approximate minimum degree on their graph (two groups are
 //! adjacent when a row of B, or an entry of A, joins them), and each row of B follows the last
-//! group it touches. Multifrontal over blocks (a group and the rows of B after it): each block's
+//! group it touches (or, where that would crowd a hub's block, the first). Multifrontal over blocks (a group and the rows of B after it): each block's
 //! columns of L are one small dense panel and each block passes its dense Schur complement to
 //! its parent in the block elimination tree; the symbolic analysis (order, tree, panels, where
 //! each input entry lands) is done once per pattern and reused.
@@ -45,18 +45,27 @@ const FLOP_BUDGET: usize = 4096;
 /// The multiply-adds always allowed (about a tenth of a second).
 const FLOP_FLOOR: usize = 1 << 27;
 
+/// Where a row of B is eliminated: after the last group it touches (its pivot the whole
+/// −b M⁻¹ bᵀ; the default), or after the first (a hub joined to many bodies then keeps one
+/// small block, where after the last every row joined to it would crowd into the hub's).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum RowsAfter {
+    Last,
+    First,
+}
+
 /// The elimination order of an n = `nfirst` + (rows of B) matrix: the first-block nodes grouped
 /// by `group` (`ngroups` groups), groups in minimum-degree order on the graph of `edges`
 /// (first-block pairs joined by A) and of the rows of B (`node` of each item of `touches.of(i)`:
-/// the first-block nodes row i touches), each row of B after the last group it touches. Linear
-/// in the entries: the
-/// graph is built by counting sorts, with no list per group.
+/// the first-block nodes row i touches), each row of B after the last (or the first, `after`)
+/// group it touches. Linear in the entries: the graph is built by counting sorts, with no list
+/// per group.
 pub(crate) fn block_order<T: Copy>(
     group: &[usize],
     ngroups: usize,
     edges: impl Iterator<Item = (usize, usize)>,
-    touches: &Grouped<T>,
-    node: impl Fn(T) -> usize,
+    (touches, node): (&Grouped<T>, impl Fn(T) -> usize),
+    after: RowsAfter,
 ) -> Option<(Vec<usize>, Vec<usize>)> {
     let nfirst = group.len();
     let nrows = touches.len();
@@ -118,16 +127,16 @@ pub(crate) fn block_order<T: Copy>(
         ngroups,
         group.iter().enumerate().map(|(node, &g)| (g, node)),
     );
-    // each row of B after the last group it touches (in the order); `ngroups`: none
+    // each row of B after the last (or first) group it touches, in the order; `ngroups`: none
     let after = Grouped::new(
         ngroups + 1,
         (0..nrows).map(|i| {
-            let last = touches
-                .of(i)
-                .iter()
-                .map(|&t| perm_inv[group[node(t)]])
-                .max();
-            (last.unwrap_or(ngroups), nfirst + i)
+            let places = touches.of(i).iter().map(|&t| perm_inv[group[node(t)]]);
+            let place = match after {
+                RowsAfter::Last => places.max(),
+                RowsAfter::First => places.min(),
+            };
+            (place.unwrap_or(ngroups), nfirst + i)
         }),
     );
     let mut order = Vec::with_capacity(nfirst + nrows);
@@ -719,7 +728,14 @@ mod tests {
             k.push(r, c, v);
         }
         let touches = Grouped::new(1, [(0, 0), (0, 1)].into_iter());
-        let (order, _) = block_order(&[0, 1], 2, std::iter::empty(), &touches, |c| c).unwrap();
+        let (order, _) = block_order(
+            &[0, 1],
+            2,
+            std::iter::empty(),
+            (&touches, |c| c),
+            RowsAfter::Last,
+        )
+        .unwrap();
         assert_eq!(order.last(), Some(&2));
         let mut f = Ldlt::analyze(&k, &order).unwrap();
         assert!(f.matches(&k));
@@ -793,7 +809,8 @@ mod tests {
             .entries()
             .map(|(r, c, _)| (r, c))
             .filter(|&(r, c)| r < nfirst && c < nfirst);
-        let (order, starts) = block_order(&group, groups, edges, &touches, |c| c).unwrap();
+        let (order, starts) =
+            block_order(&group, groups, edges, (&touches, |c| c), RowsAfter::Last).unwrap();
         assert_eq!(starts.len(), groups + 1, "one block per group: {starts:?}");
         let positions: Vec<(usize, usize)> = k.entries().map(|(r, c, _)| (r, c)).collect();
         let none = Grouped::<usize>::new(0, std::iter::empty());
@@ -875,7 +892,14 @@ mod tests {
         }
         let group: Vec<usize> = (0..nfirst).map(|i| i / per).collect();
         let edges = std::iter::empty();
-        let (order, starts) = block_order(&group, groups, edges, &touches, |(c, _)| c).unwrap();
+        let (order, starts) = block_order(
+            &group,
+            groups,
+            edges,
+            (&touches, |(c, _)| c),
+            RowsAfter::Last,
+        )
+        .unwrap();
         let none = Grouped::<usize>::new(0, std::iter::empty());
         let mut a =
             Ldlt::analyze_positions(n, &one_by_one, (&none, |i| i), &order, &starts).unwrap();

@@ -10,7 +10,7 @@
 //! the refined solution does not hold (a pivot lost to round-off at an unstable equilibrium),
 //! faer's LU solves instead.
 
-use super::ldlt::{block_order, Inertia, Ldlt};
+use super::ldlt::{block_order, Inertia, Ldlt, RowsAfter};
 use super::lu::{SparseLu, Triplets};
 use super::order::Grouped;
 use crate::solver::LinearSolve;
@@ -136,18 +136,25 @@ impl SaddleSolve {
         if !is_symmetric(jac) {
             return plan;
         }
-        // the group graph from K's own entries (the ρBᵀB pairs join what each row of B joins)
-        let edges = plan
-            .positions
-            .iter()
-            .copied()
-            .filter(|&(r, c)| r < np && c < np && r != c);
-        plan.ldlt = block_order(&self.group, self.ngroups, edges, &plan.brows, |(c, _)| c)
-            .and_then(|(order, starts)| {
+        // the group graph from K's own entries (the ρBᵀB pairs join what each row of B joins);
+        // where eliminating each row of B after the last group it touches would fill in past
+        // the budget (a hub joined to many bodies), after the first
+        let edges = || {
+            plan.positions
+                .iter()
+                .copied()
+                .filter(|&(r, c)| r < np && c < np && r != c)
+        };
+        let cliques = (&plan.brows, |(c, _): (usize, usize)| c);
+        let ldlt = [RowsAfter::Last, RowsAfter::First]
+            .into_iter()
+            .find_map(|after| {
+                let (order, starts) =
+                    block_order(&self.group, self.ngroups, edges(), cliques, after)?;
                 // J's entries, then each row of B's clique (the ρBᵀB pairs)
-                let cliques = (&plan.brows, |(c, _): (usize, usize)| c);
                 Ldlt::analyze_positions(n, &plan.positions, cliques, &order, &starts)
             });
+        plan.ldlt = ldlt;
         plan
     }
 

@@ -380,6 +380,9 @@ impl ScaledResidual for Offset<'_, '_, '_> {
     fn cost_from_residual(&self, x: &DVector<f64>, r: &DVector<f64>) -> Option<f64> {
         Some(self.sys.cost_of(x.as_slice(), r.as_slice()))
     }
+    fn recycle(&self, jac: &mut dyn std::any::Any) {
+        self.sys.recycle(jac);
+    }
     fn singular(&self) -> &'static str {
         self.sys.singular()
     }

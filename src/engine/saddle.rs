@@ -26,12 +26,13 @@
 use crate::kinematics::Kinematics;
 use crate::pose::SparseGrad;
 use crate::solver::ScaledResidual;
-use crate::sparse::{SaddleSolve, Triplets};
+use crate::sparse::{SaddleSolve, Storage, Triplets};
 use crate::tolerances::{ELASTIC_BALANCE_FLOOR, STEP_LIMIT_ANGLE, STEP_LIMIT_LENGTH};
 use crate::virtual_work::{self, Term};
 use argmin::core::{CostFunction, Jacobian, Operator};
 use nalgebra::DVector;
 use num_dual::Dual64;
+use std::cell::RefCell;
 
 /// The sparse saddle-point system of one equilibrium problem.
 pub(crate) struct Saddle<'k, 'a> {
@@ -51,6 +52,8 @@ pub(crate) struct Saddle<'k, 'a> {
     /// The least force the balance is judged against, over the force scale: 1, or for stiff
     /// elastic members a fraction of their k·L ([`ELASTIC_BALANCE_FLOOR`]).
     force_floor: f64,
+    /// The storage of the last Jacobian a Newton step was done with, for the next one.
+    spare: RefCell<Storage>,
 }
 
 impl<'k, 'a> Saddle<'k, 'a> {
@@ -103,6 +106,7 @@ impl<'k, 'a> Saddle<'k, 'a> {
         let force_floor = (ELASTIC_BALANCE_FLOOR * stiffest * l / f).max(1.0);
         Saddle {
             force_floor,
+            spare: RefCell::default(),
             k,
             terms,
             known,
@@ -183,7 +187,8 @@ impl<'k, 'a> Saddle<'k, 'a> {
         let g = k.layout();
         let (np, nc) = (self.np, self.nc);
         let n = self.len();
-        let mut t = Triplets::new(self.equations(), n, 48 * (nc + self.terms.len()) + np + 8);
+        let cap = 48 * (nc + self.terms.len()) + np + 8;
+        let mut t = Triplets::reusing(self.equations(), n, cap, self.spare.take());
         for c in 0..np {
             t.push(c, c, 0.0);
         }
@@ -463,6 +468,13 @@ impl ScaledResidual for Saddle<'_, '_> {
             };
         }
         lim
+    }
+
+    fn recycle(&self, jac: &mut dyn std::any::Any) {
+        if let Some(t) = jac.downcast_mut::<Triplets>() {
+            let t = std::mem::replace(t, Triplets::new(0, 0, 0));
+            self.spare.replace(t.into_storage());
+        }
     }
 
     fn singular(&self) -> &'static str {

@@ -152,9 +152,13 @@ where
         if let Some(o) = problem.problem.as_mut() {
             o.accept(&x)?;
         }
-        let jac = problem.jacobian(&x)?;
+        let mut jac = problem.jacobian(&x)?;
         let rhs = -&r;
-        let delta = match self.linear.solve(&jac, &rhs) {
+        let solved = self.linear.solve(&jac, &rhs);
+        if let Some(o) = problem.problem.as_ref() {
+            o.recycle(&mut jac);
+        }
+        let delta = match solved {
             Some(d) if d.iter().all(|v| v.is_finite()) => d,
             _ => {
                 self.history.push(cost);

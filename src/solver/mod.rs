@@ -13,7 +13,7 @@ pub(crate) use run::{run, Outcome};
 /// reuse between steps (a symbolic factorization).
 pub(crate) trait LinearSolve {
     /// The Jacobian's type.
-    type Matrix;
+    type Matrix: 'static;
     /// δ with J δ = b, or `None` when J is singular (to the solve's own pivot test).
     fn solve(&mut self, jac: &Self::Matrix, b: &DVector<f64>) -> Option<DVector<f64>>;
 }
@@ -50,6 +50,11 @@ pub(crate) trait ScaledResidual {
     fn cost_from_residual(&self, _x: &DVector<f64>, _r: &DVector<f64>) -> Option<f64> {
         None
     }
+
+    /// The solver is done with the Jacobian `jac` of a step: the problem may keep its storage
+    /// for the next one (a large sparse Jacobian is tens of megabytes, fresh pages each time
+    /// otherwise).
+    fn recycle(&self, _jac: &mut dyn std::any::Any) {}
 
     /// What a singular Jacobian means for this problem, for the stopping reason.
     fn singular(&self) -> &'static str {

@@ -31,6 +31,24 @@ impl Triplets {
         }
     }
 
+    /// An empty `nrows` × `ncols` matrix in the storage of an earlier one (its entries
+    /// dropped), with room for `cap` entries.
+    pub(crate) fn reusing(nrows: usize, ncols: usize, cap: usize, storage: Storage) -> Self {
+        let mut entries = storage.0;
+        entries.clear();
+        entries.reserve(cap);
+        Triplets {
+            nrows,
+            ncols,
+            entries,
+        }
+    }
+
+    /// The storage of the entries, for [`Triplets::reusing`].
+    pub(crate) fn into_storage(self) -> Storage {
+        Storage(self.entries)
+    }
+
     /// Adds `v` at (r, c). Zeros are kept: the pattern stays the same from step to step.
     pub(crate) fn push(&mut self, r: usize, c: usize, v: f64) {
         debug_assert!(r < self.nrows && c < self.ncols);
@@ -73,6 +91,10 @@ impl Triplets {
         y
     }
 }
+
+/// The storage of a [`Triplets`]' entries, kept to build the next one in.
+#[derive(Debug, Default)]
+pub(crate) struct Storage(Vec<Triplet<usize, usize, f64>>);
 
 /// A fixed sparsity pattern: the compressed-column structure of a sequence of triplet
 /// positions, where each triplet lands in it, and faer's symbolic LU of it. The engine emits

@@ -8,6 +8,6 @@ mod lu;
 mod order;
 mod saddle;
 
-pub(crate) use lu::{least_squares, SparseLu, Triplets};
+pub(crate) use lu::{least_squares, SparseLu, Storage, Triplets};
 pub(crate) use order::Grouped;
 pub(crate) use saddle::SaddleSolve;

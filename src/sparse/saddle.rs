@@ -30,6 +30,8 @@ pub(crate) struct SaddleSolve {
     accept: f64,
     /// What is known about the last pattern seen.
     plan: Option<Plan>,
+    /// The last matrix's entry values (storage kept between solves).
+    values: Vec<f64>,
     lu: SparseLu,
 }
 
@@ -68,6 +70,7 @@ impl SaddleSolve {
             sign: -1.0,
             accept: ALREADY_REFINED,
             plan: None,
+            values: Vec::new(),
             lu: SparseLu::default(),
         }
     }
@@ -229,16 +232,26 @@ impl SaddleSolve {
     /// J x = b through J_ρ, refined once unless the residual is at round-off already; `None`
     /// where the factorization breaks down or the refined solution does not hold to 1e-8.
     fn refined(&mut self, jac: &Triplets, b: &[f64]) -> Option<Vec<f64>> {
-        let j = values_of(jac);
-        let (rho, _) = self.factor(jac, &j, 1.0, 0.0)?;
-        let mut x = self.ldlt_solve(&j, rho, b)?;
+        // J's values, in a buffer kept from step to step
+        let mut j = std::mem::take(&mut self.values);
+        j.clear();
+        j.extend(jac.entries().map(|(_, _, v)| v));
+        let x = self.refined_with(jac, &j, b);
+        self.values = j;
+        x
+    }
+
+    /// [`SaddleSolve::refined`] with J's values `j`.
+    fn refined_with(&mut self, jac: &Triplets, j: &[f64], b: &[f64]) -> Option<Vec<f64>> {
+        let (rho, _) = self.factor(jac, j, 1.0, 0.0)?;
+        let mut x = self.ldlt_solve(j, rho, b)?;
         let (r, rel) = residual(jac, &x, b);
         if rel <= self.accept {
             // at round-off a refinement step could not improve on it; a Newton step's next
             // step corrects what this one leaves
             return Some(x);
         }
-        let d = self.ldlt_solve(&j, rho, &r)?;
+        let d = self.ldlt_solve(j, rho, &r)?;
         for (x, d) in x.iter_mut().zip(&d) {
             *x += d;
         }

@@ -504,14 +504,7 @@ impl Ldlt {
         if values.len() != self.slot.len() {
             return None;
         }
-        self.lx.fill(0.0);
-        let mut scale: f64 = 0.0;
-        for (v, &s) in values.iter().zip(&self.slot) {
-            scale = scale.max(v.abs());
-            if s != NONE {
-                self.lx[s] += v;
-            }
-        }
+        let scale = self.scatter(values);
         self.eliminate(scale, zero_tol)
     }
 
@@ -531,14 +524,7 @@ impl Ldlt {
         if values.len() != self.singles || cliques.len() != self.first_pair.len() {
             return None;
         }
-        self.lx.fill(0.0);
-        let mut scale: f64 = 0.0;
-        for (v, &s) in values.iter().zip(&self.slot) {
-            scale = scale.max(v.abs());
-            if s != NONE {
-                self.lx[s] += v;
-            }
-        }
+        let mut scale = self.scatter(values);
         for (i, &first) in self.first_pair.iter().enumerate() {
             let items = cliques.of(i);
             let k = items.len();
@@ -557,6 +543,20 @@ impl Ldlt {
             scale = scale.max(biggest * most);
         }
         self.eliminate(scale, zero_tol)
+    }
+
+    /// The panels cleared and the first `values.len()` entries' values added where they land;
+    /// the largest one's size.
+    fn scatter(&mut self, values: &[f64]) -> f64 {
+        self.lx.fill(0.0);
+        let mut scale: f64 = 0.0;
+        for (v, &s) in values.iter().zip(&self.slot) {
+            scale = scale.max(v.abs());
+            if s != NONE {
+                self.lx[s] += v;
+            }
+        }
+        scale
     }
 
     /// The dense eliminations, block by block, of the entries scattered into the panels; the

@@ -529,18 +529,19 @@ impl Ldlt {
             let items = cliques.of(i);
             let k = items.len();
             let slots = self.slot.get(first..first + k * k)?;
-            let mut biggest: f64 = 0.0;
+            // the largest pair is ρ times the largest item squared
+            let mut most: f64 = 0.0;
             for (&ta, row) in items.iter().zip(slots.chunks_exact(k)) {
-                let va = rho * value(ta);
-                biggest = biggest.max(va.abs());
+                let a = value(ta);
+                most = most.max(a.abs());
+                let va = rho * a;
                 for (&tb, &s) in items.iter().zip(row) {
                     if s != NONE {
                         self.lx[s] += va * value(tb);
                     }
                 }
             }
-            let most = items.iter().fold(0.0f64, |m, &t| m.max(value(t).abs()));
-            scale = scale.max(biggest * most);
+            scale = scale.max(rho.abs() * most * most);
         }
         self.eliminate(scale, zero_tol)
     }

@@ -10,7 +10,7 @@
 use crate::solver::LinearSolve;
 use faer::linalg::solvers::Solve;
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, Triplet};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use nalgebra::DVector;
 
 /// A sparse matrix as (row, column, value) entries; repeated positions add up.
@@ -18,12 +18,33 @@ use nalgebra::DVector;
 pub(crate) struct Triplets {
     nrows: usize,
     ncols: usize,
-    entries: Vec<Triplet<usize, usize, f64>>,
+    entries: Vec<Entry>,
+}
+
+/// One entry of a [`Triplets`]. Its indices are 32-bit: the file's limits (200 000 bodies,
+/// 400 000 joints, loads or coordinates) keep every matrix far below 2³² rows, and 16 bytes an
+/// entry instead of 24 is a third less memory to stream at every Newton step.
+#[derive(Debug, Clone, Copy)]
+struct Entry {
+    row: u32,
+    col: u32,
+    val: f64,
+}
+
+impl Entry {
+    fn row(&self) -> usize {
+        self.row as usize
+    }
+
+    fn col(&self) -> usize {
+        self.col as usize
+    }
 }
 
 impl Triplets {
     /// An empty `nrows` × `ncols` matrix with room for `cap` entries.
     pub(crate) fn new(nrows: usize, ncols: usize, cap: usize) -> Self {
+        debug_assert!(u32::try_from(nrows.max(ncols)).is_ok());
         Triplets {
             nrows,
             ncols,
@@ -52,7 +73,12 @@ impl Triplets {
     /// Adds `v` at (r, c). Zeros are kept: the pattern stays the same from step to step.
     pub(crate) fn push(&mut self, r: usize, c: usize, v: f64) {
         debug_assert!(r < self.nrows && c < self.ncols);
-        self.entries.push(Triplet::new(r, c, v));
+        // r < nrows and c < ncols, both below 2³² (the file's limits)
+        self.entries.push(Entry {
+            row: r as u32,
+            col: c as u32,
+            val: v,
+        });
     }
 
     /// Number of rows.
@@ -67,13 +93,13 @@ impl Triplets {
 
     /// The entries.
     pub(crate) fn entries(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
-        self.entries.iter().map(|t| (t.row, t.col, t.val))
+        self.entries.iter().map(|t| (t.row(), t.col(), t.val))
     }
 
     /// Scales row r by `rows[r]` and column c by `cols[c]`.
     pub(crate) fn scale(&mut self, rows: &[f64], cols: &[f64]) {
         for t in &mut self.entries {
-            t.val *= rows[t.row] * cols[t.col];
+            t.val *= rows[t.row()] * cols[t.col()];
         }
     }
 
@@ -86,7 +112,7 @@ impl Triplets {
     pub(crate) fn mul(&self, x: &[f64]) -> Vec<f64> {
         let mut y = vec![0.0; self.nrows];
         for t in &self.entries {
-            y[t.row] += t.val * x[t.col];
+            y[t.row()] += t.val * x[t.col()];
         }
         y
     }
@@ -94,7 +120,7 @@ impl Triplets {
 
 /// The storage of a [`Triplets`]' entries, kept to build the next one in.
 #[derive(Debug, Default)]
-pub(crate) struct Storage(Vec<Triplet<usize, usize, f64>>);
+pub(crate) struct Storage(Vec<Entry>);
 
 /// A fixed sparsity pattern: the compressed-column structure of a sequence of triplet
 /// positions, where each triplet lands in it, and faer's symbolic LU of it. The engine emits
@@ -112,15 +138,15 @@ impl Pattern {
     fn new(a: &Triplets) -> Option<Pattern> {
         let n = a.entries.len();
         // the entries by column, each column by row (counting sorts: linear in the entries)
-        let cols: Vec<usize> = a.entries.iter().map(|t| t.col).collect();
-        let rows: Vec<usize> = a.entries.iter().map(|t| t.row).collect();
+        let cols: Vec<usize> = a.entries.iter().map(Entry::col).collect();
+        let rows: Vec<usize> = a.entries.iter().map(Entry::row).collect();
         let (_, order) = super::order::counting_order_pairs((a.ncols, &cols), (a.nrows, &rows));
         let mut col_ptr = vec![0usize; a.ncols + 1];
         let mut row_idx = Vec::with_capacity(n);
         let mut slot = vec![0usize; n];
         let mut last = None;
         for &i in &order {
-            let (r, c) = (a.entries[i].row, a.entries[i].col);
+            let (r, c) = (a.entries[i].row(), a.entries[i].col());
             if last != Some((r, c)) {
                 row_idx.push(r);
                 col_ptr[c + 1] += 1;
@@ -134,7 +160,7 @@ impl Pattern {
         let symbolic = SymbolicSparseColMat::new_checked(a.nrows, a.ncols, col_ptr, None, row_idx);
         let lu = SymbolicLu::try_new(symbolic.as_ref()).ok()?;
         Some(Pattern {
-            positions: a.entries.iter().map(|t| (t.row, t.col)).collect(),
+            positions: a.entries.iter().map(|t| (t.row(), t.col())).collect(),
             symbolic,
             slot,
             lu,
@@ -147,7 +173,7 @@ impl Pattern {
             && a.entries
                 .iter()
                 .zip(&self.positions)
-                .all(|(t, &(r, c))| t.row == r && t.col == c)
+                .all(|(t, &(r, c))| t.row() == r && t.col() == c)
     }
 
     /// The compressed values of `a` (repeated positions added).
@@ -286,8 +312,8 @@ pub(crate) fn least_squares(
         k.push(i, i, 1.0);
     }
     for t in &a.entries {
-        k.push(t.row, m + t.col, t.val);
-        k.push(m + t.col, t.row, t.val);
+        k.push(t.row(), m + t.col(), t.val);
+        k.push(m + t.col(), t.row(), t.val);
     }
     let mut rhs = b.to_vec();
     rhs.resize(m + n, 0.0);

@@ -472,8 +472,7 @@ impl ScaledResidual for Saddle<'_, '_> {
 
     fn recycle(&self, jac: &mut dyn std::any::Any) {
         if let Some(t) = jac.downcast_mut::<Triplets>() {
-            let t = std::mem::replace(t, Triplets::new(0, 0, 0));
-            self.spare.replace(t.into_storage());
+            self.spare.replace(std::mem::take(t).into_storage());
         }
     }
 

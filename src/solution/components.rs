@@ -3,14 +3,21 @@
 //! where a map of owned names would cost several per joint (a 10⁴-member truss has 10⁴ of
 //! them, twice). In JSON it is an object, name → value, in the joint's order.
 
+use crate::elements::joint::Component;
 use serde::de::{Error as _, MapAccess, Visitor};
 use serde::ser::SerializeMap;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use smallvec::SmallVec;
 use std::fmt;
 
-/// Every name a component can have.
-const NAMES: [&str; 5] = ["x", "y", "normal", "moment", "axial"];
+/// Every name a component can have (the joints' own names for them).
+const NAMES: [&str; 5] = [
+    Component::X.name(),
+    Component::Y.name(),
+    Component::Normal.name(),
+    Component::Moment.name(),
+    Component::Axial.name(),
+];
 
 /// Component name → value, in insertion order (the joint's order of components).
 ///

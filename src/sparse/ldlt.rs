@@ -6,12 +6,13 @@
 //! ```
 //!
 //! without pivoting, in a fixed elimination order that eliminates every row of B after
-//! positions it touches ([`block_order`]): the first block is grouped (a body's pose), the
+//! positions it touches ([`group_order`], [`GroupOrder::blocks`]): the first block is grouped (a body's pose), the
 //! groups are ordered by faer's approximate minimum degree on their graph (two groups are
 //! adjacent when a row of B, or an entry of A, joins them), and each row of B follows the last
-//! group it touches (or, where that would crowd a hub's block, the first). Multifrontal over blocks (a group and the rows of B after it): each block's
-//! columns of L are one small dense panel and each block passes its dense Schur complement to
-//! its parent in the block elimination tree; the symbolic analysis (order, tree, panels, where
+//! group it touches (or, where that would crowd a hub's block, the first). Multifrontal over
+//! blocks (a group and the rows of B after it): each block's columns of L are one small dense
+//! panel and each block passes its dense Schur complement to its parent in the block
+//! elimination tree; the symbolic analysis (order, tree, panels, where
 //! each input entry lands) is done once per pattern and reused.
 //!
 //! The counts of positive, negative and zero pivots are the matrix's inertia (Sylvester's law):
@@ -54,20 +55,17 @@ pub(crate) enum RowsAfter {
     First,
 }
 
-/// The elimination order of an n = `nfirst` + (rows of B) matrix: the first-block nodes grouped
-/// by `group` (`ngroups` groups), groups in minimum-degree order on the graph of `edges`
+/// The groups of the first block in minimum-degree order (faer's AMD) on the graph of `edges`
 /// (first-block pairs joined by A) and of the rows of B (`node` of each item of `touches.of(i)`:
-/// the first-block nodes row i touches), each row of B after the last (or the first, `after`)
-/// group it touches. Linear in the entries: the graph is built by counting sorts, with no list
-/// per group.
-pub(crate) fn block_order<T: Copy>(
+/// the first-block nodes row i touches), the first-block nodes grouped by `group` (`ngroups`
+/// groups). Linear in the entries: the graph is built by counting sorts, with no list per
+/// group.
+pub(crate) fn group_order<T: Copy>(
     group: &[usize],
     ngroups: usize,
     edges: impl Iterator<Item = (usize, usize)>,
     (touches, node): (&Grouped<T>, impl Fn(T) -> usize),
-    after: RowsAfter,
-) -> Option<(Vec<usize>, Vec<usize>)> {
-    let nfirst = group.len();
+) -> Option<GroupOrder> {
     let nrows = touches.len();
     // the group graph, symmetric with its diagonal, as (column, row) pairs with repeats
     let (mut cols, mut rows) = (Vec::new(), Vec::new());
@@ -123,43 +121,80 @@ pub(crate) fn block_order<T: Copy>(
         MemStack::new(&mut buf),
     )
     .ok()?;
-    let members = Grouped::new(
-        ngroups,
-        group.iter().enumerate().map(|(node, &g)| (g, node)),
-    );
-    // each row of B after the last (or first) group it touches, in the order; `ngroups`: none
-    let after = Grouped::new(
-        ngroups + 1,
-        (0..nrows).map(|i| {
-            let places = touches.of(i).iter().map(|&t| perm_inv[group[node(t)]]);
-            let place = match after {
-                RowsAfter::Last => places.max(),
-                RowsAfter::First => places.min(),
-            };
-            (place.unwrap_or(ngroups), nfirst + i)
-        }),
-    );
-    let mut order = Vec::with_capacity(nfirst + nrows);
-    let mut starts = Vec::with_capacity(ngroups + 2);
-    let mut block = |order: &mut Vec<usize>, nodes: [&[usize]; 2]| {
-        let before = order.len();
-        for n in nodes {
-            order.extend_from_slice(n);
+    Some(GroupOrder { perm, perm_inv })
+}
+
+/// The groups in elimination order ([`group_order`]): `perm[k]` is the k-th group,
+/// `perm_inv[g]` where group g comes.
+pub(crate) struct GroupOrder {
+    perm: Vec<usize>,
+    perm_inv: Vec<usize>,
+}
+
+impl GroupOrder {
+    /// The elimination order of an n = `group.len()` + (rows of B) matrix and where its blocks
+    /// start: each group's nodes, then the rows of B placed after it, each row of B after the
+    /// last (or the first, `after`) group it touches (`node` of its items in `touches`, as for
+    /// [`group_order`]).
+    pub(crate) fn blocks<T: Copy>(
+        &self,
+        group: &[usize],
+        (touches, node): (&Grouped<T>, impl Fn(T) -> usize),
+        after: RowsAfter,
+    ) -> Option<(Vec<usize>, Vec<usize>)> {
+        let (nfirst, nrows, ngroups) = (group.len(), touches.len(), self.perm.len());
+        let perm_inv = &self.perm_inv;
+        let members = Grouped::new(
+            ngroups,
+            group.iter().enumerate().map(|(node, &g)| (g, node)),
+        );
+        // each row of B after the last (or first) group it touches, in the order; `ngroups`:
+        // none
+        let rows_after = Grouped::new(
+            ngroups + 1,
+            (0..nrows).map(|i| {
+                let places = touches.of(i).iter().map(|&t| perm_inv[group[node(t)]]);
+                let place = match after {
+                    RowsAfter::Last => places.max(),
+                    RowsAfter::First => places.min(),
+                };
+                (place.unwrap_or(ngroups), nfirst + i)
+            }),
+        );
+        let mut order = Vec::with_capacity(nfirst + nrows);
+        let mut starts = Vec::with_capacity(ngroups + 2);
+        let mut block = |order: &mut Vec<usize>, nodes: [&[usize]; 2]| {
+            let before = order.len();
+            for n in nodes {
+                order.extend_from_slice(n);
+            }
+            if order.len() > before {
+                starts.push(before);
+            }
+        };
+        for &g in &self.perm {
+            block(&mut order, [members.of(g), rows_after.of(perm_inv[g])]);
         }
-        if order.len() > before {
-            starts.push(before);
-        }
-    };
-    for &g in &perm {
-        block(&mut order, [members.of(g), after.of(perm_inv[g])]);
+        block(&mut order, [rows_after.of(ngroups), &[]]);
+        starts.push(order.len());
+        (order.len() == nfirst + nrows).then_some((order, starts))
     }
-    block(&mut order, [after.of(ngroups), &[]]);
-    starts.push(order.len());
-    (order.len() == nfirst + nrows).then_some((order, starts))
+}
+
+/// [`group_order`], then [`GroupOrder::blocks`].
+#[cfg(test)]
+pub(crate) fn block_order<T: Copy>(
+    group: &[usize],
+    ngroups: usize,
+    edges: impl Iterator<Item = (usize, usize)>,
+    (touches, node): (&Grouped<T>, impl Fn(T) -> usize + Copy),
+    after: RowsAfter,
+) -> Option<(Vec<usize>, Vec<usize>)> {
+    group_order(group, ngroups, edges, (touches, node))?.blocks(group, (touches, node), after)
 }
 
 /// L D Lᵀ of a symmetric matrix in a fixed order, multifrontal over supernodes: the order is cut
-/// into blocks (a body's pose and the rows of B eliminated after it, [`block_order`]), each
+/// into blocks (a body's pose and the rows of B eliminated after it, [`GroupOrder::blocks`]), each
 /// block's columns of L are one dense panel over the rows they reach (the block's own, then
 /// each later row that an entry or a child's update reaches), and each block hands its dense
 /// Schur complement over those rows to its parent in the block elimination tree. The symbolic
@@ -353,10 +388,11 @@ impl Ldlt {
             return None;
         }
         let nb = starts.len() - 1;
-        let mut block_of = vec![0usize; n];
+        let mut blocks = vec![0usize; n];
         for b in 0..nb {
-            block_of[starts[b]..starts[b + 1]].fill(b);
+            blocks[starts[b]..starts[b + 1]].fill(b);
         }
+        let block_of = &blocks;
         // each clique's order positions, increasing, with each one's index in the clique
         let sorted = sorted_cliques(cliques, node, &pinv)?;
         let clique = |i: usize| &sorted[cliques.start(i)..cliques.start(i + 1)];
@@ -373,17 +409,16 @@ impl Ldlt {
                 (r >= c).then_some((block_of[c], i))
             }),
         );
-        let block_of_pos = &block_of;
         let members = Grouped::new(
             nb,
             (0..cliques.len()).flat_map(|i| {
                 clique(i)
                     .iter()
                     .enumerate()
-                    .map(move |(a, &(pos, _))| (block_of_pos[pos], (i, a)))
+                    .map(move |(a, &(pos, _))| (block_of[pos], (i, a)))
             }),
         );
-        let sym = Panels::symbolic(starts, &block_of, |b, add| {
+        let sym = Panels::symbolic(starts, block_of, |b, add| {
             for &i in by_block.of(b) {
                 add(lower(i).0);
             }
@@ -393,29 +428,22 @@ impl Ldlt {
                 }
             }
         });
-        let Panels {
-            row_ptr,
-            rows,
-            l_ptr,
-            u_ptr,
-            widest,
-            flops,
-            parent,
-        } = sym;
         // where each clique's k² pairs start among the entries, and how many there are
         let (first_pair, entries) = pair_starts(positions.len(), cliques);
-        if !within_budget(l_ptr[nb] + u_ptr[nb] + widest * widest, flops, entries) {
+        let numbers = sym.l_ptr[nb] + sym.u_ptr[nb] + sym.widest * sym.widest;
+        if !within_budget(numbers, sym.flops, entries) {
             return None;
         }
         let children = Grouped::new(
             nb,
             (0..nb)
-                .filter(|&b| parent[b] != NONE)
-                .map(|b| (parent[b], b)),
+                .filter(|&b| sym.parent[b] != NONE)
+                .map(|b| (sym.parent[b], b)),
         );
         // where each lower-triangle entry lands in its column's panel (m × ns, by columns), and
         // each child's update rows in this panel (`local`: a position's index in the panel at
         // hand; by construction every position asked for is in it, which is checked)
+        let (row_ptr, rows, l_ptr) = (&sym.row_ptr, &sym.rows, &sym.l_ptr);
         let mut local = vec![NONE; n];
         let mut slot = vec![NONE; entries];
         let mut rel = vec![NONE; rows.len()];
@@ -438,11 +466,11 @@ impl Ldlt {
             for &(i, a) in members.of(b) {
                 // the pairs (row, column) with the column this member's and the row one at or
                 // after it in the order; pairs at one position twice both land (they add up)
-                let members = clique(i);
-                let k = members.len();
-                let (cpos, ci) = members[a];
+                let items = clique(i);
+                let k = items.len();
+                let (cpos, ci) = items[a];
                 let column = l_ptr[b] + (cpos - s0) * m;
-                for &(rpos, ri) in &members[a..] {
+                for &(rpos, ri) in &items[a..] {
                     let to = column + at(rpos)?;
                     slot[first_pair[i] + ri * k + ci] = to;
                     if rpos == cpos && ri != ci {
@@ -464,15 +492,15 @@ impl Ldlt {
             first_pair,
             slot,
             start: starts.to_vec(),
-            row_ptr,
-            rows,
             rel,
             children,
-            lx: vec![0.0; l_ptr[nb]],
-            upd: vec![0.0; u_ptr[nb]],
-            front: vec![0.0; widest * widest],
-            l_ptr,
-            u_ptr,
+            lx: vec![0.0; sym.l_ptr[nb]],
+            upd: vec![0.0; sym.u_ptr[nb]],
+            front: vec![0.0; sym.widest * sym.widest],
+            row_ptr: sym.row_ptr,
+            rows: sym.rows,
+            l_ptr: sym.l_ptr,
+            u_ptr: sym.u_ptr,
             d: vec![0.0; n],
         })
     }

@@ -14,7 +14,7 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use nalgebra::DVector;
 
 /// A sparse matrix as (row, column, value) entries; repeated positions add up.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub(crate) struct Triplets {
     nrows: usize,
     ncols: usize,
@@ -44,17 +44,13 @@ impl Entry {
 impl Triplets {
     /// An empty `nrows` × `ncols` matrix with room for `cap` entries.
     pub(crate) fn new(nrows: usize, ncols: usize, cap: usize) -> Self {
-        debug_assert!(u32::try_from(nrows.max(ncols)).is_ok());
-        Triplets {
-            nrows,
-            ncols,
-            entries: Vec::with_capacity(cap),
-        }
+        Triplets::reusing(nrows, ncols, cap, Storage::default())
     }
 
     /// An empty `nrows` × `ncols` matrix in the storage of an earlier one (its entries
     /// dropped), with room for `cap` entries.
     pub(crate) fn reusing(nrows: usize, ncols: usize, cap: usize, storage: Storage) -> Self {
+        debug_assert!(u32::try_from(nrows.max(ncols)).is_ok());
         let mut entries = storage.0;
         entries.clear();
         entries.reserve(cap);

@@ -10,7 +10,7 @@
 //! the refined solution does not hold (a pivot lost to round-off at an unstable equilibrium),
 //! faer's LU solves instead.
 
-use super::ldlt::{block_order, Inertia, Ldlt, RowsAfter};
+use super::ldlt::{group_order, Inertia, Ldlt, RowsAfter};
 use super::lu::{SparseLu, Triplets};
 use super::order::Grouped;
 use crate::solver::LinearSolve;
@@ -142,22 +142,21 @@ impl SaddleSolve {
         // the group graph from K's own entries (the ρBᵀB pairs join what each row of B joins);
         // where eliminating each row of B after the last group it touches would fill in past
         // the budget (a hub joined to many bodies), after the first
-        let edges = || {
-            plan.positions
-                .iter()
-                .copied()
-                .filter(|&(r, c)| r < np && c < np && r != c)
-        };
+        let edges = plan
+            .positions
+            .iter()
+            .copied()
+            .filter(|&(r, c)| r < np && c < np && r != c);
         let cliques = (&plan.brows, |(c, _): (usize, usize)| c);
-        let ldlt = [RowsAfter::Last, RowsAfter::First]
-            .into_iter()
-            .find_map(|after| {
-                let (order, starts) =
-                    block_order(&self.group, self.ngroups, edges(), cliques, after)?;
-                // J's entries, then each row of B's clique (the ρBᵀB pairs)
-                Ldlt::analyze_positions(n, &plan.positions, cliques, &order, &starts)
-            });
-        plan.ldlt = ldlt;
+        plan.ldlt = group_order(&self.group, self.ngroups, edges, cliques).and_then(|groups| {
+            [RowsAfter::Last, RowsAfter::First]
+                .into_iter()
+                .find_map(|after| {
+                    let (order, starts) = groups.blocks(&self.group, cliques, after)?;
+                    // J's entries, then each row of B's clique (the ρBᵀB pairs)
+                    Ldlt::analyze_positions(n, &plan.positions, cliques, &order, &starts)
+                })
+        });
         plan
     }
 
@@ -188,10 +187,12 @@ impl SaddleSolve {
     pub(crate) fn inertia(&mut self, jac: &Triplets, zero_tol: f64) -> Option<Inertia> {
         // a pivot can vanish by coincidence where K is indefinite: another ρ changes the
         // pivots, not the count
-        let j = values_of(jac);
-        [1.0, 10.0, 0.1, 100.0]
+        let j = self.take_values(jac);
+        let inertia = [1.0, 10.0, 0.1, 100.0]
             .iter()
-            .find_map(|&f| self.factor(jac, &j, f, zero_tol).map(|(_, i)| i))
+            .find_map(|&f| self.factor(jac, &j, f, zero_tol).map(|(_, i)| i));
+        self.values = j;
+        inertia
     }
 
     /// The solution of the symmetric saddle-point system `m` x = b whose first block is
@@ -232,13 +233,19 @@ impl SaddleSolve {
     /// J x = b through J_ρ, refined once unless the residual is at round-off already; `None`
     /// where the factorization breaks down or the refined solution does not hold to 1e-8.
     fn refined(&mut self, jac: &Triplets, b: &[f64]) -> Option<Vec<f64>> {
-        // J's values, in a buffer kept from step to step
-        let mut j = std::mem::take(&mut self.values);
-        j.clear();
-        j.extend(jac.entries().map(|(_, _, v)| v));
+        let j = self.take_values(jac);
         let x = self.refined_with(jac, &j, b);
         self.values = j;
         x
+    }
+
+    /// The values of `jac`'s entries, in order, in the buffer kept from solve to solve (the
+    /// caller puts it back in `self.values`).
+    fn take_values(&mut self, jac: &Triplets) -> Vec<f64> {
+        let mut j = std::mem::take(&mut self.values);
+        j.clear();
+        j.extend(jac.entries().map(|(_, _, v)| v));
+        j
     }
 
     /// [`SaddleSolve::refined`] with J's values `j`.
@@ -262,11 +269,6 @@ impl SaddleSolve {
 /// A relative residual (max norm) at which the solve is left as it is: 64 ε, where a
 /// refinement step only moves round-off.
 const ALREADY_REFINED: f64 = 64.0 * f64::EPSILON;
-
-/// The values of `jac`'s entries, in order.
-fn values_of(jac: &Triplets) -> Vec<f64> {
-    jac.entries().map(|(_, _, v)| v).collect()
-}
 
 /// Whether J equals its transpose to round-off (a conservative load's stiffness is symmetric;
 /// a follower's need not be).

@@ -40,7 +40,7 @@ pub(crate) enum Component {
 
 impl Component {
     /// The name in results and messages: `x`, `y`, `normal`, `moment`, `axial`.
-    pub(crate) fn name(self) -> &'static str {
+    pub(crate) const fn name(self) -> &'static str {
         match self {
             Component::X => "x",
             Component::Y => "y",

@@ -228,8 +228,6 @@ pub(crate) struct Ldlt {
     /// ((m − ns)², column by column) in `upd`.
     l_ptr: Vec<usize>,
     u_ptr: Vec<usize>,
-    /// The widest block's front, reused block by block.
-    front: Vec<f64>,
     // the numbers
     lx: Vec<f64>,
     upd: Vec<f64>,
@@ -496,7 +494,6 @@ impl Ldlt {
             children,
             lx: vec![0.0; sym.l_ptr[nb]],
             upd: vec![0.0; sym.u_ptr[nb]],
-            front: vec![0.0; sym.widest * sym.widest],
             row_ptr: sym.row_ptr,
             rows: sym.rows,
             l_ptr: sym.l_ptr,
@@ -601,26 +598,38 @@ impl Ldlt {
             let m = self.row_ptr[b + 1] - self.row_ptr[b];
             let t = m - ns;
             let (l0, u0) = (self.l_ptr[b], self.u_ptr[b]);
-            // the front (m × m, by columns; its upper triangle is never read): the block's
-            // entries, then the children's update matrices added in
-            let f = &mut self.front[..m * m];
-            f[..m * ns].copy_from_slice(&self.lx[l0..l0 + m * ns]);
-            f[m * ns..].fill(0.0);
+            // the front, in place: the panel (m × ns, by columns) in `lx` and the update matrix
+            // (t × t, by columns, rows and columns the panel's rows past ns) in `upd`; upper
+            // triangles are never read. The children's update matrices are added in first.
+            let panel = &mut self.lx[l0..l0 + m * ns];
+            // the children come before their parent, and so do their update matrices
+            let (done, current) = self.upd.split_at_mut(u0);
+            let u = &mut current[..t * t];
+            u.fill(0.0);
             for &c in self.children.of(b) {
                 let nsc = self.start[c + 1] - self.start[c];
                 let rel = &self.rel[self.row_ptr[c] + nsc..self.row_ptr[c + 1]];
                 let tc = rel.len();
-                let uc = &self.upd[self.u_ptr[c]..self.u_ptr[c] + tc * tc];
+                let uc = &done[self.u_ptr[c]..self.u_ptr[c] + tc * tc];
                 for (j, &pj) in rel.iter().enumerate() {
-                    let dst = &mut f[pj * m..(pj + 1) * m];
-                    for (&pi, &v) in rel[j..].iter().zip(&uc[j * tc + j..(j + 1) * tc]) {
-                        dst[pi] += v;
+                    let from = &uc[j * tc + j..(j + 1) * tc];
+                    // rel increases: the rows at and after j land at or below row pj
+                    if pj < ns {
+                        let dst = &mut panel[pj * m..(pj + 1) * m];
+                        for (&pi, &v) in rel[j..].iter().zip(from) {
+                            dst[pi] += v;
+                        }
+                    } else {
+                        let dst = &mut u[(pj - ns) * t..(pj - ns + 1) * t];
+                        for (&pi, &v) in rel[j..].iter().zip(from) {
+                            dst[pi - ns] += v;
+                        }
                     }
                 }
             }
             // the dense elimination of the block's own columns
             for j in 0..ns {
-                let (left, right) = f.split_at_mut((j + 1) * m);
+                let (left, right) = panel.split_at_mut((j + 1) * m);
                 let col = &mut left[j * m..];
                 let mut dj = col[j];
                 if !dj.is_finite() {
@@ -640,8 +649,10 @@ impl Ldlt {
                     for v in below.iter_mut() {
                         *v *= inv;
                     }
-                    // the rank-one update of every column to its right (below row j)
-                    for (ck, &lk) in right.chunks_exact_mut(m).zip(below.iter()) {
+                    // the rank-one update of every column to its right (below row j): the
+                    // panel's own columns, then the update matrix's (its rows only)
+                    let (own, rest) = below.split_at(ns - j - 1);
+                    for (ck, &lk) in right.chunks_exact_mut(m).zip(own.iter()) {
                         if lk == 0.0 {
                             // a structural zero of the front: nothing to update
                             continue;
@@ -651,15 +662,19 @@ impl Ldlt {
                             *v -= g * li;
                         }
                     }
+                    // (the last block has no update matrix: t = 0, `rest` empty)
+                    for (uk, &lk) in u.chunks_exact_mut(t.max(1)).zip(rest.iter()) {
+                        if lk == 0.0 {
+                            continue;
+                        }
+                        let g = dj * lk;
+                        for (v, &li) in uk.iter_mut().zip(rest.iter()) {
+                            *v -= g * li;
+                        }
+                    }
                 }
                 col[j] = 1.0;
                 self.d[s0 + j] = dj;
-            }
-            self.lx[l0..l0 + m * ns].copy_from_slice(&f[..m * ns]);
-            let u = &mut self.upd[u0..u0 + t * t];
-            for q in 0..t {
-                let src = (ns + q) * m + ns;
-                u[q * t..(q + 1) * t].copy_from_slice(&f[src..src + t]);
             }
         }
         let positive = self.d.iter().filter(|&&v| v > 0.0).count();

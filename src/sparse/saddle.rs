@@ -26,6 +26,9 @@ pub(crate) struct SaddleSolve {
     ngroups: usize,
     /// The sign of the ρBᵀB term.
     sign: f64,
+    /// Whether every matrix solved is symmetric by construction (least squares), so that the
+    /// analysis need not test it.
+    symmetric: bool,
     /// The relative residual at which a solve keeps its first solution without refinement.
     accept: f64,
     /// What is known about the last pattern seen.
@@ -68,6 +71,7 @@ impl SaddleSolve {
             group,
             ngroups,
             sign: -1.0,
+            symmetric: false,
             accept: ALREADY_REFINED,
             plan: None,
             values: Vec::new(),
@@ -86,10 +90,12 @@ impl SaddleSolve {
         }
     }
 
-    /// For a positive definite K (least squares, K = I): J_ρ = [[K + ρBᵀB, Bᵀ], [B, 0]].
+    /// For a positive definite K (least squares, K = I): J_ρ = [[K + ρBᵀB, Bᵀ], [B, 0]]; every
+    /// matrix given is symmetric (the caller builds it so).
     pub(crate) fn positive(np: usize, group: Vec<usize>, ngroups: usize) -> Self {
         SaddleSolve {
             sign: 1.0,
+            symmetric: true,
             ..SaddleSolve::new(np, group, ngroups)
         }
     }
@@ -136,7 +142,7 @@ impl SaddleSolve {
             ldlt: None,
             positions,
         };
-        if !is_symmetric(jac) {
+        if !self.symmetric && !is_symmetric(jac) {
             return plan;
         }
         // the group graph from K's own entries (the ρBᵀB pairs join what each row of B joins);

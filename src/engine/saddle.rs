@@ -137,10 +137,13 @@ impl<'k, 'a> Saddle<'k, 'a> {
 
     /// (p, λ, u) from the scaled unknowns.
     pub(crate) fn split(&self, xs: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-        let x: Vec<f64> = xs.iter().zip(&self.col_s).map(|(v, s)| v * s).collect();
-        let (p, rest) = x.split_at(self.np);
-        let (lambda, u) = rest.split_at(self.nc);
-        (p.to_vec(), lambda.to_vec(), u.to_vec())
+        // each part unscaled on its own: no copy of the whole vector first
+        let part = |from: usize, to: usize| -> Vec<f64> {
+            let s = self.col_s.get(from..).unwrap_or_default();
+            xs[from..to].iter().zip(s).map(|(v, s)| v * s).collect()
+        };
+        let (np, nc) = (self.np, self.nc);
+        (part(0, np), part(np, np + nc), part(np + nc, xs.len()))
     }
 
     /// The unweighted residual, the elastic members' forces in it or not.

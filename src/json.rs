@@ -82,11 +82,12 @@ impl Walker<'_, '_> {
     }
 }
 
-/// The keys met so far in one object: a short list, a hash set once it grows (an uploaded file
+/// The keys met so far in one object: a short list (held inline: most objects have a few keys,
+/// and a problem file has one object per element), a hash set once it grows (an uploaded file
 /// may hold an object of many keys).
 #[derive(Default)]
 struct Seen<'t> {
-    few: Vec<Cow<'t, str>>,
+    few: smallvec::SmallVec<[Cow<'t, str>; 8]>,
     many: Option<HashSet<Cow<'t, str>>>,
 }
 

@@ -238,10 +238,11 @@ impl Model {
                 .chain((!file.parameters.contains_key("t")).then(|| "t".to_string()))
                 .collect(),
             file,
-            points: Vec::new(),
-            bodies: Vec::new(),
-            body_points: Vec::new(),
-            body_lookup: std::collections::HashMap::new(),
+            // room for all at once: a generated file may have 10⁵ bodies
+            points: Vec::with_capacity(3 * file.bodies.len()),
+            bodies: Vec::with_capacity(file.bodies.len()),
+            body_points: Vec::with_capacity(file.bodies.len()),
+            body_lookup: std::collections::HashMap::with_capacity(file.bodies.len()),
             uses_time: std::cell::Cell::new(false),
             time_allowed: false,
         };
@@ -944,8 +945,8 @@ fn build_bodies(b: &mut Resolver) {
 
 fn build_joints(b: &mut Resolver) -> Vec<JointDef> {
     let file = b.file;
-    let mut out: Vec<JointDef> = Vec::new();
-    let mut names = std::collections::HashSet::new();
+    let mut out: Vec<JointDef> = Vec::with_capacity(file.joints.len());
+    let mut names = std::collections::HashSet::with_capacity(file.joints.len());
     for (i, j) in file.joints.iter().enumerate() {
         if matches!(
             j,
@@ -976,13 +977,13 @@ fn build_joints(b: &mut Resolver) -> Vec<JointDef> {
 
 fn build_loads(b: &mut Resolver, joints: &[JointDef]) -> Vec<LoadDef> {
     let file = b.file;
-    let mut out: Vec<LoadDef> = Vec::new();
+    let mut out: Vec<LoadDef> = Vec::with_capacity(file.loads.len());
     let sites = JointSites {
         names: joints.iter().map(|j| j.name.as_str()).collect(),
         hinges: joints.iter().map(|j| j.kind.hinge()).collect(),
     };
     let mut seen = Vec::new();
-    let mut names = std::collections::HashSet::new();
+    let mut names = std::collections::HashSet::with_capacity(file.loads.len());
     for (i, l) in file.loads.iter().enumerate() {
         let path = crate::fmt::indexed("loads", i);
         let (name, kind) = LoadKind::from_file(b, l, i, &sites, &mut seen);
@@ -1059,8 +1060,8 @@ fn check_elastic_structure(b: &mut Resolver, loads: &[LoadDef], engine: Option<f
 
 fn build_coords(b: &mut Resolver) -> Vec<CoordDef> {
     let file = b.file;
-    let mut out: Vec<CoordDef> = Vec::new();
-    let mut names = std::collections::HashSet::new();
+    let mut out: Vec<CoordDef> = Vec::with_capacity(file.coordinates.len());
+    let mut names = std::collections::HashSet::with_capacity(file.coordinates.len());
     for (i, c) in file.coordinates.iter().enumerate() {
         let path = crate::fmt::indexed("coordinates", i);
         let kind = match c {
@@ -1164,16 +1165,16 @@ fn build_unknowns(
     joints: &[JointDef],
 ) -> Unknowns {
     let file = b.file;
-    let mut out: Vec<(String, UnknownTarget)> = Vec::new();
+    let mut out: Vec<(String, UnknownTarget)> = Vec::with_capacity(file.unknowns.len());
     let mut mags = Vec::new();
     let mut released = Vec::new();
     let mut bars = Vec::new();
-    let mut listed = std::collections::HashSet::new();
-    let mut coord_at = std::collections::HashMap::new();
+    let mut listed = std::collections::HashSet::with_capacity(file.unknowns.len());
+    let mut coord_at = std::collections::HashMap::with_capacity(coords.len());
     for (i, c) in coords.iter().enumerate() {
         coord_at.entry(c.name.clone()).or_insert(i);
     }
-    let mut load_at = std::collections::HashMap::new();
+    let mut load_at = std::collections::HashMap::with_capacity(loads.len());
     for (i, l) in loads.iter().enumerate() {
         load_at.entry(l.name.clone()).or_insert(i);
     }

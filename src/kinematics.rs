@@ -295,15 +295,21 @@ impl<'a> Kinematics<'a> {
             .collect();
         let rows: Vec<&Row> = targets.iter().map(|(r, _)| *r).collect();
         let m = rows.len();
-        let resid = |p: &[f64]| -> Vec<f64> {
-            targets
-                .iter()
-                .map(|(r, target)| (self.row_value(r, p) - target) * self.weight(r))
-                .collect()
+        let resid = |p: &[f64], out: &mut Vec<f64>| {
+            out.clear();
+            out.extend(
+                targets
+                    .iter()
+                    .map(|(r, target)| (self.row_value(r, p) - target) * self.weight(r)),
+            );
         };
         let norm = |v: &[f64]| v.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
-        let mut f = resid(&p);
+        let mut f = Vec::with_capacity(m);
+        resid(&p, &mut f);
         let mut fnorm = norm(&f);
+        // the line search's trial point and residual, and a row's gradient: kept from step to
+        // step (an accepted trial trades places with the iterate), allocated when first used
+        let (mut trial, mut ft, mut g) = (Vec::new(), Vec::new(), Vec::new());
         // a square system keeps its LU while it converges fast (a chord step), and refactors
         // when it slows down or a stale step is refused
         let mut lu: Option<nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>> = None;
@@ -319,7 +325,7 @@ impl<'a> Kinematics<'a> {
             let mut step = lu.as_ref().and_then(|lu| lu.solve(&rhs));
             if step.is_none() {
                 let mut jm = DMatrix::zeros(m, n);
-                let mut g = vec![0.0; n];
+                g.resize(n, 0.0);
                 for (i, r) in rows.iter().enumerate() {
                     self.row_grad_into(r, &p, &mut g);
                     let w = self.weight(r);
@@ -365,15 +371,16 @@ impl<'a> Kinematics<'a> {
             let mut t = cap;
             let mut accepted = false;
             for _ in 0..40 {
-                let trial: Vec<f64> = p.iter().zip(step.iter()).map(|(a, b)| a + t * b).collect();
-                let ft = resid(&trial);
+                trial.clear();
+                trial.extend(p.iter().zip(step.iter()).map(|(a, b)| a + t * b));
+                resid(&trial, &mut ft);
                 let nt = norm(&ft);
                 if nt < fnorm || nt <= ASSEMBLY_TOL {
                     if nt > 0.25 * fnorm {
                         lu = None; // slow: take a fresh Jacobian next time
                     }
-                    p = trial;
-                    f = ft;
+                    std::mem::swap(&mut p, &mut trial);
+                    std::mem::swap(&mut f, &mut ft);
                     fnorm = nt;
                     accepted = true;
                     break;

@@ -330,22 +330,29 @@ impl<'a> Equilibrium<'a> {
             .map(|(v, w)| v * w)
             .collect();
         let zero = vec![0.0; dim];
+        // one set of buffers for every direction
+        let (mut ps, mut u, mut gd, mut gdot) = (
+            Vec::with_capacity(dim),
+            Vec::with_capacity(ev.u.len()),
+            Vec::with_capacity(dim),
+            Vec::with_capacity(dim),
+        );
         for col in 0..n + nu {
             let pdot = if col < n { &ev.dpdq[col] } else { &zero };
-            let ps: Vec<Dual64> =
-                ev.p.iter()
-                    .zip(pdot)
-                    .map(|(&v, &d)| Dual64::new(v, d))
-                    .collect();
-            let u: Vec<Dual64> =
+            ps.clear();
+            ps.extend(ev.p.iter().zip(pdot).map(|(&v, &d)| Dual64::new(v, d)));
+            u.clear();
+            u.extend(
                 ev.u.iter()
                     .enumerate()
-                    .map(|(i, &v)| Dual64::new(v, if n + i == col { 1.0 } else { 0.0 }))
-                    .collect();
+                    .map(|(i, &v)| Dual64::new(v, if n + i == col { 1.0 } else { 0.0 })),
+            );
             // Ġ
-            let mut gd = vec![Dual64::from(0.0); dim];
+            gd.clear();
+            gd.resize(dim, Dual64::from(0.0));
             virtual_work::add_total_force(&self.k, &self.terms, &ps, &u, &mut gd);
-            let mut gdot: Vec<f64> = gd.iter().map(|v| v.eps).collect();
+            gdot.clear();
+            gdot.extend(gd.iter().map(|v| v.eps));
             // − μᵀ J̇ (only where p moves)
             if col < n {
                 let jd = self.k.square_jacobian(&ps, &self.used);

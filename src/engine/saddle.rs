@@ -135,11 +135,11 @@ impl<'k, 'a> Saddle<'k, 'a> {
         DVector::from_iterator(self.len(), x.zip(&self.col_s).map(|(v, s)| v / s))
     }
 
-    /// (p, λ, u) from the scaled unknowns.
+    /// (p, λ, u) from the scaled unknowns (all [`Saddle::len`] of them).
     pub(crate) fn split(&self, xs: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
         // each part unscaled on its own: no copy of the whole vector first
         let part = |from: usize, to: usize| -> Vec<f64> {
-            let s = self.col_s.get(from..).unwrap_or_default();
+            let s = &self.col_s[from..to];
             xs[from..to].iter().zip(s).map(|(v, s)| v * s).collect()
         };
         let (np, nc) = (self.np, self.nc);

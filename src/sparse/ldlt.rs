@@ -289,7 +289,6 @@ struct Panels {
     rows: Vec<usize>,
     l_ptr: Vec<usize>,
     u_ptr: Vec<usize>,
-    widest: usize,
     flops: usize,
     parent: Vec<usize>,
 }
@@ -309,7 +308,7 @@ impl Panels {
         let (mut child_head, mut next_child) = (vec![NONE; nb], vec![NONE; nb]);
         let (mut row_ptr, mut rows) = (vec![0], Vec::new());
         let (mut l_ptr, mut u_ptr) = (vec![0], vec![0]);
-        let (mut widest, mut flops) = (0, 0usize);
+        let mut flops = 0usize;
         let mut reach: Vec<usize> = Vec::new();
         for b in 0..nb {
             let (s0, s1) = (starts[b], starts[b + 1]);
@@ -340,7 +339,6 @@ impl Panels {
             rows.extend_from_slice(&reach);
             row_ptr.push(rows.len());
             let (m, ns) = (rows.len() - row_ptr[b], s1 - s0);
-            widest = widest.max(m);
             flops = flops.saturating_add(ns.saturating_mul(m).saturating_mul(m));
             l_ptr.push(l_ptr[b] + m * ns);
             u_ptr.push(u_ptr[b] + (m - ns) * (m - ns));
@@ -350,7 +348,6 @@ impl Panels {
             rows,
             l_ptr,
             u_ptr,
-            widest,
             flops,
             parent,
         }
@@ -428,7 +425,7 @@ impl Ldlt {
         });
         // where each clique's k² pairs start among the entries, and how many there are
         let (first_pair, entries) = pair_starts(positions.len(), cliques);
-        let numbers = sym.l_ptr[nb] + sym.u_ptr[nb] + sym.widest * sym.widest;
+        let numbers = sym.l_ptr[nb] + sym.u_ptr[nb];
         if !within_budget(numbers, sym.flops, entries) {
             return None;
         }
@@ -612,18 +609,15 @@ impl Ldlt {
                 let tc = rel.len();
                 let uc = &done[self.u_ptr[c]..self.u_ptr[c] + tc * tc];
                 for (j, &pj) in rel.iter().enumerate() {
-                    let from = &uc[j * tc + j..(j + 1) * tc];
-                    // rel increases: the rows at and after j land at or below row pj
-                    if pj < ns {
-                        let dst = &mut panel[pj * m..(pj + 1) * m];
-                        for (&pi, &v) in rel[j..].iter().zip(from) {
-                            dst[pi] += v;
-                        }
+                    // rel increases: the rows at and after j land at or below row pj, in the
+                    // panel's column pj or the update matrix's column pj − ns (rows from ns)
+                    let (dst, first) = if pj < ns {
+                        (&mut panel[pj * m..(pj + 1) * m], 0)
                     } else {
-                        let dst = &mut u[(pj - ns) * t..(pj - ns + 1) * t];
-                        for (&pi, &v) in rel[j..].iter().zip(from) {
-                            dst[pi - ns] += v;
-                        }
+                        (&mut u[(pj - ns) * t..(pj - ns + 1) * t], ns)
+                    };
+                    for (&pi, &v) in rel[j..].iter().zip(&uc[j * tc + j..(j + 1) * tc]) {
+                        dst[pi - first] += v;
                     }
                 }
             }
@@ -652,26 +646,8 @@ impl Ldlt {
                     // the rank-one update of every column to its right (below row j): the
                     // panel's own columns, then the update matrix's (its rows only)
                     let (own, rest) = below.split_at(ns - j - 1);
-                    for (ck, &lk) in right.chunks_exact_mut(m).zip(own.iter()) {
-                        if lk == 0.0 {
-                            // a structural zero of the front: nothing to update
-                            continue;
-                        }
-                        let g = dj * lk;
-                        for (v, &li) in ck[j + 1..].iter_mut().zip(below.iter()) {
-                            *v -= g * li;
-                        }
-                    }
-                    // (the last block has no update matrix: t = 0, `rest` empty)
-                    for (uk, &lk) in u.chunks_exact_mut(t.max(1)).zip(rest.iter()) {
-                        if lk == 0.0 {
-                            continue;
-                        }
-                        let g = dj * lk;
-                        for (v, &li) in uk.iter_mut().zip(rest.iter()) {
-                            *v -= g * li;
-                        }
-                    }
+                    rank_one_update((right, m, j + 1), own, below, dj);
+                    rank_one_update((u, t, 0), rest, rest, dj);
                 }
                 col[j] = 1.0;
                 self.d[s0 + j] = dj;
@@ -734,6 +710,30 @@ impl Ldlt {
             out[old] = x[new];
         }
         out.iter().all(|v| v.is_finite()).then_some(out)
+    }
+}
+
+/// Subtracts d·l_k·x from column k of `columns` (columns of `stride` numbers one after the
+/// other; x from row `from` down) for every l_k of `l`; a structural zero l_k of the front
+/// leaves its column as it is.
+fn rank_one_update(
+    (columns, stride, from): (&mut [f64], usize, usize),
+    l: &[f64],
+    x: &[f64],
+    d: f64,
+) {
+    if l.is_empty() {
+        // nothing to update (the last block has no update matrix: stride 0)
+        return;
+    }
+    for (column, &lk) in columns.chunks_exact_mut(stride).zip(l) {
+        if lk == 0.0 {
+            continue;
+        }
+        let g = d * lk;
+        for (v, &xi) in column[from..].iter_mut().zip(x) {
+            *v -= g * xi;
+        }
     }
 }
 

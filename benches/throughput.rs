@@ -190,8 +190,23 @@ fn best_of<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
     (best, out.expect("at least one run"))
 }
 
-/// The closed hanging chain of REFERENCE-PROBLEMS §7 (examples/chain.rs) by the sparse engine:
-/// solve + cross-check + stability, then end to end as the CLI runs it (parse, solve, JSON).
+/// The best of `reps` first solves: each of a fresh copy of `p`, which has kept no analysis
+/// (a problem keeps the sparse engine's analyses from one solve to the next; the figures
+/// beside this are repeated solves of one problem).
+fn best_first_solve(reps: usize, p: &Problem) -> f64 {
+    let copies: Vec<Problem> = (0..reps.max(1)).map(|_| p.clone()).collect();
+    copies
+        .into_iter()
+        .map(|c| {
+            let t = Instant::now();
+            let sol = c.solve().expect("solves");
+            let elapsed = t.elapsed().as_secs_f64();
+            black_box(sol);
+            elapsed
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Pratt trusses (examples/truss.rs) of 10 to 10⁴ members on the sparse engine: a structure's
 /// solve, its free-body member forces and reactions.
 fn trusses() {
@@ -202,13 +217,14 @@ fn trusses() {
         let text =
             truss_example::pratt(panels).replacen('{', r#"{"settings": {"engine": "maximal"},"#, 1);
         let p = Problem::from_json(&text).expect("truss");
-        let (t, sol) = best_of(if panels <= 250 { 10 } else { 3 }, || {
-            p.solve().expect("solves")
-        });
+        let reps = if panels <= 250 { 10 } else { 3 };
+        let (t, sol) = best_of(reps, || p.solve().expect("solves"));
+        let first = best_first_solve(reps, &p);
         println!(
-            "  {:>5} members: {:>10.3} ms  (cross-check {})",
+            "  {:>5} members: {:>10.3} ms, first solve {:>10.3} ms  (cross-check {})",
             sol.members.len(),
             t * 1e3,
+            first * 1e3,
             if sol.cross_check.agrees {
                 "agrees"
             } else {
@@ -218,6 +234,9 @@ fn trusses() {
     }
 }
 
+/// The closed hanging chain of REFERENCE-PROBLEMS §7 (examples/chain.rs) by the sparse engine:
+/// solve + cross-check + stability (repeated solves of one problem, which keeps its analyses,
+/// and first solves), then end to end as the CLI runs it (parse, solve, JSON).
 fn closed_chains() {
     println!("closed hanging chain (§7), sparse engine: solve + cross-check + stability");
     let mut times = Vec::new();
@@ -233,9 +252,11 @@ fn closed_chains() {
             2
         };
         let (t, sol) = best_of(reps, || p.solve().expect("solves"));
+        let first = best_first_solve(reps, &p);
         println!(
-            "  N = {n:>6}: {:>10.3} ms  ({} iterations, {}, cross-check {})",
+            "  N = {n:>6}: {:>10.3} ms, first solve {:>10.3} ms  ({} iterations, {}, cross-check {})",
             t * 1e3,
+            first * 1e3,
             sol.solver.iterations,
             sol.stability.kind,
             if sol.cross_check.agrees {
@@ -270,11 +291,13 @@ fn closed_chains() {
     for n in [100usize, 1_000] {
         let p = Problem::from_json(&scissor_example::scissor(n)).expect("scissor");
         let (t, sol) = best_of(5, || p.solve().expect("solves"));
+        let first = best_first_solve(5, &p);
         let want = n as f64 * 100.0 / 50f64.to_radians().tan();
         println!(
-            "  scissor lift, {n} stages ({} bars, {n} loops): {:>10.3} ms  (P relative error {:.1e})",
+            "  scissor lift, {n} stages ({} bars, {n} loops): {:>10.3} ms, first solve {:>10.3} ms  (P relative error {:.1e})",
             2 * n,
             t * 1e3,
+            first * 1e3,
             (sol.unknowns["P"] - want).abs() / want
         );
     }

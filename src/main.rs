@@ -815,21 +815,27 @@ fn solve_command(a: SolveArgs) -> Result<u8, Error> {
         e
     })?;
     let solution = problem.solve().map_err(|e| in_file(e, &file))?;
+    let drawing = match format {
+        SolveFormat::Html => {
+            Some(problem.draw(&solution, &virtwork::draw::DrawOptions::default())?)
+        }
+        _ => None,
+    };
+    // the problem (its model and the sparse engine's kept analyses) is not needed to write
+    // the answer out: a large mechanism's memory peaks while its JSON is built
+    drop(problem);
     use virtwork::sheet::{sheet, SheetFormat};
     match format {
         SolveFormat::Json => emit(&(to_json(&solution)? + "\n")),
         SolveFormat::Text => emit(&virtwork::report::text(&solution, &options)),
         SolveFormat::Md => emit(&sheet(&solution, &options, SheetFormat::Markdown, None)),
         SolveFormat::Tex => emit(&sheet(&solution, &options, SheetFormat::Latex, None)),
-        SolveFormat::Html => {
-            let drawing = problem.draw(&solution, &virtwork::draw::DrawOptions::default())?;
-            emit(&sheet(
-                &solution,
-                &options,
-                SheetFormat::Html,
-                Some(&drawing.svg),
-            ));
-        }
+        SolveFormat::Html => emit(&sheet(
+            &solution,
+            &options,
+            SheetFormat::Html,
+            drawing.as_ref().map(|d| d.svg.as_str()),
+        )),
     }
     if !solution.slack_tethers.is_empty() {
         eprintln!(

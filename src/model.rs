@@ -159,6 +159,8 @@ pub(crate) struct Model {
     pub(crate) engine: crate::format::Engine,
     /// Coordinates whose virtual-work table the sparse engine shows (`settings.displacements`).
     pub(crate) displacements: Vec<String>,
+    /// The sparse engine's analyses, kept from one solve to the next (a copy starts empty).
+    pub(crate) kept: crate::sparse::Kept,
 }
 
 /// The model evaluated at one set of parameter values.
@@ -315,6 +317,7 @@ impl Model {
             uses_time: b.uses_time.get(),
             time_slot: !file.parameters.contains_key("t"),
             displacements: settings.displacements.clone(),
+            kept: crate::sparse::Kept::default(),
         })
     }
 

@@ -302,6 +302,53 @@ fn a_scissor_lift_of_many_loops_needs_p_equal_to_n_w_cot_theta() {
 }
 
 #[test]
+fn a_problem_solved_again_gives_the_same_answer_to_the_bit() {
+    // the sparse engine keeps its analyses from one solve of a problem to the next (the
+    // Newton matrix's, the start's and the free-body check's least squares): a second solve,
+    // a copy's first and a solve after a parameter change must not depend on what was kept
+    let files = [
+        with_settings(&chain_example::chain(200), json!({ "engine": "maximal" })),
+        with_settings(
+            &scissor_example::scissor(40),
+            json!({ "engine": "maximal" }),
+        ),
+        with_settings(
+            &std::fs::read_to_string(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/problems/three_bar_truss.json"
+            ))
+            .unwrap(),
+            json!({ "engine": "maximal" }),
+        ),
+    ];
+    for text in &files {
+        let p = Problem::from_json(text).unwrap();
+        let first = serde_json::to_value(p.solve().unwrap()).unwrap();
+        let again = serde_json::to_value(p.solve().unwrap()).unwrap();
+        let copy = serde_json::to_value(p.clone().solve().unwrap()).unwrap();
+        assert_eq!(first, again);
+        assert_eq!(first, copy);
+        assert_eq!(first["cross_check"]["agrees"], true);
+    }
+    // the scissor lift at other parameters, after its analyses were kept: P = N W cot θ, and
+    // the same numbers as a problem that never solved before
+    let text = &files[1];
+    let warm = Problem::from_json(text).unwrap();
+    warm.solve().unwrap();
+    for params in common::parameter_sets(&warm, 3, 11) {
+        let get = |name: &str| params[warm.parameter_index(name).unwrap()];
+        let want = 40.0 * get("W") / get("theta").tan();
+        let kept = warm.solve_at(&params).unwrap();
+        let cold = Problem::from_json(text).unwrap().solve_at(&params).unwrap();
+        common::close("P after kept analyses", kept.unknowns["P"], want, 1e-9);
+        assert_eq!(
+            serde_json::to_value(&kept).unwrap(),
+            serde_json::to_value(&cold).unwrap()
+        );
+    }
+}
+
+#[test]
 fn continuation_rescues_a_poor_start_in_maximal_coordinates() {
     // the rod held nearly horizontal by a large side force (θ = atan(P/(W/2)) = atan 100),
     // Newton capped at 4 iterations: the direct run from the hanging guess cannot get there,

@@ -46,8 +46,11 @@ pub(super) fn undeformed(
         .cloned()
         .collect();
     let sys = Saddle::new(k, &elastic, &[], force);
-    match super::newton(sys, p0, model, deadline, true) {
-        Ok((found, _)) => Ok(found.p),
+    match super::newton(sys, p0, model, deadline, (true, Some(&model.kept.newton))) {
+        Ok((found, _)) => {
+            model.kept.newton.keep(found.linear);
+            Ok(found.p)
+        }
         Err(e) if e.kind == ErrorKind::Singular => Err(e),
         Err(e) => Err(Error::new(
             ErrorKind::IllPosed,

@@ -65,7 +65,7 @@ pub(crate) fn solve(model: &Model, inst: &Instance, deadline: Instant) -> Result
         return solve_elastic(&k, &terms, &p0, force, deadline);
     }
     let sys = Saddle::new(&k, &terms, &inst.coords, force);
-    let (found, sys) = newton(sys, &p0, model, deadline, true)?;
+    let (found, sys) = newton(sys, &p0, model, deadline, (true, Some(&model.kept.newton)))?;
     report::solution(model, &k, &terms, &sys, found)
 }
 
@@ -86,7 +86,7 @@ fn solve_elastic(
     let Some(small) = elastic::small_displacement(&sys, &pu, &mut linear) else {
         return Err(elastic::collapse(model, &k.inst.params));
     };
-    let (found, sys) = newton(sys, &pu, model, deadline, true)?;
+    let (found, sys) = newton(sys, &pu, model, deadline, (true, Some(&model.kept.newton)))?;
     let mut s = report::solution(model, k, terms, &sys, found)?;
     elastic::add_deformation(&mut s, k, terms, &pu, (&small.0, &small.1));
     Ok(s)
@@ -110,7 +110,7 @@ pub(crate) fn maximal_newton(
     let force = force_scale(k, terms, p0);
     let sys = Saddle::new(k, terms, q, force);
     // the minimal-coordinate path has its own continuation to follow
-    newton(sys, p0, k.model, deadline, false).map(|(found, _)| found)
+    newton(sys, p0, k.model, deadline, (false, None)).map(|(found, _)| found)
 }
 
 /// The degrees of freedom (joints as independent rows) against the unknowns and coordinates.
@@ -243,16 +243,21 @@ fn budget(model: &Model, tol: f64) -> (f64, u64, usize) {
 
 /// Damped Newton with a sparse factorization per step from the guess p0 (multipliers by least
 /// squares there); when it stalls and `continue_on_stall`, continuation (a Newton homotopy from
-/// the guess).
+/// the guess). With `kept`, the linear solve starts from the one kept there by the last solve
+/// (its analysis of the pattern), and the caller keeps [`Found::linear`] there again.
 fn newton<'k, 'a>(
     sys: Saddle<'k, 'a>,
     p0: &[f64],
     model: &Model,
     deadline: Instant,
-    continue_on_stall: bool,
+    (continue_on_stall, kept): (bool, Option<&crate::sparse::Slot<SaddleSolve>>),
 ) -> Result<(Found, Saddle<'k, 'a>), Error> {
     let (group, ngroups) = sys.groups();
-    let mut linear = SaddleSolve::new(model.dim, group, ngroups).inexact(NEWTON_STEP_RESIDUAL);
+    let fresh = SaddleSolve::new(model.dim, group, ngroups).inexact(NEWTON_STEP_RESIDUAL);
+    let mut linear = match kept {
+        Some(slot) => slot.take_or(fresh),
+        None => fresh,
+    };
     let x0 = sys.start(p0, &mut linear);
     let tol = model.tolerance;
     let (sys, direct) = run(sys, x0.clone(), linear, budget(model, tol), model, deadline)?;

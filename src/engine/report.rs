@@ -79,6 +79,8 @@ pub(crate) fn solution(
     } else {
         stability(sys, &found.p, &found.lambda, &found.u, &mut found.linear)
     };
+    // the Newton steps' solve has done its last work: its analysis serves the next solve
+    model.kept.newton.keep(found.linear);
     if stability.kind == StabilityKind::Unstable && model.coords.iter().any(|c| c.unknown) {
         warnings.push("this equilibrium is unstable (the reduced stiffness has a negative eigenvalue); another guess may lead to a stable one".to_string());
     }
@@ -212,7 +214,7 @@ fn released(
     }
     let np = k.dim();
     let a = square_system(k, p);
-    let mut slu = SparseLu::default();
+    let mut slu = k.model.kept.motions.take_or(SparseLu::default());
     let lu = slu.factor(&a);
     let row = |c: usize| (c < k.constraints.len()).then_some(c);
     let motion = |i: usize| {
@@ -220,7 +222,7 @@ fn released(
         e[i] = k.weight(&k.constraints[i].row);
         lu.as_ref()?.solve(&e)
     };
-    crate::virtual_work::released(
+    let out = crate::virtual_work::released(
         k,
         terms,
         (p, u),
@@ -230,7 +232,10 @@ fn released(
         },
         listed,
         members,
-    )
+    );
+    drop(lu);
+    k.model.kept.motions.keep(slu);
+    out
 }
 
 /// ∂p/∂q_j for the coordinates `shown`: [Φ_p; s_p] ∂p/∂q_j = e_j, one sparse factorization
@@ -253,15 +258,19 @@ fn displacement_columns(
             "the coordinates stop parametrizing the mechanism here (a singular position)",
         )
     };
-    let mut slu = SparseLu::default();
-    let lu = slu.factor(&a).ok_or_else(singular)?;
-    let mut out = Vec::with_capacity(shown.len());
-    for &j in shown {
-        let mut e = vec![0.0; np];
-        e[nc + j] = k.weight(&k.coords[j]);
-        out.push(lu.solve(&e).ok_or_else(singular)?);
-    }
-    Ok(out)
+    let mut slu = k.model.kept.motions.take_or(SparseLu::default());
+    let out = slu.factor(&a).ok_or_else(singular).and_then(|lu| {
+        shown
+            .iter()
+            .map(|&j| {
+                let mut e = vec![0.0; np];
+                e[nc + j] = k.weight(&k.coords[j]);
+                lu.solve(&e).ok_or_else(singular)
+            })
+            .collect()
+    });
+    k.model.kept.motions.keep(slu);
+    out
 }
 
 /// Q_j with each term's share and the coefficients of the unknown magnitudes.

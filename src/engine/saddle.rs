@@ -335,10 +335,11 @@ impl<'k, 'a> Saddle<'k, 'a> {
                 }
             }
             let rhs: Vec<f64> = r[..np].iter().map(|v| -v).collect();
-            if let Some(sol) = crate::sparse::SparseLu::default()
-                .factor(&a)
-                .and_then(|f| f.solve(&rhs))
-            {
+            let kept = &self.k.model.kept.rigid_start;
+            let mut lu = kept.take_or(crate::sparse::SparseLu::default());
+            let sol = lu.factor(&a).and_then(|f| f.solve(&rhs));
+            kept.keep(lu);
+            if let Some(sol) = sol {
                 x.as_mut_slice()[np..].copy_from_slice(&sol);
                 return x;
             }
@@ -369,7 +370,9 @@ impl<'k, 'a> Saddle<'k, 'a> {
         }
         let rhs: Vec<f64> = r[..np].iter().map(|v| -v).collect();
         let (group, ngroups) = self.groups();
-        if let Some(sol) = crate::sparse::least_squares(&a, &rhs, group, ngroups) {
+        if let Some(sol) =
+            crate::sparse::least_squares(&a, &rhs, group, ngroups, Some(&self.k.model.kept.start))
+        {
             for (i, v) in sol.into_iter().enumerate() {
                 x[np + i] = v;
             }

@@ -269,7 +269,13 @@ impl<'a> System<'a> {
             ));
         }
         let group: Vec<usize> = (0..self.neq).map(|r| self.body_of_row(r)).collect();
-        match crate::sparse::least_squares(&m, b, group, self.rows.len()) {
+        match crate::sparse::least_squares(
+            &m,
+            b,
+            group,
+            self.rows.len(),
+            Some(&self.model.kept.free_body),
+        ) {
             Some(xs) => Ok(Solved {
                 x: xs.iter().zip(col_w).map(|(v, w)| v * w).collect(),
                 undetermined: vec![false; nc],

@@ -283,12 +283,14 @@ impl LinearSolve for SparseLu {
 ///
 /// by our L D Lᵀ with A's rows grouped by `group` (`ngroups` groups: a body's equations),
 /// faer's LU where that fails. Its fill stays that of A's pattern (faer's simplicial QR fills
-/// in far more on long chains).
+/// in far more on long chains). With `kept`, the solve (and its analysis of the pattern) is
+/// taken from that slot and kept there for the next call.
 pub(crate) fn least_squares(
     a: &Triplets,
     b: &[f64],
     group: Vec<usize>,
     ngroups: usize,
+    kept: Option<&super::Slot<super::SaddleSolve>>,
 ) -> Option<Vec<f64>> {
     let (m, n) = (a.nrows, a.ncols);
     if n == 0 {
@@ -297,9 +299,24 @@ pub(crate) fn least_squares(
     if m < n || !a.is_finite() || group.len() != m {
         return None;
     }
+    let fresh = super::SaddleSolve::positive(m, group, ngroups);
+    let mut solve = match kept {
+        Some(slot) => slot.take_or(fresh),
+        None => fresh,
+    };
+    let x = least_squares_with(&mut solve, a, b);
+    if let Some(slot) = kept {
+        slot.keep(solve);
+    }
+    x
+}
+
+/// [`least_squares`] by `solve` (a positive saddle-point solve for A's rows).
+fn least_squares_with(solve: &mut super::SaddleSolve, a: &Triplets, b: &[f64]) -> Option<Vec<f64>> {
+    let (m, n) = (a.nrows, a.ncols);
     if m == n {
         // square (a structure's free bodies): one LU, which refuses a singular A
-        if let Some(x) = SparseLu::default().factor(a).and_then(|f| f.solve(b)) {
+        if let Some(x) = solve.square_lu().factor(a).and_then(|f| f.solve(b)) {
             return Some(x);
         }
     }
@@ -313,7 +330,6 @@ pub(crate) fn least_squares(
     }
     let mut rhs = b.to_vec();
     rhs.resize(m + n, 0.0);
-    let mut solve = super::SaddleSolve::positive(m, group, ngroups);
     let sol = solve.solve(&k, &DVector::from_vec(rhs))?;
     Some(sol.as_slice()[m..].to_vec())
 }
@@ -352,7 +368,7 @@ mod tests {
             a.push(r, 0, 1.0);
             a.push(r, 1, *t);
         }
-        let x = least_squares(&a, &[1.0, 3.0, 5.0], vec![0, 1, 2], 3).unwrap();
+        let x = least_squares(&a, &[1.0, 3.0, 5.0], vec![0, 1, 2], 3, None).unwrap();
         assert!((x[0] - 1.0).abs() < 1e-14 && (x[1] - 2.0).abs() < 1e-14);
     }
 }

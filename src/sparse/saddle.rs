@@ -100,6 +100,29 @@ impl SaddleSolve {
         }
     }
 
+    /// Whether this solve was made for the same positions, groups and kind of matrix as
+    /// `other`, so that it can stand in for it (its analysis kept: [`super::kept`]).
+    pub(crate) fn same_kind(&self, other: &SaddleSolve) -> bool {
+        self.np == other.np
+            && self.ngroups == other.ngroups
+            && self.sign.to_bits() == other.sign.to_bits()
+            && self.symmetric == other.symmetric
+            && self.accept.to_bits() == other.accept.to_bits()
+            && self.group == other.group
+    }
+
+    /// The sparse LU this solve keeps (its pattern kept between calls), for a square system
+    /// solved beside it (least squares where A is square).
+    pub(crate) fn square_lu(&mut self) -> &mut SparseLu {
+        &mut self.lu
+    }
+
+    /// Whether a pattern has been analyzed (for tests of what is kept).
+    #[cfg(test)]
+    pub(crate) fn analyzed(&self) -> bool {
+        self.plan.is_some()
+    }
+
     /// The plan of `jac`'s pattern: the last one when it matches, else a new analysis.
     fn plan(&mut self, jac: &Triplets) -> Option<&Plan> {
         if !self.plan.as_ref().is_some_and(|p| p.matches(jac)) {

@@ -17,11 +17,17 @@ use std::sync::Mutex;
 /// (its analysis then serves, or is redone where the pattern differs).
 pub(crate) trait Reusable {
     fn same_kind(&self, fresh: &Self) -> bool;
+    /// Frees what the next solve makes again anyway (the last factorization's numbers), so
+    /// that a problem holds its analyses, not a solve's working memory, between solves.
+    fn shed(&mut self);
 }
 
 impl Reusable for SaddleSolve {
     fn same_kind(&self, fresh: &Self) -> bool {
         SaddleSolve::same_kind(self, fresh)
+    }
+    fn shed(&mut self) {
+        SaddleSolve::shed(self);
     }
 }
 
@@ -29,6 +35,9 @@ impl Reusable for SparseLu {
     fn same_kind(&self, _: &Self) -> bool {
         // one kind only: it checks each matrix against the pattern it knows
         true
+    }
+    fn shed(&mut self) {
+        // it keeps its pattern and symbolic factorization only
     }
 }
 
@@ -52,8 +61,9 @@ impl<T: Reusable> Slot<T> {
         }
     }
 
-    /// Keeps `solve` for the next solve of the model.
-    pub(crate) fn keep(&self, solve: T) {
+    /// Keeps `solve` (its numbers shed) for the next solve of the model.
+    pub(crate) fn keep(&self, mut solve: T) {
+        solve.shed();
         if let Ok(mut s) = self.0.try_lock() {
             *s = Some(solve);
         }

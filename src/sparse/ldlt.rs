@@ -568,10 +568,38 @@ impl Ldlt {
         self.eliminate(scale, zero_tol)
     }
 
-    /// The panels cleared and the first `values.len()` entries' values added where they land;
-    /// the largest one's size.
+    /// Frees the numbers (the factorization's panels, update matrices and pivots), keeping the
+    /// analysis: what a problem keeps between solves ([`super::kept`]). The next factorization
+    /// allocates them again.
+    pub(crate) fn shed(&mut self) {
+        self.lx = Vec::new();
+        self.upd = Vec::new();
+        self.d = Vec::new();
+    }
+
+    /// Whether the numbers are there (allocated and factorized into, unless shed since).
+    fn has_numbers(&self) -> bool {
+        self.lx.len() == self.l_ptr.last().copied().unwrap_or(0) && self.d.len() == self.n
+    }
+
+    /// The panels cleared (allocated where [`Ldlt::shed`] freed them, as the update matrices
+    /// and pivots are) and the first `values.len()` entries' values added where they land; the
+    /// largest one's size.
     fn scatter(&mut self, values: &[f64]) -> f64 {
-        self.lx.fill(0.0);
+        let panels = self.l_ptr.last().copied().unwrap_or(0);
+        if self.lx.len() == panels {
+            self.lx.fill(0.0);
+        } else {
+            self.lx = vec![0.0; panels];
+        }
+        // each block's update matrix is cleared before it is used
+        let updates = self.u_ptr.last().copied().unwrap_or(0);
+        if self.upd.len() != updates {
+            self.upd = vec![0.0; updates];
+        }
+        if self.d.len() != self.n {
+            self.d = vec![0.0; self.n];
+        }
         let mut scale: f64 = 0.0;
         for (v, &s) in values.iter().zip(&self.slot) {
             scale = scale.max(v.abs());
@@ -665,6 +693,9 @@ impl Ldlt {
     /// x with A x = b (after [`Ldlt::factor_values`] without zero pivots).
     pub(crate) fn solve(&self, b: &[f64]) -> Option<Vec<f64>> {
         let n = self.n;
+        if !self.has_numbers() || b.len() != n {
+            return None;
+        }
         let mut x = vec![0.0; n];
         for (old, &new) in self.pinv.iter().enumerate() {
             x[new] = b[old];

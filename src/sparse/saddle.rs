@@ -123,6 +123,15 @@ impl SaddleSolve {
         self.plan.is_some()
     }
 
+    /// Frees the numbers of the last factorization and the entry values, keeping the
+    /// analysis (what a problem keeps between solves: [`super::kept`]).
+    pub(crate) fn shed(&mut self) {
+        self.values = Vec::new();
+        if let Some(ldlt) = self.plan.as_mut().and_then(|p| p.ldlt.as_mut()) {
+            ldlt.shed();
+        }
+    }
+
     /// The plan of `jac`'s pattern: the last one when it matches, else a new analysis.
     fn plan(&mut self, jac: &Triplets) -> Option<&Plan> {
         if !self.plan.as_ref().is_some_and(|p| p.matches(jac)) {

@@ -46,9 +46,10 @@ pub(super) fn undeformed(
         .cloned()
         .collect();
     let sys = Saddle::new(k, &elastic, &[], force);
-    match super::newton(sys, p0, model, deadline, (true, Some(&model.kept.newton))) {
+    let kept = &model.kept.undeformed;
+    match super::newton(sys, p0, model, deadline, (true, Some(kept))) {
         Ok((found, _)) => {
-            model.kept.newton.keep(found.linear);
+            kept.keep(found.linear);
             Ok(found.p)
         }
         Err(e) if e.kind == ErrorKind::Singular => Err(e),

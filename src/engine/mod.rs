@@ -82,8 +82,11 @@ fn solve_elastic(
     let pu = elastic::undeformed(k, terms, p0, force, deadline)?;
     let sys = Saddle::new(k, terms, &[], force);
     let (group, ngroups) = sys.groups();
-    let mut linear = SaddleSolve::new(model.dim, group, ngroups);
-    let Some(small) = elastic::small_displacement(&sys, &pu, &mut linear) else {
+    let kept = &model.kept.small_displacement;
+    let mut linear = kept.take_or(SaddleSolve::new(model.dim, group, ngroups));
+    let small = elastic::small_displacement(&sys, &pu, &mut linear);
+    kept.keep(linear);
+    let Some(small) = small else {
         return Err(elastic::collapse(model, &k.inst.params));
     };
     let (found, sys) = newton(sys, &pu, model, deadline, (true, Some(&model.kept.newton)))?;

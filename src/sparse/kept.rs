@@ -75,6 +75,11 @@ impl<T: Reusable> Slot<T> {
 pub(crate) struct Kept {
     /// The engine's Newton steps (and the stability's inertia, on the same pattern).
     pub(crate) newton: Slot<SaddleSolve>,
+    /// A structure with elastic members: the Newton steps to its undeformed shape (only the
+    /// members loading it: another pattern than the loaded structure's).
+    pub(crate) undeformed: Slot<SaddleSolve>,
+    /// Its small-displacement step (one solve, refined).
+    pub(crate) small_displacement: Slot<SaddleSolve>,
     /// The start's least squares for the multipliers and unknown magnitudes.
     pub(crate) start: Slot<SaddleSolve>,
     /// A rigid structure's start: its multipliers from one square solve.

@@ -302,6 +302,29 @@ fn a_scissor_lift_of_many_loops_needs_p_equal_to_n_w_cot_theta() {
 }
 
 #[test]
+fn problems_and_solutions_can_be_shared_between_threads() {
+    // what a problem keeps between solves (behind a lock) must not cost it Send or Sync
+    fn shared<T: Send + Sync>() {}
+    shared::<Problem>();
+    shared::<Solution>();
+    // two threads solving one problem at once: each analyzes for itself where the other holds
+    // what is kept, and both get the first solve's answer
+    let text = with_settings(&chain_example::chain(120), json!({ "engine": "maximal" }));
+    let p = Problem::from_json(&text).unwrap();
+    let want = serde_json::to_value(p.solve().unwrap()).unwrap();
+    std::thread::scope(|s| {
+        let runs: Vec<_> = (0..2)
+            .map(|_| s.spawn(|| (0..3).map(|_| p.solve().unwrap()).collect::<Vec<_>>()))
+            .collect();
+        for run in runs {
+            for sol in run.join().unwrap() {
+                assert_eq!(serde_json::to_value(sol).unwrap(), want);
+            }
+        }
+    });
+}
+
+#[test]
 fn a_problem_solved_again_gives_the_same_answer_to_the_bit() {
     // the sparse engine keeps its analyses from one solve of a problem to the next (the
     // Newton matrix's, the start's and the free-body check's least squares): a second solve,

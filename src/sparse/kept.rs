@@ -2,8 +2,8 @@
 //! draws, repeated solves of one [`crate::Problem`]. Each solve of a large mechanism analyzes
 //! several patterns (the engine's Newton matrix, the free-body check's least squares, the
 //! start's, [Φ_p; s_p] for the virtual displacements), and an analysis costs about what three
-//! factorizations do. The pattern depends
-//! on the model only, so a later solve can start from the last one's.
+//! factorizations do. The patterns depend on the model, seldom on the parameter values, so a
+//! later solve can start from the last one's analyses.
 //!
 //! Nothing here changes an answer: a kept solve is used only where it was made for the same
 //! positions and groups ([`SaddleSolve::same_kind`]), and it analyzes again whenever the matrix

@@ -82,10 +82,10 @@ fn solve_elastic(
     let pu = elastic::undeformed(k, terms, p0, force, deadline)?;
     let sys = Saddle::new(k, terms, &[], force);
     let (group, ngroups) = sys.groups();
-    let kept = &model.kept.small_displacement;
-    let mut linear = kept.take_or(SaddleSolve::new(model.dim, group, ngroups));
-    let small = elastic::small_displacement(&sys, &pu, &mut linear);
-    kept.keep(linear);
+    let fresh = SaddleSolve::new(model.dim, group, ngroups);
+    let small = model.kept.small_displacement.lend(fresh, |linear| {
+        elastic::small_displacement(&sys, &pu, linear)
+    });
     let Some(small) = small else {
         return Err(elastic::collapse(model, &k.inst.params));
     };
@@ -247,7 +247,8 @@ fn budget(model: &Model, tol: f64) -> (f64, u64, usize) {
 /// Damped Newton with a sparse factorization per step from the guess p0 (multipliers by least
 /// squares there); when it stalls and `continue_on_stall`, continuation (a Newton homotopy from
 /// the guess). With `kept`, the linear solve starts from the one kept there by the last solve
-/// (its analysis of the pattern), and the caller keeps [`Found::linear`] there again.
+/// (its analysis of the pattern); [`Found::linear`] goes back there after its last use (the
+/// stability's inertia, in [`report::solution`]; the undeformed shape's caller).
 fn newton<'k, 'a>(
     sys: Saddle<'k, 'a>,
     p0: &[f64],

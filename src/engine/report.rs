@@ -214,28 +214,26 @@ fn released(
     }
     let np = k.dim();
     let a = square_system(k, p);
-    let mut slu = k.model.kept.motions.take_or(SparseLu::default());
-    let lu = slu.factor(&a);
-    let row = |c: usize| (c < k.constraints.len()).then_some(c);
-    let motion = |i: usize| {
-        let mut e = vec![0.0; np];
-        e[i] = k.weight(&k.constraints[i].row);
-        lu.as_ref()?.solve(&e)
-    };
-    let out = crate::virtual_work::released(
-        k,
-        terms,
-        (p, u),
-        &crate::virtual_work::Release {
-            row: &row,
-            motion: &motion,
-        },
-        listed,
-        members,
-    );
-    drop(lu);
-    k.model.kept.motions.keep(slu);
-    out
+    k.model.kept.motions.lend(SparseLu::default(), |slu| {
+        let lu = slu.factor(&a);
+        let row = |c: usize| (c < k.constraints.len()).then_some(c);
+        let motion = |i: usize| {
+            let mut e = vec![0.0; np];
+            e[i] = k.weight(&k.constraints[i].row);
+            lu.as_ref()?.solve(&e)
+        };
+        crate::virtual_work::released(
+            k,
+            terms,
+            (p, u),
+            &crate::virtual_work::Release {
+                row: &row,
+                motion: &motion,
+            },
+            listed,
+            members,
+        )
+    })
 }
 
 /// ∂p/∂q_j for the coordinates `shown`: [Φ_p; s_p] ∂p/∂q_j = e_j, one sparse factorization
@@ -258,8 +256,8 @@ fn displacement_columns(
             "the coordinates stop parametrizing the mechanism here (a singular position)",
         )
     };
-    let mut slu = k.model.kept.motions.take_or(SparseLu::default());
-    let out = slu.factor(&a).ok_or_else(singular).and_then(|lu| {
+    k.model.kept.motions.lend(SparseLu::default(), |slu| {
+        let lu = slu.factor(&a).ok_or_else(singular)?;
         shown
             .iter()
             .map(|&j| {
@@ -268,9 +266,7 @@ fn displacement_columns(
                 lu.solve(&e).ok_or_else(singular)
             })
             .collect()
-    });
-    k.model.kept.motions.keep(slu);
-    out
+    })
 }
 
 /// Q_j with each term's share and the coefficients of the unknown magnitudes.

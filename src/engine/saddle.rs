@@ -335,10 +335,14 @@ impl<'k, 'a> Saddle<'k, 'a> {
                 }
             }
             let rhs: Vec<f64> = r[..np].iter().map(|v| -v).collect();
-            let kept = &self.k.model.kept.rigid_start;
-            let mut lu = kept.take_or(crate::sparse::SparseLu::default());
-            let sol = lu.factor(&a).and_then(|f| f.solve(&rhs));
-            kept.keep(lu);
+            let sol = self
+                .k
+                .model
+                .kept
+                .rigid_start
+                .lend(Default::default(), |lu| {
+                    lu.factor(&a).and_then(|f| f.solve(&rhs))
+                });
             if let Some(sol) = sol {
                 x.as_mut_slice()[np..].copy_from_slice(&sol);
                 return x;

@@ -68,6 +68,15 @@ impl<T: Reusable> Slot<T> {
             *s = Some(solve);
         }
     }
+
+    /// `work` done with the solve kept here (or `fresh`, as [`Slot::take_or`]), which is kept
+    /// again afterwards, whatever `work` returns.
+    pub(crate) fn lend<R>(&self, fresh: T, work: impl FnOnce(&mut T) -> R) -> R {
+        let mut solve = self.take_or(fresh);
+        let out = work(&mut solve);
+        self.keep(solve);
+        out
+    }
 }
 
 /// The analyses a model keeps, one slot per use.

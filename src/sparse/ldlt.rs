@@ -489,13 +489,14 @@ impl Ldlt {
             start: starts.to_vec(),
             rel,
             children,
-            lx: vec![0.0; sym.l_ptr[nb]],
-            upd: vec![0.0; sym.u_ptr[nb]],
+            // the numbers come with the first factorization (`scatter`)
+            lx: Vec::new(),
+            upd: Vec::new(),
             row_ptr: sym.row_ptr,
             rows: sym.rows,
             l_ptr: sym.l_ptr,
             u_ptr: sym.u_ptr,
-            d: vec![0.0; n],
+            d: Vec::new(),
         })
     }
 
@@ -570,34 +571,29 @@ impl Ldlt {
 
     /// Frees the numbers (the factorization's panels, update matrices and pivots), keeping the
     /// analysis: what a problem keeps between solves ([`super::kept`]). The next factorization
-    /// allocates them again.
+    /// allocates them again, as the first one does.
     pub(crate) fn shed(&mut self) {
         self.lx = Vec::new();
         self.upd = Vec::new();
         self.d = Vec::new();
     }
 
-    /// Whether the numbers are there (allocated and factorized into, unless shed since).
+    /// Whether the numbers are there: a factorization has allocated them (the three together)
+    /// and they have not been shed since.
     fn has_numbers(&self) -> bool {
-        self.lx.len() == self.l_ptr.last().copied().unwrap_or(0) && self.d.len() == self.n
+        !self.d.is_empty() || self.n == 0
     }
 
-    /// The panels cleared (allocated where [`Ldlt::shed`] freed them, as the update matrices
-    /// and pivots are) and the first `values.len()` entries' values added where they land; the
-    /// largest one's size.
+    /// The panels cleared (the numbers allocated where there are none yet) and the first
+    /// `values.len()` entries' values added where they land; the largest one's size.
     fn scatter(&mut self, values: &[f64]) -> f64 {
-        let panels = self.l_ptr.last().copied().unwrap_or(0);
-        if self.lx.len() == panels {
+        if self.has_numbers() {
+            // each block's update matrix is cleared where it is used
             self.lx.fill(0.0);
         } else {
-            self.lx = vec![0.0; panels];
-        }
-        // each block's update matrix is cleared before it is used
-        let updates = self.u_ptr.last().copied().unwrap_or(0);
-        if self.upd.len() != updates {
-            self.upd = vec![0.0; updates];
-        }
-        if self.d.len() != self.n {
+            // l_ptr and u_ptr end with the totals (they start at 0: never empty)
+            self.lx = vec![0.0; self.l_ptr.last().copied().unwrap_or(0)];
+            self.upd = vec![0.0; self.u_ptr.last().copied().unwrap_or(0)];
             self.d = vec![0.0; self.n];
         }
         let mut scale: f64 = 0.0;

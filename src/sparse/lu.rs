@@ -300,15 +300,10 @@ pub(crate) fn least_squares(
         return None;
     }
     let fresh = super::SaddleSolve::positive(m, group, ngroups);
-    let mut solve = match kept {
-        Some(slot) => slot.take_or(fresh),
-        None => fresh,
-    };
-    let x = least_squares_with(&mut solve, a, b);
-    if let Some(slot) = kept {
-        slot.keep(solve);
+    match kept {
+        Some(slot) => slot.lend(fresh, |solve| least_squares_with(solve, a, b)),
+        None => least_squares_with(&mut { fresh }, a, b),
     }
-    x
 }
 
 /// [`least_squares`] by `solve` (a positive saddle-point solve for A's rows).

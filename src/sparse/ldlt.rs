@@ -206,13 +206,18 @@ pub(crate) struct Ldlt {
     n: usize,
     /// Position in the order of each original index.
     pinv: Vec<usize>,
-    /// The number of entries given one by one (the rest are the cliques' pairs), and where
-    /// each clique's k² pairs start among the entries.
+    /// The number of entries given one by one, and of the cliques' items.
     singles: usize,
-    first_pair: Vec<usize>,
-    /// Where each input entry's value is added in the panels (`NONE`: its mirror is used), for
-    /// every entry this analysis was made for.
-    slot: Vec<usize>,
+    items: usize,
+    /// Where the entries given one by one land in the panels: (index among them, place in
+    /// `lx`) for each that is added (the rest are upper-triangle mirrors), in their order.
+    lands: Vec<(usize, usize)>,
+    /// Where the cliques' pairs land: (place in `lx`, item a, item b) for each pair (a, b)
+    /// that is added, a and b counted over all the cliques' items, clique by clique and row
+    /// by row within one (the order [`Ldlt::factor_cliques`] adds them in).
+    pair_lands: Vec<(usize, u32, u32)>,
+    /// The cliques' item values of the last factorization (storage kept between them).
+    item_values: Vec<f64>,
     /// Block s has the order positions `start[s]..start[s + 1]`.
     start: Vec<usize>,
     /// Block s's panel rows (order positions, increasing; its own first):
@@ -480,12 +485,34 @@ impl Ldlt {
                 }
             }
         }
+        // the entries that land, in order: the pairs by clique, each clique's k² row by row
+        let items = u32::try_from(cliques.items()).ok()?;
+        let lands = (0..positions.len())
+            .filter(|&i| slot[i] != NONE)
+            .map(|i| (i, slot[i]))
+            .collect();
+        let mut pair_lands = Vec::new();
+        for (i, &first) in first_pair.iter().enumerate() {
+            let (k, at) = (cliques.of(i).len(), cliques.start(i));
+            for a in 0..k {
+                for b in 0..k {
+                    let to = slot[first + a * k + b];
+                    if to != NONE {
+                        // a, b < items ≤ u32::MAX
+                        pair_lands.push((to, (at + a) as u32, (at + b) as u32));
+                    }
+                }
+            }
+        }
+        debug_assert!(items as usize == cliques.items());
         Some(Ldlt {
             n,
             pinv,
             singles: positions.len(),
-            first_pair,
-            slot,
+            items: items as usize,
+            lands,
+            pair_lands,
+            item_values: Vec::new(),
             start: starts.to_vec(),
             rel,
             children,
@@ -503,13 +530,13 @@ impl Ldlt {
     /// The number of entry values [`Ldlt::factor_values`] takes.
     #[cfg(test)]
     pub(crate) fn entries(&self) -> usize {
-        self.slot.len()
+        self.singles
     }
 
     /// Whether `a` has as many entries as this analysis was made for.
     #[cfg(test)]
     pub(crate) fn matches(&self, a: &Triplets) -> bool {
-        a.nrows() == self.n && a.entries().count() == self.slot.len()
+        a.nrows() == self.n && a.entries().count() == self.singles
     }
 
     /// Factorizes the matrix with the triplets `a` (the pattern analyzed).
@@ -520,11 +547,11 @@ impl Ldlt {
     }
 
     /// Factorizes the matrix whose entry values come in `values`, in the order of the analyzed
-    /// entries (the cliques' pairs included), and returns its inertia, as
+    /// entries (an analysis without cliques), and returns its inertia, as
     /// [`Ldlt::factor_cliques`].
     #[cfg(test)]
     pub(crate) fn factor_values(&mut self, values: &[f64], zero_tol: f64) -> Option<Inertia> {
-        if values.len() != self.slot.len() {
+        if values.len() != self.singles || self.items != 0 {
             return None;
         }
         let scale = self.scatter(values);
@@ -544,28 +571,20 @@ impl Ldlt {
         rho: f64,
         zero_tol: f64,
     ) -> Option<Inertia> {
-        if values.len() != self.singles || cliques.len() != self.first_pair.len() {
+        if values.len() != self.singles || cliques.items() != self.items {
             return None;
         }
         let mut scale = self.scatter(values);
-        for (i, &first) in self.first_pair.iter().enumerate() {
-            let items = cliques.of(i);
-            let k = items.len();
-            let slots = self.slot.get(first..first + k * k)?;
-            // the largest pair is ρ times the largest item squared
-            let mut most: f64 = 0.0;
-            for (&ta, row) in items.iter().zip(slots.chunks_exact(k)) {
-                let a = value(ta);
-                most = most.max(a.abs());
-                let va = rho * a;
-                for (&tb, &s) in items.iter().zip(row) {
-                    if s != NONE {
-                        self.lx[s] += va * value(tb);
-                    }
-                }
-            }
-            scale = scale.max(rho.abs() * most * most);
+        let mut v = std::mem::take(&mut self.item_values);
+        v.clear();
+        v.extend(cliques.all().iter().map(|&t| value(t)));
+        // the largest pair is ρ times the largest item squared
+        let most = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        scale = scale.max(rho.abs() * most * most);
+        for &(s, a, b) in &self.pair_lands {
+            self.lx[s] += rho * v[a as usize] * v[b as usize];
         }
+        self.item_values = v;
         self.eliminate(scale, zero_tol)
     }
 
@@ -573,6 +592,7 @@ impl Ldlt {
     /// analysis: what a problem keeps between solves ([`super::kept`]). The next factorization
     /// allocates them again, as the first one does.
     pub(crate) fn shed(&mut self) {
+        self.item_values = Vec::new();
         self.lx = Vec::new();
         self.upd = Vec::new();
         self.d = Vec::new();
@@ -596,14 +616,10 @@ impl Ldlt {
             self.upd = vec![0.0; self.u_ptr.last().copied().unwrap_or(0)];
             self.d = vec![0.0; self.n];
         }
-        let mut scale: f64 = 0.0;
-        for (v, &s) in values.iter().zip(&self.slot) {
-            scale = scale.max(v.abs());
-            if s != NONE {
-                self.lx[s] += v;
-            }
+        for &(k, s) in &self.lands {
+            self.lx[s] += values[k];
         }
-        scale
+        values.iter().fold(0.0f64, |m, v| m.max(v.abs()))
     }
 
     /// The dense eliminations, block by block, of the entries scattered into the panels; the
@@ -646,36 +662,15 @@ impl Ldlt {
                 }
             }
             // the dense elimination of the block's own columns
-            for j in 0..ns {
-                let (left, right) = panel.split_at_mut((j + 1) * m);
-                let col = &mut left[j * m..];
-                let mut dj = col[j];
-                if !dj.is_finite() {
-                    return None;
-                }
-                let below = &mut col[j + 1..];
-                if dj.abs() <= tiny {
-                    // a zero pivot: what it would divide must vanish too
-                    if below.iter().any(|v| v.abs() > tiny) {
-                        return None;
-                    }
-                    dj = 0.0;
-                    zero += 1;
-                    below.fill(0.0);
-                } else {
-                    let inv = 1.0 / dj;
-                    for v in below.iter_mut() {
-                        *v *= inv;
-                    }
-                    // the rank-one update of every column to its right (below row j): the
-                    // panel's own columns, then the update matrix's (its rows only)
-                    let (own, rest) = below.split_at(ns - j - 1);
-                    rank_one_update((right, m, j + 1), own, below, dj);
-                    rank_one_update((u, t, 0), rest, rest, dj);
-                }
-                col[j] = 1.0;
-                self.d[s0 + j] = dj;
-            }
+            let d = &mut self.d[s0..s0 + ns];
+            // small fronts by code compiled for their sizes: a body's pose and up to four
+            // rows of B, reaching up to seven rows past (a chain of pinned bars: 5 and 10)
+            let done = sized_front!(
+                (ns, m),
+                shape => front(panel, u, d, shape, tiny),
+                [(2, 2), (2, 3), (2, 4), (2, 5), (2, 6), (2, 7), (2, 8), (2, 9), (3, 3), (3, 4), (3, 5), (3, 6), (3, 7), (3, 8), (3, 9), (3, 10), (4, 4), (4, 5), (4, 6), (4, 7), (4, 8), (4, 9), (4, 10), (4, 11), (5, 5), (5, 6), (5, 7), (5, 8), (5, 9), (5, 10), (5, 11), (5, 12), (6, 6), (6, 7), (6, 8), (6, 9), (6, 10), (6, 11), (6, 12), (6, 13), (7, 7), (7, 8), (7, 9), (7, 10), (7, 11), (7, 12), (7, 13), (7, 14)]
+            );
+            zero += done?;
         }
         let positive = self.d.iter().filter(|&&v| v > 0.0).count();
         let negative = self.d.iter().filter(|&&v| v < 0.0).count();
@@ -740,9 +735,75 @@ impl Ldlt {
     }
 }
 
+/// `$call` with `$s` the sizes `$shape`: for each shape listed with constant sizes (loops of
+/// known length, unrolled), and for any other with the sizes at run time.
+macro_rules! sized_front {
+    ($shape:expr, $s:ident => $call:expr, [$(($ns:literal, $m:literal)),*]) => {
+        match $shape {
+            $(($ns, $m) => {
+                let $s = ($ns, $m);
+                $call
+            })*
+            $s => $call,
+        }
+    };
+}
+use sized_front;
+
+/// The dense elimination of a front's `ns` own columns: the panel (`m` × `ns`, by columns)
+/// becomes L's columns (unit diagonal) and `d` the pivots, and the update matrix `u` ((m −
+/// ns)², by columns) takes the Schur complement; the number of zero pivots (at most `tiny`,
+/// kept at exactly zero), or `None` where one would divide what does not vanish.
+#[inline(always)]
+fn front(
+    panel: &mut [f64],
+    u: &mut [f64],
+    d: &mut [f64],
+    (ns, m): (usize, usize),
+    tiny: f64,
+) -> Option<usize> {
+    let t = m - ns;
+    let panel = panel.get_mut(..m * ns)?;
+    let u = u.get_mut(..t * t)?;
+    let d = d.get_mut(..ns)?;
+    let mut zero = 0;
+    for j in 0..ns {
+        let (left, right) = panel.split_at_mut((j + 1) * m);
+        let col = &mut left[j * m..];
+        let mut dj = col[j];
+        if !dj.is_finite() {
+            return None;
+        }
+        let below = &mut col[j + 1..];
+        if dj.abs() <= tiny {
+            // a zero pivot: what it would divide must vanish too
+            if below.iter().any(|v| v.abs() > tiny) {
+                return None;
+            }
+            dj = 0.0;
+            zero += 1;
+            below.fill(0.0);
+        } else {
+            let inv = 1.0 / dj;
+            for v in below.iter_mut() {
+                *v *= inv;
+            }
+            // the rank-one update of every column to its right (below row j): the panel's
+            // own columns, then the update matrix's (its rows only)
+            let (own, rest) = below.split_at(ns - j - 1);
+            rank_one_update((right, m, j + 1), own, below, dj);
+            rank_one_update((u, t, 0), rest, rest, dj);
+        }
+        col[j] = 1.0;
+        d[j] = dj;
+    }
+    Some(zero)
+}
+
 /// Subtracts d·l_k·x from column k of `columns` (columns of `stride` numbers one after the
 /// other; x from row `from` down) for every l_k of `l`; a structural zero l_k of the front
 /// leaves its column as it is.
+#[inline(always)]
 fn rank_one_update(
     (columns, stride, from): (&mut [f64], usize, usize),
     l: &[f64],
@@ -976,18 +1037,19 @@ mod tests {
             Ldlt::analyze_positions(n, &one_by_one, (&none, |i| i), &order, &starts).unwrap();
         let cliques = (&touches, |(c, _): (usize, f64)| c);
         let mut b = Ldlt::analyze_positions(n, &positions, cliques, &order, &starts).unwrap();
-        assert_eq!(a.entries(), b.entries());
-        assert_eq!(a.slot, b.slot);
+        assert_eq!(b.entries(), positions.len());
+        assert_eq!(b.pair_lands.len(), a.lands.len() - b.lands.len());
         let ia = a.factor_values(&all_values, 1e-14).unwrap();
-        let ib = b.factor_values(&all_values, 1e-14).unwrap();
-        assert_eq!(ia, ib);
+        assert!(
+            b.factor_values(&values, 1e-14).is_none(),
+            "the pairs' values are missing"
+        );
         assert_eq!(
             ia.negative, nrows,
             "J_ρ of a positive first block: one negative per row"
         );
         let rhs: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
         let want = a.solve(&rhs).unwrap();
-        assert_eq!(want, b.solve(&rhs).unwrap());
         let ic = b
             .factor_cliques(&values, (&touches, |(_, v): (usize, f64)| v), rho, 1e-14)
             .unwrap();

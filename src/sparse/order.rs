@@ -84,6 +84,11 @@ impl<T: Copy> Grouped<T> {
         self.start[i]
     }
 
+    /// All the items, index by index.
+    pub(crate) fn all(&self) -> &[T] {
+        &self.items
+    }
+
     /// The items of index `i`, in the order they came.
     pub(crate) fn of(&self, i: usize) -> &[T] {
         &self.items[self.start[i]..self.start[i + 1]]

@@ -13,7 +13,7 @@ use crate::model::{Model, UnknownTarget};
 use crate::solution::{
     Dof, GeneralizedForce, Method, Solution, SolverReport, Stability, StabilityKind,
 };
-use crate::sparse::{SaddleSolve, SparseLu, Triplets};
+use crate::sparse::{SaddleSolve, Slot, SparseLu, Triplets};
 use crate::tolerances::NEUTRAL_STIFFNESS;
 use crate::tolerances::SHOWN_COORDINATES;
 use crate::virtual_work::{self, Term};
@@ -77,7 +77,14 @@ pub(crate) fn solution(
             eigenvalues: Vec::new(),
         }
     } else {
-        stability(sys, &found.p, &found.lambda, &found.u, &mut found.linear)
+        let linear = &mut found.linear;
+        stability(
+            sys,
+            &found.p,
+            &found.lambda,
+            &found.u,
+            (linear, &model.kept.inertia),
+        )
     };
     // the Newton steps' solve has done its last work: its analysis serves the next solve
     model.kept.newton.keep(found.linear);
@@ -332,20 +339,27 @@ fn generalized_forces(
 
 /// Stable, unstable or neutral from the inertia of the saddle-point matrix [[K, Bᵀ], [B, 0]]
 /// (K = −the stiffness): stable iff it has exactly as many positive eigenvalues as B has rows
-/// and none zero.
+/// and none zero. Factorized by the Newton steps' solve `linear`, which has analyzed this
+/// pattern when the problem is a pure configuration problem; otherwise (unknown magnitudes'
+/// columns, known coordinates' rows: another pattern) by the solve kept in `own`.
 fn stability(
     sys: &Saddle,
     p: &[f64],
     lambda: &[f64],
     u: &[f64],
-    linear: &mut SaddleSolve,
+    (linear, own): (&mut SaddleSolve, &Slot<SaddleSolve>),
 ) -> Stability {
     let x = sys.scaled(p, lambda, u);
     let j = sys.saddle_block(x.as_slice());
     let m = sys.constraint_rows();
-    // the Newton steps' solve has analyzed this pattern when the problem is a pure
-    // configuration problem
-    let kind = match linear.inertia(&j, NEUTRAL_STIFFNESS) {
+    let inertia = if sys.newton_matrix_is_saddle_block() {
+        linear.inertia(&j, NEUTRAL_STIFFNESS)
+    } else {
+        let (group, ngroups) = sys.groups();
+        let fresh = SaddleSolve::new(group.len(), group, ngroups);
+        own.lend(fresh, |s| s.inertia(&j, NEUTRAL_STIFFNESS))
+    };
+    let kind = match inertia {
         Some(i) if i.positive > m => StabilityKind::Unstable,
         Some(i) if i.positive == m && i.zero == 0 => StabilityKind::Stable,
         Some(i) if i.positive == m => StabilityKind::Neutral,

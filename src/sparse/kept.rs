@@ -82,8 +82,12 @@ impl<T: Reusable> Slot<T> {
 /// The analyses a model keeps, one slot per use.
 #[derive(Default)]
 pub(crate) struct Kept {
-    /// The engine's Newton steps (and the stability's inertia, on the same pattern).
+    /// The engine's Newton steps (and the stability's inertia, when its matrix has the same
+    /// pattern).
     pub(crate) newton: Slot<SaddleSolve>,
+    /// The stability's inertia where the Newton matrix has another pattern (unknown
+    /// magnitudes, known coordinates).
+    pub(crate) inertia: Slot<SaddleSolve>,
     /// A structure with elastic members: the Newton steps to its undeformed shape (only the
     /// members loading it: another pattern than the loaded structure's).
     pub(crate) undeformed: Slot<SaddleSolve>,

@@ -257,7 +257,9 @@ fn newton<'k, 'a>(
     (continue_on_stall, kept): (bool, Option<&crate::sparse::Slot<SaddleSolve>>),
 ) -> Result<(Found, Saddle<'k, 'a>), Error> {
     let (group, ngroups) = sys.groups();
-    let fresh = SaddleSolve::new(model.dim, group, ngroups).inexact(NEWTON_STEP_RESIDUAL);
+    let fresh = SaddleSolve::new(model.dim, group, ngroups)
+        .inexact(NEWTON_STEP_RESIDUAL)
+        .bordered(sys.border());
     let mut linear = match kept {
         Some(slot) => slot.take_or(fresh),
         None => fresh,

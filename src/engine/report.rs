@@ -147,7 +147,7 @@ pub(crate) fn solution(
             relative_residual: found.cost,
             tolerance: model.tolerance,
             stopping_reason: format!(
-                "{} (Newton in maximal coordinates: positions, multipliers and magnitudes at once, one sparse LU per step)",
+                "{} (Newton in maximal coordinates: positions, multipliers and magnitudes at once, one sparse factorization per step)",
                 found.reason
             ),
             history: found.history,

@@ -435,6 +435,16 @@ impl<'k, 'a> Saddle<'k, 'a> {
         self.nc
     }
 
+    /// How many rows and columns border the saddle block in the Newton steps' matrix: one per
+    /// unknown magnitude (its column) and known coordinate (its row), when they are as many.
+    pub(crate) fn border(&self) -> usize {
+        if self.nu == self.known.len() {
+            self.nu
+        } else {
+            0
+        }
+    }
+
     /// Whether the Newton steps' matrix is the leading block [[K, Bᵀ], [B, 0]] itself (no
     /// unknown magnitude, no known coordinate: [`Saddle::saddle_block`] has its pattern).
     pub(crate) fn newton_matrix_is_saddle_block(&self) -> bool {

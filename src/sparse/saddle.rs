@@ -9,12 +9,23 @@
 //! pivoting. J x = b is x = T J_ρ⁻¹ Tᵀ b, refined once against J; where
 //! the refined solution does not hold (a pivot lost to round-off at an unstable equilibrium),
 //! faer's LU solves instead.
+//!
+//! A Newton matrix bordered by unknown magnitudes and known coordinates,
+//!
+//! ```text
+//!   [ J  E ]    J the symmetric saddle block, E the magnitudes' columns (∂g/∂u),
+//!   [ F  0 ]    F the known coordinates' rows (s_p), as many as E has columns,
+//! ```
+//!
+//! is solved through J's L D Lᵀ and the small Schur complement F J⁻¹ E (one solve with J per
+//! column of E): x = J⁻¹(b₁ − E u), F J⁻¹ E u = F J⁻¹ b₁ − b₂. Checked against the whole matrix
+//! like the plain solve, and left to the LU where that does not hold.
 
 use super::ldlt::{group_order, Inertia, Ldlt, RowsAfter};
 use super::lu::{SparseLu, Triplets};
 use super::order::Grouped;
 use crate::solver::LinearSolve;
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 
 /// The Newton steps' linear solve of the sparse engine.
 #[derive(Debug, Clone)]
@@ -31,6 +42,8 @@ pub(crate) struct SaddleSolve {
     symmetric: bool,
     /// The relative residual at which a solve keeps its first solution without refinement.
     accept: f64,
+    /// The number of trailing rows and columns that border the saddle block (0: none).
+    border: usize,
     /// What is known about the last pattern seen.
     plan: Option<Plan>,
     /// The last matrix's entry values (storage kept between solves).
@@ -50,6 +63,20 @@ struct Plan {
     diag: Vec<usize>,
     /// The L D Lᵀ analysis of J_ρ; `None` when J is not symmetric (or not of the saddle form).
     ldlt: Option<Ldlt>,
+    /// Where the matrix is bordered: which of its entries make the saddle block (whose indices
+    /// `brows` and `diag` count), and the border's.
+    border: Option<Border>,
+}
+
+/// A bordered matrix's parts: the saddle block's entries, and the border's columns and rows.
+#[derive(Debug, Clone)]
+struct Border {
+    /// The index among the matrix's entries of each of the saddle block's, in order.
+    lead: Vec<usize>,
+    /// Per border column: (row, index among the matrix's entries) of its entries.
+    cols: Grouped<(usize, usize)>,
+    /// Per border row: (column, index among the matrix's entries) of its entries.
+    rows: Grouped<(usize, usize)>,
 }
 
 impl Plan {
@@ -73,6 +100,7 @@ impl SaddleSolve {
             sign: -1.0,
             symmetric: false,
             accept: ALREADY_REFINED,
+            border: 0,
             plan: None,
             values: Vec::new(),
             lu: SparseLu::default(),
@@ -88,6 +116,13 @@ impl SaddleSolve {
             accept: residual.max(ALREADY_REFINED),
             ..self
         }
+    }
+
+    /// The same solve for matrices whose last `n` rows (known coordinates) and columns (unknown
+    /// magnitudes) border the saddle block: solved through the block's L D Lᵀ where it is
+    /// symmetric ([`SaddleSolve`]'s module text).
+    pub(crate) fn bordered(self, n: usize) -> Self {
+        SaddleSolve { border: n, ..self }
     }
 
     /// For a positive definite K (least squares, K = I): J_ρ = [[K + ρBᵀB, Bᵀ], [B, 0]]; every
@@ -108,6 +143,7 @@ impl SaddleSolve {
             && self.sign.to_bits() == other.sign.to_bits()
             && self.symmetric == other.symmetric
             && self.accept.to_bits() == other.accept.to_bits()
+            && self.border == other.border
             && self.group == other.group
     }
 
@@ -151,8 +187,12 @@ impl SaddleSolve {
                 brows: Grouped::new(0, std::iter::empty()),
                 diag: Vec::new(),
                 ldlt: None,
+                border: None,
                 positions,
             };
+        }
+        if self.border > 0 {
+            return self.analyze_bordered(jac, positions);
         }
         let brows = Grouped::new(
             n - np,
@@ -172,6 +212,7 @@ impl SaddleSolve {
             brows,
             diag,
             ldlt: None,
+            border: None,
             positions,
         };
         if !self.symmetric && !is_symmetric(jac) {
@@ -196,6 +237,72 @@ impl SaddleSolve {
                 })
         });
         plan
+    }
+
+    /// Analyzes a bordered `jac` (its `positions`): the saddle block as a matrix of its own,
+    /// and where the border's entries are. Without the bordered form (an entry joining the
+    /// border to itself or to the multipliers), a plan for the LU alone.
+    fn analyze_bordered(&self, jac: &Triplets, positions: Vec<(usize, usize)>) -> Plan {
+        let n = jac.nrows();
+        let lead_n = n.saturating_sub(self.border);
+        let alone = |positions| Plan {
+            brows: Grouped::new(0, std::iter::empty()),
+            diag: Vec::new(),
+            ldlt: None,
+            border: None,
+            positions,
+        };
+        let np = self.np;
+        let bordered = lead_n >= np
+            && positions.iter().all(|&(r, c)| {
+                (r < lead_n && c < lead_n) || (r < np && c >= lead_n) || (r >= lead_n && c < np)
+            });
+        if !bordered {
+            return alone(positions);
+        }
+        let lead: Vec<usize> = (0..positions.len())
+            .filter(|&i| positions[i].0 < lead_n && positions[i].1 < lead_n)
+            .collect();
+        let mut block = Triplets::new(lead_n, lead_n, lead.len());
+        for (k, (r, c, v)) in jac.entries().enumerate() {
+            if r < lead_n && c < lead_n {
+                debug_assert!(lead.binary_search(&k).is_ok());
+                block.push(r, c, v);
+            }
+        }
+        let cols = Grouped::new(
+            self.border,
+            positions
+                .iter()
+                .enumerate()
+                .filter(|(_, &(_, c))| c >= lead_n)
+                .map(|(i, &(r, c))| (c - lead_n, (r, i))),
+        );
+        let rows = Grouped::new(
+            self.border,
+            positions
+                .iter()
+                .enumerate()
+                .filter(|(_, &(r, _))| r >= lead_n)
+                .map(|(i, &(r, c))| (r - lead_n, (c, i))),
+        );
+        let inner = SaddleSolve {
+            border: 0,
+            plan: None,
+            values: Vec::new(),
+            lu: SparseLu::default(),
+            group: self.group.clone(),
+            ..*self
+        };
+        let lead_plan = inner.analyze(&block);
+        if lead_plan.ldlt.is_none() {
+            return alone(positions);
+        }
+        Plan {
+            positions,
+            border: Some(Border { lead, cols, rows }),
+            ..lead_plan
+        }
     }
 
     /// Factorizes J_ρ for `jac`, whose entries' values are `j` (in order), with ρ =
@@ -288,6 +395,10 @@ impl SaddleSolve {
 
     /// [`SaddleSolve::refined`] with J's values `j`.
     fn refined_with(&mut self, jac: &Triplets, j: &[f64], b: &[f64]) -> Option<Vec<f64>> {
+        self.plan(jac)?;
+        if self.plan.as_ref().is_some_and(|p| p.border.is_some()) {
+            return self.bordered_solve(jac, j, b);
+        }
         let (rho, _) = self.factor(jac, j, 1.0, 0.0)?;
         let mut x = self.ldlt_solve(j, rho, b)?;
         let (r, rel) = residual(jac, &x, b);
@@ -297,6 +408,72 @@ impl SaddleSolve {
             return Some(x);
         }
         let d = self.ldlt_solve(j, rho, &r)?;
+        for (x, d) in x.iter_mut().zip(&d) {
+            *x += d;
+        }
+        (residual(jac, &x, b).1 <= 1e-8).then_some(x)
+    }
+}
+
+impl SaddleSolve {
+    /// [`SaddleSolve::refined_with`] for a bordered matrix: the saddle block factorized, the
+    /// border's Schur complement formed and solved densely, then checked (and refined once)
+    /// against the whole matrix.
+    fn bordered_solve(&mut self, jac: &Triplets, j: &[f64], b: &[f64]) -> Option<Vec<f64>> {
+        let lead: Vec<f64> = {
+            let border = self.plan.as_ref()?.border.as_ref()?;
+            border.lead.iter().map(|&k| j[k]).collect()
+        };
+        let (rho, _) = self.factor(jac, &lead, 1.0, 0.0)?;
+        let nb = self.border;
+        let n = b.len();
+        let m = n.checked_sub(nb)?;
+        // J⁻¹E, column by column, and the Schur complement F J⁻¹ E
+        let border = self.plan.as_ref()?.border.as_ref()?;
+        let mut inv_e = Vec::with_capacity(nb);
+        for c in 0..nb {
+            let mut e = vec![0.0; m];
+            for &(r, k) in border.cols.of(c) {
+                e[r] += j[k];
+            }
+            inv_e.push(self.ldlt_solve(&lead, rho, &e)?);
+        }
+        let mut schur = DMatrix::<f64>::zeros(nb, nb);
+        for i in 0..nb {
+            for &(col, k) in border.rows.of(i) {
+                for (c, w) in inv_e.iter().enumerate() {
+                    schur[(i, c)] += j[k] * w[col];
+                }
+            }
+        }
+        let schur = schur.lu();
+        let once = |rhs: &[f64]| -> Option<Vec<f64>> {
+            let mut x = self.ldlt_solve(&lead, rho, &rhs[..m])?;
+            let mut f = DVector::<f64>::zeros(nb);
+            for i in 0..nb {
+                let fx: f64 = border
+                    .rows
+                    .of(i)
+                    .iter()
+                    .map(|&(col, k)| j[k] * x[col])
+                    .sum();
+                f[i] = fx - rhs[m + i];
+            }
+            let u = schur.solve(&f)?;
+            for (c, w) in inv_e.iter().enumerate() {
+                for (xi, wi) in x.iter_mut().zip(w) {
+                    *xi -= u[c] * wi;
+                }
+            }
+            x.extend(u.iter());
+            Some(x)
+        };
+        let mut x = once(b)?;
+        let (r, rel) = residual(jac, &x, b);
+        if rel <= self.accept {
+            return Some(x);
+        }
+        let d = once(&r)?;
         for (x, d) in x.iter_mut().zip(&d) {
             *x += d;
         }
@@ -390,6 +567,51 @@ mod tests {
         let x = s.solve(&j, &b).unwrap();
         let y = SparseLu::default().solve(&j, &b).unwrap();
         assert!((x - y).amax() < 1e-14);
+    }
+
+    /// A particle at (0.6, −0.8) on the circle x² + y² = 1 held by a horizontal force u (the
+    /// border's column) at a known height y (its row), the multiplier λ: the bordered solve
+    /// against faer's LU, with the circle's stiffness 2λ and with none (the saddle block
+    /// singular, so the LU solves).
+    fn bordered_pendulum(lambda: f64) -> Triplets {
+        let (x, y) = (0.6, -0.8);
+        let mut j = Triplets::new(4, 4, 10);
+        for (r, c, v) in [
+            (0, 0, 2.0 * lambda),
+            (1, 1, 2.0 * lambda),
+            (0, 2, 2.0 * x),
+            (2, 0, 2.0 * x),
+            (1, 2, 2.0 * y),
+            (2, 1, 2.0 * y),
+            (0, 3, 1.0),
+            (3, 1, 1.0),
+        ] {
+            j.push(r, c, v);
+        }
+        j
+    }
+
+    #[test]
+    fn a_bordered_system_solves_through_its_saddle_block_like_the_lu() {
+        let b = DVector::from_vec(vec![1.0, -2.0, 0.5, 3.0]);
+        for lambda in [0.5, 0.0] {
+            let j = bordered_pendulum(lambda);
+            let want = SparseLu::default().solve(&j, &b).unwrap();
+            let mut s = SaddleSolve::new(2, vec![0, 0], 1).bordered(1);
+            let x = s.solve(&j, &b).unwrap();
+            assert!((&x - &want).amax() < 1e-13, "{x} against {want}");
+            assert!(s.plan.as_ref().unwrap().border.is_some());
+            // through the saddle block's L D Lᵀ where it is regular; without stiffness the
+            // block is singular, and whatever solves must hold against the whole matrix
+            let through_block = s.refined(&j, b.as_slice());
+            assert!(through_block.is_some() || lambda == 0.0);
+            if let Some(x) = through_block {
+                assert!((DVector::from_vec(x) - &want).amax() < 1e-10);
+            }
+        }
+        // without the border declared, the same matrix is not a symmetric saddle: LU only
+        let mut s = SaddleSolve::new(2, vec![0, 0], 1);
+        assert!(s.refined(&bordered_pendulum(0.5), b.as_slice()).is_none());
     }
 
     #[test]

@@ -692,19 +692,28 @@ impl Ldlt {
             x[new] = b[old];
         }
         let nb = self.start.len() - 1;
-        // L y = b
-        for blk in 0..nb {
+        let panel = |blk: usize| {
             let (s0, ns) = (self.start[blk], self.start[blk + 1] - self.start[blk]);
             let rows = &self.rows[self.row_ptr[blk]..self.row_ptr[blk + 1]];
-            let m = rows.len();
-            let panel = &self.lx[self.l_ptr[blk]..self.l_ptr[blk] + m * ns];
-            for j in 0..ns {
-                let xj = x[s0 + j];
-                let col = &panel[j * m..(j + 1) * m];
-                for (&r, &l) in rows[j + 1..].iter().zip(&col[j + 1..]) {
-                    x[r] -= l * xj;
-                }
-            }
+            let l = &self.lx[self.l_ptr[blk]..self.l_ptr[blk] + rows.len() * ns];
+            (s0, ns, rows, l)
+        };
+        // the values at a block's rows past its own (gathered once per block)
+        let widest = (0..nb).map(|b| self.row_ptr[b + 1] - self.row_ptr[b]).max();
+        let mut past = vec![0.0; widest.unwrap_or(0)];
+        // L y = b
+        for blk in 0..nb {
+            let (s0, ns, rows, l) = panel(blk);
+            let shape = (ns, rows.len());
+            sized_front!(
+                shape,
+                shape => forward(&mut x, s0, (rows, l), shape)?,
+                [(2, 2), (2, 3), (2, 4), (2, 5), (2, 6), (2, 7), (2, 8), (2, 9), (3, 3), (3, 4),
+                (3, 5), (3, 6), (3, 7), (3, 8), (3, 9), (3, 10), (4, 4), (4, 5), (4, 6), (4, 7),
+                (4, 8), (4, 9), (4, 10), (4, 11), (5, 5), (5, 6), (5, 7), (5, 8), (5, 9), (5, 10),
+                (5, 11), (5, 12), (6, 6), (6, 7), (6, 8), (6, 9), (6, 10), (6, 11), (6, 12),
+                (6, 13), (7, 7), (7, 8), (7, 9), (7, 10), (7, 11), (7, 12), (7, 13), (7, 14)]
+            );
         }
         for (v, d) in x.iter_mut().zip(&self.d) {
             if *d == 0.0 {
@@ -714,18 +723,17 @@ impl Ldlt {
         }
         // Lᵀ x = y
         for blk in (0..nb).rev() {
-            let (s0, ns) = (self.start[blk], self.start[blk + 1] - self.start[blk]);
-            let rows = &self.rows[self.row_ptr[blk]..self.row_ptr[blk + 1]];
-            let m = rows.len();
-            let panel = &self.lx[self.l_ptr[blk]..self.l_ptr[blk] + m * ns];
-            for j in (0..ns).rev() {
-                let col = &panel[j * m..(j + 1) * m];
-                let s = rows[j + 1..]
-                    .iter()
-                    .zip(&col[j + 1..])
-                    .fold(x[s0 + j], |s, (&r, &l)| s - l * x[r]);
-                x[s0 + j] = s;
-            }
+            let (s0, ns, rows, l) = panel(blk);
+            let shape = (ns, rows.len());
+            sized_front!(
+                shape,
+                shape => backward(&mut x, s0, (rows, l, &mut past), shape)?,
+                [(2, 2), (2, 3), (2, 4), (2, 5), (2, 6), (2, 7), (2, 8), (2, 9), (3, 3), (3, 4),
+                (3, 5), (3, 6), (3, 7), (3, 8), (3, 9), (3, 10), (4, 4), (4, 5), (4, 6), (4, 7),
+                (4, 8), (4, 9), (4, 10), (4, 11), (5, 5), (5, 6), (5, 7), (5, 8), (5, 9), (5, 10),
+                (5, 11), (5, 12), (6, 6), (6, 7), (6, 8), (6, 9), (6, 10), (6, 11), (6, 12),
+                (6, 13), (7, 7), (7, 8), (7, 9), (7, 10), (7, 11), (7, 12), (7, 13), (7, 14)]
+            );
         }
         let mut out = vec![0.0; n];
         for (old, &new) in self.pinv.iter().enumerate() {
@@ -798,6 +806,64 @@ fn front(
         d[j] = dj;
     }
     Some(zero)
+}
+
+/// L y = b over one block (its first position `s0`, its panel rows and columns of L): its own
+/// positions by the unit triangle, then each later row by what it takes from them (in the
+/// order of the block's columns). `None` where the sizes do not fit (never, by the analysis).
+#[inline(always)]
+fn forward(
+    x: &mut [f64],
+    s0: usize,
+    (rows, l): (&[usize], &[f64]),
+    (ns, m): (usize, usize),
+) -> Option<()> {
+    let (rows, l) = (rows.get(..m)?, l.get(..m * ns)?);
+    // the rows past a block's own come after it in the order
+    let (head, tail) = x.split_at_mut(s0 + ns);
+    let own = head.get_mut(s0..)?;
+    for j in 0..ns {
+        let xj = own[j];
+        for i in j + 1..ns {
+            own[i] -= l[j * m + i] * xj;
+        }
+    }
+    for i in ns..m {
+        let v = tail.get_mut(rows[i].checked_sub(s0 + ns)?)?;
+        for (j, &xj) in own.iter().enumerate() {
+            *v -= l[j * m + i] * xj;
+        }
+    }
+    Some(())
+}
+
+/// Lᵀ x = y over one block: the later rows' values gathered into `past`, then its own
+/// positions from the last, each taking its column's rows in order.
+#[inline(always)]
+fn backward(
+    x: &mut [f64],
+    s0: usize,
+    (rows, l, past): (&[usize], &[f64], &mut [f64]),
+    (ns, m): (usize, usize),
+) -> Option<()> {
+    let (rows, l, past) = (rows.get(..m)?, l.get(..m * ns)?, past.get_mut(..m)?);
+    let (head, tail) = x.split_at_mut(s0 + ns);
+    for i in ns..m {
+        past[i] = *tail.get(rows[i].checked_sub(s0 + ns)?)?;
+    }
+    let own = head.get_mut(s0..)?;
+    for j in (0..ns).rev() {
+        let col = &l[j * m..(j + 1) * m];
+        let mut s = own[j];
+        for i in j + 1..ns {
+            s -= col[i] * own[i];
+        }
+        for i in ns..m {
+            s -= col[i] * past[i];
+        }
+        own[j] = s;
+    }
+    Some(())
 }
 
 /// Subtracts d·l_k·x from column k of `columns` (columns of `stride` numbers one after the

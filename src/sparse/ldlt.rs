@@ -663,12 +663,10 @@ impl Ldlt {
             }
             // the dense elimination of the block's own columns
             let d = &mut self.d[s0..s0 + ns];
-            // small fronts by code compiled for their sizes: a body's pose and up to four
-            // rows of B, reaching up to seven rows past (a chain of pinned bars: 5 and 10)
+            // small fronts by code compiled for their sizes
             let done = sized_front!(
                 (ns, m),
                 shape => front(panel, u, d, shape, tiny),
-                [(2, 2), (2, 3), (2, 4), (2, 5), (2, 6), (2, 7), (2, 8), (2, 9), (3, 3), (3, 4), (3, 5), (3, 6), (3, 7), (3, 8), (3, 9), (3, 10), (4, 4), (4, 5), (4, 6), (4, 7), (4, 8), (4, 9), (4, 10), (4, 11), (5, 5), (5, 6), (5, 7), (5, 8), (5, 9), (5, 10), (5, 11), (5, 12), (6, 6), (6, 7), (6, 8), (6, 9), (6, 10), (6, 11), (6, 12), (6, 13), (7, 7), (7, 8), (7, 9), (7, 10), (7, 11), (7, 12), (7, 13), (7, 14)]
             );
             zero += done?;
         }
@@ -708,11 +706,6 @@ impl Ldlt {
             sized_front!(
                 shape,
                 shape => forward(&mut x, s0, (rows, l), shape)?,
-                [(2, 2), (2, 3), (2, 4), (2, 5), (2, 6), (2, 7), (2, 8), (2, 9), (3, 3), (3, 4),
-                (3, 5), (3, 6), (3, 7), (3, 8), (3, 9), (3, 10), (4, 4), (4, 5), (4, 6), (4, 7),
-                (4, 8), (4, 9), (4, 10), (4, 11), (5, 5), (5, 6), (5, 7), (5, 8), (5, 9), (5, 10),
-                (5, 11), (5, 12), (6, 6), (6, 7), (6, 8), (6, 9), (6, 10), (6, 11), (6, 12),
-                (6, 13), (7, 7), (7, 8), (7, 9), (7, 10), (7, 11), (7, 12), (7, 13), (7, 14)]
             );
         }
         for (v, d) in x.iter_mut().zip(&self.d) {
@@ -728,11 +721,6 @@ impl Ldlt {
             sized_front!(
                 shape,
                 shape => backward(&mut x, s0, (rows, l, &mut past), shape)?,
-                [(2, 2), (2, 3), (2, 4), (2, 5), (2, 6), (2, 7), (2, 8), (2, 9), (3, 3), (3, 4),
-                (3, 5), (3, 6), (3, 7), (3, 8), (3, 9), (3, 10), (4, 4), (4, 5), (4, 6), (4, 7),
-                (4, 8), (4, 9), (4, 10), (4, 11), (5, 5), (5, 6), (5, 7), (5, 8), (5, 9), (5, 10),
-                (5, 11), (5, 12), (6, 6), (6, 7), (6, 8), (6, 9), (6, 10), (6, 11), (6, 12),
-                (6, 13), (7, 7), (7, 8), (7, 9), (7, 10), (7, 11), (7, 12), (7, 13), (7, 14)]
             );
         }
         let mut out = vec![0.0; n];
@@ -743,10 +731,26 @@ impl Ldlt {
     }
 }
 
-/// `$call` with `$s` the sizes `$shape`: for each shape listed with constant sizes (loops of
-/// known length, unrolled), and for any other with the sizes at run time.
+/// `$call` with `$s` the sizes `$shape` (a block's own positions and its panel's rows): for
+/// the small shapes listed, with constant sizes (loops of known length, unrolled), and for any
+/// other with the sizes at run time. The list is a body's pose (2 or 3 positions) with up to
+/// four rows of B, reaching up to seven rows past: a chain of pinned bars makes (5, 10).
 macro_rules! sized_front {
-    ($shape:expr, $s:ident => $call:expr, [$(($ns:literal, $m:literal)),*]) => {
+    ($shape:expr, $s:ident => $call:expr $(,)?) => {
+        sized_front!(
+            @shapes $shape,
+            $s => $call,
+            [
+                (2, 2), (2, 3), (2, 4), (2, 5), (2, 6), (2, 7), (2, 8), (2, 9),
+                (3, 3), (3, 4), (3, 5), (3, 6), (3, 7), (3, 8), (3, 9), (3, 10),
+                (4, 4), (4, 5), (4, 6), (4, 7), (4, 8), (4, 9), (4, 10), (4, 11),
+                (5, 5), (5, 6), (5, 7), (5, 8), (5, 9), (5, 10), (5, 11), (5, 12),
+                (6, 6), (6, 7), (6, 8), (6, 9), (6, 10), (6, 11), (6, 12), (6, 13),
+                (7, 7), (7, 8), (7, 9), (7, 10), (7, 11), (7, 12), (7, 13), (7, 14),
+            ]
+        )
+    };
+    (@shapes $shape:expr, $s:ident => $call:expr, [$(($ns:literal, $m:literal)),* $(,)?]) => {
         match $shape {
             $(($ns, $m) => {
                 let $s = ($ns, $m);

@@ -211,11 +211,11 @@ pub(crate) struct Ldlt {
     items: usize,
     /// Where the entries given one by one land in the panels: (index among them, place in
     /// `lx`) for each that is added (the rest are upper-triangle mirrors), in their order.
-    lands: Vec<(usize, usize)>,
+    lands: Vec<(u32, u32)>,
     /// Where the cliques' pairs land: (place in `lx`, item a, item b) for each pair (a, b)
     /// that is added, a and b counted over all the cliques' items, clique by clique and row
     /// by row within one (the order [`Ldlt::factor_cliques`] adds them in).
-    pair_lands: Vec<(usize, u32, u32)>,
+    pair_lands: Vec<(u32, u32, u32)>,
     /// The cliques' item values of the last factorization (storage kept between them).
     item_values: Vec<f64>,
     /// Block s has the order positions `start[s]..start[s + 1]`.
@@ -431,7 +431,14 @@ impl Ldlt {
         // where each clique's k² pairs start among the entries, and how many there are
         let (first_pair, entries) = pair_starts(positions.len(), cliques);
         let numbers = sym.l_ptr[nb] + sym.u_ptr[nb];
-        if !within_budget(numbers, sym.flops, entries) {
+        // places, entries and items are counted in 32 bits (a matrix that needs more would
+        // need tens of gigabytes: the LU is left to refuse it)
+        let fits = |v: usize| u32::try_from(v).is_ok_and(|v| v < u32::MAX);
+        if !within_budget(numbers, sym.flops, entries)
+            || !fits(numbers)
+            || !fits(entries)
+            || !fits(cliques.items())
+        {
             return None;
         }
         let children = Grouped::new(
@@ -445,7 +452,8 @@ impl Ldlt {
         // hand; by construction every position asked for is in it, which is checked)
         let (row_ptr, rows, l_ptr) = (&sym.row_ptr, &sym.rows, &sym.l_ptr);
         let mut local = vec![NONE; n];
-        let mut slot = vec![NONE; entries];
+        // (u32::MAX: an upper-triangle mirror, which does not land)
+        let mut slot = vec![u32::MAX; entries];
         let mut rel = vec![NONE; rows.len()];
         for b in 0..nb {
             let panel = &rows[row_ptr[b]..row_ptr[b + 1]];
@@ -461,7 +469,7 @@ impl Ldlt {
             let (m, s0) = (panel.len(), starts[b]);
             for &i in by_block.of(b) {
                 let (r, c) = lower(i);
-                slot[i] = l_ptr[b] + (c - s0) * m + at(r)?;
+                slot[i] = (l_ptr[b] + (c - s0) * m + at(r)?) as u32;
             }
             for &(i, a) in members.of(b) {
                 // the pairs (row, column) with the column this member's and the row one at or
@@ -471,7 +479,7 @@ impl Ldlt {
                 let (cpos, ci) = items[a];
                 let column = l_ptr[b] + (cpos - s0) * m;
                 for &(rpos, ri) in &items[a..] {
-                    let to = column + at(rpos)?;
+                    let to = (column + at(rpos)?) as u32;
                     slot[first_pair[i] + ri * k + ci] = to;
                     if rpos == cpos && ri != ci {
                         slot[first_pair[i] + ci * k + ri] = to;
@@ -486,10 +494,10 @@ impl Ldlt {
             }
         }
         // the entries that land, in order: the pairs by clique, each clique's k² row by row
-        let items = u32::try_from(cliques.items()).ok()?;
+        // (every index and place below fits in 32 bits, as checked above)
         let lands = (0..positions.len())
-            .filter(|&i| slot[i] != NONE)
-            .map(|i| (i, slot[i]))
+            .filter(|&i| slot[i] != u32::MAX)
+            .map(|i| (i as u32, slot[i]))
             .collect();
         let mut pair_lands = Vec::new();
         for (i, &first) in first_pair.iter().enumerate() {
@@ -497,19 +505,17 @@ impl Ldlt {
             for a in 0..k {
                 for b in 0..k {
                     let to = slot[first + a * k + b];
-                    if to != NONE {
-                        // a, b < items ≤ u32::MAX
+                    if to != u32::MAX {
                         pair_lands.push((to, (at + a) as u32, (at + b) as u32));
                     }
                 }
             }
         }
-        debug_assert!(items as usize == cliques.items());
         Some(Ldlt {
             n,
             pinv,
             singles: positions.len(),
-            items: items as usize,
+            items: cliques.items(),
             lands,
             pair_lands,
             item_values: Vec::new(),
@@ -582,7 +588,7 @@ impl Ldlt {
         let most = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         scale = scale.max(rho.abs() * most * most);
         for &(s, a, b) in &self.pair_lands {
-            self.lx[s] += rho * v[a as usize] * v[b as usize];
+            self.lx[s as usize] += rho * v[a as usize] * v[b as usize];
         }
         self.item_values = v;
         self.eliminate(scale, zero_tol)
@@ -617,7 +623,7 @@ impl Ldlt {
             self.d = vec![0.0; self.n];
         }
         for &(k, s) in &self.lands {
-            self.lx[s] += values[k];
+            self.lx[s as usize] += values[k as usize];
         }
         values.iter().fold(0.0f64, |m, v| m.max(v.abs()))
     }

@@ -211,11 +211,11 @@ pub(crate) struct Ldlt {
     items: usize,
     /// Where the entries given one by one land in the panels: (index among them, place in
     /// `lx`) for each that is added (the rest are upper-triangle mirrors), in their order.
-    lands: Vec<(u32, u32)>,
+    lands: Vec<Land>,
     /// Where the cliques' pairs land: (place in `lx`, item a, item b) for each pair (a, b)
     /// that is added, a and b counted over all the cliques' items, clique by clique and row
     /// by row within one (the order [`Ldlt::factor_cliques`] adds them in).
-    pair_lands: Vec<(u32, u32, u32)>,
+    pair_lands: Vec<PairLand>,
     /// The cliques' item values of the last factorization (storage kept between them).
     item_values: Vec<f64>,
     /// Block s has the order positions `start[s]..start[s + 1]`.
@@ -272,6 +272,39 @@ fn sorted_cliques<T: Copy>(
         sorted[at..].sort_unstable();
     }
     Some(sorted)
+}
+
+/// Where an entry given one by one lands: (its index among them, its place in the panels).
+type Land = (u32, u32);
+/// Where a clique's pair lands: (its place in the panels, item a, item b).
+type PairLand = (u32, u32, u32);
+
+/// The entries that land (`slot`: each entry's place, `u32::MAX` for an upper-triangle mirror)
+/// as (index, place) for the `singles` given one by one, and the cliques' pairs as (place, item
+/// a, item b), clique by clique and each clique's k² row by row: the order the factorization
+/// adds them in. Every index and place fits in 32 bits (the analysis has checked).
+fn landings<T: Copy>(
+    slot: &[u32],
+    singles: usize,
+    (first_pair, cliques): (&[usize], &Grouped<T>),
+) -> (Vec<Land>, Vec<PairLand>) {
+    let lands = (0..singles)
+        .filter(|&i| slot[i] != u32::MAX)
+        .map(|i| (i as u32, slot[i]))
+        .collect();
+    let mut pair_lands = Vec::new();
+    for (i, &first) in first_pair.iter().enumerate() {
+        let (k, at) = (cliques.of(i).len(), cliques.start(i));
+        for a in 0..k {
+            for b in 0..k {
+                let to = slot[first + a * k + b];
+                if to != u32::MAX {
+                    pair_lands.push((to, (at + a) as u32, (at + b) as u32));
+                }
+            }
+        }
+    }
+    (lands, pair_lands)
 }
 
 /// Where each clique's k² pairs start among the entries (after the `positions` given one by
@@ -493,24 +526,7 @@ impl Ldlt {
                 }
             }
         }
-        // the entries that land, in order: the pairs by clique, each clique's k² row by row
-        // (every index and place below fits in 32 bits, as checked above)
-        let lands = (0..positions.len())
-            .filter(|&i| slot[i] != u32::MAX)
-            .map(|i| (i as u32, slot[i]))
-            .collect();
-        let mut pair_lands = Vec::new();
-        for (i, &first) in first_pair.iter().enumerate() {
-            let (k, at) = (cliques.of(i).len(), cliques.start(i));
-            for a in 0..k {
-                for b in 0..k {
-                    let to = slot[first + a * k + b];
-                    if to != u32::MAX {
-                        pair_lands.push((to, (at + a) as u32, (at + b) as u32));
-                    }
-                }
-            }
-        }
+        let (lands, pair_lands) = landings(&slot, positions.len(), (&first_pair, cliques));
         Some(Ldlt {
             n,
             pinv,

@@ -264,28 +264,23 @@ impl SaddleSolve {
             .filter(|&i| positions[i].0 < lead_n && positions[i].1 < lead_n)
             .collect();
         let mut block = Triplets::new(lead_n, lead_n, lead.len());
-        for (k, (r, c, v)) in jac.entries().enumerate() {
+        for (r, c, v) in jac.entries() {
             if r < lead_n && c < lead_n {
-                debug_assert!(lead.binary_search(&k).is_ok());
                 block.push(r, c, v);
             }
         }
-        let cols = Grouped::new(
-            self.border,
-            positions
-                .iter()
-                .enumerate()
-                .filter(|(_, &(_, c))| c >= lead_n)
-                .map(|(i, &(r, c))| (c - lead_n, (r, i))),
-        );
-        let rows = Grouped::new(
-            self.border,
-            positions
-                .iter()
-                .enumerate()
-                .filter(|(_, &(r, _))| r >= lead_n)
-                .map(|(i, &(r, c))| (r - lead_n, (c, i))),
-        );
+        // the border's lines (columns or rows): (line, (the other index, entry index))
+        let lines = |key: fn(&(usize, usize)) -> (usize, usize)| {
+            Grouped::new(
+                self.border,
+                positions.iter().enumerate().filter_map(|(i, p)| {
+                    let (line, other) = key(p);
+                    (line >= lead_n).then(|| (line - lead_n, (other, i)))
+                }),
+            )
+        };
+        let cols = lines(|&(r, c)| (c, r));
+        let rows = lines(|&(r, c)| (r, c));
         let inner = SaddleSolve {
             border: 0,
             plan: None,

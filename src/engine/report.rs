@@ -340,8 +340,9 @@ fn generalized_forces(
 /// Stable, unstable or neutral from the inertia of the saddle-point matrix [[K, Bᵀ], [B, 0]]
 /// (K = −the stiffness): stable iff it has exactly as many positive eigenvalues as B has rows
 /// and none zero. Factorized by the Newton steps' solve `linear`, which has analyzed this
-/// pattern when the problem is a pure configuration problem; otherwise (unknown magnitudes'
-/// columns, known coordinates' rows: another pattern) by the solve kept in `own`.
+/// pattern when the problem is a pure configuration problem, or as the block its bordered
+/// matrix has (as many unknown magnitudes as known coordinates); otherwise (another pattern)
+/// by the solve kept in `own`.
 fn stability(
     sys: &Saddle,
     p: &[f64],
@@ -354,6 +355,9 @@ fn stability(
     let m = sys.constraint_rows();
     let inertia = if sys.newton_matrix_is_saddle_block() {
         linear.inertia(&j, NEUTRAL_STIFFNESS)
+    } else if let Some(i) = linear.inertia_of_block(&j, NEUTRAL_STIFFNESS) {
+        // the Newton matrix was bordered: its saddle block's analysis serves
+        i
     } else {
         let (group, ngroups) = sys.groups();
         let fresh = SaddleSolve::new(group.len(), group, ngroups);

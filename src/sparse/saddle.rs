@@ -310,8 +310,19 @@ impl SaddleSolve {
         rho_factor: f64,
         zero_tol: f64,
     ) -> Option<(f64, Inertia)> {
-        let sign = self.sign;
         self.plan(jac)?;
+        self.factor_planned(j, rho_factor, zero_tol)
+    }
+
+    /// [`SaddleSolve::factor`] on the pattern last planned (its saddle block's, where it is
+    /// bordered), the values `j`.
+    fn factor_planned(
+        &mut self,
+        j: &[f64],
+        rho_factor: f64,
+        zero_tol: f64,
+    ) -> Option<(f64, Inertia)> {
+        let sign = self.sign;
         let plan = self.plan.as_mut()?;
         let ldlt = plan.ldlt.as_mut()?;
         let diag = plan.diag.iter().fold(0.0f64, |a, &i| a.max(j[i].abs()));
@@ -333,6 +344,33 @@ impl SaddleSolve {
             .find_map(|&f| self.factor(jac, &j, f, zero_tol).map(|(_, i)| i));
         self.values = j;
         inertia
+    }
+
+    /// The inertia of `block` where it is the saddle block of the bordered matrix this solve
+    /// has analyzed (the same entries in the same order), its analysis serving: `Some` of what
+    /// [`SaddleSolve::inertia`] gives. `None` where it is not that block (nothing is changed).
+    pub(crate) fn inertia_of_block(
+        &mut self,
+        block: &Triplets,
+        zero_tol: f64,
+    ) -> Option<Option<Inertia>> {
+        let plan = self.plan.as_ref()?;
+        let lead = &plan.border.as_ref()?.lead;
+        plan.ldlt.as_ref()?;
+        let same = block.entries().count() == lead.len()
+            && block
+                .entries()
+                .zip(lead)
+                .all(|((r, c, _), &k)| plan.positions[k] == (r, c));
+        if !same {
+            return None;
+        }
+        let j: Vec<f64> = block.entries().map(|(_, _, v)| v).collect();
+        Some(
+            [1.0, 10.0, 0.1, 100.0]
+                .iter()
+                .find_map(|&f| self.factor_planned(&j, f, zero_tol).map(|(_, i)| i)),
+        )
     }
 
     /// The solution of the symmetric saddle-point system `m` x = b whose first block is

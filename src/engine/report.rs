@@ -339,9 +339,9 @@ fn generalized_forces(
 
 /// Stable, unstable or neutral from the inertia of the saddle-point matrix [[K, Bᵀ], [B, 0]]
 /// (K = −the stiffness): stable iff it has exactly as many positive eigenvalues as B has rows
-/// and none zero. Factorized by the Newton steps' solve `linear`, which has analyzed this
-/// pattern when the problem is a pure configuration problem, or as the block its bordered
-/// matrix has (as many unknown magnitudes as known coordinates); otherwise (another pattern)
+/// and none zero. Factorized on the Newton steps' analysis (`linear`), which has this
+/// pattern in a pure configuration problem, and as its saddle block where the Newton matrix
+/// is bordered (as many unknown magnitudes as known coordinates); otherwise (another pattern)
 /// by the solve kept in `own`.
 fn stability(
     sys: &Saddle,
@@ -353,16 +353,13 @@ fn stability(
     let x = sys.scaled(p, lambda, u);
     let j = sys.saddle_block(x.as_slice());
     let m = sys.constraint_rows();
-    let inertia = if sys.newton_matrix_is_saddle_block() {
-        linear.inertia(&j, NEUTRAL_STIFFNESS)
-    } else if let Some(i) = linear.inertia_of_block(&j, NEUTRAL_STIFFNESS) {
-        // the Newton matrix was bordered: its saddle block's analysis serves
-        i
-    } else {
-        let (group, ngroups) = sys.groups();
-        let fresh = SaddleSolve::new(group.len(), group, ngroups);
-        own.lend(fresh, |s| s.inertia(&j, NEUTRAL_STIFFNESS))
-    };
+    let inertia = linear
+        .inertia_of_block(&j, NEUTRAL_STIFFNESS)
+        .unwrap_or_else(|| {
+            let (group, ngroups) = sys.groups();
+            let fresh = SaddleSolve::new(group.len(), group, ngroups);
+            own.lend(fresh, |s| s.inertia(&j, NEUTRAL_STIFFNESS))
+        });
     let kind = match inertia {
         Some(i) if i.positive > m => StabilityKind::Unstable,
         Some(i) if i.positive == m && i.zero == 0 => StabilityKind::Stable,

@@ -444,12 +444,6 @@ impl<'k, 'a> Saddle<'k, 'a> {
             0
         }
     }
-
-    /// Whether the Newton steps' matrix is the leading block [[K, Bᵀ], [B, 0]] itself (no
-    /// unknown magnitude, no known coordinate: [`Saddle::saddle_block`] has its pattern).
-    pub(crate) fn newton_matrix_is_saddle_block(&self) -> bool {
-        self.nu == 0 && self.known.is_empty()
-    }
 }
 
 impl Operator for Saddle<'_, '_> {

@@ -85,8 +85,9 @@ pub(crate) struct Kept {
     /// The engine's Newton steps (and the stability's inertia, when its matrix has the same
     /// pattern).
     pub(crate) newton: Slot<SaddleSolve>,
-    /// The stability's inertia where the Newton matrix has another pattern (unknown
-    /// magnitudes, known coordinates).
+    /// The stability's inertia where the Newton steps' analysis is of another pattern than
+    /// its matrix or that matrix bordered (unknown magnitudes and known coordinates not as
+    /// many).
     pub(crate) inertia: Slot<SaddleSolve>,
     /// A structure with elastic members: the Newton steps to its undeformed shape (only the
     /// members loading it: another pattern than the loaded structure's).

@@ -80,6 +80,17 @@ struct Border {
 }
 
 impl Plan {
+    /// A plan for the LU alone: `positions` are not of the (symmetric, bordered) saddle form.
+    fn lu_only(positions: Vec<(usize, usize)>) -> Plan {
+        Plan {
+            brows: Grouped::new(0, std::iter::empty()),
+            diag: Vec::new(),
+            ldlt: None,
+            border: None,
+            positions,
+        }
+    }
+
     fn matches(&self, jac: &Triplets) -> bool {
         jac.entries().count() == self.positions.len()
             && jac
@@ -183,13 +194,7 @@ impl SaddleSolve {
         let saddle =
             jac.ncols() == n && n >= np && positions.iter().all(|&(r, c)| r < np || c < np);
         if !saddle {
-            return Plan {
-                brows: Grouped::new(0, std::iter::empty()),
-                diag: Vec::new(),
-                ldlt: None,
-                border: None,
-                positions,
-            };
+            return Plan::lu_only(positions);
         }
         if self.border > 0 {
             return self.analyze_bordered(jac, positions);
@@ -245,20 +250,13 @@ impl SaddleSolve {
     fn analyze_bordered(&self, jac: &Triplets, positions: Vec<(usize, usize)>) -> Plan {
         let n = jac.nrows();
         let lead_n = n.saturating_sub(self.border);
-        let alone = |positions| Plan {
-            brows: Grouped::new(0, std::iter::empty()),
-            diag: Vec::new(),
-            ldlt: None,
-            border: None,
-            positions,
-        };
         let np = self.np;
         let bordered = lead_n >= np
             && positions.iter().all(|&(r, c)| {
                 (r < lead_n && c < lead_n) || (r < np && c >= lead_n) || (r >= lead_n && c < np)
             });
         if !bordered {
-            return alone(positions);
+            return Plan::lu_only(positions);
         }
         let lead: Vec<usize> = (0..positions.len())
             .filter(|&i| positions[i].0 < lead_n && positions[i].1 < lead_n)
@@ -291,7 +289,7 @@ impl SaddleSolve {
         };
         let lead_plan = inner.analyze(&block);
         if lead_plan.ldlt.is_none() {
-            return alone(positions);
+            return Plan::lu_only(positions);
         }
         Plan {
             positions,
@@ -346,22 +344,27 @@ impl SaddleSolve {
         inertia
     }
 
-    /// The inertia of `block` where it is the saddle block of the bordered matrix this solve
-    /// has analyzed (the same entries in the same order), its analysis serving: `Some` of what
-    /// [`SaddleSolve::inertia`] gives. `None` where it is not that block (nothing is changed).
+    /// The inertia of `block` where this solve's last analysis has it: the Newton matrix
+    /// itself, or the saddle block of a bordered one (the same entries in the same order).
+    /// `Some` of what [`SaddleSolve::inertia`] gives; `None` where the analysis is of another
+    /// pattern (nothing is changed).
     pub(crate) fn inertia_of_block(
         &mut self,
         block: &Triplets,
         zero_tol: f64,
     ) -> Option<Option<Inertia>> {
         let plan = self.plan.as_ref()?;
-        let lead = &plan.border.as_ref()?.lead;
         plan.ldlt.as_ref()?;
-        let same = block.entries().count() == lead.len()
-            && block
-                .entries()
-                .zip(lead)
-                .all(|((r, c, _), &k)| plan.positions[k] == (r, c));
+        let same = match &plan.border {
+            Some(border) => {
+                block.entries().count() == border.lead.len()
+                    && block
+                        .entries()
+                        .zip(&border.lead)
+                        .all(|((r, c, _), &k)| plan.positions[k] == (r, c))
+            }
+            None => plan.matches(block),
+        };
         if !same {
             return None;
         }
@@ -397,13 +400,7 @@ impl SaddleSolve {
         }
         let mut y = plan.ldlt.as_ref()?.solve(&tb)?;
         for i in 0..plan.brows.len() {
-            let by: f64 = plan
-                .brows
-                .of(i)
-                .iter()
-                .map(|&(c, k)| values[k] * y[c])
-                .sum();
-            y[np + i] += half * by;
+            y[np + i] += half * row_dot(plan.brows.of(i), values, &y);
         }
         Some(y)
     }
@@ -433,22 +430,9 @@ impl SaddleSolve {
             return self.bordered_solve(jac, j, b);
         }
         let (rho, _) = self.factor(jac, j, 1.0, 0.0)?;
-        let mut x = self.ldlt_solve(j, rho, b)?;
-        let (r, rel) = residual(jac, &x, b);
-        if rel <= self.accept {
-            // at round-off a refinement step could not improve on it; a Newton step's next
-            // step corrects what this one leaves
-            return Some(x);
-        }
-        let d = self.ldlt_solve(j, rho, &r)?;
-        for (x, d) in x.iter_mut().zip(&d) {
-            *x += d;
-        }
-        (residual(jac, &x, b).1 <= 1e-8).then_some(x)
+        refined_once(jac, b, self.accept, |rhs| self.ldlt_solve(j, rho, rhs))
     }
-}
 
-impl SaddleSolve {
     /// [`SaddleSolve::refined_with`] for a bordered matrix: the saddle block factorized, the
     /// border's Schur complement formed and solved densely, then checked (and refined once)
     /// against the whole matrix.
@@ -471,27 +455,10 @@ impl SaddleSolve {
             }
             inv_e.push(self.ldlt_solve(&lead, rho, &e)?);
         }
-        let mut schur = DMatrix::<f64>::zeros(nb, nb);
-        for i in 0..nb {
-            for &(col, k) in border.rows.of(i) {
-                for (c, w) in inv_e.iter().enumerate() {
-                    schur[(i, c)] += j[k] * w[col];
-                }
-            }
-        }
-        let schur = schur.lu();
+        let schur = DMatrix::from_fn(nb, nb, |i, c| row_dot(border.rows.of(i), j, &inv_e[c])).lu();
         let once = |rhs: &[f64]| -> Option<Vec<f64>> {
             let mut x = self.ldlt_solve(&lead, rho, &rhs[..m])?;
-            let mut f = DVector::<f64>::zeros(nb);
-            for i in 0..nb {
-                let fx: f64 = border
-                    .rows
-                    .of(i)
-                    .iter()
-                    .map(|&(col, k)| j[k] * x[col])
-                    .sum();
-                f[i] = fx - rhs[m + i];
-            }
+            let f = DVector::from_fn(nb, |i, _| row_dot(border.rows.of(i), j, &x) - rhs[m + i]);
             let u = schur.solve(&f)?;
             for (c, w) in inv_e.iter().enumerate() {
                 for (xi, wi) in x.iter_mut().zip(w) {
@@ -501,17 +468,35 @@ impl SaddleSolve {
             x.extend(u.iter());
             Some(x)
         };
-        let mut x = once(b)?;
-        let (r, rel) = residual(jac, &x, b);
-        if rel <= self.accept {
-            return Some(x);
-        }
-        let d = once(&r)?;
-        for (x, d) in x.iter_mut().zip(&d) {
-            *x += d;
-        }
-        (residual(jac, &x, b).1 <= 1e-8).then_some(x)
+        refined_once(jac, b, self.accept, once)
     }
+}
+
+/// x with `jac` x = b by `solve`, refined once against the residual unless its relative
+/// residual is `accept` or less already (at round-off a refinement could not improve on it; a
+/// Newton step's next step corrects what this one leaves); `None` where a solve fails or the
+/// refined x does not hold to 1e-8.
+fn refined_once(
+    jac: &Triplets,
+    b: &[f64],
+    accept: f64,
+    solve: impl Fn(&[f64]) -> Option<Vec<f64>>,
+) -> Option<Vec<f64>> {
+    let mut x = solve(b)?;
+    let (r, rel) = residual(jac, &x, b);
+    if rel <= accept {
+        return Some(x);
+    }
+    let d = solve(&r)?;
+    for (x, d) in x.iter_mut().zip(&d) {
+        *x += d;
+    }
+    (residual(jac, &x, b).1 <= 1e-8).then_some(x)
+}
+
+/// Σ v_k x_c over a row's entries (c, k): (column, index among the matrix's values).
+fn row_dot(row: &[(usize, usize)], v: &[f64], x: &[f64]) -> f64 {
+    row.iter().map(|&(c, k)| v[k] * x[c]).sum()
 }
 
 /// A relative residual (max norm) at which the solve is left as it is: 64 ε, where a

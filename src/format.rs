@@ -49,7 +49,7 @@ pub struct ProblemFile {
     pub description: Option<String>,
     /// Named parameters: a number, an expression over earlier parameters, or an object with a
     /// `value` and a `range` [lo, hi] used to draw random instances.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::json::unique_keys")]
     pub parameters: IndexMap<String, Parameter>,
     /// The rigid bodies (ground is implicit and is named `ground`).
     pub bodies: Vec<Body>,
@@ -230,7 +230,7 @@ pub enum Body {
         /// Length (positive).
         length: Value,
         /// More named points, in the bar's frame.
-        #[serde(default)]
+        #[serde(default, deserialize_with = "crate::json::unique_keys")]
         points: IndexMap<String, Vec2>,
         /// Mass (acted on by a `gravity` load).
         #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -252,7 +252,7 @@ pub enum Body {
         /// Unique name.
         name: String,
         /// Named points, in the block's frame.
-        #[serde(default)]
+        #[serde(default, deserialize_with = "crate::json::unique_keys")]
         points: IndexMap<String, Vec2>,
         /// Mass (acted on by a `gravity` load).
         #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -330,3 +330,71 @@ mod tests {
         assert_eq!(duplicate_key(text).as_deref(), Some("q\n"));
     }
 }
+
+/// Reads a JSON object into an [`indexmap::IndexMap`], refusing a key given twice (serde's
+/// maps keep the last one without a word). With it on every map of a problem file, serde's
+/// own reading finds every repeated key (its derived structs and tagged enums refuse a field
+/// given twice), so a file that reads needs no separate pass for them: [`duplicate_key`] runs
+/// only on a file that fails, to say where.
+pub(crate) fn unique_keys<'de, D, V>(d: D) -> Result<indexmap::IndexMap<String, V>, D::Error>
+where
+    D: Deserializer<'de>,
+    V: serde::Deserialize<'de>,
+{
+    struct Unique<V>(std::marker::PhantomData<V>);
+    impl<'de, V: serde::Deserialize<'de>> Visitor<'de> for Unique<V> {
+        type Value = indexmap::IndexMap<String, V>;
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str("an object")
+        }
+        fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+            let mut out = indexmap::IndexMap::with_capacity(map.size_hint().unwrap_or(0).min(64));
+            while let Some(key) = map.next_key::<String>()? {
+                let value = map.next_value()?;
+                if let (i, Some(_)) = out.insert_full(key, value) {
+                    let key = out.get_index(i).map_or("", |(k, _)| k.as_str());
+                    return Err(serde::de::Error::custom(format_args!(
+                        "\"{}\" is given twice in the same object",
+                        key.escape_debug()
+                    )));
+                }
+            }
+            Ok(out)
+        }
+    }
+    d.deserialize_map(Unique(std::marker::PhantomData))
+}
+
+#[cfg(test)]
+mod unique_key_tests {
+    use crate::format::ProblemFile;
+
+    /// The fast path of `parse_file` relies on this: serde's own reading of a problem file
+    /// refuses every key given twice, wherever it is, so that a file that reads has none.
+    #[test]
+    fn serde_refuses_a_key_given_twice_anywhere_in_a_problem_file() {
+        let base = r#"{"parameters": {"F": 1, "G": {"value": 2}},
+            "bodies": [{"name": "b", "type": "bar", "length": 1, "points": {"A": [0, 0]}}],
+            "joints": [{"type": "pivot", "point": "b.start", "at": [0, 0]}],
+            "coordinates": [{"name": "q", "type": "angle", "body": "b", "value": 0}]}"#;
+        assert!(serde_json::from_str::<ProblemFile>(base).is_ok());
+        for (from, to) in [
+            (r#""F": 1"#, r#""F": 1, "F": 2"#),
+            (r#"{"value": 2}"#, r#"{"value": 2, "value": 3}"#),
+            (r#""A": [0, 0]"#, r#""A": [0, 0], "A": [1, 0]"#),
+            (r#""type": "bar""#, r#""type": "bar", "type": "bar""#),
+            (r#""length": 1"#, r#""length": 1, "length": 2"#),
+            (r#""type": "pivot""#, r#""type": "pivot", "type": "pivot""#),
+            (r#""at": [0, 0]"#, r#""at": [0, 0], "at": [0, 0]"#),
+            (r#""value": 0"#, r#""value": 0, "value": 0"#),
+            (r#""joints""#, r#""title": "a", "title": "b", "joints""#),
+        ] {
+            let twice = base.replacen(from, to, 1);
+            assert_ne!(twice, base, "{from}");
+            assert!(
+                serde_json::from_str::<ProblemFile>(&twice).is_err(),
+                "accepted {to}"
+            );
+        }
+    }
+}

@@ -534,7 +534,16 @@ impl Problem {
 }
 
 fn parse_file(text: &str) -> Result<ProblemFile, Error> {
-    // serde_json keeps the last of two equal keys without a word: a file must not have them
+    // a file that reads is read once, without tracking the path: serde refuses a key given
+    // twice in a struct or a tagged element, and the maps are read by `json::unique_keys`;
+    // only one that fails is walked for a repeated key (serde_json would keep the last one
+    // without a word, and the walk says where), then read again with the path kept
+    let mut fast = serde_json::Deserializer::from_str(text);
+    if let Ok(file) = <ProblemFile as serde::Deserialize>::deserialize(&mut fast) {
+        if fast.end().is_ok() {
+            return Ok(file);
+        }
+    }
     if let Some(path) = json::duplicate_key(text) {
         let key = path.rsplit(['.', ']']).next().unwrap_or(&path).to_string();
         return Err(Error::new(
@@ -543,14 +552,6 @@ fn parse_file(text: &str) -> Result<ProblemFile, Error> {
             format!("\"{key}\" is given twice in the same object"),
         )
         .hint("keep one of them: JSON parsers would silently use the last"));
-    }
-    // a file that reads is read once, without tracking the path; only one that fails is read
-    // again with the path kept, for the message
-    let mut fast = serde_json::Deserializer::from_str(text);
-    if let Ok(file) = <ProblemFile as serde::Deserialize>::deserialize(&mut fast) {
-        if fast.end().is_ok() {
-            return Ok(file);
-        }
     }
     let mut de = serde_json::Deserializer::from_str(text);
     let file: ProblemFile = match serde_path_to_error::deserialize(&mut de) {

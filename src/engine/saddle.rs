@@ -348,22 +348,20 @@ impl<'k, 'a> Saddle<'k, 'a> {
                 return x;
             }
         }
-        let j = self.scaled_jacobian(x.as_slice());
+        let mut j = self.scaled_jacobian(x.as_slice());
         if self.nu == 0 && self.known.is_empty() {
-            // [[I, Bᵀ], [B, 0]] [y; λ] = [−g; 0]: λ minimizes |g + Bᵀλ|
-            let mut m = Triplets::new(j.nrows(), j.ncols(), j.entries().count());
-            for (row, col, v) in j.entries() {
-                let v = match (row < np, col < np) {
-                    (true, true) => f64::from(u8::from(row == col)),
-                    _ => v,
-                };
-                m.push(row, col, v);
-            }
+            // [[I, Bᵀ], [B, 0]] [y; λ] = [−g; 0]: λ minimizes |g + Bᵀλ|; the Jacobian becomes
+            // that matrix in place, and its storage serves the Newton steps' first Jacobian
+            j.map_values(|row, col, v| match (row < np, col < np) {
+                (true, true) => f64::from(u8::from(row == col)),
+                _ => v,
+            });
             let mut rhs: Vec<f64> = r[..np].iter().map(|v| -v).collect();
             rhs.resize(j.nrows(), 0.0);
-            if let Some(sol) = linear.least_squares(&m, &rhs) {
+            if let Some(sol) = linear.least_squares(&j, &rhs) {
                 x.as_mut_slice()[np..].copy_from_slice(&sol[np..]);
             }
+            self.spare.replace(j.into_storage());
             return x;
         }
         let mut a = Triplets::new(np, self.nc + self.nu, 8 * self.nc);
@@ -372,6 +370,7 @@ impl<'k, 'a> Saddle<'k, 'a> {
                 a.push(row, col - np, v);
             }
         }
+        self.spare.replace(j.into_storage());
         let rhs: Vec<f64> = r[..np].iter().map(|v| -v).collect();
         let (group, ngroups) = self.groups();
         if let Some(sol) =

@@ -99,6 +99,14 @@ impl Triplets {
         }
     }
 
+    /// Replaces each entry's value v at (r, c) by `f(r, c, v)`, in place (the pattern and the
+    /// order stay, so a factorization's analysis of them still holds).
+    pub(crate) fn map_values(&mut self, f: impl Fn(usize, usize, f64) -> f64) {
+        for t in &mut self.entries {
+            t.val = f(t.row(), t.col(), t.val);
+        }
+    }
+
     /// Whether every entry is finite.
     pub(crate) fn is_finite(&self) -> bool {
         self.entries.iter().all(|t| t.val.is_finite())

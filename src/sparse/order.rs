@@ -6,39 +6,46 @@
 /// key's run starts: key k's items are `sorted[start[k]..start[k + 1]]`.
 pub(crate) fn counting_sort(
     n: usize,
-    items: impl Iterator<Item = usize>,
-    key: impl Fn(usize) -> usize,
+    items: impl Iterator<Item = usize> + Clone,
+    key: impl Fn(usize) -> usize + Clone,
 ) -> (Vec<usize>, Vec<usize>) {
     place(n, items.map(|i| (key(i), i)))
 }
 
 /// The one counting sort: the `(key, item)` pairs (keys below `n`) placed in order of key, ties
 /// in their own order, and where each key's run starts.
-fn place<T: Copy>(n: usize, pairs: impl Iterator<Item = (usize, T)>) -> (Vec<usize>, Vec<T>) {
-    // room for all at once (a filtered iterator would otherwise grow it by doubling)
-    let (lower, upper) = pairs.size_hint();
-    let mut all: Vec<(usize, T)> = Vec::with_capacity(upper.unwrap_or(lower));
-    all.extend(pairs);
+fn place<T: Copy>(
+    n: usize,
+    pairs: impl Iterator<Item = (usize, T)> + Clone,
+) -> (Vec<usize>, Vec<T>) {
+    // two passes over the pairs (count, then place), so that nothing but the result is
+    // allocated: `start` first counts each key (at k + 1), then is summed up; while placing,
+    // start[k] is key k's next free place, and it ends as the start of key k + 1, so one shift
+    // puts it back
     let mut start = vec![0usize; n + 1];
-    for &(k, _) in &all {
+    let mut len = 0;
+    let mut fill = None;
+    for (k, item) in pairs.clone() {
         start[k + 1] += 1;
+        len += 1;
+        fill.get_or_insert(item);
     }
+    let Some(fill) = fill else {
+        return (start, Vec::new());
+    };
     for k in 0..n {
         start[k + 1] += start[k];
     }
-    let Some(&(_, fill)) = all.first() else {
-        return (start, Vec::new());
-    };
-    let mut next = start[..n].to_vec();
-    let mut items = vec![fill; all.len()];
-    for &(k, item) in &all {
-        items[next[k]] = item;
-        next[k] += 1;
+    let mut items = vec![fill; len];
+    for (k, item) in pairs {
+        items[start[k]] = item;
+        start[k] += 1;
     }
+    start.copy_within(0..n, 1);
+    start[0] = 0;
     (start, items)
 }
 
-/// The items `0..keys.len()` in order of `keys[i]` (each below `n`), as [`counting_sort`].
 pub(crate) fn counting_order(n: usize, keys: &[usize]) -> (Vec<usize>, Vec<usize>) {
     counting_sort(n, 0..keys.len(), |i| keys[i])
 }
@@ -64,7 +71,7 @@ pub(crate) struct Grouped<T> {
 
 impl<T: Copy> Grouped<T> {
     /// Groups the `(index, item)` pairs by index (each below `n`).
-    pub(crate) fn new(n: usize, pairs: impl Iterator<Item = (usize, T)>) -> Self {
+    pub(crate) fn new(n: usize, pairs: impl Iterator<Item = (usize, T)> + Clone) -> Self {
         let (start, items) = place(n, pairs);
         Grouped { start, items }
     }

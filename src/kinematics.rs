@@ -480,18 +480,29 @@ impl<'a> Kinematics<'a> {
     /// # Errors
     /// `None` when J is singular at p.
     pub(crate) fn dp_dq<S: Scalar>(&self, p: &[S], used: &[usize]) -> Option<Vec<Vec<S>>> {
+        self.dp_dq_with_lu(p, used).map(|(cols, _)| cols)
+    }
+
+    /// [`Kinematics::dp_dq`] with the factorized square system it solved (which also serves
+    /// the transposed solves at the same p).
+    pub(crate) fn dp_dq_with_lu<S: Scalar>(
+        &self,
+        p: &[S],
+        used: &[usize],
+    ) -> Option<(Vec<Vec<S>>, SquareLu<S>)> {
         let n = self.dim();
         if used.len() + self.coords.len() != n {
             return None;
         }
         let lu = self.square_lu(p, used)?;
         let mut cols = Vec::with_capacity(self.coords.len());
+        let mut e = vec![S::from(0.0); n];
         for j in 0..self.coords.len() {
-            let mut e = vec![S::from(0.0); n];
             e[used.len() + j] = S::from(1.0);
             cols.push(lu.solve(&e));
+            e[used.len() + j] = S::from(0.0);
         }
-        Some(cols)
+        Some((cols, lu))
     }
 
     /// One Newton step of position analysis in the scalar type S, from a converged `p`: its
@@ -1002,6 +1013,7 @@ fn count_error(k: &Kinematics, p: &[f64], dof: usize, nc: usize, grubler: i64) -
 }
 
 /// The factorized dimensionless square system of [`Kinematics::square_lu`].
+#[derive(Debug, Clone)]
 pub(crate) struct SquareLu<S> {
     lu: DenseLu<S>,
     /// Row weights W.

@@ -109,6 +109,7 @@ pub(crate) fn solution(
         forces: Vec::new(),
         scales: Vec::new(),
         load_size: 0.0,
+        square: None,
     };
     let (mut cross_check, members) =
         crate::newton_euler::cross_check(model, k, &ev, &unknowns, &by_virtual_work, 0.0)?;

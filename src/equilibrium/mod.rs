@@ -18,7 +18,7 @@ use crate::error::{quoted_list, Error, ErrorKind};
 use crate::ids::JointId;
 use crate::kinematics::{assemble_checked, Assembly, Kinematics};
 use crate::model::{Instance, Model, UnknownTarget};
-use crate::tolerances::{PIVOT_TOL, SCALE_FLOOR, STEP_LIMIT_ANGLE, STEP_LIMIT_LENGTH};
+use crate::tolerances::{SCALE_FLOOR, STEP_LIMIT_ANGLE, STEP_LIMIT_LENGTH};
 use crate::virtual_work::{self, Term};
 use nalgebra::{DMatrix, DVector};
 use num_dual::Dual64;
@@ -43,6 +43,9 @@ pub(crate) struct Evaluation {
     /// The size of the loads here: Σ |f| over the forces they apply, plus Σ |M|/L over their
     /// couples (unknown magnitudes at their values).
     pub(crate) load_size: f64,
+    /// The factorized square system [Φ_p(used); s_p] at p that gave ∂p/∂q, when this
+    /// evaluation made it: [`Equilibrium::derivatives`] solves with its transpose.
+    pub(crate) square: Option<crate::kinematics::SquareLu<f64>>,
 }
 
 impl Evaluation {
@@ -75,6 +78,9 @@ pub(crate) struct Equilibrium<'a> {
     pub(crate) z_coords: Vec<(usize, usize)>,
     /// The unknown magnitudes, as (position in z, magnitude index).
     pub(crate) z_mags: Vec<(usize, usize)>,
+    /// The last ∂Q/∂(q, u) computed, with the p and u it was computed at: the condition number
+    /// and the stability ask for it at the same answer (p and u fix the rest of an evaluation).
+    last_derivatives: std::cell::RefCell<Option<(Vec<f64>, Vec<f64>, DMatrix<f64>)>>,
 }
 
 impl<'a> Equilibrium<'a> {
@@ -171,6 +177,7 @@ impl<'a> Equilibrium<'a> {
 
             z_coords,
             z_mags,
+            last_derivatives: std::cell::RefCell::new(None),
         })
     }
 
@@ -275,7 +282,7 @@ impl<'a> Equilibrium<'a> {
             }
             p
         };
-        let dpdq = self.k.dp_dq(&p, &self.used).ok_or_else(|| {
+        let (dpdq, square) = self.k.dp_dq_with_lu(&p, &self.used).ok_or_else(|| {
             Error::new(
                 ErrorKind::Singular,
                 "coordinates",
@@ -296,12 +303,34 @@ impl<'a> Equilibrium<'a> {
             forces,
             scales,
             load_size,
+            square: Some(square),
         })
     }
 
     /// ∂Q/∂(q_a, u_b) at an evaluated configuration, in dual numbers: returns the n×(nq + nu)
     /// matrix whose columns are ∂Q/∂q_j for every coordinate j, then ∂Q/∂u_i.
     pub(crate) fn derivatives(&self, ev: &Evaluation) -> Result<DMatrix<f64>, Error> {
+        if let Some((p, u, d)) = self.last_derivatives.borrow().as_ref() {
+            let same = |a: &[f64], b: &[f64]| {
+                a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+            };
+            if same(p, &ev.p) && same(u, &ev.u) {
+                return Ok(d.clone());
+            }
+        }
+        self.derivatives_at(ev)
+    }
+
+    /// [`Equilibrium::derivatives`], kept for the next call at the same p and u (the answer's:
+    /// the condition number asks first, the stability next).
+    fn derivatives_kept(&self, ev: &Evaluation) -> Result<DMatrix<f64>, Error> {
+        let d = self.derivatives(ev)?;
+        *self.last_derivatives.borrow_mut() = Some((ev.p.clone(), ev.u.clone(), d.clone()));
+        Ok(d)
+    }
+
+    /// [`Equilibrium::derivatives`], computed.
+    fn derivatives_at(&self, ev: &Evaluation) -> Result<DMatrix<f64>, Error> {
         let n = self.k.coords.len();
         let nu = self.nu();
         let mut out = DMatrix::zeros(n, n + nu);
@@ -310,25 +339,18 @@ impl<'a> Equilibrium<'a> {
         // G·d(∂p/∂q_j) = −(J⁻ᵀG)·J̇ ∂p/∂q_j. One adjoint solve μ = J⁻ᵀG serves every direction,
         // and J̇, Ġ come from dual numbers at p + ε ṗ: O(dim²) per direction, no solves.
         // on the dimensionless system M = W J C: J⁻ᵀ G = W M⁻ᵀ (C G)
+        // (the square system's LU from ∂p/∂q at the same p, where the evaluation kept it)
         let dim = self.k.dim();
-        let jac = self.k.square_jacobian(&ev.p, &self.used);
-        let (w, cs) = self.k.square_scaling(&self.used);
-        let mut jt = vec![0.0; dim * dim];
-        for r in 0..dim {
-            for c in 0..dim {
-                jt[c * dim + r] = jac[r * dim + c] * w[r] * cs[c];
-            }
-        }
-        let lu_t = crate::scalar::DenseLu::new(dim, jt, PIVOT_TOL).ok_or_else(singular_here)?;
         let mut g = vec![0.0; dim];
         virtual_work::add_total_force(&self.k, &self.terms, &ev.p, &ev.u, &mut g);
-        let cg: Vec<f64> = g.iter().zip(&cs).map(|(v, c)| v * c).collect();
-        let mu: Vec<f64> = lu_t
-            .solve(&cg)
-            .into_iter()
-            .zip(&w)
-            .map(|(v, w)| v * w)
-            .collect();
+        let mu: Vec<f64> = match &ev.square {
+            Some(square) => square.solve_transposed(&g),
+            None => self
+                .k
+                .square_lu(&ev.p, &self.used)
+                .ok_or_else(singular_here)?
+                .solve_transposed(&g),
+        };
         let zero = vec![0.0; dim];
         // one set of buffers for every direction
         let (mut ps, mut u, mut gd, mut gdot) = (
@@ -399,7 +421,16 @@ impl<'a> Equilibrium<'a> {
 
     /// The Jacobian of the weighted residual with respect to z.
     pub(crate) fn z_jacobian(&self, ev: &Evaluation) -> Result<DMatrix<f64>, Error> {
-        let d = self.derivatives(ev)?;
+        Ok(self.z_jacobian_of(&self.derivatives(ev)?))
+    }
+
+    /// [`Equilibrium::z_jacobian`] at the answer: its ∂Q/∂(q, u) is kept for the stability.
+    pub(crate) fn answer_z_jacobian(&self, ev: &Evaluation) -> Result<DMatrix<f64>, Error> {
+        Ok(self.z_jacobian_of(&self.derivatives_kept(ev)?))
+    }
+
+    /// The weighted residual's Jacobian in z from ∂Q/∂(q, u).
+    fn z_jacobian_of(&self, d: &DMatrix<f64>) -> DMatrix<f64> {
         let n = self.k.coords.len();
         let mut j = DMatrix::zeros(n, self.nz());
         for r in 0..n {
@@ -411,7 +442,7 @@ impl<'a> Equilibrium<'a> {
                 j[(r, zi)] = d[(r, n + m)] * w;
             }
         }
-        Ok(j)
+        j
     }
 
     /// The overall scale: max_j w_j·scale_j (a moment), but never below

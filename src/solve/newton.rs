@@ -26,6 +26,9 @@ struct Run {
     converged: bool,
     /// p at the end: where the next run, or the final evaluation, starts its position analysis.
     warm: Vec<f64>,
+    /// The evaluation at z from `warm`, where the run made it (to test its residual): the
+    /// final evaluation is the same one, not made again.
+    ev: Option<Evaluation>,
 }
 
 /// Runs [`DampedNewton`] with a dense LU on `problem` from `x0`, stopping at the relative
@@ -73,7 +76,8 @@ fn newton_run(
         model,
         deadline,
     )?;
-    let rel = eq.relative(&out.problem.evaluate(out.x.as_slice())?);
+    let ev = out.problem.evaluate(out.x.as_slice())?;
+    let rel = eq.relative(&ev);
     Ok(Run {
         converged: reached(&out.reason, rel, tol, model),
         warm: out.problem.warm().to_vec(),
@@ -81,6 +85,7 @@ fn newton_run(
         iters: out.iters,
         reason: out.reason,
         history: out.history,
+        ev: Some(ev),
     })
 }
 
@@ -109,6 +114,7 @@ fn homotopy_stage(
         iters: out.iters,
         reason: out.reason,
         history: out.history,
+        ev: None,
     })
 }
 
@@ -141,6 +147,7 @@ fn maximal_run(
             history: found.history,
             converged: true,
             warm: found.p,
+            ev: Some(ev),
         });
     }
     // the joints hold there to round-off in maximal coordinates, which a long closed chain's
@@ -241,7 +248,7 @@ pub(super) fn solve_newton(
         ),
         deadline,
     );
-    let (run, path) = match direct {
+    let (mut run, path) = match direct {
         Ok(r) if r.converged => (r, Path::Direct),
         first if !search.fallbacks => return Err(not_converged(eq, first?, deadline)),
         first => {
@@ -258,7 +265,10 @@ pub(super) fn solve_newton(
             }
         }
     };
-    let ev = eq.evaluate(run.z.as_slice(), &run.warm)?;
+    let ev = match run.ev.take() {
+        Some(ev) => ev,
+        None => eq.evaluate(run.z.as_slice(), &run.warm)?,
+    };
     let condition_number = condition_number(eq, &ev)?;
     let mut stop = match run.reason {
         Some(TerminationReason::SolverConverged) => {
@@ -295,7 +305,7 @@ pub(super) fn solve_newton(
 /// The condition number of ∂Q/∂z with its columns equilibrated first (unknowns in different
 /// units), so that it does not depend on the units of the file.
 fn condition_number(eq: &Equilibrium, ev: &Evaluation) -> Result<f64, Error> {
-    let mut jac = eq.z_jacobian(ev)?;
+    let mut jac = eq.answer_z_jacobian(ev)?;
     for mut col in jac.column_iter_mut() {
         let m = col.amax();
         if m > 0.0 {
@@ -317,7 +327,10 @@ fn condition_number(eq: &Equilibrium, ev: &Evaluation) -> Result<f64, Error> {
 /// The error when neither Newton nor its fallbacks converged: the direct run's last iterate.
 fn not_converged(eq: &Equilibrium, r: Run, deadline: Instant) -> Error {
     let model = eq.k.model;
-    let rel = match eq.evaluate(r.z.as_slice(), &r.warm) {
+    let rel = match r
+        .ev
+        .map_or_else(|| eq.evaluate(r.z.as_slice(), &r.warm), Ok)
+    {
         Ok(ev) => eq.relative(&ev),
         Err(e) => return e,
     };

@@ -23,6 +23,9 @@ use crate::virtual_work::{self, Term};
 use nalgebra::{DMatrix, DVector};
 use num_dual::Dual64;
 
+/// ∂Q/∂(q, u) with the p and u it was computed at.
+type KeptDerivatives = (Vec<f64>, Vec<f64>, DMatrix<f64>);
+
 /// Everything evaluated at one configuration.
 #[derive(Debug, Clone)]
 pub(crate) struct Evaluation {
@@ -80,7 +83,7 @@ pub(crate) struct Equilibrium<'a> {
     pub(crate) z_mags: Vec<(usize, usize)>,
     /// The last ∂Q/∂(q, u) computed, with the p and u it was computed at: the condition number
     /// and the stability ask for it at the same answer (p and u fix the rest of an evaluation).
-    last_derivatives: std::cell::RefCell<Option<(Vec<f64>, Vec<f64>, DMatrix<f64>)>>,
+    last_derivatives: std::cell::RefCell<Option<KeptDerivatives>>,
 }
 
 impl<'a> Equilibrium<'a> {

@@ -405,15 +405,20 @@ impl<'a> Kinematics<'a> {
     /// dimensionless rows, in joint order).
     pub(crate) fn independent_rows(&self, p: &[f64]) -> Vec<usize> {
         let jm = self.scaled_jacobian(p, false);
-        let mut basis: Vec<Vec<f64>> = Vec::new();
+        let n = jm.ncols();
+        // the orthonormal rows found so far, one after the other, and the row at hand
+        let mut basis: Vec<f64> = Vec::with_capacity(n * jm.nrows().min(n));
+        let mut v = vec![0.0; n];
         let mut used = Vec::new();
         for i in 0..jm.nrows() {
-            let mut v: Vec<f64> = jm.row(i).iter().copied().collect();
+            for (x, y) in v.iter_mut().zip(jm.row(i).iter()) {
+                *x = *y;
+            }
             let n0 = v.iter().map(|x| x * x).sum::<f64>().sqrt();
             if n0 == 0.0 {
                 continue;
             }
-            for b in &basis {
+            for b in basis.chunks_exact(n.max(1)) {
                 let d: f64 = v.iter().zip(b).map(|(x, y)| x * y).sum();
                 for (x, y) in v.iter_mut().zip(b) {
                     *x -= d * y;
@@ -421,10 +426,7 @@ impl<'a> Kinematics<'a> {
             }
             let n1 = v.iter().map(|x| x * x).sum::<f64>().sqrt();
             if n1 > RANK_TOL * n0 {
-                for x in v.iter_mut() {
-                    *x /= n1;
-                }
-                basis.push(v);
+                basis.extend(v.iter().map(|x| x / n1));
                 used.push(i);
             }
         }

@@ -292,12 +292,39 @@ impl<'a> Equilibrium<'a> {
                 "the coordinates stop parametrizing the mechanism here (a singular position)",
             )
         })?;
+        Ok(self.loads_at(p, q, u, dpdq, Some(square)))
+    }
+
+    /// `ev` with the magnitudes `u` instead of its own: the position analysis and ∂p/∂q are
+    /// kept (they do not depend on the magnitudes), the loads' terms are evaluated again. The
+    /// same as evaluating afresh at ev's coordinates from ev's p.
+    pub(crate) fn with_magnitudes(&self, ev: &Evaluation, u: &[f64]) -> Evaluation {
+        let square = ev.square.clone();
+        self.loads_at(
+            ev.p.clone(),
+            ev.q.clone(),
+            u.to_vec(),
+            ev.dpdq.clone(),
+            square,
+        )
+    }
+
+    /// What the loads do at the configuration p (coordinates q, ∂p/∂q `dpdq`) with the
+    /// magnitudes u.
+    fn loads_at(
+        &self,
+        p: Vec<f64>,
+        q: Vec<f64>,
+        u: Vec<f64>,
+        dpdq: Vec<Vec<f64>>,
+        square: Option<crate::kinematics::SquareLu<f64>>,
+    ) -> Evaluation {
         let table = virtual_work::term_table(&self.k, &self.terms, &p, &u, &dpdq);
         let n = self.k.coords.len();
         let forces = virtual_work::generalized_forces(&table, n);
         let scales = virtual_work::term_scales(&self.k, &self.terms, &p, &u, &dpdq);
         let load_size = self.load_size(&p, &u);
-        Ok(Evaluation {
+        Evaluation {
             p,
             q,
             u,
@@ -306,8 +333,8 @@ impl<'a> Equilibrium<'a> {
             forces,
             scales,
             load_size,
-            square: Some(square),
-        })
+            square,
+        }
     }
 
     /// ∂Q/∂(q_a, u_b) at an evaluated configuration, in dual numbers: returns the n×(nq + nu)
@@ -556,12 +583,16 @@ impl<'a> Equilibrium<'a> {
         let n = k.dim();
         let mut g = vec![0.0; n];
         virtual_work::add_total_force(k, terms, &ev.p, &ev.u, &mut g);
-        let Some(lu) = k.square_lu(&ev.p, used) else {
-            return Vec::new();
-        };
         // the work of the loads in the unit displacement δp = J⁻¹ e_i is g · J⁻¹ e_i =
-        // (J⁻ᵀ g)_i: one transposed solve for every row
-        let works = lu.solve_transposed(&g);
+        // (J⁻ᵀ g)_i: one transposed solve for every row, with the evaluation's LU of J where
+        // it has it (the same p)
+        let works = match &ev.square {
+            Some(lu) => lu.solve_transposed(&g),
+            None => match k.square_lu(&ev.p, used) {
+                Some(lu) => lu.solve_transposed(&g),
+                None => return Vec::new(),
+            },
+        };
         let mut out = Vec::with_capacity(used.len());
         for (&c, &work) in used.iter().zip(&works) {
             let mu = -work;

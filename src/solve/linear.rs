@@ -122,11 +122,9 @@ pub(super) fn solve_linear(
     let u = lu
         .solve(&rhs)
         .ok_or_else(|| singular_linear(eq, &ev1, &s))?;
-    let mut z = eq.z0();
-    for &(zi, m) in &eq.z_mags {
-        z[zi] = u[m];
-    }
-    let ev = eq.evaluate(&z, &eq.assembly.p)?;
+    // only magnitudes are unknown: the configuration is ev1's, and so is ∂p/∂q
+    debug_assert!(eq.z_coords.is_empty());
+    let ev = eq.with_magnitudes(&ev1, u.as_slice());
     let rel = eq.relative(&ev);
     let report = SolverReport {
         method: Method::Linear,

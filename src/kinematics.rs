@@ -435,12 +435,24 @@ impl<'a> Kinematics<'a> {
 
     /// The square Jacobian J = [Φ_p(used); s_p] at p, row-major.
     pub(crate) fn square_jacobian<S: Scalar>(&self, p: &[S], used: &[usize]) -> Vec<S> {
+        let mut out = Vec::new();
+        self.square_jacobian_into(p, used, &mut out);
+        out
+    }
+
+    /// [`Kinematics::square_jacobian`] into `out` (its storage reused).
+    pub(crate) fn square_jacobian_into<S: Scalar>(
+        &self,
+        p: &[S],
+        used: &[usize],
+        out: &mut Vec<S>,
+    ) {
         let n = self.dim();
-        let mut out = vec![S::from(0.0); self.system_len(used) * n];
+        out.clear();
+        out.resize(self.system_len(used) * n, S::from(0.0));
         for (r, slot) in self.system_rows(used).zip(out.chunks_exact_mut(n.max(1))) {
             self.row_grad_into(r, p, slot);
         }
-        out
     }
 
     /// The square system made dimensionless, M = W J C (W: 1/L for length rows; C: L for

@@ -383,11 +383,12 @@ impl<'a> Equilibrium<'a> {
         };
         let zero = vec![0.0; dim];
         // one set of buffers for every direction
-        let (mut ps, mut u, mut gd, mut gdot) = (
+        let (mut ps, mut u, mut gd, mut gdot, mut jd) = (
             Vec::with_capacity(dim),
             Vec::with_capacity(ev.u.len()),
             Vec::with_capacity(dim),
             Vec::with_capacity(dim),
+            Vec::new(),
         );
         for col in 0..n + nu {
             let pdot = if col < n { &ev.dpdq[col] } else { &zero };
@@ -407,7 +408,7 @@ impl<'a> Equilibrium<'a> {
             gdot.extend(gd.iter().map(|v| v.eps));
             // − μᵀ J̇ (only where p moves)
             if col < n {
-                let jd = self.k.square_jacobian(&ps, &self.used);
+                self.k.square_jacobian_into(&ps, &self.used, &mut jd);
                 for (r, m) in mu.iter().enumerate() {
                     if *m != 0.0 {
                         for (k, gd) in gdot.iter_mut().enumerate() {

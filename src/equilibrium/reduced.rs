@@ -46,6 +46,18 @@ impl<'e, 'a> Reduced<'e, 'a> {
         self.eq.evaluate(z, &self.warm)
     }
 
+    /// The evaluation at z from the warm start: the last residual's when it was at z (the
+    /// same z from the same warm start), else made now.
+    ///
+    /// # Errors
+    /// As [`Equilibrium::evaluate`].
+    pub(crate) fn take_evaluation(&self, z: &DVector<f64>) -> Result<Evaluation, Error> {
+        match self.recent.take() {
+            Some((at, ev)) if at == *z => Ok(ev),
+            _ => self.evaluate(z.as_slice()),
+        }
+    }
+
     /// The warm start: p at the last accepted iterate.
     pub(crate) fn warm(&self) -> &[f64] {
         &self.warm

@@ -76,7 +76,7 @@ fn newton_run(
         model,
         deadline,
     )?;
-    let ev = out.problem.evaluate(out.x.as_slice())?;
+    let ev = out.problem.take_evaluation(&out.x)?;
     let rel = eq.relative(&ev);
     Ok(Run {
         converged: reached(&out.reason, rel, tol, model),

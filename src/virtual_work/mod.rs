@@ -266,7 +266,7 @@ pub(crate) fn displacements(
     use crate::elements::load::Site;
     let model = k.model;
     let g = k.layout();
-    let mut out = Vec::new();
+    let mut out = Vec::with_capacity(terms.len());
     for term in terms {
         for site in k.inst.load(term.load).sites(term.part, g) {
             let mut d = crate::solution::Displacement {
@@ -279,6 +279,8 @@ pub(crate) fn displacements(
             match site {
                 Site::Point(pt) => {
                     d.point = model.point(pt).label.clone();
+                    d.dx.reserve(columns.len());
+                    d.dy.reserve(columns.len());
                     for (name, col) in columns {
                         let v = g.velocity(pt, p, col);
                         d.dx.insert(name.to_string(), v[0]);
@@ -300,6 +302,7 @@ pub(crate) fn displacements(
                     } else {
                         name(body)
                     };
+                    d.dphi.reserve(columns.len());
                     for (name, col) in columns {
                         let turn = |b| g.angle_col(b).map_or(0.0, |c| col[c]);
                         let w = turn(body) - against.map_or(0.0, turn);

@@ -12,8 +12,8 @@ use crate::error::{Error, ErrorKind};
 use crate::model::{BodyId, BodyKind, CoordKind, Instance, JointId, Model, PointId};
 use crate::scalar::{DenseLu, Scalar};
 use crate::tolerances::{
-    ASSEMBLY_TOL, LEAST_SQUARES_CUTOFF, MOTION_NEGLIGIBLE, NUDGE, OPEN_FRACTION, PIVOT_TOL,
-    RANK_TOL, STEP_LIMIT_ANGLE, STEP_LIMIT_LENGTH,
+    ASSEMBLY_STALL_WINDOW, ASSEMBLY_TOL, LEAST_SQUARES_CUTOFF, MOTION_NEGLIGIBLE, NUDGE,
+    OPEN_FRACTION, PIVOT_TOL, RANK_TOL, STEP_LIMIT_ANGLE, STEP_LIMIT_LENGTH,
 };
 use nalgebra::DMatrix;
 
@@ -313,6 +313,10 @@ impl<'a> Kinematics<'a> {
         // a square system keeps its LU while it converges fast (a chord step), and refactors
         // when it slows down or a stale step is refused
         let mut lu: Option<nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>> = None;
+        // the residual the last halving reached, and the iterations since: Gauss–Newton that
+        // has not halved it in a window has stalled at a least-squares point the joints do
+        // not meet (guesses that cannot close the loops, a trial point out of reach)
+        let (mut halved_to, mut since) = (fnorm, 0usize);
         for _ in 0..max_iter {
             if !(fnorm.is_finite()) {
                 return (p, false);
@@ -320,6 +324,12 @@ impl<'a> Kinematics<'a> {
             if fnorm <= ASSEMBLY_TOL {
                 return (p, true);
             }
+            if fnorm <= 0.5 * halved_to {
+                (halved_to, since) = (fnorm, 0);
+            } else if since >= ASSEMBLY_STALL_WINDOW {
+                break;
+            }
+            since += 1;
             let rhs = nalgebra::DVector::from_iterator(m, f.iter().map(|v| -v));
             let fresh = lu.is_none();
             let mut step = lu.as_ref().and_then(|lu| lu.solve(&rhs));

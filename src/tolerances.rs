@@ -18,6 +18,13 @@ pub(crate) const DEFAULT_MAX_ITERATIONS: u64 = 100;
 /// not at all.
 pub(crate) const NEWTON_DIRECT_ITERATIONS: u64 = 25;
 
+/// Under `"engine": "auto"`, a mechanism of this many bodies or more whose joints close a loop
+/// is solved for unknown coordinates by Newton in maximal coordinates first, before Newton on
+/// Q(q) (whose every trial point closes the loops by a position analysis): a closed hanging
+/// chain of 4 links from a V that does not close takes 0.5 ms the other way round, 10 links
+/// 21 ms, against 0.1 and 0.2 ms.
+pub(crate) const MAXIMAL_FIRST_BODIES: usize = 4;
+
 /// The direct Newton run stops early when its residual has not halved over this many
 /// iterations.
 pub(crate) const NEWTON_STALL_WINDOW: usize = 6;
@@ -70,6 +77,11 @@ pub(crate) const NULL_PROJECTOR: f64 = 1e-12;
 /// Position analysis converges when every residual (lengths divided by L, angles in radians)
 /// is below this; an iteration that stalls within 100 times it is accepted.
 pub(crate) const ASSEMBLY_TOL: f64 = 1e-13;
+
+/// A position analysis stops when its residual has not halved in this many Gauss–Newton
+/// steps: it has stalled where the joints are not met. (A closed chain of 30 links from a V
+/// that does not close took 40 steps of a 90 × 90 LU each to find that, most of its solve.)
+pub(crate) const ASSEMBLY_STALL_WINDOW: usize = 8;
 
 /// A dense LU refuses a pivot below this fraction of the largest entry (the square Jacobian
 /// [Φ_p; s_p] and ∂Q/∂z are then singular).

@@ -347,6 +347,8 @@ impl<'a> Kinematics<'a> {
                     let f = jm.clone().lu();
                     step = f.solve(&rhs);
                     lu = Some(f);
+                } else if m < n {
+                    step = min_norm_step(&jm, &rhs);
                 }
                 step = match step {
                     Some(s) if s.iter().all(|v| v.is_finite()) => Some(s),
@@ -845,6 +847,23 @@ pub(crate) fn smallest_singular(values: &nalgebra::DVector<f64>) -> (usize, f64)
         |acc, (i, &s)| if s < acc.1 { (i, s) } else { acc },
     )
 }
+
+/// The minimum-norm solution of the underdetermined J s = r (J of full row rank): s = Jᵀ y
+/// with (J Jᵀ) y = r by Cholesky, far cheaper than the SVD. Kept only when it solves J s = r
+/// to [`MIN_NORM_CHECK`] of r (a rank-deficient or badly conditioned J fails that, or the
+/// Cholesky, and the SVD decides); the step lies in J's row space, so it is the minimum-norm
+/// solution of what it solves.
+fn min_norm_step(jm: &DMatrix<f64>, r: &nalgebra::DVector<f64>) -> Option<nalgebra::DVector<f64>> {
+    let chol = (jm * jm.transpose()).cholesky()?;
+    let s = jm.tr_mul(&chol.solve(r));
+    let scale = r.amax();
+    let off = (jm * &s - r).amax();
+    (s.iter().all(|v| v.is_finite()) && off <= MIN_NORM_CHECK * scale).then_some(s)
+}
+
+/// How closely a minimum-norm step by Cholesky must solve its system (relative to the
+/// right-hand side's largest entry).
+const MIN_NORM_CHECK: f64 = 1e-10;
 
 /// A null vector of the dimensionless square Jacobian [Φ_p(used); s_p] at p, if it is singular.
 fn square_null_vector(k: &Kinematics, p: &[f64], used: &[usize]) -> Option<Vec<f64>> {

@@ -10,27 +10,70 @@ impl<T: DualNum<f64> + Copy> Scalar for T {}
 
 /// The LU with full pivoting of a square, finite `m` that is provably far from rank
 /// deficiency: its smallest singular value above `rank_tol` times its largest, the test an SVD
-/// would make. With complete pivoting |l_ij| ≤ 1 and |u_ij| ≤ |u_ii|, so ‖L⁻¹‖ and
-/// ‖(D⁻¹U)⁻¹‖ are at most 2ⁿ⁻¹ and σ_min/σ_max ≥ (min |u_ii| / max |u_ii|) / (n·4ⁿ⁻¹); the
-/// LU is returned when that bound (with a factor 10 for round-off) clears `rank_tol`, which it
-/// does for the small, well-scaled systems of the lecture problems. `None` otherwise (not
-/// square, empty, not finite, or a pivot too small for the bound): the SVD decides.
+/// would make, at a fraction of its cost. Two bounds, the cheaper first:
+///
+/// - the pivots (n ≤ 64): with complete pivoting |l_ij| ≤ 1 and |u_ij| ≤ |u_ii|, so ‖L⁻¹‖ and
+///   ‖(D⁻¹U)⁻¹‖ are at most 2ⁿ⁻¹ and σ_min/σ_max ≥ (min |u_ii| / max |u_ii|) / (n·4ⁿ⁻¹),
+///   which clears the tolerance for the small, well-scaled systems of the lecture problems;
+/// - the inverse: σ_max ≤ ‖m‖_F and σ_min = 1/‖m⁻¹‖₂ ≥ 1/‖m⁻¹‖_F, so σ_min/σ_max ≥
+///   1/(‖m‖_F ‖m⁻¹‖_F), at most a factor n below the true ratio (the inverse from the LU is
+///   accurate to n·ε·cond, far below what the test needs where it passes).
+///
+/// Each bound must clear `rank_tol` by a factor 10 (round-off). `None` otherwise (not
+/// square, empty, not finite, or neither bound clear): the SVD decides.
 pub(crate) fn clear_lu(
     m: nalgebra::DMatrix<f64>,
     rank_tol: f64,
 ) -> Option<nalgebra::linalg::FullPivLU<f64, nalgebra::Dyn, nalgebra::Dyn>> {
     let n = m.nrows();
-    if n == 0 || n > 64 || m.ncols() != n || !m.iter().all(|v| v.is_finite()) {
+    if n == 0 || m.ncols() != n || !m.iter().all(|v| v.is_finite()) {
         return None;
     }
+    let norm = m.norm();
     let lu = m.full_piv_lu();
-    let u = lu.u();
-    let (lo, hi) = (0..n).fold((f64::INFINITY, 0.0f64), |(lo, hi), i| {
-        let d = u[(i, i)].abs();
-        (lo.min(d), hi.max(d))
-    });
-    let growth = n as f64 * 4f64.powi(n as i32 - 1);
-    (lo > 10.0 * rank_tol * growth * hi).then_some(lu)
+    if n <= 64 {
+        let u = lu.u();
+        let (lo, hi) = (0..n).fold((f64::INFINITY, 0.0f64), |(lo, hi), i| {
+            let d = u[(i, i)].abs();
+            (lo.min(d), hi.max(d))
+        });
+        let growth = n as f64 * 4f64.powi(n as i32 - 1);
+        if lo > 10.0 * rank_tol * growth * hi {
+            return Some(lu);
+        }
+    }
+    let inverse_norm = lu.try_inverse()?.norm();
+    (inverse_norm.is_finite() && 10.0 * rank_tol * norm * inverse_norm < 1.0).then_some(lu)
+}
+
+/// The least-squares solution of m x = b for a finite m with at least as many rows as
+/// columns that is provably of full column rank, far from deficiency (σ_min/σ_max above
+/// `rank_tol`, as [`clear_lu`] tests it): a square m by [`clear_lu`], a tall one by QR, whose
+/// R has m's singular values (the inverse bound on R). `None` for the SVD to decide.
+pub(crate) fn clear_least_squares(
+    m: &nalgebra::DMatrix<f64>,
+    b: &nalgebra::DVector<f64>,
+    rank_tol: f64,
+) -> Option<nalgebra::DVector<f64>> {
+    let (rows, cols) = m.shape();
+    let x = if rows == cols {
+        clear_lu(m.clone(), rank_tol)?.solve(b)?
+    } else {
+        if cols == 0 || rows < cols || !m.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let qr = m.clone().qr();
+        let r = qr.r();
+        let identity = nalgebra::DMatrix::<f64>::identity(cols, cols);
+        let inverse_norm = r.solve_upper_triangular(&identity)?.norm();
+        if !(inverse_norm.is_finite() && 10.0 * rank_tol * r.norm() * inverse_norm < 1.0) {
+            return None;
+        }
+        let mut qtb = b.clone();
+        qr.q_tr_mul(&mut qtb);
+        r.solve_upper_triangular(&qtb.rows(0, cols).into_owned())?
+    };
+    x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
 /// The SVD of a matrix, or `None` when it is empty or an entry is not finite (nalgebra's SVD
@@ -192,6 +235,50 @@ mod tests {
         assert!(ratio < 1e-9, "{ratio}");
         assert!(clear_lu(k, 1e-9).is_none());
         assert!(clear_lu(DMatrix::from_element(2, 2, f64::NAN), 1e-9).is_none());
+    }
+
+    #[test]
+    fn the_inverse_bound_passes_large_regular_systems_and_refuses_singular_ones() {
+        use nalgebra::{DMatrix, DVector};
+        // 80 × 80 (past the pivot bound's reach): the 1-D Laplacian + 2I, σ in [2, 6]
+        let n = 80;
+        let a = DMatrix::from_fn(n, n, |i, j| match i.abs_diff(j) {
+            0 => 4.0,
+            1 => -1.0,
+            _ => 0.0,
+        });
+        let b = DVector::from_fn(n, |i, _| (i as f64).sin());
+        let x = clear_lu(a.clone(), 1e-9)
+            .expect("regular")
+            .solve(&b)
+            .expect("solves");
+        assert!((&a * x - &b).amax() < 1e-13);
+        // the same with its last row replaced by the sum of the others: singular
+        let mut s = a.clone();
+        let sum: Vec<f64> = (0..n)
+            .map(|j| (0..n - 1).map(|i| a[(i, j)]).sum())
+            .collect();
+        for (j, v) in sum.iter().enumerate() {
+            s[(n - 1, j)] = *v;
+        }
+        assert!(clear_lu(s.clone(), 1e-9).is_none());
+        // tall: the least-squares solution, as the normal equations give it
+        let t = DMatrix::from_fn(n + 20, n, |i, j| {
+            a[(i % n, j)] + if i >= n { 0.5 } else { 0.0 }
+        });
+        let bt = DVector::from_fn(n + 20, |i, _| (i as f64).cos());
+        let x = clear_least_squares(&t, &bt, 1e-9).expect("full column rank");
+        let normal = (t.transpose() * &t)
+            .lu()
+            .solve(&(t.transpose() * &bt))
+            .expect("regular");
+        assert!((&x - normal).amax() < 1e-12);
+        // a tall matrix with two equal columns: refused, for the SVD to name them
+        let mut d = t.clone();
+        let c0 = d.column(0).into_owned();
+        d.set_column(1, &c0);
+        assert!(clear_least_squares(&d, &bt, 1e-9).is_none());
+        assert!(clear_least_squares(&s, &b, 1e-9).is_none());
     }
 
     #[test]

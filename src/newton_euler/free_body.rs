@@ -228,7 +228,7 @@ impl<'a> System<'a> {
                 m[(r, c)] += x * row_w[r] * col_w[c];
             }
         }
-        if let Some(x_scaled) = square_solve(&m, &b) {
+        if let Some(x_scaled) = crate::scalar::clear_least_squares(&m, &b, FREE_BODY_RANK_TOL) {
             let x: Vec<f64> = x_scaled.iter().zip(&col_w).map(|(v, w)| v * w).collect();
             return Ok(Solved {
                 x,
@@ -319,13 +319,6 @@ impl<'a> System<'a> {
         }
         (out, max_disc)
     }
-}
-
-/// A square system whose every column is clearly determined ([`crate::scalar::clear_lu`]): its
-/// solution; `None` for the SVD to decide.
-fn square_solve(m: &DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
-    let x = crate::scalar::clear_lu(m.clone(), FREE_BODY_RANK_TOL)?.solve(b)?;
-    x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
 /// The columns with a component in the null space: right singular vectors with tiny singular

@@ -194,7 +194,8 @@ impl<'a> Equilibrium<'a> {
         self.k.model.magnitude_loads.len()
     }
 
-    fn split(&self, z: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    /// All coordinate values q (the unknown ones from z) and the magnitudes u at z.
+    pub(crate) fn split(&self, z: &[f64]) -> (Vec<f64>, Vec<f64>) {
         let mut q = self.q0.clone();
         let mut u = vec![0.0; self.nu()];
         for &(zi, c) in &self.z_coords {
@@ -262,29 +263,7 @@ impl<'a> Equilibrium<'a> {
         near: &[f64],
     ) -> Result<Evaluation, Error> {
         let (q, u) = (q.to_vec(), u.to_vec());
-        let p = {
-            // from a warm start Newton closes the loops in a few iterations; a trial point that
-            // needs more than 30 is a step too far, and the line search shortens it
-            let (p, ok) = self.k.assemble(&q, near, 30);
-            if !ok {
-                return Err(Error::new(
-                    ErrorKind::Assembly,
-                    "coordinates",
-                    format!(
-                        "the mechanism cannot be assembled at {}",
-                        self.k
-                            .model
-                            .coords
-                            .iter()
-                            .zip(&q)
-                            .map(|(c, v)| format!("{} = {v}", c.name))
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ),
-                ));
-            }
-            p
-        };
+        let p = self.assembled_at(&q, near)?;
         let (dpdq, square) = self.k.dp_dq_with_lu(&p, &self.used).ok_or_else(|| {
             Error::new(
                 ErrorKind::Singular,
@@ -293,6 +272,35 @@ impl<'a> Equilibrium<'a> {
             )
         })?;
         Ok(self.loads_at(p, q, u, dpdq, Some(square)))
+    }
+
+    /// The configuration p at the coordinate values `q`, the position analysis starting from
+    /// `near`.
+    ///
+    /// # Errors
+    /// [`ErrorKind::Assembly`] when the mechanism cannot be assembled there.
+    pub(crate) fn assembled_at(&self, q: &[f64], near: &[f64]) -> Result<Vec<f64>, Error> {
+        // from a warm start Newton closes the loops in a few iterations; a trial point that
+        // needs more than 30 is a step too far, and the line search shortens it
+        let (p, ok) = self.k.assemble(q, near, 30);
+        if ok {
+            return Ok(p);
+        }
+        Err(Error::new(
+            ErrorKind::Assembly,
+            "coordinates",
+            format!(
+                "the mechanism cannot be assembled at {}",
+                self.k
+                    .model
+                    .coords
+                    .iter()
+                    .zip(q)
+                    .map(|(c, v)| format!("{} = {v}", c.name))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        ))
     }
 
     /// `ev` with the magnitudes `u` instead of its own: the position analysis and ∂p/∂q are

@@ -128,8 +128,10 @@ fn maximal_run(
     deadline: Instant,
 ) -> Result<Run, Error> {
     let model = eq.k.model;
-    let ev0 = eq.evaluate(z0.as_slice(), warm)?;
-    let found = crate::engine::maximal_newton(&eq.k, &eq.terms, &ev0.q, &ev0.p, deadline)?;
+    // the start: the configuration at z0 (the engine needs no derivatives there)
+    let (q0, _) = eq.split(z0.as_slice());
+    let p0 = eq.assembled_at(&q0, warm)?;
+    let found = crate::engine::maximal_newton(&eq.k, &eq.terms, &q0, &p0, deadline)?;
     // back to minimal coordinates: read the unknown coordinates off p, then re-evaluate Q
     let mut z = z0.clone();
     for &(zi, c) in &eq.z_coords {

@@ -409,6 +409,12 @@ impl<'a> Kinematics<'a> {
                 }
                 return (p, fnorm <= ASSEMBLY_TOL * 100.0);
             }
+            // a fresh step that lowered the residual only when cut to 1/4096 of its length:
+            // the linearization says nothing here (a configuration the joints cannot reach,
+            // where Φ_p is nearly singular), and the next steps would crawl the same way
+            if fresh && t < cap / 4096.0 {
+                break;
+            }
         }
         (p, fnorm <= ASSEMBLY_TOL * 100.0)
     }

@@ -199,3 +199,11 @@ pub(crate) const ELASTIC_BALANCE_FLOOR: f64 = 1e-2;
 /// The same floor for the Newton–Euler cross-check (tolerance 1e-8 by default): its force
 /// scale is at least this fraction of each elastic member's k·|AB|.
 pub(crate) const ELASTIC_CHECK_FLOOR: f64 = 1e-6;
+
+/// The cross-check's force scale is at least this fraction of each spring's round-off scale
+/// ([`crate::elements::load::Load::round_off_scale`]: k·L, k_θ·π/L): a spring at its rest
+/// length at the equilibrium has a force of round-off, ε·k·L, and with every other load gone
+/// the discrepancies, round-off too, were measured against it (a relative 0.9 for an answer
+/// right to the last digit). With the default tolerance 1e-8 this floor allows a discrepancy
+/// of 1e-14·k·L, some 50 times that round-off, and no more.
+pub(crate) const ROUND_OFF_CHECK_FLOOR: f64 = 1e-6;

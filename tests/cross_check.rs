@@ -189,3 +189,41 @@ fn two_force_members_carry_axial_force_only() {
         assert!((f - push).abs() < 1e-12 * 100.0, "{m}: {f} vs {push}");
     }
 }
+
+#[test]
+fn a_spring_at_its_rest_length_is_no_false_alarm() {
+    // a bar of length 1 on a pivot at O, a spring (k = 63.7, rest length 1.5) from its end to
+    // (2, 0), and no other load: the equilibrium is where the spring is at its rest length,
+    // |end − (2, 0)| = 1.5, cos φ = (1 + 4 − 1.5²)/4 = 11/16, and every force there is zero.
+    // The spring's force is then round-off (about ε·k·L), and so are the reactions: the check
+    // measured those against each other (a relative 0.36) and called a right answer wrong.
+    let text = r#"{
+      "bodies": [{ "name": "bar", "type": "bar", "length": 1.0 }],
+      "joints": [{ "name": "O", "type": "pivot", "point": "bar.start", "at": [0, 0] }],
+      "loads": [{ "name": "s", "type": "spring", "points": ["bar.end", [2, 0]], "stiffness": 63.7, "rest_length": 1.5 }],
+      "coordinates": [{ "name": "phi", "type": "angle", "body": "bar", "guess": 0.5 }],
+      "unknowns": ["phi"]
+    }"#;
+    let sol = virtwork::Problem::from_json(text).unwrap().solve().unwrap();
+    let phi = sol.unknowns["phi"];
+    assert!((phi - (11.0f64 / 16.0).acos()).abs() < 1e-12, "phi = {phi}");
+    let cc = &sol.cross_check;
+    assert!(cc.agrees, "discrepancy {:.3e}", cc.max_relative_discrepancy);
+    // the pivot carries nothing, to round-off of the spring's k·L
+    let o = &cc.reactions["O"];
+    assert!(o.fx.hypot(o.fy) <= 1e-12 * 63.7, "O: ({}, {})", o.fx, o.fy);
+    assert_eq!(sol.stability.kind, "stable");
+    // and the same through the CLI: exit 0, not the cross-check's 3
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_virtwork"))
+        .args(["solve", "-", "--json"])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .and_then(|mut c| {
+            use std::io::Write;
+            c.stdin.take().unwrap().write_all(text.as_bytes())?;
+            c.wait_with_output()
+        })
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+}

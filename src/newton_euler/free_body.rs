@@ -13,7 +13,7 @@ use crate::kinematics::Kinematics;
 use crate::model::{BodyKind, Model};
 use crate::pose::{cross, sub};
 use crate::solution::BodyResidual;
-use crate::tolerances::ELASTIC_CHECK_FLOOR;
+use crate::tolerances::{ELASTIC_CHECK_FLOOR, ROUND_OFF_CHECK_FLOOR};
 use crate::tolerances::{FREE_BODY_RANK_TOL, NULL_COMPONENT, NULL_PROJECTOR};
 
 /// Above this many entries (equations × reaction components) the free-body system is solved
@@ -137,10 +137,14 @@ impl<'a> System<'a> {
             for (_, f) in per_body {
                 force_scale = force_scale.max(f[0].hypot(f[1])).max(f[2].abs() / sys.l);
             }
-            // an elastic member's force is known only to its round-off, about ε·k·|AB|
-            if let Some((_, stiffness, len)) = k.inst.load(t.load).elastic_member(k.layout(), &ev.p)
-            {
+            // an elastic member's force is known only to its round-off, about ε·k·|AB|; a
+            // spring's to about ε·k·L (at its rest length, that round-off is all it is)
+            let load = k.inst.load(t.load);
+            if let Some((_, stiffness, len)) = load.elastic_member(k.layout(), &ev.p) {
                 force_scale = force_scale.max(ELASTIC_CHECK_FLOOR * stiffness * len);
+            }
+            if let Some(s) = load.round_off_scale(sys.l) {
+                force_scale = force_scale.max(ROUND_OFF_CHECK_FLOOR * s);
             }
         }
         sys.force_scale = if force_scale == 0.0 { 1.0 } else { force_scale };

@@ -413,6 +413,20 @@ impl Load {
         }
     }
 
+    /// For a spring or a torsion spring (a stiffness times a difference of positions or
+    /// angles): the force its value is known to within about ε times, k·L for a spring and
+    /// k_θ·π/L for a torsion spring (L the length scale; positions carry a round-off of about
+    /// ε·L, angles ε·π). At an equilibrium where it is at its rest length its force is
+    /// round-off of this size, and the cross-check measures its discrepancies against it.
+    /// `None` for every other kind (an elastic link has its own floor, by its length).
+    pub(crate) fn round_off_scale(&self, l: f64) -> Option<f64> {
+        match self {
+            Load::Spring(s) => Some(s.stiffness().abs() * l),
+            Load::TorsionSpring(t) => Some(t.stiffness().abs() * std::f64::consts::PI / l),
+            _ => None,
+        }
+    }
+
     /// An elastic link's stiffness (`None` for every other kind).
     pub(crate) fn elastic_stiffness(&self) -> Option<f64> {
         match self {

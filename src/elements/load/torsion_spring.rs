@@ -129,6 +129,13 @@ impl TorsionSpringNum {
     }
 }
 
+impl TorsionSpringNum {
+    /// Its stiffness k (moment per radian).
+    pub(super) fn stiffness(&self) -> f64 {
+        self.k
+    }
+}
+
 impl LoadKind for TorsionSpringNum {
     const MOVES_WITH_POSITIONS: bool = false;
 

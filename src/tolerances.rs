@@ -18,13 +18,6 @@ pub(crate) const DEFAULT_MAX_ITERATIONS: u64 = 100;
 /// not at all.
 pub(crate) const NEWTON_DIRECT_ITERATIONS: u64 = 25;
 
-/// Under `"engine": "auto"`, a mechanism of this many bodies or more whose joints close a loop
-/// is solved for unknown coordinates by Newton in maximal coordinates first, before Newton on
-/// Q(q) (whose every trial point closes the loops by a position analysis): a closed hanging
-/// chain of 4 links from a V that does not close takes 0.5 ms the other way round, 10 links
-/// 21 ms, against 0.1 and 0.2 ms.
-pub(crate) const MAXIMAL_FIRST_BODIES: usize = 4;
-
 /// The direct Newton run stops early when its residual has not halved over this many
 /// iterations.
 pub(crate) const NEWTON_STALL_WINDOW: usize = 6;

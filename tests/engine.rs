@@ -106,56 +106,6 @@ fn the_closed_chain_is_the_discrete_catenary_at_every_size() {
 }
 
 #[test]
-fn a_small_closed_chain_is_solved_in_maximal_coordinates_first() {
-    // 10 links from the V that meets both ends: under "auto" the dense path (10 bodies) runs
-    // Newton in maximal coordinates first; under "reduced" Newton on Q(q) alone (it converges
-    // from this guess). Both reach the discrete catenary, and the dense path reports the
-    // reduced stiffness's eigenvalues either way.
-    let n = 10;
-    let (exact, h) = catenary(n);
-    let s = TOTAL / n as f64;
-    for (engine, path) in [
-        ("auto", "tried first for a closed mechanism of 10 bodies"),
-        ("reduced", ""),
-    ] {
-        let sol = solve_text(&with_settings(
-            &chain_example::chain(n),
-            json!({ "engine": engine }),
-        ));
-        let reason = &sol.solver.stopping_reason;
-        assert!(
-            reason.contains(path) && (path.is_empty() != reason.contains("maximal")),
-            "{engine}: {reason}"
-        );
-        let (mut x, mut y) = (0.0f64, 0.0f64);
-        for (k, phi) in exact.iter().enumerate() {
-            let pose = &sol.poses[&format!("L{k}")];
-            assert!(
-                (pose.x - x).abs() <= 1e-12 * TOTAL && (pose.y - y).abs() <= 1e-12 * TOTAL,
-                "{engine}: joint {k} at ({}, {}), the catenary's ({x}, {y})",
-                pose.x,
-                pose.y
-            );
-            x += s * phi.cos();
-            y += s * phi.sin();
-        }
-        common::close(
-            &format!("{engine}: B.fx"),
-            sol.cross_check.reactions["B"].fx,
-            h,
-            1e-10,
-        );
-        assert_eq!(sol.stability.kind, "stable", "{engine}");
-        assert_eq!(sol.stability.eigenvalues.len(), n - 2, "{engine}");
-        assert!(
-            sol.stability.eigenvalues.iter().all(|e| *e > 0.0),
-            "{engine}"
-        );
-        assert!(sol.cross_check.agrees, "{engine}");
-    }
-}
-
-#[test]
 fn the_bundled_problems_agree_between_the_engines() {
     for name in common::BUNDLED {
         let path = format!("{}/problems/{name}", env!("CARGO_MANIFEST_DIR"));

@@ -8,8 +8,8 @@ use crate::fmt::fmt_num;
 use crate::model::Model;
 use crate::solution::{Method, SolverReport};
 use crate::solver::{DenseLu, Outcome, ScaledResidual};
+use crate::tolerances::STALL_ACCEPT_CAP;
 use crate::tolerances::{CONTINUATION_STAGE_TOL, NEWTON_DIRECT_ITERATIONS, NEWTON_STALL_WINDOW};
-use crate::tolerances::{MAXIMAL_FIRST_BODIES, STALL_ACCEPT_CAP};
 use argmin::core::{CostFunction, Jacobian, Operator, TerminationReason};
 use nalgebra::{DMatrix, DVector};
 use std::time::Instant;
@@ -176,8 +176,6 @@ fn maximal_run(
 enum Path {
     Direct,
     Maximal,
-    /// The maximal-coordinate run, tried first ([`maximal_first`]).
-    MaximalFirst,
     /// Continuation, in this many stages.
     Continuation(usize),
 }
@@ -226,17 +224,18 @@ fn continuation(
     })
 }
 
-/// Newton on Q(z) from the guess (a few iterations, stopped when it stalls), then, where it
-/// fails and `search` allows, the maximal-coordinate run (when `then_maximal`: not tried
-/// already) and continuation.
-fn direct_then_fallbacks(
+/// Solves for unknown coordinates (and magnitudes): Newton from the guess, then the fallbacks.
+///
+/// # Errors
+/// [`ErrorKind::NoConvergence`] when neither Newton nor its fallbacks reach the tolerance,
+/// with the last iterate; errors of the evaluations on the way.
+pub(super) fn solve_newton(
     eq: &Equilibrium,
-    z0: &DVector<f64>,
     search: &super::Search,
-    then_maximal: bool,
-) -> Result<(Run, Path), Error> {
+) -> Result<(Evaluation, SolverReport), Error> {
     let model = eq.k.model;
     let deadline = search.deadline;
+    let z0 = DVector::from_vec(eq.z0());
     // Newton with an exact Jacobian converges in a few iterations or not at all: give the
     // direct run a few, and stop it when its residual has not halved in a few more, before the
     // fallbacks get their turn
@@ -251,104 +250,22 @@ fn direct_then_fallbacks(
         ),
         deadline,
     );
-    let first = match direct {
-        Ok(r) if r.converged => return Ok((r, Path::Direct)),
+    let (mut run, path) = match direct {
+        Ok(r) if r.converged => (r, Path::Direct),
         first if !search.fallbacks => return Err(not_converged(eq, first?, deadline)),
-        first => first,
-    };
-    if then_maximal {
-        let warm = match &first {
-            Ok(r) => r.warm.clone(),
-            Err(_) => eq.assembly.p.clone(),
-        };
-        if let Ok(r) = maximal_run(eq, z0, &warm, deadline) {
-            if r.converged {
-                return Ok((r, Path::Maximal));
+        first => {
+            let warm = match &first {
+                Ok(r) => r.warm.clone(),
+                Err(_) => eq.assembly.p.clone(),
+            };
+            match maximal_run(eq, &z0, &warm, deadline) {
+                Ok(r) if r.converged => (r, Path::Maximal),
+                _ => match continuation(eq, &z0, deadline)? {
+                    Some((r, stages)) => (r, Path::Continuation(stages)),
+                    None => return Err(not_converged(eq, first?, deadline)),
+                },
             }
         }
-    }
-    match continuation(eq, z0, deadline)? {
-        Some((r, stages)) => Ok((r, Path::Continuation(stages))),
-        None => Err(not_converged(eq, first?, deadline)),
-    }
-}
-
-/// Whether Newton in maximal coordinates goes before Newton on Q(q): under `"engine":
-/// "auto"`, for a mechanism of at least [`MAXIMAL_FIRST_BODIES`] bodies whose joints close a
-/// loop (a closed chain, a linkage): every trial point of Newton on Q(q) needs a position
-/// analysis that closes the loops, which from a guess far off fails often and costly, while
-/// the maximal-coordinate run solves closure and equilibrium together (`"reduced"` keeps the
-/// minimal-coordinate order).
-fn maximal_first(eq: &Equilibrium) -> bool {
-    let model = eq.k.model;
-    model.engine == crate::format::Engine::Auto
-        && model.bodies.len() >= MAXIMAL_FIRST_BODIES
-        && closes_a_loop(model, eq.k.layout())
-}
-
-/// Whether the joints close a loop: in the graph of the bodies and the ground, with an edge for
-/// each joint between the bodies of its points (a joint at one body point holds it to the
-/// ground), some joint joins two already connected ones.
-fn closes_a_loop(model: &Model, g: &crate::pose::Layout) -> bool {
-    let ground = model.bodies.len();
-    let mut parent: Vec<usize> = (0..=ground).collect();
-    fn root(parent: &mut [usize], mut i: usize) -> usize {
-        while parent[i] != i {
-            parent[i] = parent[parent[i]];
-            i = parent[i];
-        }
-        i
-    }
-    for joint in &model.joints {
-        let mut nodes: smallvec::SmallVec<[usize; 4]> = joint
-            .kind
-            .points()
-            .into_iter()
-            .map(|pt| g.body_of(pt).map_or(ground, |b| b.index()))
-            .collect();
-        if nodes.len() == 1 {
-            nodes.push(ground);
-        }
-        for w in nodes.windows(2) {
-            let (a, b) = (root(&mut parent, w[0]), root(&mut parent, w[1]));
-            if a == b {
-                if w[0] != w[1] {
-                    return true;
-                }
-            } else {
-                parent[a] = b;
-            }
-        }
-    }
-    false
-}
-
-/// Solves for unknown coordinates (and magnitudes): Newton from the guess, then the fallbacks.
-///
-/// # Errors
-/// [`ErrorKind::NoConvergence`] when neither Newton nor its fallbacks reach the tolerance,
-/// with the last iterate; errors of the evaluations on the way.
-pub(super) fn solve_newton(
-    eq: &Equilibrium,
-    search: &super::Search,
-) -> Result<(Evaluation, SolverReport), Error> {
-    let model = eq.k.model;
-    let deadline = search.deadline;
-    let z0 = DVector::from_vec(eq.z0());
-    // a closed mechanism of several bodies: its position analysis per trial point is what a
-    // failing direct run spends its time on, and the maximal-coordinate run needs none
-    let first_maximal = search.fallbacks && maximal_first(eq);
-    let early = if first_maximal {
-        match maximal_run(eq, &z0, &eq.assembly.p, deadline) {
-            Ok(r) if r.converged => Some(r),
-            _ => None,
-        }
-    } else {
-        None
-    };
-    let (mut run, path) = match early {
-        Some(r) => (r, Path::MaximalFirst),
-        None => direct_then_fallbacks(eq, &z0, search, !first_maximal)?,
     };
     let ev = match run.ev.take() {
         Some(ev) => ev,
@@ -369,10 +286,6 @@ pub(super) fn solve_newton(
         Path::Direct => {}
         Path::Maximal => stop = format!(
             "{stop}, by Newton's method in maximal coordinates (positions, reactions and magnitudes at once) after Newton on Q(q) from the guess failed"
-        ),
-        Path::MaximalFirst => stop = format!(
-            "{stop}, by Newton's method in maximal coordinates (positions, reactions and magnitudes at once), tried first for a closed mechanism of {} bodies",
-            model.bodies.len()
         ),
         Path::Continuation(stages) => stop = format!(
             "{stop}, by continuation: Newton from the guess failed, so the residual at the guess was scaled away in {stages} stages (a Newton homotopy)"

@@ -268,6 +268,35 @@ impl<'a> Kinematics<'a> {
         self.assemble_masked(q, p0, max_iter, &vec![false; q.len()])
     }
 
+    /// [`Kinematics::assemble`] from `near` in at most `max_iter` steps, or the error that
+    /// names the coordinate values where the loops do not close.
+    ///
+    /// # Errors
+    /// [`ErrorKind::Assembly`] when the mechanism cannot be assembled at `q`.
+    pub(crate) fn assemble_at(
+        &self,
+        q: &[f64],
+        near: &[f64],
+        max_iter: usize,
+    ) -> Result<Vec<f64>, Error> {
+        let (p, ok) = self.assemble(q, near, max_iter);
+        if ok {
+            return Ok(p);
+        }
+        let at: Vec<String> = self
+            .model
+            .coords
+            .iter()
+            .zip(q)
+            .map(|(c, v)| format!("{} = {v}", c.name))
+            .collect();
+        Err(Error::new(
+            ErrorKind::Assembly,
+            "coordinates",
+            format!("the mechanism cannot be assembled at {}", at.join(", ")),
+        ))
+    }
+
     /// Position analysis with the coordinates marked in `skip` left free: the joints and the
     /// other coordinates are met, by minimum-norm Gauss–Newton steps from `p0`.
     pub(crate) fn assemble_masked(
@@ -278,7 +307,6 @@ impl<'a> Kinematics<'a> {
         skip: &[bool],
     ) -> (Vec<f64>, bool) {
         let mut p = p0.to_vec();
-        let n = self.dim();
         let l = self.inst.length_scale;
         let targets: Vec<(&Row, f64)> = self
             .constraints
@@ -334,36 +362,7 @@ impl<'a> Kinematics<'a> {
             let fresh = lu.is_none();
             let mut step = lu.as_ref().and_then(|lu| lu.solve(&rhs));
             if step.is_none() {
-                let mut jm = DMatrix::zeros(m, n);
-                g.resize(n, 0.0);
-                for (i, r) in rows.iter().enumerate() {
-                    self.row_grad_into(r, &p, &mut g);
-                    let w = self.weight(r);
-                    for (j, v) in g.iter().enumerate() {
-                        jm[(i, j)] = v * w;
-                    }
-                }
-                if m == n {
-                    let f = jm.clone().lu();
-                    step = f.solve(&rhs);
-                    lu = Some(f);
-                } else if m < n {
-                    step = min_norm_step(&jm, &rhs);
-                }
-                step = match step {
-                    Some(s) if s.iter().all(|v| v.is_finite()) => Some(s),
-                    _ => {
-                        lu = None;
-                        let Some(svd) = crate::scalar::svd(jm, true, true) else {
-                            return (p, false);
-                        };
-                        let smax = svd.singular_values.iter().fold(0.0f64, |a, &b| a.max(b));
-                        match svd.solve(&rhs, smax * LEAST_SQUARES_CUTOFF) {
-                            Ok(s) => Some(s),
-                            Err(_) => return (p, false),
-                        }
-                    }
-                };
+                step = self.fresh_step(&rows, &p, &mut g, &rhs, &mut lu);
             }
             let Some(step) = step else {
                 return (p, false);
@@ -417,6 +416,47 @@ impl<'a> Kinematics<'a> {
             }
         }
         (p, fnorm <= ASSEMBLY_TOL * 100.0)
+    }
+
+    /// A Gauss–Newton step of [`Kinematics::assemble_masked`] from a fresh Jacobian of `rows`
+    /// at p: by LU when square (kept in `lu` for the chord steps after it), by Cholesky of
+    /// J Jᵀ when underdetermined, by the SVD (minimum norm, least squares) where those fail.
+    /// `None` when the Jacobian is not finite. `g` is a row's gradient buffer.
+    fn fresh_step(
+        &self,
+        rows: &[&Row],
+        p: &[f64],
+        g: &mut Vec<f64>,
+        rhs: &nalgebra::DVector<f64>,
+        lu: &mut Option<nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>>,
+    ) -> Option<nalgebra::DVector<f64>> {
+        let (m, n) = (rows.len(), self.dim());
+        let mut jm = DMatrix::zeros(m, n);
+        g.resize(n, 0.0);
+        for (i, r) in rows.iter().enumerate() {
+            self.row_grad_into(r, p, g);
+            let w = self.weight(r);
+            for (j, v) in g.iter().enumerate() {
+                jm[(i, j)] = v * w;
+            }
+        }
+        let mut step = None;
+        if m == n {
+            let f = jm.clone().lu();
+            step = f.solve(rhs);
+            *lu = Some(f);
+        } else if m < n {
+            step = min_norm_step(&jm, rhs);
+        }
+        match step {
+            Some(s) if s.iter().all(|v| v.is_finite()) => Some(s),
+            _ => {
+                *lu = None;
+                let svd = crate::scalar::svd(jm, true, true)?;
+                let smax = svd.singular_values.iter().fold(0.0f64, |a, &b| a.max(b));
+                svd.solve(rhs, smax * LEAST_SQUARES_CUTOFF).ok()
+            }
+        }
     }
 
     /// Indices of a maximal independent set of constraint rows at p (Gram–Schmidt on the

@@ -223,23 +223,7 @@ impl<'m> Dynamics<'m> {
         let inst = model.instantiate_at(&self.params, t)?;
         let k = Kinematics::new(model, &inst);
         let g = k.layout();
-        let (p, ok) = k.assemble(q, near, 50);
-        if !ok {
-            return Err(Error::new(
-                ErrorKind::Assembly,
-                "coordinates",
-                format!(
-                    "the mechanism cannot be assembled at {}",
-                    model
-                        .coords
-                        .iter()
-                        .zip(q)
-                        .map(|(c, v)| format!("{} = {v}", c.name))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            ));
-        }
+        let p = k.assemble_at(q, near, 50)?;
         let singular = || {
             Error::new(
                 ErrorKind::Singular,

@@ -282,25 +282,7 @@ impl<'a> Equilibrium<'a> {
     pub(crate) fn assembled_at(&self, q: &[f64], near: &[f64]) -> Result<Vec<f64>, Error> {
         // from a warm start Newton closes the loops in a few iterations; a trial point that
         // needs more than 30 is a step too far, and the line search shortens it
-        let (p, ok) = self.k.assemble(q, near, 30);
-        if ok {
-            return Ok(p);
-        }
-        Err(Error::new(
-            ErrorKind::Assembly,
-            "coordinates",
-            format!(
-                "the mechanism cannot be assembled at {}",
-                self.k
-                    .model
-                    .coords
-                    .iter()
-                    .zip(q)
-                    .map(|(c, v)| format!("{} = {v}", c.name))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ),
-        ))
+        self.k.assemble_at(q, near, 30)
     }
 
     /// `ev` with the magnitudes `u` instead of its own: the position analysis and ∂p/∂q are

@@ -358,18 +358,30 @@ impl<'a> Equilibrium<'a> {
         // magnitude), dQ_j = Ġ·∂p/∂q_j + G·d(∂p/∂q_j), and d(∂p/∂q_j) = −J⁻¹ J̇ ∂p/∂q_j, so
         // G·d(∂p/∂q_j) = −(J⁻ᵀG)·J̇ ∂p/∂q_j. One adjoint solve μ = J⁻ᵀG serves every direction,
         // and J̇, Ġ come from dual numbers at p + ε ṗ: O(dim²) per direction, no solves.
-        // on the dimensionless system M = W J C: J⁻ᵀ G = W M⁻ᵀ (C G)
-        // (the square system's LU from ∂p/∂q at the same p, where the evaluation kept it)
+        // on the dimensionless system M = W J C: J⁻ᵀ G = W M⁻ᵀ (C G), by an LU of Mᵀ itself.
+        // (Solving with the LU of M that ∂p/∂q made saves a factorization, but its round-off
+        // differs: near a singular Jacobian that sent Newton's homotopy elsewhere, and on 6 of
+        // 561 random closed mechanisms from far guesses to another equilibrium or none.)
         let dim = self.k.dim();
         let mut g = vec![0.0; dim];
         virtual_work::add_total_force(&self.k, &self.terms, &ev.p, &ev.u, &mut g);
-        let mu: Vec<f64> = match &ev.square {
-            Some(square) => square.solve_transposed(&g),
-            None => self
-                .k
-                .square_lu(&ev.p, &self.used)
-                .ok_or_else(singular_here)?
-                .solve_transposed(&g),
+        let mu: Vec<f64> = {
+            let jac = self.k.square_jacobian(&ev.p, &self.used);
+            let (w, cs) = self.k.square_scaling(&self.used);
+            let mut jt = vec![0.0; dim * dim];
+            for r in 0..dim {
+                for c in 0..dim {
+                    jt[c * dim + r] = jac[r * dim + c] * w[r] * cs[c];
+                }
+            }
+            let lu_t = crate::scalar::DenseLu::new(dim, jt, crate::tolerances::PIVOT_TOL)
+                .ok_or_else(singular_here)?;
+            let cg: Vec<f64> = g.iter().zip(&cs).map(|(v, c)| v * c).collect();
+            lu_t.solve(&cg)
+                .into_iter()
+                .zip(&w)
+                .map(|(v, w)| v * w)
+                .collect()
         };
         let zero = vec![0.0; dim];
         // one set of buffers for every direction

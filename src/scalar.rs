@@ -42,8 +42,13 @@ pub(crate) fn clear_lu(
             return Some(lu);
         }
     }
-    let inverse_norm = lu.try_inverse()?.norm();
-    (inverse_norm.is_finite() && 10.0 * rank_tol * norm * inverse_norm < 1.0).then_some(lu)
+    clears_inverse_bound(norm, lu.try_inverse()?.norm(), rank_tol).then_some(lu)
+}
+
+/// Whether σ_min/σ_max ≥ 1/(‖m‖_F ‖m⁻¹‖_F), from the two Frobenius norms, clears `rank_tol`
+/// by a factor 10 (the bound of [`clear_lu`]).
+fn clears_inverse_bound(norm: f64, inverse_norm: f64, rank_tol: f64) -> bool {
+    inverse_norm.is_finite() && 10.0 * rank_tol * norm * inverse_norm < 1.0
 }
 
 /// The least-squares solution of m x = b for a finite m with at least as many rows as
@@ -66,7 +71,7 @@ pub(crate) fn clear_least_squares(
         let r = qr.r();
         let identity = nalgebra::DMatrix::<f64>::identity(cols, cols);
         let inverse_norm = r.solve_upper_triangular(&identity)?.norm();
-        if !(inverse_norm.is_finite() && 10.0 * rank_tol * r.norm() * inverse_norm < 1.0) {
+        if !clears_inverse_bound(r.norm(), inverse_norm, rank_tol) {
             return None;
         }
         let mut qtb = b.clone();

@@ -47,7 +47,7 @@ pub(crate) struct Evaluation {
     /// couples (unknown magnitudes at their values).
     pub(crate) load_size: f64,
     /// The factorized square system [Φ_p(used); s_p] at p that gave ∂p/∂q, when this
-    /// evaluation made it: [`Equilibrium::derivatives`] solves with its transpose.
+    /// evaluation made it: [`Equilibrium::released_reactions`] solves with its transpose.
     pub(crate) square: Option<crate::kinematics::SquareLu<f64>>,
 }
 

@@ -127,9 +127,7 @@ impl TorsionSpringNum {
     fn relative<S: Scalar>(&self, g: &Layout, p: &[S]) -> S {
         g.angle(self.b, p) - self.a.map_or(S::from(0.0), |a| g.angle(a, p))
     }
-}
 
-impl TorsionSpringNum {
     /// Its stiffness k (moment per radian).
     pub(super) fn stiffness(&self) -> f64 {
         self.k

@@ -17,6 +17,12 @@ mod scissor_example;
 #[path = "../examples/truss.rs"]
 mod truss_example;
 
+/// The CLI's allocator (src/main.rs), so that these figures are what `virtwork` runs; a library
+/// user's own binary chooses its allocator (README, "Benchmarks and fuzzing").
+#[cfg(feature = "cli")]
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use indexmap::IndexMap;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -91,8 +97,13 @@ fn main() {
         return;
     }
     println!(
-        "single thread; {} cores on this machine",
-        std::thread::available_parallelism().map_or(1, |n| n.get())
+        "single thread; {} cores on this machine; allocator: {}",
+        std::thread::available_parallelism().map_or(1, |n| n.get()),
+        if cfg!(feature = "cli") {
+            "mimalloc (as the CLI)"
+        } else {
+            "the system's"
+        }
     );
     for name in [
         "hanging_bar.json",

@@ -335,6 +335,38 @@ fn main() -> ExitCode {
 
 /// Writes to standard output. A closed pipe (`virtwork … | head`) ends the program quietly with
 /// status 0, as ripgrep does: the reader has what it wanted.
+/// Writes `v` as pretty JSON and a newline to standard output, streamed (a large mechanism's
+/// answer is megabytes: it is not built as one string first), as [`emit`] writes text.
+///
+/// # Errors
+/// A value serde_json cannot write (never for our types: every map key is a string).
+fn emit_json<T: serde::Serialize>(v: &T) -> Result<(), Error> {
+    use std::io::Write;
+    let mut out = std::io::BufWriter::with_capacity(1 << 16, std::io::stdout().lock());
+    let written = serde_json::to_writer_pretty(&mut out, v);
+    let io = match written {
+        Ok(()) => out.write_all(b"\n").and_then(|()| out.flush()),
+        Err(e) => match e.io_error_kind() {
+            Some(kind) => Err(std::io::Error::from(kind)),
+            None => {
+                return Err(Error::new(
+                    ErrorKind::Invalid,
+                    "",
+                    format!("cannot write JSON: {e}"),
+                ))
+            }
+        },
+    };
+    if let Err(e) = io {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: cannot write to standard output: {e}");
+        std::process::exit(74);
+    }
+    Ok(())
+}
+
 fn emit(text: &str) {
     use std::io::Write;
     let mut out = std::io::stdout().lock();
@@ -577,12 +609,6 @@ fn parse_range(s: &str, flag: &str) -> Result<(f64, f64), Error> {
     Ok((end(a, "start")?, end(b, "end")?))
 }
 
-/// Pretty JSON of a result.
-fn to_json<T: serde::Serialize>(v: &T) -> Result<String, Error> {
-    serde_json::to_string_pretty(v)
-        .map_err(|e| Error::new(ErrorKind::Invalid, "", format!("cannot write JSON: {e}")))
-}
-
 /// Writes `text` to the file `path`, or to standard output without one.
 fn write_output(path: Option<&str>, text: &str) -> Result<(), Error> {
     match path {
@@ -664,7 +690,7 @@ fn sweep_command(a: SweepArgs) -> Result<u8, Error> {
     if csv {
         emit(&path.csv());
     } else if json {
-        emit(&(to_json(&path)? + "\n"));
+        emit_json(&path)?;
     } else {
         emit(&path.text());
     }
@@ -702,7 +728,7 @@ fn energy_command(a: EnergyArgs) -> Result<u8, Error> {
     if csv {
         emit(&curve.csv());
     } else if json {
-        emit(&(to_json(&curve)? + "\n"));
+        emit_json(&curve)?;
     } else {
         emit(&curve.text());
     }
@@ -735,7 +761,7 @@ fn modes_command(a: ModesArgs) -> Result<u8, Error> {
         if csv {
             emit(&r.csv());
         } else if json {
-            emit(&(to_json(&r)? + "\n"));
+            emit_json(&r)?;
         } else {
             emit(&r.text());
         }
@@ -750,7 +776,7 @@ fn modes_command(a: ModesArgs) -> Result<u8, Error> {
     }
     let modes = problem.modes().map_err(|e| in_file(as_flag(e), &a.file))?;
     if json {
-        emit(&(to_json(&modes)? + "\n"));
+        emit_json(&modes)?;
     } else {
         emit(&modes.text());
     }
@@ -773,7 +799,7 @@ fn simulate_command(a: SimulateArgs) -> Result<u8, Error> {
     if a.csv {
         emit(&sim.csv());
     } else if a.json {
-        emit(&(to_json(&sim)? + "\n"));
+        emit_json(&sim)?;
     } else {
         emit(&sim.text());
     }
@@ -833,7 +859,7 @@ fn solve_command(a: SolveArgs) -> Result<u8, Error> {
     drop(problem);
     use virtwork::sheet::{sheet, SheetFormat};
     match format {
-        SolveFormat::Json => emit(&(to_json(&solution)? + "\n")),
+        SolveFormat::Json => emit_json(&solution)?,
         SolveFormat::Text => emit(&virtwork::report::text(&solution, &options)),
         SolveFormat::Md => emit(&sheet(&solution, &options, SheetFormat::Markdown, None)),
         SolveFormat::Tex => emit(&sheet(&solution, &options, SheetFormat::Latex, None)),

@@ -343,7 +343,8 @@ fn main() -> ExitCode {
 fn emit_json<T: serde::Serialize>(v: &T) -> Result<(), Error> {
     use std::io::Write;
     let mut out = std::io::BufWriter::with_capacity(1 << 16, std::io::stdout().lock());
-    let written = serde_json::to_writer_pretty(&mut out, v);
+    let mut ser = serde_json::Serializer::with_formatter(&mut out, Pretty::default());
+    let written = v.serialize(&mut ser);
     let io = match written {
         Ok(()) => out.write_all(b"\n").and_then(|()| out.flush()),
         Err(e) => match e.io_error_kind() {
@@ -365,6 +366,101 @@ fn emit_json<T: serde::Serialize>(v: &T) -> Result<(), Error> {
         std::process::exit(74);
     }
     Ok(())
+}
+
+/// serde_json's pretty layout (two spaces a level), with each line's break and indent written
+/// at once: serde_json's `PrettyFormatter` writes an indent one level at a time, a write per
+/// level on every line of a megabyte answer. The output is the same byte for byte.
+#[derive(Default)]
+struct Pretty {
+    depth: usize,
+    has_value: bool,
+}
+
+/// How deep an indent [`Pretty`] writes from [`LINE`] at once (deeper ones level by level).
+const LINE_DEPTH: usize = 32;
+
+/// `,`, a line break and the indent of [`LINE_DEPTH`] levels.
+static LINE: [u8; 2 + 2 * LINE_DEPTH] = {
+    let mut line = [b' '; 2 + 2 * LINE_DEPTH];
+    line[0] = b',';
+    line[1] = b'\n';
+    line
+};
+
+impl Pretty {
+    /// A line break (after a comma unless `first`) and the indent of the current depth.
+    fn line<W: ?Sized + std::io::Write>(&self, w: &mut W, first: bool) -> std::io::Result<()> {
+        let from = usize::from(first);
+        if self.depth <= LINE_DEPTH {
+            return w.write_all(&LINE[from..2 + 2 * self.depth]);
+        }
+        w.write_all(&LINE[from..2])?;
+        for _ in 0..self.depth {
+            w.write_all(b"  ")?;
+        }
+        Ok(())
+    }
+}
+
+impl serde_json::ser::Formatter for Pretty {
+    fn begin_array<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.depth += 1;
+        self.has_value = false;
+        w.write_all(b"[")
+    }
+
+    fn end_array<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.depth -= 1;
+        if self.has_value {
+            self.line(w, true)?;
+        }
+        w.write_all(b"]")
+    }
+
+    fn begin_array_value<W: ?Sized + std::io::Write>(
+        &mut self,
+        w: &mut W,
+        first: bool,
+    ) -> std::io::Result<()> {
+        self.line(w, first)
+    }
+
+    fn end_array_value<W: ?Sized + std::io::Write>(&mut self, _: &mut W) -> std::io::Result<()> {
+        self.has_value = true;
+        Ok(())
+    }
+
+    fn begin_object<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.depth += 1;
+        self.has_value = false;
+        w.write_all(b"{")
+    }
+
+    fn end_object<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.depth -= 1;
+        if self.has_value {
+            self.line(w, true)?;
+        }
+        w.write_all(b"}")
+    }
+
+    fn begin_object_key<W: ?Sized + std::io::Write>(
+        &mut self,
+        w: &mut W,
+        first: bool,
+    ) -> std::io::Result<()> {
+        self.line(w, first)
+    }
+
+    fn begin_object_value<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        w.write_all(b": ")
+    }
+
+    fn end_object_value<W: ?Sized + std::io::Write>(&mut self, _: &mut W) -> std::io::Result<()> {
+        self.has_value = true;
+        Ok(())
+    }
 }
 
 fn emit(text: &str) {
@@ -1104,4 +1200,34 @@ fn check(a: CheckArgs) -> Result<u8, Error> {
         emit(&out);
     }
     Ok(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Pretty;
+    use serde::Serialize;
+
+    fn ours(v: &serde_json::Value) -> String {
+        let mut out = Vec::new();
+        let mut ser = serde_json::Serializer::with_formatter(&mut out, Pretty::default());
+        v.serialize(&mut ser).unwrap();
+        String::from_utf8(out).unwrap()
+    }
+
+    #[test]
+    fn the_pretty_layout_is_serde_jsons_byte_for_byte() {
+        // empty and nested containers, and nesting deeper than one write's indent
+        let mut deep = serde_json::json!({"leaf": [1, {"x": []}]});
+        for i in 0..40 {
+            deep = serde_json::json!({ format!("k{i}"): [deep, {}], "n": i });
+        }
+        for v in [
+            serde_json::json!({}),
+            serde_json::json!([]),
+            serde_json::json!({"a": [], "b": {}, "c": [1, 2.5, "x"], "d": {"e": null}}),
+            deep,
+        ] {
+            assert_eq!(ours(&v), serde_json::to_string_pretty(&v).unwrap());
+        }
+    }
 }

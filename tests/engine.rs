@@ -329,6 +329,8 @@ fn a_problem_solved_again_gives_the_same_answer_to_the_bit() {
     // the sparse engine keeps its analyses from one solve of a problem to the next (the
     // Newton matrix's, the start's and the free-body check's least squares): a second solve,
     // a copy's first and a solve after a parameter change must not depend on what was kept
+    // (nor on the free-body analysis that a first solve of 200 bodies or more makes ahead, on a
+    // second core, at the guess)
     let files = [
         with_settings(&chain_example::chain(200), json!({ "engine": "maximal" })),
         with_settings(

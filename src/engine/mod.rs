@@ -65,9 +65,41 @@ pub(crate) fn solve(model: &Model, inst: &Instance, deadline: Instant) -> Result
         return solve_elastic(&k, &terms, &p0, force, deadline);
     }
     let sys = Saddle::new(&k, &terms, &inst.coords, force);
-    let (found, sys) = newton(sys, &p0, model, deadline, (true, Some(&model.kept.newton)))?;
+    let (found, sys) = std::thread::scope(|s| {
+        if let Some(ev) = ahead(model, &k, &p0) {
+            let k = &k;
+            s.spawn(move || crate::newton_euler::analyze_ahead(model, k, &ev));
+        }
+        newton(sys, &p0, model, deadline, (true, Some(&model.kept.newton)))
+    })?;
     report::solution(model, &k, &terms, &sys, found)
 }
+
+/// Where the free-body equations' analysis is worth making on a second core while Newton runs
+/// (a first solve of a large mechanism, with a core to spare): the configuration at the guess
+/// to make it at.
+fn ahead(model: &Model, k: &Kinematics, p0: &[f64]) -> Option<crate::equilibrium::Evaluation> {
+    let spare = std::thread::available_parallelism().is_ok_and(|n| n.get() >= 2);
+    if model.bodies.len() < AHEAD_BODIES || !spare || !model.kept.free_body.is_empty() {
+        return None;
+    }
+    let g = k.layout();
+    Some(crate::equilibrium::Evaluation {
+        p: p0.to_vec(),
+        q: k.coords.iter().map(|r| r.value(g, p0)).collect(),
+        u: vec![0.0; model.magnitude_loads.len()],
+        dpdq: Vec::new(),
+        table: Vec::new(),
+        forces: Vec::new(),
+        scales: Vec::new(),
+        load_size: 0.0,
+        square: None,
+    })
+}
+
+/// The fewest bodies for which [`ahead`] analyzes the free-body equations on a second core (a
+/// thread costs tens of microseconds; the analysis of 200 bodies' equations, a millisecond).
+const AHEAD_BODIES: usize = 200;
 
 /// A structure with elastic members: from its undeformed shape, the small-displacement answer
 /// (one step) and the exact one (Newton to convergence), reported side by side.

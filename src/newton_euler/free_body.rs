@@ -203,18 +203,8 @@ impl<'a> System<'a> {
     /// # Errors
     /// [`ErrorKind::Singular`] when the equations are not finite.
     pub(super) fn solve(&self) -> Result<Solved, Error> {
-        let (neq, nc, l) = (self.neq, self.cols.len(), self.l);
-        let row_w: Vec<f64> = (0..neq)
-            .map(|r| if self.moment_row[r] { 1.0 / l } else { 1.0 })
-            .collect();
-        let col_w: Vec<f64> = self
-            .cols
-            .iter()
-            .map(|c| match c {
-                Col::Reaction(_, Component::Moment) => l,
-                _ => 1.0,
-            })
-            .collect();
+        let (neq, nc) = (self.neq, self.cols.len());
+        let (row_w, col_w) = self.weights();
         if nc == 0 || neq == 0 {
             // nothing to solve for (bodies held by elastic members only), or no equations
             return Ok(Solved {
@@ -254,17 +244,63 @@ impl<'a> System<'a> {
         Ok(Solved { x, undetermined })
     }
 
-    /// A large system by sparse QR (least squares, full column rank). Where that fails (more
-    /// reaction components than equations, or a rank-deficient system) every column is marked
-    /// as not determined: at this size the free-body check cannot name the redundant ones.
-    fn solve_sparse(&self, row_w: &[f64], col_w: &[f64], b: &[f64]) -> Result<Solved, Error> {
-        let nc = self.cols.len();
-        let mut m = crate::sparse::Triplets::new(self.neq, nc, self.entries.len());
+    /// The rows' and columns' weights: moment rows divided by L, moment columns times L.
+    fn weights(&self) -> (Vec<f64>, Vec<f64>) {
+        let l = self.l;
+        let row_w = (0..self.neq)
+            .map(|r| if self.moment_row[r] { 1.0 / l } else { 1.0 })
+            .collect();
+        let col_w = self
+            .cols
+            .iter()
+            .map(|c| match c {
+                Col::Reaction(_, Component::Moment) => l,
+                _ => 1.0,
+            })
+            .collect();
+        (row_w, col_w)
+    }
+
+    /// The weighted system as a sparse matrix.
+    fn sparse_matrix(&self, row_w: &[f64], col_w: &[f64]) -> crate::sparse::Triplets {
+        let mut m = crate::sparse::Triplets::new(self.neq, self.cols.len(), self.entries.len());
         for (c, v) in self.columns().enumerate() {
             for &(r, x) in v {
                 m.push(r, c, x * row_w[r] * col_w[c]);
             }
         }
+        m
+    }
+
+    /// Each equation's body, the groups of the sparse least squares.
+    fn row_groups(&self) -> Vec<usize> {
+        (0..self.neq).map(|r| self.body_of_row(r)).collect()
+    }
+
+    /// Makes the analysis that [`System::solve`] would of a system solved sparse, and leaves it
+    /// in the problem for the solve at the answer ([`super::analyze_ahead`]); nothing for a
+    /// system solved dense.
+    pub(super) fn analyze_ahead(&self) {
+        let (neq, nc) = (self.neq, self.cols.len());
+        if nc == 0 || neq == 0 || neq.saturating_mul(nc) <= DENSE_FREE_BODY {
+            return;
+        }
+        let (row_w, col_w) = self.weights();
+        let m = self.sparse_matrix(&row_w, &col_w);
+        crate::sparse::analyze_least_squares(
+            &m,
+            self.row_groups(),
+            self.rows.len(),
+            &self.model.kept.free_body,
+        );
+    }
+
+    /// A large system by sparse QR (least squares, full column rank). Where that fails (more
+    /// reaction components than equations, or a rank-deficient system) every column is marked
+    /// as not determined: at this size the free-body check cannot name the redundant ones.
+    fn solve_sparse(&self, row_w: &[f64], col_w: &[f64], b: &[f64]) -> Result<Solved, Error> {
+        let nc = self.cols.len();
+        let m = self.sparse_matrix(row_w, col_w);
         if !m.is_finite() {
             return Err(Error::new(
                 ErrorKind::Singular,
@@ -272,11 +308,10 @@ impl<'a> System<'a> {
                 "the free-body equations are not finite at this configuration (a zero-length link or spring?)",
             ));
         }
-        let group: Vec<usize> = (0..self.neq).map(|r| self.body_of_row(r)).collect();
         match crate::sparse::least_squares(
             &m,
             b,
-            group,
+            self.row_groups(),
             self.rows.len(),
             Some(&self.model.kept.free_body),
         ) {

@@ -29,6 +29,17 @@ use crate::virtual_work;
 use free_body::{Col, System};
 use indexmap::IndexMap;
 
+/// Readies the sparse analysis of the free-body equations for [`cross_check`] while the
+/// equilibrium is still being found (on another thread): the system at the poses of `ev` has
+/// the pattern it will have at the answer (every joint's and load's entries are kept, zeros
+/// too), and its analysis is left in the problem ([`crate::sparse::Kept`]'s `free_body`), where
+/// the cross-check's solve finds it; nothing is factorized. A pattern that differs at the
+/// answer is analyzed there again, as without this.
+pub(crate) fn analyze_ahead(model: &Model, k: &Kinematics, ev: &Evaluation) {
+    let terms = virtual_work::terms(k);
+    System::assemble(model, k, ev, &terms).analyze_ahead();
+}
+
 /// Runs the cross-check at an equilibrium. `by_virtual_work` holds the reactions virtual work
 /// found by releasing each independent constraint (joint, component, value); `condition` is
 /// the condition number of the system virtual work solved: the tolerance is widened to

@@ -69,6 +69,12 @@ impl<T: Reusable> Slot<T> {
         }
     }
 
+    /// Whether nothing is kept (no solve has left its analysis here yet, or another thread is
+    /// using it).
+    pub(crate) fn is_empty(&self) -> bool {
+        self.0.try_lock().map_or(true, |s| s.is_none())
+    }
+
     /// `work` done with the solve kept here (or `fresh`, as [`Slot::take_or`]), which is kept
     /// again afterwards, whatever `work` returns.
     pub(crate) fn lend<R>(&self, fresh: T, work: impl FnOnce(&mut T) -> R) -> R {

@@ -323,6 +323,16 @@ fn least_squares_with(solve: &mut super::SaddleSolve, a: &Triplets, b: &[f64]) -
             return Some(x);
         }
     }
+    let k = augmented(a);
+    let mut rhs = b.to_vec();
+    rhs.resize(m + n, 0.0);
+    let sol = solve.solve(&k, &DVector::from_vec(rhs))?;
+    Some(sol.as_slice()[m..].to_vec())
+}
+
+/// [[I, A], [Aᵀ, 0]]: the augmented system whose solution [r; x] has x minimize |A x − b|.
+fn augmented(a: &Triplets) -> Triplets {
+    let (m, n) = (a.nrows, a.ncols);
     let mut k = Triplets::new(m + n, m + n, m + 2 * a.entries.len());
     for i in 0..m {
         k.push(i, i, 1.0);
@@ -331,10 +341,24 @@ fn least_squares_with(solve: &mut super::SaddleSolve, a: &Triplets, b: &[f64]) -
         k.push(t.row(), m + t.col(), t.val);
         k.push(m + t.col(), t.row(), t.val);
     }
-    let mut rhs = b.to_vec();
-    rhs.resize(m + n, 0.0);
-    let sol = solve.solve(&k, &DVector::from_vec(rhs))?;
-    Some(sol.as_slice()[m..].to_vec())
+    k
+}
+
+/// The analysis [`least_squares`] with `kept` makes of a tall A's augmented system, made ahead
+/// (A's pattern is what counts) and left in `kept`; nothing is factorized. A square A is solved
+/// by an LU of its own, which is not analyzed ahead.
+pub(crate) fn analyze_least_squares(
+    a: &Triplets,
+    group: Vec<usize>,
+    ngroups: usize,
+    kept: &super::Slot<super::SaddleSolve>,
+) {
+    let (m, n) = (a.nrows, a.ncols);
+    if n == 0 || m <= n || group.len() != m {
+        return;
+    }
+    let fresh = super::SaddleSolve::positive(m, group, ngroups);
+    kept.lend(fresh, |solve| solve.analyze_only(&augmented(a)));
 }
 
 #[cfg(test)]

@@ -10,6 +10,6 @@ mod order;
 mod saddle;
 
 pub(crate) use kept::{Kept, Slot};
-pub(crate) use lu::{least_squares, SparseLu, Storage, Triplets};
+pub(crate) use lu::{analyze_least_squares, least_squares, SparseLu, Storage, Triplets};
 pub(crate) use order::Grouped;
 pub(crate) use saddle::SaddleSolve;

@@ -179,6 +179,13 @@ impl SaddleSolve {
         }
     }
 
+    /// Analyzes `jac`'s pattern as the first solve of it would, without factorizing: the
+    /// analysis made ahead ([`super::analyze_least_squares`]).
+    pub(crate) fn analyze_only(&mut self, jac: &Triplets) {
+        // the plan stays in self; a pattern it cannot use leaves the LU to the solve
+        let _ = self.plan(jac);
+    }
+
     /// The plan of `jac`'s pattern: the last one when it matches, else a new analysis.
     fn plan(&mut self, jac: &Triplets) -> Option<&Plan> {
         if !self.plan.as_ref().is_some_and(|p| p.matches(jac)) {

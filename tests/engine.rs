@@ -329,10 +329,12 @@ fn a_problem_solved_again_gives_the_same_answer_to_the_bit() {
     // the sparse engine keeps its analyses from one solve of a problem to the next (the
     // Newton matrix's, the start's and the free-body check's least squares): a second solve,
     // a copy's first and a solve after a parameter change must not depend on what was kept
-    // (nor on the free-body analysis that a first solve of 200 bodies or more makes ahead, on a
-    // second core, at the guess)
+    // (nor on the free-body analysis that a first solve of 10³ bodies or more makes ahead, on
+    // a second core, at the guess: the first solve of the 10³-link chain makes it, the second
+    // reuses what the first's cross-check kept)
     let files = [
         with_settings(&chain_example::chain(200), json!({ "engine": "maximal" })),
+        with_settings(&chain_example::chain(1000), json!({ "engine": "maximal" })),
         with_settings(
             &scissor_example::scissor(40),
             json!({ "engine": "maximal" }),
@@ -357,7 +359,7 @@ fn a_problem_solved_again_gives_the_same_answer_to_the_bit() {
     }
     // the scissor lift at other parameters, after its analyses were kept: P = N W cot θ, and
     // the same numbers as a problem that never solved before
-    let text = &files[1];
+    let text = &files[2];
     let warm = Problem::from_json(text).unwrap();
     warm.solve().unwrap();
     for params in common::parameter_sets(&warm, 3, 11) {

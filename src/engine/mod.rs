@@ -80,7 +80,10 @@ pub(crate) fn solve(model: &Model, inst: &Instance, deadline: Instant) -> Result
 /// to make it at.
 fn ahead(model: &Model, k: &Kinematics, p0: &[f64]) -> Option<crate::equilibrium::Evaluation> {
     let spare = std::thread::available_parallelism().is_ok_and(|n| n.get() >= 2);
-    if model.bodies.len() < AHEAD_BODIES || !spare || !model.kept.free_body.is_empty() {
+    // more equations than reaction components and magnitudes: least squares, analyzed like the
+    // Newton matrix (a square system, a structure's, has an LU of its own, not analyzed ahead)
+    let tall = model.dim > k.constraints.len() + model.magnitude_loads.len();
+    if model.bodies.len() < AHEAD_BODIES || !spare || !tall || !model.kept.free_body.is_empty() {
         return None;
     }
     let g = k.layout();
@@ -97,9 +100,11 @@ fn ahead(model: &Model, k: &Kinematics, p0: &[f64]) -> Option<crate::equilibrium
     })
 }
 
-/// The fewest bodies for which [`ahead`] analyzes the free-body equations on a second core (a
-/// thread costs tens of microseconds; the analysis of 200 bodies' equations, a millisecond).
-const AHEAD_BODIES: usize = 200;
+/// The fewest bodies for which [`ahead`] analyzes the free-body equations on a second core: a
+/// new thread, with its own allocator heap to fill, costs about as much as the analysis of a
+/// few hundred bodies' equations (measured: no gain at 300 links of a chain, 5–10 % of a first
+/// solve at 10³, 13 % at 10⁴).
+const AHEAD_BODIES: usize = 1000;
 
 /// A structure with elastic members: from its undeformed shape, the small-displacement answer
 /// (one step) and the exact one (Newton to convergence), reported side by side.

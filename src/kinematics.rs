@@ -538,6 +538,32 @@ impl<'a> Kinematics<'a> {
         })
     }
 
+    /// The transposed square system's dimensionless form Mᵀ = C Jᵀ W, factorized by an LU of
+    /// its own: its `solve` gives y with Jᵀ y = b, y = W M⁻ᵀ (C b). The same answer as
+    /// [`SquareLu::solve_transposed`] of [`Kinematics::square_lu`] but not the same round-off,
+    /// which a Newton run on a closed mechanism near a singular position can amplify: the
+    /// derivatives' adjoint solve keeps this one, as the releases before.
+    pub(crate) fn transposed_square_lu(&self, p: &[f64], used: &[usize]) -> Option<SquareLu<f64>> {
+        let n = self.dim();
+        if self.system_len(used) != n {
+            return None;
+        }
+        let jac = self.square_jacobian(p, used);
+        let (w, c) = self.square_scaling(used);
+        let mut mt = vec![0.0; n * n];
+        for r in 0..n {
+            for j in 0..n {
+                mt[j * n + r] = jac[r * n + j] * w[r] * c[j];
+            }
+        }
+        // Mᵀ's rows are J's columns: scaled by C before the solve, its solution by W after
+        Some(SquareLu {
+            lu: DenseLu::new(n, mt, PIVOT_TOL)?,
+            w: c,
+            c: w,
+        })
+    }
+
     /// The diagonals of W (row weights: 1/L for length rows) and C (column units: L for
     /// positions) that make the square system [Φ_p(used); s_p] dimensionless.
     pub(crate) fn square_scaling(&self, used: &[usize]) -> (Vec<f64>, Vec<f64>) {

@@ -333,8 +333,6 @@ fn main() -> ExitCode {
     }
 }
 
-/// Writes to standard output. A closed pipe (`virtwork … | head`) ends the program quietly with
-/// status 0, as ripgrep does: the reader has what it wanted.
 /// Writes `v` as pretty JSON and a newline to standard output, streamed (a large mechanism's
 /// answer is megabytes: it is not built as one string first), as [`emit`] writes text.
 ///
@@ -359,11 +357,7 @@ fn emit_json<T: serde::Serialize>(v: &T) -> Result<(), Error> {
         },
     };
     if let Err(e) = io {
-        if e.kind() == std::io::ErrorKind::BrokenPipe {
-            std::process::exit(0);
-        }
-        eprintln!("error: cannot write to standard output: {e}");
-        std::process::exit(74);
+        stdout_failed(&e);
     }
     Ok(())
 }
@@ -389,6 +383,30 @@ static LINE: [u8; 2 + 2 * LINE_DEPTH] = {
 };
 
 impl Pretty {
+    /// An array's or object's opening `bracket`, one level deeper.
+    fn open<W: ?Sized + std::io::Write>(
+        &mut self,
+        w: &mut W,
+        bracket: &[u8],
+    ) -> std::io::Result<()> {
+        self.depth += 1;
+        self.has_value = false;
+        w.write_all(bracket)
+    }
+
+    /// Its closing `bracket`, on a line of its own after any values, one level up.
+    fn close<W: ?Sized + std::io::Write>(
+        &mut self,
+        w: &mut W,
+        bracket: &[u8],
+    ) -> std::io::Result<()> {
+        self.depth -= 1;
+        if self.has_value {
+            self.line(w, true)?;
+        }
+        w.write_all(bracket)
+    }
+
     /// A line break (after a comma unless `first`) and the indent of the current depth.
     fn line<W: ?Sized + std::io::Write>(&self, w: &mut W, first: bool) -> std::io::Result<()> {
         let from = usize::from(first);
@@ -405,17 +423,11 @@ impl Pretty {
 
 impl serde_json::ser::Formatter for Pretty {
     fn begin_array<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
-        self.depth += 1;
-        self.has_value = false;
-        w.write_all(b"[")
+        self.open(w, b"[")
     }
 
     fn end_array<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
-        self.depth -= 1;
-        if self.has_value {
-            self.line(w, true)?;
-        }
-        w.write_all(b"]")
+        self.close(w, b"]")
     }
 
     fn begin_array_value<W: ?Sized + std::io::Write>(
@@ -432,17 +444,11 @@ impl serde_json::ser::Formatter for Pretty {
     }
 
     fn begin_object<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
-        self.depth += 1;
-        self.has_value = false;
-        w.write_all(b"{")
+        self.open(w, b"{")
     }
 
     fn end_object<W: ?Sized + std::io::Write>(&mut self, w: &mut W) -> std::io::Result<()> {
-        self.depth -= 1;
-        if self.has_value {
-            self.line(w, true)?;
-        }
-        w.write_all(b"}")
+        self.close(w, b"}")
     }
 
     fn begin_object_key<W: ?Sized + std::io::Write>(
@@ -463,16 +469,24 @@ impl serde_json::ser::Formatter for Pretty {
     }
 }
 
+/// Writes to standard output. A closed pipe (`virtwork … | head`) ends the program quietly with
+/// status 0, as ripgrep does: the reader has what it wanted.
 fn emit(text: &str) {
     use std::io::Write;
     let mut out = std::io::stdout().lock();
     if let Err(e) = out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
-        if e.kind() == std::io::ErrorKind::BrokenPipe {
-            std::process::exit(0);
-        }
-        eprintln!("error: cannot write to standard output: {e}");
-        std::process::exit(74);
+        stdout_failed(&e);
     }
+}
+
+/// Ends the program after a failed write to standard output: quietly with status 0 on a closed
+/// pipe, else with the error and status 74 (EX_IOERR).
+fn stdout_failed(e: &std::io::Error) -> ! {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        std::process::exit(0);
+    }
+    eprintln!("error: cannot write to standard output: {e}");
+    std::process::exit(74);
 }
 
 fn read_input(file: &str) -> Result<String, Error> {

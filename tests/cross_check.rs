@@ -145,18 +145,7 @@ fn a_tether_that_would_have_to_push_is_reported_slack() {
     let s = virtwork::Problem::from_json(&up).unwrap().solve().unwrap();
     assert!(s.unknowns["R"] < 0.0);
     assert_eq!(s.slack_tethers, vec!["R".to_string()]);
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_virtwork"))
-        .args(["solve", "-"])
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .and_then(|mut c| {
-            use std::io::Write;
-            c.stdin.take().unwrap().write_all(up.as_bytes())?;
-            c.wait_with_output()
-        })
-        .unwrap();
+    let out = common::run_cli(&["solve", "-"], &up);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -214,16 +203,6 @@ fn a_spring_at_its_rest_length_is_no_false_alarm() {
     assert!(o.fx.hypot(o.fy) <= 1e-12 * 63.7, "O: ({}, {})", o.fx, o.fy);
     assert_eq!(sol.stability.kind, "stable");
     // and the same through the CLI: exit 0, not the cross-check's 3
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_virtwork"))
-        .args(["solve", "-", "--json"])
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .spawn()
-        .and_then(|mut c| {
-            use std::io::Write;
-            c.stdin.take().unwrap().write_all(text.as_bytes())?;
-            c.wait_with_output()
-        })
-        .unwrap();
+    let out = common::run_cli(&["solve", "-", "--json"], text);
     assert_eq!(out.status.code(), Some(0));
 }

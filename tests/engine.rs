@@ -411,22 +411,8 @@ fn continuation_rescues_a_poor_start_in_maximal_coordinates() {
 #[test]
 fn a_chain_file_from_the_example_solves_through_the_cli() {
     // what a user runs: `cargo run --example chain -- N > chain.json; virtwork solve chain.json --json`
-    use std::io::Write;
     let text = chain_example::chain(2000);
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_virtwork"))
-        .args(["solve", "-", "--json", "--displacements", "phi7"])
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(text.as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
+    let out = common::run_cli(&["solve", "-", "--json", "--displacements", "phi7"], &text);
     assert_eq!(
         out.status.code(),
         Some(0),

@@ -89,17 +89,11 @@ fn ahead(model: &Model, k: &Kinematics, p0: &[f64]) -> Option<crate::equilibrium
         return None;
     }
     let g = k.layout();
-    Some(crate::equilibrium::Evaluation {
-        p: p0.to_vec(),
-        q: k.coords.iter().map(|r| r.value(g, p0)).collect(),
-        u: vec![0.0; model.magnitude_loads.len()],
-        dpdq: Vec::new(),
-        table: Vec::new(),
-        forces: Vec::new(),
-        scales: Vec::new(),
-        load_size: 0.0,
-        square: None,
-    })
+    Some(crate::equilibrium::Evaluation::configuration(
+        p0.to_vec(),
+        k.coords.iter().map(|r| r.value(g, p0)).collect(),
+        vec![0.0; model.magnitude_loads.len()],
+    ))
 }
 
 /// The fewest bodies for which [`ahead`] analyzes the free-body equations on a second core: a

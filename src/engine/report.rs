@@ -100,17 +100,7 @@ pub(crate) fn solution(
             (cr.joint, cr.component, v)
         })
         .collect();
-    let ev = Evaluation {
-        p: found.p.clone(),
-        q: q.clone(),
-        u: found.u.clone(),
-        dpdq: Vec::new(),
-        table: Vec::new(),
-        forces: Vec::new(),
-        scales: Vec::new(),
-        load_size: 0.0,
-        square: None,
-    };
+    let ev = Evaluation::configuration(found.p.clone(), q.clone(), found.u.clone());
     let (mut cross_check, members) =
         crate::newton_euler::cross_check(model, k, &ev, &unknowns, &by_virtual_work, 0.0)?;
     let mut unknowns = unknowns;

@@ -52,6 +52,22 @@ pub(crate) struct Evaluation {
 }
 
 impl Evaluation {
+    /// The configuration (p, q, u) alone, with no derivatives or virtual-work table: what the
+    /// sparse engine hands the cross-check, which reads nothing else.
+    pub(crate) fn configuration(p: Vec<f64>, q: Vec<f64>, u: Vec<f64>) -> Evaluation {
+        Evaluation {
+            p,
+            q,
+            u,
+            dpdq: Vec::new(),
+            table: Vec::new(),
+            forces: Vec::new(),
+            scales: Vec::new(),
+            load_size: 0.0,
+            square: None,
+        }
+    }
+
     /// The values of the model's unknowns (coordinates and load magnitudes) here, in
     /// `Model::unknowns` order.
     pub(crate) fn unknown_values(&self, model: &Model) -> Vec<f64> {
@@ -365,24 +381,11 @@ impl<'a> Equilibrium<'a> {
         let dim = self.k.dim();
         let mut g = vec![0.0; dim];
         virtual_work::add_total_force(&self.k, &self.terms, &ev.p, &ev.u, &mut g);
-        let mu: Vec<f64> = {
-            let jac = self.k.square_jacobian(&ev.p, &self.used);
-            let (w, cs) = self.k.square_scaling(&self.used);
-            let mut jt = vec![0.0; dim * dim];
-            for r in 0..dim {
-                for c in 0..dim {
-                    jt[c * dim + r] = jac[r * dim + c] * w[r] * cs[c];
-                }
-            }
-            let lu_t = crate::scalar::DenseLu::new(dim, jt, crate::tolerances::PIVOT_TOL)
-                .ok_or_else(singular_here)?;
-            let cg: Vec<f64> = g.iter().zip(&cs).map(|(v, c)| v * c).collect();
-            lu_t.solve(&cg)
-                .into_iter()
-                .zip(&w)
-                .map(|(v, w)| v * w)
-                .collect()
-        };
+        let mu: Vec<f64> = self
+            .k
+            .transposed_square_lu(&ev.p, &self.used)
+            .ok_or_else(singular_here)?
+            .solve(&g);
         let zero = vec![0.0; dim];
         // one set of buffers for every direction
         let (mut ps, mut u, mut gd, mut gdot, mut jd) = (

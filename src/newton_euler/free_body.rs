@@ -213,7 +213,7 @@ impl<'a> System<'a> {
             });
         }
         let b = DVector::from_iterator(neq, self.rhs.iter().enumerate().map(|(r, v)| v * row_w[r]));
-        if neq.saturating_mul(nc) > DENSE_FREE_BODY {
+        if self.sparse() {
             return self.solve_sparse(&row_w, &col_w, b.as_slice());
         }
         let mut m = DMatrix::zeros(neq, nc);
@@ -242,6 +242,11 @@ impl<'a> System<'a> {
         let x: Vec<f64> = x_scaled.iter().zip(&col_w).map(|(v, w)| v * w).collect();
         let undetermined = null_columns(&svd, tol, neq, nc);
         Ok(Solved { x, undetermined })
+    }
+
+    /// Whether [`System::solve`] solves this system sparse (by its size).
+    fn sparse(&self) -> bool {
+        self.neq.saturating_mul(self.cols.len()) > DENSE_FREE_BODY
     }
 
     /// The rows' and columns' weights: moment rows divided by L, moment columns times L.
@@ -281,8 +286,7 @@ impl<'a> System<'a> {
     /// in the problem for the solve at the answer ([`super::analyze_ahead`]); nothing for a
     /// system solved dense.
     pub(super) fn analyze_ahead(&self) {
-        let (neq, nc) = (self.neq, self.cols.len());
-        if nc == 0 || neq == 0 || neq.saturating_mul(nc) <= DENSE_FREE_BODY {
+        if self.cols.is_empty() || self.neq == 0 || !self.sparse() {
             return;
         }
         let (row_w, col_w) = self.weights();

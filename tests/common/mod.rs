@@ -71,3 +71,24 @@ pub fn for_each_draw(name: &str, n: usize, mut check: impl FnMut(&dyn Fn(&str) -
         check(&get, &sol);
     }
 }
+
+/// Runs the `virtwork` binary with `args` and `stdin` on its standard input; its exit status
+/// and what it wrote.
+pub fn run_cli(args: &[&str], stdin: &str) -> std::process::Output {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_virtwork"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run virtwork");
+    child
+        .stdin
+        .take()
+        .expect("a piped stdin")
+        .write_all(stdin.as_bytes())
+        .expect("write the problem");
+    child.wait_with_output().expect("virtwork's output")
+}

@@ -81,11 +81,12 @@ pub(crate) fn solve(model: &Model, inst: &Instance, deadline: Instant) -> Result
 /// (a first solve of a large mechanism, with a core to spare): the configuration at the guess
 /// to make it at.
 fn ahead(model: &Model, k: &Kinematics, p0: &[f64]) -> Option<crate::equilibrium::Evaluation> {
-    let spare = std::thread::available_parallelism().is_ok_and(|n| n.get() >= 2);
     // more equations than reaction components and magnitudes: least squares, analyzed like the
     // Newton matrix (a square system, a structure's, has an LU of its own, not analyzed ahead)
     let tall = model.dim > k.constraints.len() + model.magnitude_loads.len();
-    if model.bodies.len() < AHEAD_BODIES || !spare || !tall || !model.kept.free_body.is_empty() {
+    // the core count last: std reads it from the system (cgroups, affinity) at every call
+    let wanted = model.bodies.len() >= AHEAD_BODIES && tall && model.kept.free_body.is_empty();
+    if !wanted || !std::thread::available_parallelism().is_ok_and(|n| n.get() >= 2) {
         return None;
     }
     let g = k.layout();

@@ -20,8 +20,13 @@ mod truss_example;
 /// The CLI's allocator (src/main.rs), so that these figures are what `virtwork` runs; a library
 /// user's own binary chooses its allocator (README, "Benchmarks and fuzzing").
 #[cfg(feature = "cli")]
+#[path = "../src/allocator.rs"]
+// the module's test runs with the binary's (a bench without the harness drops `#[test]`s)
+#[cfg_attr(test, allow(unused_imports))]
+mod allocator;
+#[cfg(feature = "cli")]
 #[global_allocator]
-static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+static ALLOCATOR: allocator::Mimalloc = allocator::Mimalloc;
 
 use indexmap::IndexMap;
 use std::hint::black_box;

@@ -4,10 +4,12 @@ use clap::{Parser, Subcommand};
 
 /// mimalloc, not the system's allocator: a solve allocates its report's tables, the parse its
 /// names and values, and glibc's malloc and free were a quarter of the instructions of a small
-/// problem's solve (the hanging bar: 97 000 per solve with them, 72 000 with mimalloc) and a
+/// problem's solve (the hanging bar: 97 000 per solve with them, 68 000 with mimalloc) and a
 /// fifth of a large file's parse. The library leaves the choice to its user's binary.
+mod allocator;
 #[global_allocator]
-static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+static ALLOCATOR: allocator::Mimalloc = allocator::Mimalloc;
+
 use std::io::Read;
 use std::process::ExitCode;
 use virtwork::report::fmt_num;

@@ -688,6 +688,7 @@ impl Ldlt {
             // small fronts by code compiled for their sizes
             let done = sized_front!(
                 (ns, m),
+                const (NS, M) => front_sized::<NS, M>(panel, u, d, tiny),
                 shape => front(panel, u, d, shape, tiny),
             );
             zero += done?;
@@ -757,10 +758,17 @@ impl Ldlt {
 /// the small shapes listed, with constant sizes (loops of known length, unrolled), and for any
 /// other with the sizes at run time. The list is a body's pose (2 or 3 positions) with up to
 /// four rows of B, reaching up to seven rows past: a chain of pinned bars makes (5, 10).
+///
+/// The second form calls `$sized` with the sizes as the constants `$ns` and `$m` (for const
+/// generic arguments) where the shape is listed, and `$call` for the others.
 macro_rules! sized_front {
     ($shape:expr, $s:ident => $call:expr $(,)?) => {
+        sized_front!($shape, const (_NS, _M) => { let $s = (_NS, _M); $call }, $s => $call)
+    };
+    ($shape:expr, const ($ns:ident, $m:ident) => $sized:expr, $s:ident => $call:expr $(,)?) => {
         sized_front!(
             @shapes $shape,
+            ($ns, $m) => $sized,
             $s => $call,
             [
                 (2, 2), (2, 3), (2, 4), (2, 5), (2, 6), (2, 7), (2, 8), (2, 9),
@@ -772,11 +780,17 @@ macro_rules! sized_front {
             ]
         )
     };
-    (@shapes $shape:expr, $s:ident => $call:expr, [$(($ns:literal, $m:literal)),* $(,)?]) => {
+    (
+        @shapes $shape:expr,
+        ($cns:ident, $cm:ident) => $sized:expr,
+        $s:ident => $call:expr,
+        [$(($ns:literal, $m:literal)),* $(,)?]
+    ) => {
         match $shape {
             $(($ns, $m) => {
-                let $s = ($ns, $m);
-                $call
+                const $cns: usize = $ns;
+                const $cm: usize = $m;
+                $sized
             })*
             $s => $call,
         }
@@ -827,6 +841,80 @@ fn front(
             let (own, rest) = below.split_at(ns - j - 1);
             rank_one_update((right, m, j + 1), own, below, dj);
             rank_one_update((u, t, 0), rest, rest, dj);
+        }
+        col[j] = 1.0;
+        d[j] = dj;
+    }
+    Some(zero)
+}
+
+/// [`front`] for a shape known when compiling (`NS` own columns, `M` rows), with loops of
+/// constant length that the compiler unrolls and vectorizes: the same operations in the same
+/// order on every entry that is read later (the panel's columns on and below their diagonals,
+/// the update matrix's on and below its own), so the same numbers to the bit. Entries above the
+/// diagonals are never read ([`Ldlt::solve`] and the parents' extend-adds read the lower
+/// triangles); the panel's loops run over whole columns and write them too, which is cheaper
+/// than bounds that move.
+#[inline(always)]
+fn front_sized<const NS: usize, const M: usize>(
+    panel: &mut [f64],
+    u: &mut [f64],
+    d: &mut [f64],
+    tiny: f64,
+) -> Option<usize> {
+    let t = M - NS;
+    let panel = panel.get_mut(..M * NS)?;
+    let u = u.get_mut(..t * t)?;
+    let d = d.get_mut(..NS)?;
+    let mut zero = 0;
+    for j in 0..NS {
+        let (left, right) = panel.split_at_mut((j + 1) * M);
+        let col = &mut left[j * M..];
+        let mut dj = col[j];
+        if !dj.is_finite() {
+            return None;
+        }
+        if dj.abs() <= tiny {
+            // a zero pivot: what it would divide must vanish too
+            let below = &mut col[j + 1..];
+            if below.iter().any(|v| v.abs() > tiny) {
+                return None;
+            }
+            dj = 0.0;
+            zero += 1;
+            below.fill(0.0);
+        } else {
+            // the whole column scaled (rows above j are not read; row j becomes 1 below)
+            let inv = 1.0 / dj;
+            for v in col.iter_mut() {
+                *v *= inv;
+            }
+            // a copy: the compiler cannot tell that the columns updated do not overlap it
+            let l: [f64; M] = (&*col).try_into().ok()?;
+            // the rank-one update of the own columns to the right (whole columns), then of the
+            // update matrix (its rows only), each column skipped where its l_k is zero
+            for (kk, column) in right.chunks_exact_mut(M).enumerate() {
+                let lk = l[j + 1 + kk];
+                if lk == 0.0 {
+                    continue;
+                }
+                let g = dj * lk;
+                for (v, &x) in column.iter_mut().zip(&l) {
+                    *v -= g * x;
+                }
+            }
+            if t > 0 {
+                for (c, column) in u.chunks_exact_mut(t).enumerate() {
+                    let lc = l[NS + c];
+                    if lc == 0.0 {
+                        continue;
+                    }
+                    let g = dj * lc;
+                    for (v, &x) in column.iter_mut().zip(&l[NS..]) {
+                        *v -= g * x;
+                    }
+                }
+            }
         }
         col[j] = 1.0;
         d[j] = dj;
@@ -1181,5 +1269,79 @@ mod tests {
         starts.push(n);
         let none = Grouped::<usize>::new(0, std::iter::empty());
         Ldlt::analyze_positions(n, &positions, (&none, |i| i), &order, &starts)
+    }
+    /// The fronts compiled for their sizes give what the general one gives, to the bit, on
+    /// every entry read later (lower triangles, pivots, the zero-pivot count): symmetric fronts
+    /// of pseudo-random numbers, some columns with structural zeros, some pivots zero (with
+    /// their column), of every listed shape and one past the list.
+    #[test]
+    fn fronts_compiled_for_their_sizes_match_the_general_one_to_the_bit() {
+        let mut seed = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let tiny = 1e-12;
+        let mut shapes = 0;
+        for trial in 0..40 {
+            for ns in 2..=8usize {
+                for m in ns..ns + 9 {
+                    // a symmetric matrix m × m, by columns: the panel is its first ns columns,
+                    // the update matrix starts from the trailing block's numbers
+                    let mut a = vec![0.0; m * m];
+                    for c in 0..m {
+                        for r in c..m {
+                            let v = if (r + c + trial) % 5 == 0 {
+                                0.0
+                            } else {
+                                next()
+                            };
+                            a[c * m + r] = v;
+                            a[r * m + c] = v;
+                        }
+                    }
+                    if trial % 4 == 1 {
+                        // a zero pivot with nothing below it
+                        let z = trial % ns;
+                        for r in 0..m {
+                            a[z * m + r] = 0.0;
+                            a[r * m + z] = 0.0;
+                        }
+                    }
+                    let t = m - ns;
+                    let panel: Vec<f64> = a[..m * ns].to_vec();
+                    let u: Vec<f64> = (0..t * t)
+                        .map(|k| a[(ns + k / t) * m + ns + k % t])
+                        .collect();
+                    let (mut p1, mut u1, mut d1) = (panel.clone(), u.clone(), vec![0.0; ns]);
+                    let (mut p2, mut u2, mut d2) = (panel, u, vec![0.0; ns]);
+                    let general = front(&mut p1, &mut u1, &mut d1, (ns, m), tiny);
+                    let sized = sized_front!(
+                        (ns, m),
+                        const (NS, M) => front_sized::<NS, M>(&mut p2, &mut u2, &mut d2, tiny),
+                        shape => front(&mut p2, &mut u2, &mut d2, shape, tiny),
+                    );
+                    assert_eq!(general, sized, "{ns} {m}");
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&d1), bits(&d2), "{ns} {m}");
+                    for c in 0..ns {
+                        assert_eq!(
+                            bits(&p1[c * m + c..(c + 1) * m]),
+                            bits(&p2[c * m + c..(c + 1) * m])
+                        );
+                    }
+                    for c in 0..t {
+                        assert_eq!(
+                            bits(&u1[c * t + c..(c + 1) * t]),
+                            bits(&u2[c * t + c..(c + 1) * t])
+                        );
+                    }
+                    shapes += 1;
+                }
+            }
+        }
+        assert_eq!(shapes, 40 * 7 * 9);
     }
 }

@@ -601,7 +601,7 @@ impl Ldlt {
         v.clear();
         v.extend(cliques.all().iter().map(|&t| value(t)));
         // the largest pair is ρ times the largest item squared
-        let most = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let most = super::largest_abs(&v);
         scale = scale.max(rho.abs() * most * most);
         for &(s, a, b) in &self.pair_lands {
             self.lx[s as usize] += rho * v[a as usize] * v[b as usize];
@@ -641,7 +641,7 @@ impl Ldlt {
         for &(k, s) in &self.lands {
             self.lx[s as usize] += values[k as usize];
         }
-        values.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+        super::largest_abs(values)
     }
 
     /// The dense eliminations, block by block, of the entries scattered into the panels; the

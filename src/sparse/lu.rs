@@ -264,7 +264,7 @@ impl Factored<'_> {
             return None;
         }
         let ax = self.mul(&x);
-        let bn = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let bn = super::largest_abs(b);
         let rn = b
             .iter()
             .zip(&ax)

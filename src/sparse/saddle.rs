@@ -537,8 +537,7 @@ fn is_symmetric(jac: &Triplets) -> bool {
 fn residual(jac: &Triplets, x: &[f64], b: &[f64]) -> (Vec<f64>, f64) {
     let jx = jac.mul(x);
     let r: Vec<f64> = b.iter().zip(&jx).map(|(b, a)| b - a).collect();
-    let bn = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let rn = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let (bn, rn) = (super::largest_abs(b), super::largest_abs(&r));
     (r, rn / bn.max(f64::MIN_POSITIVE))
 }
 

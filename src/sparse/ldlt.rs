@@ -728,6 +728,7 @@ impl Ldlt {
             let shape = (ns, rows.len());
             sized_front!(
                 shape,
+                const (NS, M) => forward_sized::<NS, M>(&mut x, s0, (rows, l))?,
                 shape => forward(&mut x, s0, (rows, l), shape)?,
             );
         }
@@ -743,6 +744,7 @@ impl Ldlt {
             let shape = (ns, rows.len());
             sized_front!(
                 shape,
+                const (NS, M) => backward_sized::<NS, M>(&mut x, s0, (rows, l))?,
                 shape => backward(&mut x, s0, (rows, l, &mut past), shape)?,
             );
         }
@@ -754,17 +756,12 @@ impl Ldlt {
     }
 }
 
-/// `$call` with `$s` the sizes `$shape` (a block's own positions and its panel's rows): for
-/// the small shapes listed, with constant sizes (loops of known length, unrolled), and for any
-/// other with the sizes at run time. The list is a body's pose (2 or 3 positions) with up to
-/// four rows of B, reaching up to seven rows past: a chain of pinned bars makes (5, 10).
-///
-/// The second form calls `$sized` with the sizes as the constants `$ns` and `$m` (for const
-/// generic arguments) where the shape is listed, and `$call` for the others.
+/// `$sized` with the sizes `$shape` (a block's own positions and its panel's rows) as the
+/// constants `$ns` and `$m` (const generic arguments: loops of known length, unrolled) for the
+/// small shapes listed, and `$call` with `$s` the sizes at run time for any other. The list is
+/// a body's pose (2 or 3 positions) with up to four rows of B, reaching up to seven rows past:
+/// a chain of pinned bars makes (5, 10).
 macro_rules! sized_front {
-    ($shape:expr, $s:ident => $call:expr $(,)?) => {
-        sized_front!($shape, const (_NS, _M) => { let $s = (_NS, _M); $call }, $s => $call)
-    };
     ($shape:expr, const ($ns:ident, $m:ident) => $sized:expr, $s:ident => $call:expr $(,)?) => {
         sized_front!(
             @shapes $shape,
@@ -948,6 +945,67 @@ fn forward(
             *v -= l[j * m + i] * xj;
         }
     }
+    Some(())
+}
+
+/// [`forward`] for a shape known when compiling, the block's own values in a local copy (the
+/// compiler cannot tell them from L's numbers): the same operations in the same order.
+#[inline(always)]
+fn forward_sized<const NS: usize, const M: usize>(
+    x: &mut [f64],
+    s0: usize,
+    (rows, l): (&[usize], &[f64]),
+) -> Option<()> {
+    let (rows, l) = (rows.get(..M)?, l.get(..M * NS)?);
+    let (head, tail) = x.split_at_mut(s0 + NS);
+    let own: &mut [f64; NS] = head.get_mut(s0..)?.try_into().ok()?;
+    let mut o = *own;
+    for j in 0..NS {
+        let xj = o[j];
+        for i in j + 1..NS {
+            o[i] -= l[j * M + i] * xj;
+        }
+    }
+    *own = o;
+    for i in NS..M {
+        let v = tail.get_mut(rows[i].checked_sub(s0 + NS)?)?;
+        let mut s = *v;
+        for j in 0..NS {
+            s -= l[j * M + i] * o[j];
+        }
+        *v = s;
+    }
+    Some(())
+}
+
+/// [`backward`] for a shape known when compiling, the later rows' values and the block's own in
+/// local arrays: the same operations in the same order.
+#[inline(always)]
+fn backward_sized<const NS: usize, const M: usize>(
+    x: &mut [f64],
+    s0: usize,
+    (rows, l): (&[usize], &[f64]),
+) -> Option<()> {
+    let (rows, l) = (rows.get(..M)?, l.get(..M * NS)?);
+    let (head, tail) = x.split_at_mut(s0 + NS);
+    let mut past = [0.0f64; M];
+    for i in NS..M {
+        past[i] = *tail.get(rows[i].checked_sub(s0 + NS)?)?;
+    }
+    let own: &mut [f64; NS] = head.get_mut(s0..)?.try_into().ok()?;
+    let mut o = *own;
+    for j in (0..NS).rev() {
+        let col = &l[j * M..(j + 1) * M];
+        let mut s = o[j];
+        for i in j + 1..NS {
+            s -= col[i] * o[i];
+        }
+        for i in NS..M {
+            s -= col[i] * past[i];
+        }
+        o[j] = s;
+    }
+    *own = o;
     Some(())
 }
 

@@ -8,7 +8,7 @@ use crate::elements::joint::Component;
 use crate::elements::Action;
 use crate::equilibrium::Evaluation;
 use crate::error::{Error, ErrorKind};
-use crate::ids::JointId;
+use crate::ids::{JointId, PointId};
 use crate::kinematics::Kinematics;
 use crate::model::{BodyKind, Model};
 use crate::pose::{cross, sub};
@@ -37,6 +37,8 @@ pub(super) struct System<'a> {
     model: &'a Model,
     k: &'a Kinematics<'a>,
     p: &'a [f64],
+    /// Every body's (sin φ, cos φ) at p ([`crate::pose::Layout::trig_into`]), for the points.
+    trig: Vec<(f64, f64)>,
     /// Row of Σ Fx for each body; Σ Fy is the next, Σ M the one after (not for a particle).
     rows: Vec<usize>,
     neq: usize,
@@ -79,10 +81,13 @@ impl<'a> System<'a> {
                 moment_row.push(true);
             }
         }
+        let mut trig = Vec::with_capacity(model.bodies.len());
+        k.layout().trig_into(&ev.p, &mut trig);
         let mut sys = System {
             model,
             k,
             p: &ev.p,
+            trig,
             rows,
             neq,
             cols: Vec::new(),
@@ -170,6 +175,12 @@ impl<'a> System<'a> {
         self.col_start.windows(2).map(|w| &self.entries[w[0]..w[1]])
     }
 
+    /// Where point `pt` is at the system's poses: [`Kinematics::pos`]'s numbers (the same
+    /// rotation of the same sine and cosine), each body's sine and cosine taken once.
+    pub(super) fn point(&self, pt: PointId) -> [f64; 2] {
+        self.k.layout().at(pt, self.p, &self.trig).pos
+    }
+
     /// What the actions contribute to each body's Σ F and Σ M (about its origin), appended to
     /// `v` as entries (row, value).
     fn column_into(&self, actions: &[Action], v: &mut Vec<(usize, f64)>) {
@@ -184,7 +195,7 @@ impl<'a> System<'a> {
                     v.push((row, f[0]));
                     v.push((row + 1, f[1]));
                     if g.angle_col(b).is_some() {
-                        let arm = sub(g.pos(pt, self.p), g.origin(b, self.p));
+                        let arm = sub(self.point(pt), g.origin(b, self.p));
                         v.push((row + 2, cross(arm, f)));
                     }
                 }

@@ -77,7 +77,7 @@ pub(crate) fn cross_check(
         .filter(|(_, m)| m.kind == "bar")
         .filter_map(|(n, m)| Some((n.clone(), m.force?)))
         .collect();
-    let applied = applied_loads(model, k, &terms, ev);
+    let applied = applied_loads(model, k, &terms, ev, &sys);
     // near a singular position round-off is amplified by the condition number: the check can
     // only ask for the accuracy the conditioning allows
     let tolerance = model.cross_check_tolerance.max(if condition.is_finite() {
@@ -140,6 +140,7 @@ fn applied_loads(
     k: &Kinematics,
     terms: &[virtual_work::Term],
     ev: &Evaluation,
+    sys: &System,
 ) -> Vec<Applied> {
     let mut out = Vec::new();
     for t in terms {
@@ -147,7 +148,7 @@ fn applied_loads(
         for action in virtual_work::applied(k, t, &ev.p, s) {
             let (body, point, force, moment) = match action {
                 Action::Force(pt, f) => match k.layout().body_of(pt) {
-                    Some(b) => (b, Some(k.pos(pt, &ev.p)), f, 0.0),
+                    Some(b) => (b, Some(sys.point(pt)), f, 0.0),
                     None => continue,
                 },
                 Action::Couple(b, m) => (b, None, [0.0, 0.0], m),

@@ -3,6 +3,7 @@
 //! pin of a truss is a load at a member's end). Each carries a force along the line between
 //! its ends: tension positive.
 
+use super::free_body::System;
 use crate::elements::Action;
 use crate::ids::PointId;
 use crate::kinematics::Kinematics;
@@ -21,6 +22,7 @@ const ZERO_MEMBER: f64 = 1e-9;
 pub(super) fn members(
     model: &Model,
     k: &Kinematics,
+    sys: &System,
     terms: &[virtual_work::Term],
     reactions: &IndexMap<String, Reaction>,
     (p, u): (&[f64], &[f64]),
@@ -56,6 +58,13 @@ pub(super) fn members(
             m.stretch = Some(tension / k_axial);
             out.insert(model.load(t.load).name.clone(), m);
         }
+    }
+    // a bar is a massless rigid body: without one (a truss of links between particles, a
+    // pendulum) the passes below would find nothing
+    let massless = |bi: usize| !k.inst.masses[bi].is_some_and(|(m, _)| m != 0.0);
+    let bar_like = |bi: usize| model.bodies[bi].kind != BodyKind::Particle && massless(bi);
+    if !(0..model.bodies.len()).any(bar_like) {
+        return out;
     }
     // one pass over the loads and one over the joints: where each body is loaded, where it is
     // joined, which bodies a joint holds against rotation
@@ -96,17 +105,11 @@ pub(super) fn members(
     );
     let l = k.inst.length_scale;
     for (bi, body) in model.bodies.iter().enumerate() {
-        let massive = k.inst.masses[bi].is_some_and(|(m, _)| m != 0.0);
         let ends = ends_of.of(bi);
-        if body.kind == BodyKind::Particle
-            || massive
-            || couple[bi]
-            || rotation_locked[bi]
-            || ends.len() != 2
-        {
+        if !bar_like(bi) || couple[bi] || rotation_locked[bi] || ends.len() != 2 {
             continue;
         }
-        let (a, b) = (k.pos(ends[0].1, p), k.pos(ends[1].1, p));
+        let (a, b) = (sys.point(ends[0].1), sys.point(ends[1].1));
         let d = sub(b, a);
         let len = d[0].hypot(d[1]);
         if len <= 1e-12 * l {
@@ -114,7 +117,7 @@ pub(super) fn members(
         }
         // loads only at the two ends (by the point, or where it sits)
         let at = |pt: PointId, e: [f64; 2]| {
-            let q = k.pos(pt, p);
+            let q = sys.point(pt);
             (q[0] - e[0]).hypot(q[1] - e[1]) <= 1e-12 * l
         };
         if !loads_at

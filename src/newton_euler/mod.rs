@@ -67,6 +67,7 @@ pub(crate) fn cross_check(
     let members = members::members(
         model,
         k,
+        &sys,
         &terms,
         &found.reactions,
         (&ev.p, &ev.u),

@@ -815,34 +815,50 @@ fn front(
     for j in 0..ns {
         let (left, right) = panel.split_at_mut((j + 1) * m);
         let col = &mut left[j * m..];
-        let mut dj = col[j];
-        if !dj.is_finite() {
-            return None;
-        }
-        let below = &mut col[j + 1..];
-        if dj.abs() <= tiny {
-            // a zero pivot: what it would divide must vanish too
-            if below.iter().any(|v| v.abs() > tiny) {
-                return None;
+        let dj = match pivot(col, j, tiny)? {
+            Some(dj) => {
+                let below = &mut col[j + 1..];
+                let inv = 1.0 / dj;
+                for v in below.iter_mut() {
+                    *v *= inv;
+                }
+                // the rank-one update of every column to its right (below row j): the panel's
+                // own columns, then the update matrix's (its rows only)
+                let (own, rest) = below.split_at(ns - j - 1);
+                rank_one_update((right, m, j + 1), own, below, dj);
+                rank_one_update((u, t, 0), rest, rest, dj);
+                dj
             }
-            dj = 0.0;
-            zero += 1;
-            below.fill(0.0);
-        } else {
-            let inv = 1.0 / dj;
-            for v in below.iter_mut() {
-                *v *= inv;
+            None => {
+                zero += 1;
+                0.0
             }
-            // the rank-one update of every column to its right (below row j): the panel's
-            // own columns, then the update matrix's (its rows only)
-            let (own, rest) = below.split_at(ns - j - 1);
-            rank_one_update((right, m, j + 1), own, below, dj);
-            rank_one_update((u, t, 0), rest, rest, dj);
-        }
+        };
         col[j] = 1.0;
         d[j] = dj;
     }
     Some(zero)
+}
+
+/// Column `j`'s pivot (the column from row 0, in a front's panel): `Some(Some(d))` for one to
+/// divide by, `Some(None)` for a zero one (at most `tiny`: the rows below it, which must vanish
+/// too, are set to exactly zero), `None` where it is not finite or what it would divide does
+/// not vanish.
+#[inline(always)]
+fn pivot(col: &mut [f64], j: usize, tiny: f64) -> Option<Option<f64>> {
+    let dj = col[j];
+    if !dj.is_finite() {
+        return None;
+    }
+    if dj.abs() <= tiny {
+        let below = &mut col[j + 1..];
+        if below.iter().any(|v| v.abs() > tiny) {
+            return None;
+        }
+        below.fill(0.0);
+        return Some(None);
+    }
+    Some(Some(dj))
 }
 
 /// [`front`] for a shape known when compiling (`NS` own columns, `M` rows), with loops of
@@ -867,56 +883,50 @@ fn front_sized<const NS: usize, const M: usize>(
     for j in 0..NS {
         let (left, right) = panel.split_at_mut((j + 1) * M);
         let col = &mut left[j * M..];
-        let mut dj = col[j];
-        if !dj.is_finite() {
-            return None;
-        }
-        if dj.abs() <= tiny {
-            // a zero pivot: what it would divide must vanish too
-            let below = &mut col[j + 1..];
-            if below.iter().any(|v| v.abs() > tiny) {
-                return None;
+        let dj = match pivot(col, j, tiny)? {
+            None => {
+                zero += 1;
+                0.0
             }
-            dj = 0.0;
-            zero += 1;
-            below.fill(0.0);
-        } else {
-            // the whole column scaled (rows above j are not read; row j becomes 1 below)
-            let inv = 1.0 / dj;
-            for v in col.iter_mut() {
-                *v *= inv;
-            }
-            // a copy: the compiler cannot tell that the columns updated do not overlap it
-            let l: [f64; M] = (&*col).try_into().ok()?;
-            // the rank-one update of the own columns to the right (whole columns), then of the
-            // update matrix (its rows only), each column skipped where its l_k is zero
-            for (kk, column) in right.chunks_exact_mut(M).enumerate() {
-                let lk = l[j + 1 + kk];
-                if lk == 0.0 {
-                    continue;
+            Some(dj) => {
+                // the whole column scaled (rows above j are not read; row j becomes 1 below)
+                let inv = 1.0 / dj;
+                for v in col.iter_mut() {
+                    *v *= inv;
                 }
-                let g = dj * lk;
-                for (v, &x) in column.iter_mut().zip(&l) {
-                    *v -= g * x;
-                }
+                // a copy: the compiler cannot tell that the columns updated do not overlap it
+                let l: [f64; M] = (&*col).try_into().ok()?;
+                // the own columns to the right (whole columns), then the update matrix's
+                sized_update((right, M, j + 1), &l, &l, dj);
+                sized_update((u, t, NS), &l, &l[NS..], dj);
+                dj
             }
-            if t > 0 {
-                for (c, column) in u.chunks_exact_mut(t).enumerate() {
-                    let lc = l[NS + c];
-                    if lc == 0.0 {
-                        continue;
-                    }
-                    let g = dj * lc;
-                    for (v, &x) in column.iter_mut().zip(&l[NS..]) {
-                        *v -= g * x;
-                    }
-                }
-            }
-        }
+        };
         col[j] = 1.0;
         d[j] = dj;
     }
     Some(zero)
+}
+
+/// [`front_sized`]'s rank-one update: column k of `columns` (columns of `stride` numbers, as
+/// many as there are) less d·l_{from+k}·x, whole, a column skipped where its l is zero (as
+/// [`rank_one_update`] skips it).
+#[inline(always)]
+fn sized_update((columns, stride, from): (&mut [f64], usize, usize), l: &[f64], x: &[f64], d: f64) {
+    if stride == 0 {
+        // the last block has no update matrix
+        return;
+    }
+    for (k, column) in columns.chunks_exact_mut(stride).enumerate() {
+        let lk = l[from + k];
+        if lk == 0.0 {
+            continue;
+        }
+        let g = d * lk;
+        for (v, &xi) in column.iter_mut().zip(x) {
+            *v -= g * xi;
+        }
+    }
 }
 
 /// L y = b over one block (its first position `s0`, its panel rows and columns of L): its own

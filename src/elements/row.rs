@@ -106,8 +106,8 @@ impl Row {
     }
 
     /// For a row linear in the positions whose points turn with their bodies (a line, an axis,
-    /// a position, an angle): its value at p, its gradient into `grad` and, when `hess` is
-    /// given, its second derivative into `hess` (entries (c, ∂²row/∂p_c²); it is diagonal:
+    /// a position, an angle): its value at p, its gradient appended to `grad` and, when `hess`
+    /// is given, its second derivative to `hess` (entries (c, ∂²row/∂p_c²); it is diagonal:
     /// ∂²r/∂φ² = −R(φ)ρ), all from the bodies' sines and cosines `trig`
     /// ([`Layout::trig_into`] at p), with no sine per point. `None` (and the outputs
     /// untouched) for a distance or a curve, whose second derivative couples its columns.
@@ -121,10 +121,6 @@ impl Row {
     ) -> Option<f64> {
         if self.curved_in_positions() {
             return None;
-        }
-        grad.0.clear();
-        if let Some(h) = hess.as_deref_mut() {
-            h.0.clear();
         }
         let value = match self {
             Row::Axis { a, b, axis } => {

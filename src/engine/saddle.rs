@@ -54,6 +54,101 @@ pub(crate) struct Saddle<'k, 'a> {
     force_floor: f64,
     /// The storage of the last Jacobian a Newton step was done with, for the next one.
     spare: RefCell<Storage>,
+    /// The derivatives the last residual evaluation took, for a Jacobian at the same point.
+    memo: RefCell<Memo>,
+}
+
+/// What a residual evaluation finds that the Jacobian at the same point needs again, with the
+/// point (p, u) it was taken at: each closed-form row's gradient and second derivative, each
+/// load term's second derivative where the load is fixed in space (the numbers the Jacobian's
+/// own evaluation gives, in its order). A Newton step asks for the Jacobian where the residual
+/// was last evaluated (the accepted trial point), so those rows and loads are evaluated once.
+#[derive(Debug, Default)]
+struct Memo {
+    p: Vec<f64>,
+    u: Vec<f64>,
+    /// Whether the derivatives below are complete (a residual with every load evaluated).
+    valid: bool,
+    rows: Derivatives,
+    terms: Derivatives,
+}
+
+impl Memo {
+    /// Starts recording at (p, u): nothing is valid until [`Memo::valid`] is set.
+    fn start(&mut self, p: &[f64], u: &[f64]) {
+        self.valid = false;
+        self.p.clear();
+        self.p.extend_from_slice(p);
+        self.u.clear();
+        self.u.extend_from_slice(u);
+        self.rows.clear();
+        self.terms.clear();
+    }
+
+    /// Whether the memo holds the derivatives at (p, u), bit for bit.
+    fn holds(&self, p: &[f64], u: &[f64]) -> bool {
+        let same = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        self.valid && same(&self.p, p) && same(&self.u, u)
+    }
+}
+
+/// A sparse derivative's entry: (column, value).
+type Entry = (usize, f64);
+
+/// Per element (a constraint row, a load term), in order: its gradient and second-derivative
+/// entries, appended where the residual evaluates them, or none where they are not in closed
+/// form.
+#[derive(Debug, Default)]
+struct Derivatives {
+    /// Where each element's entries end in `grad` and `hess` (those of an element not in
+    /// closed form end where the previous one's do).
+    ends: Vec<(u32, u32)>,
+    /// Whether each element's entries are recorded (in closed form).
+    closed: Vec<bool>,
+    grad: SparseGrad<f64>,
+    hess: SparseGrad<f64>,
+}
+
+impl Derivatives {
+    fn clear(&mut self) {
+        self.ends.clear();
+        self.closed.clear();
+        self.grad.0.clear();
+        self.hess.0.clear();
+    }
+
+    /// Where the next element's entries start in `grad` and `hess`.
+    fn next(&self) -> (usize, usize) {
+        (self.grad.0.len(), self.hess.0.len())
+    }
+
+    /// Closes the next element, whose entries (none where `closed` is false) have been appended.
+    fn close(&mut self, closed: bool) {
+        self.closed.push(closed);
+        // a few entries per row or load: the file's limits keep their number below 2³²
+        self.ends
+            .push((self.grad.0.len() as u32, self.hess.0.len() as u32));
+    }
+
+    /// Element i's gradient and second derivative, where recorded.
+    fn get(&self, i: usize) -> Option<(&[Entry], &[Entry])> {
+        if !*self.closed.get(i)? {
+            return None;
+        }
+        let (g0, h0) = if i == 0 { (0, 0) } else { self.ends[i - 1] };
+        let (g1, h1) = self.ends[i];
+        Some((
+            &self.grad.0[g0 as usize..g1 as usize],
+            &self.hess.0[h0 as usize..h1 as usize],
+        ))
+    }
+
+    /// Whether every element is recorded.
+    fn all(&self) -> bool {
+        self.closed.iter().all(|&c| c)
+    }
 }
 
 impl<'k, 'a> Saddle<'k, 'a> {
@@ -107,6 +202,7 @@ impl<'k, 'a> Saddle<'k, 'a> {
         Saddle {
             force_floor,
             spare: RefCell::default(),
+            memo: RefCell::default(),
             k,
             terms,
             known,
@@ -154,29 +250,47 @@ impl<'k, 'a> Saddle<'k, 'a> {
         let mut grad = SparseGrad(Vec::with_capacity(8));
         let mut trig = Vec::new();
         g.trig_into(p, &mut trig);
+        // the closed-form derivatives are appended to the memo as they are evaluated; with
+        // every load in, the Jacobian at this point takes them from there
+        let mut memo = self.memo.borrow_mut();
+        memo.start(p, u);
+        let Memo { rows, terms, .. } = &mut *memo;
         for t in self.terms {
             if !elastic && k.model.load(t.load).kind.is_elastic_link() {
+                terms.close(false);
                 continue;
             }
-            if !virtual_work::fixed_term_force(k, t, (p, u), &trig, &mut grad, None) {
+            // the Jacobian needs a load's second derivative only: its force goes to `grad`
+            grad.0.clear();
+            let h = Some(&mut terms.hess);
+            let closed = virtual_work::fixed_term_force(k, t, (p, u), &trig, &mut grad, h);
+            if !closed {
                 virtual_work::term_force_sparse_into(k, t, p, u, &mut grad);
             }
             for &(c, v) in &grad.0 {
                 out[c] += v;
             }
+            terms.close(closed);
         }
         for (r, cr) in k.constraints.iter().enumerate() {
-            out[self.np + r] = match cr.row.linear_eval(g, p, &trig, &mut grad, None) {
-                Some(v) => v,
+            let (g0, _) = rows.next();
+            let (rg, rh) = (&mut rows.grad, Some(&mut rows.hess));
+            let got = cr.row.linear_eval(g, p, &trig, rg, rh);
+            let closed = got.is_some();
+            let (value, entries) = match got {
+                Some(v) => (v, &rows.grad.0[g0..]),
                 None => {
                     cr.row.grad_sparse_into(g, p, &mut grad);
-                    cr.row.value(g, p)
+                    (cr.row.value(g, p), &grad.0[..])
                 }
             };
-            for &(c, v) in &grad.0 {
+            out[self.np + r] = value;
+            for &(c, v) in entries {
                 out[c] += lambda[r] * v;
             }
+            rows.close(closed);
         }
+        memo.valid = elastic;
         for (i, &(c, q)) in self.known.iter().enumerate() {
             out[self.np + self.nc + i] = k.coords[c].value(g, p) - q;
         }
@@ -201,8 +315,14 @@ impl<'k, 'a> Saddle<'k, 'a> {
         let mut grad = SparseGrad(Vec::with_capacity(8));
         let mut dgrad = SparseGrad(Vec::with_capacity(8));
         let mut hess = SparseGrad(Vec::with_capacity(4));
+        // the rows and loads in closed form as the last residual found them, when it was
+        // evaluated here; the others (and all of them elsewhere) are evaluated
+        let memo = self.memo.borrow();
+        let memo = memo.holds(p, u).then_some(&*memo);
         let mut trig = Vec::new();
-        g.trig_into(p, &mut trig);
+        if !memo.is_some_and(|m| m.rows.all() && m.terms.all()) {
+            g.trig_into(p, &mut trig);
+        }
         // the columns an element's gradient depends on: its angles, and its positions where it
         // is curved in them (the second derivative in a position is zero otherwise)
         let angle = &self.angle;
@@ -218,6 +338,18 @@ impl<'k, 'a> Saddle<'k, 'a> {
             cols.dedup();
         };
         for (r, cr) in k.constraints.iter().enumerate() {
+            if let Some((grad, hess)) = memo.and_then(|m| m.rows.get(r)) {
+                for &(c, v) in grad {
+                    t.push(np + r, c, v);
+                    t.push(c, np + r, v);
+                }
+                for &(c, v) in hess {
+                    t.push(c, c, lambda[r] * v);
+                }
+                continue;
+            }
+            grad.0.clear();
+            hess.0.clear();
             let closed_form = cr
                 .row
                 .linear_eval(g, p, &trig, &mut grad, Some(&mut hess))
@@ -245,9 +377,19 @@ impl<'k, 'a> Saddle<'k, 'a> {
                 pd[c].eps = 0.0;
             }
         }
-        for term in self.terms {
-            if virtual_work::fixed_term_force(k, term, (p, u), &trig, &mut grad, Some(&mut hess)) {
-                for &(c, v) in &hess.0 {
+        for (i, term) in self.terms.iter().enumerate() {
+            let fixed = match memo.and_then(|m| m.terms.get(i)) {
+                Some((_, h)) => Some(h),
+                None => {
+                    grad.0.clear();
+                    hess.0.clear();
+                    let h = Some(&mut hess);
+                    virtual_work::fixed_term_force(k, term, (p, u), &trig, &mut grad, h)
+                        .then_some(&hess.0[..])
+                }
+            };
+            if let Some(h) = fixed {
+                for &(c, v) in h {
                     t.push(c, c, v);
                 }
             } else {
@@ -506,10 +648,8 @@ mod tests {
     use crate::Problem;
 
     /// Every bundled problem plus a spring and a tether on a pendulum (loads whose force moves
-    /// with the positions), each at its guess moved off the answer with multipliers drawn: the
-    /// assembled Jacobian against central differences of the residual, entry by entry.
-    #[test]
-    fn the_sparse_jacobian_is_the_derivative_of_the_residual() {
+    /// with the positions).
+    fn problem_texts() -> Vec<String> {
         let dir = format!("{}/problems", env!("CARGO_MANIFEST_DIR"));
         let mut texts: Vec<String> = std::fs::read_dir(dir)
             .unwrap()
@@ -528,10 +668,28 @@ mod tests {
                 "unknowns": ["a"]}"#
                 .to_string(),
         );
-        let mut checked = 0;
+        texts
+    }
+
+    /// The scaled unknowns at `sys`'s guess moved off the answer, multipliers drawn.
+    fn wiggled(sys: &Saddle, p0: &[f64], shift: f64) -> Vec<f64> {
+        (0..sys.len())
+            .map(|i| {
+                let wiggle = 0.05 * ((i as f64) * 1.7 + shift).sin();
+                if i < p0.len() {
+                    p0[i] / sys.col_s[i] + wiggle
+                } else {
+                    0.3 + wiggle
+                }
+            })
+            .collect()
+    }
+
+    /// Each problem of [`problem_texts`] with its system, at its guess.
+    fn each_system(mut f: impl FnMut(&Saddle, &[f64], &str)) -> usize {
+        let texts = problem_texts();
         for text in &texts {
             let problem = Problem::from_json(text).unwrap();
-            checked += 1;
             let model = problem.model();
             let inst = model
                 .instantiate(&problem.parameter_values().unwrap())
@@ -540,17 +698,45 @@ mod tests {
             let terms = virtual_work::terms(&k);
             let p0 = k.initial_guess();
             let sys = Saddle::new(&k, &terms, &inst.coords, 10.0);
+            f(&sys, &p0, text);
+        }
+        texts.len()
+    }
+
+    /// The Jacobian taken where the residual was just evaluated (its closed-form rows and
+    /// loads from the residual's memo) is the one evaluated afresh, entry for entry and bit for
+    /// bit; a residual elsewhere, or one without the elastic members, leaves nothing that a
+    /// Jacobian at another point would use.
+    #[test]
+    fn the_jacobian_after_a_residual_at_its_point_is_the_one_evaluated_afresh() {
+        let bits = |t: &Triplets| -> Vec<(usize, usize, u64)> {
+            t.entries().map(|(r, c, v)| (r, c, v.to_bits())).collect()
+        };
+        let mut hits = 0;
+        let checked = each_system(|sys, p0, text| {
+            let (x, y) = (wiggled(sys, p0, 0.0), wiggled(sys, p0, 0.4));
+            let fresh = bits(&sys.scaled_jacobian(&x));
+            sys.scaled_residual(&x);
+            let (p, _, u) = sys.split(&x);
+            hits += usize::from(sys.memo.borrow().holds(&p, &u));
+            assert_eq!(bits(&sys.scaled_jacobian(&x)), fresh, "{text}");
+            sys.scaled_residual(&y);
+            assert_eq!(bits(&sys.scaled_jacobian(&x)), fresh, "{text}");
+            sys.scaled_residual_without_elastic(&x);
+            assert!(!sys.memo.borrow().holds(&p, &u));
+            assert_eq!(bits(&sys.scaled_jacobian(&x)), fresh, "{text}");
+        });
+        assert!(checked >= 9 && hits == checked, "{hits} of {checked}");
+    }
+
+    /// Every problem of [`problem_texts`], each at its guess moved off the answer with
+    /// multipliers drawn: the assembled Jacobian against central differences of the residual,
+    /// entry by entry.
+    #[test]
+    fn the_sparse_jacobian_is_the_derivative_of_the_residual() {
+        let checked = each_system(|sys, p0, text| {
             let n = sys.len();
-            let x: Vec<f64> = (0..n)
-                .map(|i| {
-                    let wiggle = 0.05 * ((i as f64) * 1.7).sin();
-                    if i < p0.len() {
-                        p0[i] / sys.col_s[i] + wiggle
-                    } else {
-                        0.3 + wiggle
-                    }
-                })
-                .collect();
+            let x = wiggled(sys, p0, 0.0);
             let j = sys.scaled_jacobian(&x);
             let mut dense = vec![vec![0.0; n]; sys.equations()];
             for (r, c, v) in j.entries() {
@@ -571,7 +757,7 @@ mod tests {
                     );
                 }
             }
-        }
+        });
         assert!(checked >= 9, "{checked} problems checked");
     }
 }

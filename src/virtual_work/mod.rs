@@ -150,8 +150,8 @@ pub(crate) fn term_force_sparse_into<S: Scalar>(
     }
 }
 
-/// A term's generalized force at p into `grad` and, when `hess` is given, its derivative in p
-/// into `hess` (both emptied first), when what it applies is fixed in space
+/// A term's generalized force at p appended to `grad` and, when `hess` is given, its derivative
+/// in p to `hess`, when what it applies is fixed in space
 /// ([`crate::elements::load::Load::fixed_in_space`]): a force f at a point that turns with its
 /// body adds f · ∂²r/∂φ² = −f · R(φ)ρ at (φ, φ), and nothing else depends on p. Each entry
 /// (c, v) of `hess` is at (c, c). From the bodies' sines and cosines `trig`
@@ -169,10 +169,8 @@ pub(crate) fn fixed_term_force(
     if !load.fixed_in_space() {
         return false;
     }
-    grad.0.clear();
-    if let Some(h) = hess.as_deref_mut() {
-        h.0.clear();
-    }
+    #[cfg(test)]
+    let from = (grad.0.len(), hess.as_deref().map_or(0, |h| h.0.len()));
     let g = k.layout();
     for action in applied_with(k, term, p, u) {
         match action {
@@ -182,8 +180,8 @@ pub(crate) fn fixed_term_force(
     }
     #[cfg(test)]
     if FLIP_TERM.with(|f| f.get()) == Some(term.load.index()) {
-        let hess = hess.map(|h| h.0.iter_mut()).into_iter().flatten();
-        for x in grad.0.iter_mut().chain(hess) {
+        let hess = hess.map(|h| h.0[from.1..].iter_mut()).into_iter().flatten();
+        for x in grad.0[from.0..].iter_mut().chain(hess) {
             x.1 = -x.1;
         }
     }

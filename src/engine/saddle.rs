@@ -107,6 +107,7 @@ struct Derivatives {
     ends: Vec<(u32, u32)>,
     /// Whether each element's entries are recorded (in closed form).
     closed: Vec<bool>,
+    /// The rows' gradients (a load's is not kept: the Jacobian needs its second derivative only).
     grad: SparseGrad<f64>,
     hess: SparseGrad<f64>,
 }
@@ -338,31 +339,28 @@ impl<'k, 'a> Saddle<'k, 'a> {
             cols.dedup();
         };
         for (r, cr) in k.constraints.iter().enumerate() {
-            if let Some((grad, hess)) = memo.and_then(|m| m.rows.get(r)) {
-                for &(c, v) in grad {
-                    t.push(np + r, c, v);
-                    t.push(c, np + r, v);
+            // the gradient, and the diagonal second derivative where in closed form
+            let (row_grad, row_hess) = match memo.and_then(|m| m.rows.get(r)) {
+                Some((rg, rh)) => (rg, Some(rh)),
+                None => {
+                    grad.0.clear();
+                    hess.0.clear();
+                    let closed = cr
+                        .row
+                        .linear_eval(g, p, &trig, &mut grad, Some(&mut hess))
+                        .is_some();
+                    if !closed {
+                        cr.row.grad_sparse_into(g, p, &mut grad);
+                    }
+                    (&grad.0[..], closed.then_some(&hess.0[..]))
                 }
-                for &(c, v) in hess {
-                    t.push(c, c, lambda[r] * v);
-                }
-                continue;
-            }
-            grad.0.clear();
-            hess.0.clear();
-            let closed_form = cr
-                .row
-                .linear_eval(g, p, &trig, &mut grad, Some(&mut hess))
-                .is_some();
-            if !closed_form {
-                cr.row.grad_sparse_into(g, p, &mut grad);
-            }
-            for &(c, v) in &grad.0 {
+            };
+            for &(c, v) in row_grad {
                 t.push(np + r, c, v);
                 t.push(c, np + r, v);
             }
-            if closed_form {
-                for &(c, v) in &hess.0 {
+            if let Some(h) = row_hess {
+                for &(c, v) in h {
                     t.push(c, c, lambda[r] * v);
                 }
                 continue;

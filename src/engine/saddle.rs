@@ -531,6 +531,10 @@ impl<'k, 'a> Saddle<'k, 'a> {
     pub(crate) fn saddle_block(&self, xs: &[f64]) -> Triplets {
         let j = self.scaled_jacobian(xs);
         let m = self.np + self.nc;
+        if j.nrows() == m && j.ncols() == m {
+            // no border: the Jacobian is the block
+            return j;
+        }
         let mut out = Triplets::new(m, m, j.entries().count());
         for (r, c, v) in j.entries() {
             if r < m && c < m {

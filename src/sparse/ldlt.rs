@@ -288,11 +288,15 @@ fn landings<T: Copy>(
     singles: usize,
     (first_pair, cliques): (&[usize], &Grouped<T>),
 ) -> (Vec<Land>, Vec<PairLand>) {
-    let lands = (0..singles)
-        .filter(|&i| slot[i] != u32::MAX)
-        .map(|i| (i as u32, slot[i]))
-        .collect();
-    let mut pair_lands = Vec::new();
+    // sized at once (the mirrors that do not land make these bounds, not counts): the pairs
+    // are millions in a large mechanism, and growing by doubling would copy them all again
+    let mut lands = Vec::with_capacity(singles);
+    lands.extend(
+        (0..singles)
+            .filter(|&i| slot[i] != u32::MAX)
+            .map(|i| (i as u32, slot[i])),
+    );
+    let mut pair_lands = Vec::with_capacity(slot.len() - singles);
     for (i, &first) in first_pair.iter().enumerate() {
         let (k, at) = (cliques.of(i).len(), cliques.start(i));
         for a in 0..k {

@@ -347,14 +347,32 @@ impl<'a> Equilibrium<'a> {
     /// matrix whose columns are ∂Q/∂q_j for every coordinate j, then ∂Q/∂u_i.
     pub(crate) fn derivatives(&self, ev: &Evaluation) -> Result<DMatrix<f64>, Error> {
         if let Some((p, u, d)) = self.last_derivatives.borrow().as_ref() {
-            let same = |a: &[f64], b: &[f64]| {
-                a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
-            };
-            if same(p, &ev.p) && same(u, &ev.u) {
+            if same_bits(p, &ev.p) && same_bits(u, &ev.u) {
                 return Ok(d.clone());
             }
         }
-        self.derivatives_at(ev)
+        self.derivatives_at(ev, true)
+    }
+
+    /// ∂Q/∂q alone (the n×n block of [`Equilibrium::derivatives`], the same numbers): what the
+    /// stability needs, without the columns of the magnitudes where nothing has computed them.
+    pub(crate) fn coordinate_derivatives(&self, ev: &Evaluation) -> Result<DMatrix<f64>, Error> {
+        let n = self.k.coords.len();
+        if self.nu() == 0 {
+            return self.derivatives(ev);
+        }
+        if self.is_kept(ev) {
+            return self.derivatives(ev).map(|d| d.columns(0, n).into_owned());
+        }
+        self.derivatives_at(ev, false)
+    }
+
+    /// Whether [`Equilibrium::derivatives`] at `ev` comes from the last kept one.
+    fn is_kept(&self, ev: &Evaluation) -> bool {
+        self.last_derivatives
+            .borrow()
+            .as_ref()
+            .is_some_and(|(p, u, _)| same_bits(p, &ev.p) && same_bits(u, &ev.u))
     }
 
     /// [`Equilibrium::derivatives`], kept for the next call at the same p and u (the answer's:
@@ -365,10 +383,10 @@ impl<'a> Equilibrium<'a> {
         Ok(d)
     }
 
-    /// [`Equilibrium::derivatives`], computed.
-    fn derivatives_at(&self, ev: &Evaluation) -> Result<DMatrix<f64>, Error> {
+    /// [`Equilibrium::derivatives`], computed; without the magnitudes' columns unless `with_u`.
+    fn derivatives_at(&self, ev: &Evaluation, with_u: bool) -> Result<DMatrix<f64>, Error> {
         let n = self.k.coords.len();
-        let nu = self.nu();
+        let nu = if with_u { self.nu() } else { 0 };
         let mut out = DMatrix::zeros(n, n + nu);
         // Q_j = G·(∂p/∂q_j) with G = Σ f·∂r/∂p. Along a direction with ṗ (= ∂p/∂q_c, or 0 for a
         // magnitude), dQ_j = Ġ·∂p/∂q_j + G·d(∂p/∂q_j), and d(∂p/∂q_j) = −J⁻¹ J̇ ∂p/∂q_j, so
@@ -611,6 +629,11 @@ impl<'a> Equilibrium<'a> {
         }
         out
     }
+}
+
+/// Whether `a` and `b` hold the same numbers bit for bit.
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 fn singular_here() -> Error {

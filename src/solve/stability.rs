@@ -15,7 +15,7 @@ pub(super) fn stability(eq: &Equilibrium, ev: &Evaluation, scale: f64) -> Stabil
             eigenvalues: vec![],
         };
     }
-    let Ok(d) = eq.derivatives(ev) else {
+    let Ok(d) = eq.coordinate_derivatives(ev) else {
         return Stability {
             kind: StabilityKind::Unknown,
             eigenvalues: vec![],

@@ -21,20 +21,16 @@ impl<T: DualNum<f64> + Copy> Scalar for T {}
 ///
 /// Each bound must clear `rank_tol` by a factor 10 (round-off). `None` otherwise (not
 /// square, empty, not finite, or neither bound clear): the SVD decides.
-pub(crate) fn clear_lu(
-    m: nalgebra::DMatrix<f64>,
-    rank_tol: f64,
-) -> Option<nalgebra::linalg::FullPivLU<f64, nalgebra::Dyn, nalgebra::Dyn>> {
+pub(crate) fn clear_lu(m: nalgebra::DMatrix<f64>, rank_tol: f64) -> Option<FullLu> {
     let n = m.nrows();
     if n == 0 || m.ncols() != n || !m.iter().all(|v| v.is_finite()) {
         return None;
     }
     let norm = m.norm();
-    let lu = m.full_piv_lu();
+    let lu = FullLu::new(m);
     if n <= 64 {
-        let u = lu.u();
         let (lo, hi) = (0..n).fold((f64::INFINITY, 0.0f64), |(lo, hi), i| {
-            let d = u[(i, i)].abs();
+            let d = lu.pivot(i).abs();
             (lo.min(d), hi.max(d))
         });
         let growth = n as f64 * 4f64.powi(n as i32 - 1);
@@ -42,7 +38,134 @@ pub(crate) fn clear_lu(
             return Some(lu);
         }
     }
-    clears_inverse_bound(norm, lu.try_inverse()?.norm(), rank_tol).then_some(lu)
+    clears_inverse_bound(norm, lu.inverse()?.norm(), rank_tol).then_some(lu)
+}
+
+/// The LU with full (complete) pivoting of a square matrix, P A Q = L U, computed as nalgebra's
+/// `FullPivLU` computes it (the same pivots, the same operations in the same order, so the same
+/// numbers to the bit) on a plain column-major array: the lecture problems' systems are a few
+/// rows, where nalgebra's generic views cost several times the arithmetic.
+#[derive(Debug, Clone)]
+pub(crate) struct FullLu {
+    n: usize,
+    /// L below the diagonal (unit diagonal implied), U on and above it; column-major.
+    lu: Vec<f64>,
+    /// The row swaps (k, r), in the order made.
+    rows: Vec<(usize, usize)>,
+    /// The column swaps (k, c), in the order made.
+    cols: Vec<(usize, usize)>,
+}
+
+impl FullLu {
+    /// Factorizes the square `m` (an exact zero pivot stops the elimination: what remains is
+    /// zero, and the matrix is singular).
+    fn new(m: nalgebra::DMatrix<f64>) -> Self {
+        let n = m.nrows();
+        let mut a = m.as_slice().to_vec();
+        let (mut rows, mut cols) = (Vec::new(), Vec::new());
+        for i in 0..n {
+            // the largest entry of the trailing block, columns outer, rows inner, the first of
+            // equals kept
+            let (mut best, mut at) = (a[i * n + i].abs(), (i, i));
+            for c in i..n {
+                for (r, v) in a[c * n + i..(c + 1) * n].iter().enumerate() {
+                    if v.abs() > best {
+                        best = v.abs();
+                        at = (i + r, c);
+                    }
+                }
+            }
+            let (pr, pc) = at;
+            let diag = a[pc * n + pr];
+            if diag == 0.0 {
+                break;
+            }
+            if pc != i {
+                let (left, right) = a.split_at_mut(pc * n);
+                left[i * n..(i + 1) * n].swap_with_slice(&mut right[..n]);
+                cols.push((i, pc));
+            }
+            if pr != i {
+                for col in a.chunks_exact_mut(n) {
+                    col.swap(i, pr);
+                }
+                rows.push((i, pr));
+            }
+            let inv = 1.0 / diag;
+            let (done, rest) = a.split_at_mut((i + 1) * n);
+            let coeffs = &mut done[i * n + i + 1..];
+            for v in coeffs.iter_mut() {
+                *v *= inv;
+            }
+            for col in rest.chunks_exact_mut(n) {
+                let minus = -col[i];
+                for (y, &x) in col[i + 1..].iter_mut().zip(coeffs.iter()) {
+                    *y += minus * x;
+                }
+            }
+        }
+        FullLu {
+            n,
+            lu: a,
+            rows,
+            cols,
+        }
+    }
+
+    /// U's i-th diagonal entry.
+    fn pivot(&self, i: usize) -> f64 {
+        self.lu[i * self.n + i]
+    }
+
+    /// x with A x = b; `None` when A is singular (its last pivot zero), as nalgebra's.
+    pub(crate) fn solve(&self, b: &nalgebra::DVector<f64>) -> Option<nalgebra::DVector<f64>> {
+        let mut x = b.as_slice().to_vec();
+        self.solve_in_place(&mut x)?;
+        Some(nalgebra::DVector::from_vec(x))
+    }
+
+    /// A⁻¹, column by column; `None` when A is singular.
+    fn inverse(&self) -> Option<nalgebra::DMatrix<f64>> {
+        let n = self.n;
+        let mut inv = vec![0.0; n * n];
+        for (c, col) in inv.chunks_exact_mut(n).enumerate() {
+            col[c] = 1.0;
+            self.solve_in_place(col)?;
+        }
+        Some(nalgebra::DMatrix::from_vec(n, n, inv))
+    }
+
+    /// x in place of b (the swaps, L, U, the swaps back).
+    fn solve_in_place(&self, x: &mut [f64]) -> Option<()> {
+        let n = self.n;
+        if n == 0 || x.len() != n || self.pivot(n - 1) == 0.0 {
+            return None;
+        }
+        for &(i, r) in &self.rows {
+            x.swap(i, r);
+        }
+        for (i, col) in self.lu.chunks_exact(n).enumerate().take(n - 1) {
+            let minus = -x[i];
+            for (y, &l) in x[i + 1..].iter_mut().zip(&col[i + 1..]) {
+                *y += minus * l;
+            }
+        }
+        for (i, col) in self.lu.chunks_exact(n).enumerate().rev() {
+            let d = col[i];
+            if d == 0.0 {
+                return None;
+            }
+            let v = x[i] / d;
+            x[i] = v;
+            for (y, &u) in x[..i].iter_mut().zip(&col[..i]) {
+                *y += -v * u;
+            }
+        }
+        for &(i, c) in self.cols.iter().rev() {
+            x.swap(i, c);
+        }
+        Some(())
+    }
 }
 
 /// Whether σ_min/σ_max ≥ 1/(‖m‖_F ‖m⁻¹‖_F), from the two Frobenius norms, clears `rank_tol`
@@ -129,19 +252,21 @@ impl<S: Scalar> DenseLu<S> {
             if best_val <= rel_tol * scale || !best_val.is_finite() {
                 return None;
             }
+            // row k and the rows below it, as slices (no bounds checks in the inner loop; each
+            // entry gets the same operations in the same order)
+            let (top, below) = a.split_at_mut((k + 1) * n);
+            let row_k = &mut top[k * n..];
             if best != k {
-                for j in 0..n {
-                    a.swap(k * n + j, best * n + j);
-                }
+                row_k.swap_with_slice(&mut below[(best - k - 1) * n..(best - k) * n]);
                 perm.swap(k, best);
             }
-            let pivot = a[k * n + k];
-            for i in k + 1..n {
-                let f = a[i * n + k] / pivot;
-                a[i * n + k] = f;
-                for j in k + 1..n {
-                    let t = a[k * n + j];
-                    a[i * n + j] -= f * t;
+            let pivot = row_k[k];
+            let right = &row_k[k + 1..];
+            for row_i in below.chunks_exact_mut(n) {
+                let f = row_i[k] / pivot;
+                row_i[k] = f;
+                for (x, &t) in row_i[k + 1..].iter_mut().zip(right) {
+                    *x -= f * t;
                 }
             }
         }
@@ -152,18 +277,25 @@ impl<S: Scalar> DenseLu<S> {
     pub(crate) fn solve(&self, b: &[S]) -> Vec<S> {
         let n = self.n;
         let mut x: Vec<S> = self.perm.iter().map(|&p| b[p]).collect();
-        for i in 0..n {
-            for j in 0..i {
-                let t = self.lu[i * n + j] * x[j];
-                x[i] -= t;
-            }
+        if n == 0 {
+            return x; // (chunks of no length are not a thing)
         }
-        for i in (0..n).rev() {
-            for j in i + 1..n {
-                let t = self.lu[i * n + j] * x[j];
-                x[i] -= t;
+        // row by row, each x[i] taking its terms in the order of j (slices: no bounds checks)
+        for (i, row) in self.lu.chunks_exact(n).enumerate() {
+            let (done, rest) = x.split_at_mut(i);
+            let mut v = rest[0];
+            for (&l, &xj) in row[..i].iter().zip(done.iter()) {
+                v -= l * xj;
             }
-            x[i] /= self.lu[i * n + i];
+            rest[0] = v;
+        }
+        for (i, row) in self.lu.chunks_exact(n).enumerate().rev() {
+            let (head, after) = x.split_at_mut(i + 1);
+            let mut v = head[i];
+            for (&u, &xj) in row[i + 1..].iter().zip(after.iter()) {
+                v -= u * xj;
+            }
+            head[i] = v / row[i];
         }
         x
     }
@@ -211,6 +343,53 @@ mod tests {
             let aty: f64 = (0..3).map(|i| a[i * 3 + j] * y[i]).sum();
             assert!((aty - b[j]).abs() < 1e-14, "column {j}: {aty} vs {}", b[j]);
         }
+    }
+
+    #[test]
+    fn the_full_pivot_lu_is_nalgebras_to_the_bit() {
+        use nalgebra::{DMatrix, DVector};
+        // small integers (ties between pivot candidates), zeros, rank-deficient and singular
+        // matrices, and general reals: the factors, the solutions and the inverses must be
+        // nalgebra's bit for bit (the cross-check's answers are solved with them)
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let mut singular = 0;
+        for case in 0..600 {
+            let n = 1 + case % 9;
+            let m = DMatrix::from_fn(n, n, |_, _| match case % 3 {
+                0 => (next() % 5) as f64 - 2.0,
+                1 if next() % 3 == 0 => 0.0,
+                _ => (next() % 20001) as f64 / 1000.0 - 10.0,
+            });
+            let b = DVector::from_fn(n, |i, _| i as f64 - 1.5);
+            let ours = FullLu::new(m.clone());
+            let theirs = m.clone().full_piv_lu();
+            let (l, u) = (theirs.l(), theirs.u());
+            let packed = DMatrix::from_fn(n, n, |r, c| if r > c { l[(r, c)] } else { u[(r, c)] });
+            assert_eq!(bits(&ours.lu), bits(packed.as_slice()), "case {case}: {m}");
+            let x = ours.solve(&b);
+            assert_eq!(x.is_none(), !theirs.is_invertible(), "case {case}");
+            singular += usize::from(x.is_none());
+            if let Some(x) = x {
+                let y = theirs.solve(&b).expect("invertible");
+                assert_eq!(bits(x.as_slice()), bits(y.as_slice()), "case {case}");
+                let inv = ours.inverse().expect("invertible");
+                let theirs_inv = theirs.try_inverse().expect("invertible");
+                assert_eq!(
+                    bits(inv.as_slice()),
+                    bits(theirs_inv.as_slice()),
+                    "case {case}"
+                );
+            }
+        }
+        // the singular branch was exercised too
+        assert!(singular > 10, "{singular}");
     }
 
     #[test]

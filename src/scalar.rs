@@ -62,7 +62,7 @@ impl FullLu {
     fn new(m: nalgebra::DMatrix<f64>) -> Self {
         let n = m.nrows();
         let mut a = m.as_slice().to_vec();
-        let (mut rows, mut cols) = (Vec::new(), Vec::new());
+        let (mut rows, mut cols) = (Vec::with_capacity(n), Vec::with_capacity(n));
         for i in 0..n {
             // the largest entry of the trailing block, columns outer, rows inner, the first of
             // equals kept

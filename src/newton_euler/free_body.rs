@@ -71,7 +71,7 @@ impl<'a> System<'a> {
         terms: &[virtual_work::Term],
     ) -> System<'a> {
         let mut rows = Vec::with_capacity(model.bodies.len());
-        let mut moment_row = Vec::new();
+        let mut moment_row = Vec::with_capacity(model.dim);
         let mut neq = 0;
         for b in &model.bodies {
             rows.push(neq);
@@ -83,6 +83,11 @@ impl<'a> System<'a> {
         }
         let mut trig = Vec::with_capacity(model.bodies.len());
         k.layout().trig_into(&ev.p, &mut trig);
+        // about one column per constraint row and unknown magnitude, a reaction reaching at
+        // most two bodies' three equations: sized once, not grown by doubling
+        let ncols = k.constraints.len() + model.magnitude_loads.len();
+        let mut col_start = Vec::with_capacity(ncols + 1);
+        col_start.push(0);
         let mut sys = System {
             model,
             k,
@@ -90,9 +95,9 @@ impl<'a> System<'a> {
             trig,
             rows,
             neq,
-            cols: Vec::new(),
-            entries: Vec::new(),
-            col_start: vec![0],
+            cols: Vec::with_capacity(ncols),
+            entries: Vec::with_capacity(6 * ncols),
+            col_start,
             moment_row,
             rhs: vec![0.0; neq],
             force_scale: 0.0,
@@ -116,7 +121,7 @@ impl<'a> System<'a> {
         // known loads on the right (unknown magnitudes enter as columns); every load at its
         // value sets the force scale
         let mut force_scale: f64 = 0.0;
-        let mut v = Vec::new();
+        let mut v = Vec::with_capacity(6);
         for t in terms {
             let s = model.load(t.load).unknown.map_or(1.0, |i| ev.u[i]);
             v.clear();

@@ -122,6 +122,7 @@ impl<'a> System<'a> {
         // value sets the force scale
         let mut force_scale: f64 = 0.0;
         let mut v = Vec::with_capacity(6);
+        let mut per_body: Vec<(usize, [f64; 3])> = Vec::with_capacity(2);
         for t in terms {
             let s = model.load(t.load).unknown.map_or(1.0, |i| ev.u[i]);
             v.clear();
@@ -132,7 +133,7 @@ impl<'a> System<'a> {
                 }
             }
             // the load's force and moment on each body it acts on
-            let mut per_body: Vec<(usize, [f64; 3])> = Vec::new();
+            per_body.clear();
             for &(r, x) in &v {
                 let b = sys.body_of_row(r);
                 let i = match per_body.iter().position(|e| e.0 == b) {
@@ -144,7 +145,7 @@ impl<'a> System<'a> {
                 };
                 per_body[i].1[r - sys.rows[b]] += x;
             }
-            for (_, f) in per_body {
+            for &(_, f) in &per_body {
                 force_scale = force_scale.max(f[0].hypot(f[1])).max(f[2].abs() / sys.l);
             }
             // an elastic member's force is known only to its round-off, about ε·k·|AB|; a

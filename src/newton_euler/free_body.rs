@@ -83,9 +83,11 @@ impl<'a> System<'a> {
         }
         let mut trig = Vec::with_capacity(model.bodies.len());
         k.layout().trig_into(&ev.p, &mut trig);
-        // about one column per constraint row and unknown magnitude, a reaction reaching at
-        // most two bodies' three equations: sized once, not grown by doubling
-        let ncols = k.constraints.len() + model.magnitude_loads.len();
+        // about two reaction components per joint (a pin's; a weld has three, a slider one)
+        // and one column per unknown magnitude, a reaction reaching at most two bodies' three
+        // equations: sized once, not grown by doubling (from the joints, never from the
+        // constraint rows, which this check is independent of)
+        let ncols = 2 * model.joints.len() + model.magnitude_loads.len();
         let mut col_start = Vec::with_capacity(ncols + 1);
         col_start.push(0);
         let mut sys = System {

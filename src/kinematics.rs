@@ -947,7 +947,7 @@ fn square_null_vector(k: &Kinematics, p: &[f64], used: &[usize]) -> Option<Vec<f
     let (w, c) = k.square_scaling(used);
     let jac = k.square_jacobian(p, used);
     let m = DMatrix::from_fn(n, n, |i, j| jac[i * n + j] * w[i] * c[j]);
-    if crate::scalar::clear_lu(m.clone(), RANK_TOL).is_some() {
+    if crate::scalar::clear_lu(&m, RANK_TOL).is_some() {
         return None; // far from singular
     }
     // a Jacobian that is not finite here (a zero-length link) counts as singular

@@ -21,12 +21,11 @@ impl<T: DualNum<f64> + Copy> Scalar for T {}
 ///
 /// Each bound must clear `rank_tol` by a factor 10 (round-off). `None` otherwise (not
 /// square, empty, not finite, or neither bound clear): the SVD decides.
-pub(crate) fn clear_lu(m: nalgebra::DMatrix<f64>, rank_tol: f64) -> Option<FullLu> {
+pub(crate) fn clear_lu(m: &nalgebra::DMatrix<f64>, rank_tol: f64) -> Option<FullLu> {
     let n = m.nrows();
-    if n == 0 || m.ncols() != n || !m.iter().all(|v| v.is_finite()) {
+    if n == 0 || m.ncols() != n || !m.as_slice().iter().all(|v| v.is_finite()) {
         return None;
     }
-    let norm = m.norm();
     let lu = FullLu::new(m);
     if n <= 64 {
         let (lo, hi) = (0..n).fold((f64::INFINITY, 0.0f64), |(lo, hi), i| {
@@ -38,7 +37,8 @@ pub(crate) fn clear_lu(m: nalgebra::DMatrix<f64>, rank_tol: f64) -> Option<FullL
             return Some(lu);
         }
     }
-    clears_inverse_bound(norm, lu.inverse()?.norm(), rank_tol).then_some(lu)
+    // ‖m‖ only here, where the pivots alone did not decide
+    clears_inverse_bound(m.norm(), lu.inverse()?.norm(), rank_tol).then_some(lu)
 }
 
 /// The LU with full (complete) pivoting of a square matrix, P A Q = L U, computed as nalgebra's
@@ -59,7 +59,7 @@ pub(crate) struct FullLu {
 impl FullLu {
     /// Factorizes the square `m` (an exact zero pivot stops the elimination: what remains is
     /// zero, and the matrix is singular).
-    fn new(m: nalgebra::DMatrix<f64>) -> Self {
+    fn new(m: &nalgebra::DMatrix<f64>) -> Self {
         let n = m.nrows();
         let mut a = m.as_slice().to_vec();
         let (mut rows, mut cols) = (Vec::with_capacity(n), Vec::with_capacity(n));
@@ -185,7 +185,7 @@ pub(crate) fn clear_least_squares(
 ) -> Option<nalgebra::DVector<f64>> {
     let (rows, cols) = m.shape();
     let x = if rows == cols {
-        clear_lu(m.clone(), rank_tol)?.solve(b)?
+        clear_lu(m, rank_tol)?.solve(b)?
     } else {
         if cols == 0 || rows < cols || !m.iter().all(|v| v.is_finite()) {
             return None;
@@ -368,7 +368,7 @@ mod tests {
                 _ => (next() % 20001) as f64 / 1000.0 - 10.0,
             });
             let b = DVector::from_fn(n, |i, _| i as f64 - 1.5);
-            let ours = FullLu::new(m.clone());
+            let ours = FullLu::new(&m);
             let theirs = m.clone().full_piv_lu();
             let (l, u) = (theirs.l(), theirs.u());
             let packed = DMatrix::from_fn(n, n, |r, c| if r > c { l[(r, c)] } else { u[(r, c)] });
@@ -397,13 +397,13 @@ mod tests {
         use nalgebra::DMatrix;
         // well conditioned: passes, and solves
         let a = DMatrix::from_row_slice(3, 3, &[4.0, 1.0, 0.0, 1.0, 3.0, 1.0, 0.0, 1.0, 2.0]);
-        let lu = clear_lu(a.clone(), 1e-9).expect("full rank");
+        let lu = clear_lu(&a, 1e-9).expect("full rank");
         let b = nalgebra::DVector::from_vec(vec![1.0, 2.0, 3.0]);
         let x = lu.solve(&b).expect("solves");
         assert!((&a * x - b).amax() < 1e-14);
         // singular, or nearly: the SVD decides
         let s = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0 + 1e-13]);
-        assert!(clear_lu(s, 1e-9).is_none());
+        assert!(clear_lu(&s, 1e-9).is_none());
         // unit pivots but σ_min ≈ 2⁻²⁹ (1 on the diagonal, −1 above it): the pivots alone
         // would pass it, the bound does not
         let n = 30;
@@ -417,8 +417,8 @@ mod tests {
             .singular_values;
         let ratio = sv.min() / sv.max();
         assert!(ratio < 1e-9, "{ratio}");
-        assert!(clear_lu(k, 1e-9).is_none());
-        assert!(clear_lu(DMatrix::from_element(2, 2, f64::NAN), 1e-9).is_none());
+        assert!(clear_lu(&k, 1e-9).is_none());
+        assert!(clear_lu(&DMatrix::from_element(2, 2, f64::NAN), 1e-9).is_none());
     }
 
     #[test]
@@ -432,7 +432,7 @@ mod tests {
             _ => 0.0,
         });
         let b = DVector::from_fn(n, |i, _| (i as f64).sin());
-        let x = clear_lu(a.clone(), 1e-9)
+        let x = clear_lu(&a, 1e-9)
             .expect("regular")
             .solve(&b)
             .expect("solves");
@@ -445,7 +445,7 @@ mod tests {
         for (j, v) in sum.iter().enumerate() {
             s[(n - 1, j)] = *v;
         }
-        assert!(clear_lu(s.clone(), 1e-9).is_none());
+        assert!(clear_lu(&s, 1e-9).is_none());
         // tall: the least-squares solution, as the normal equations give it
         let t = DMatrix::from_fn(n + 20, n, |i, j| {
             a[(i % n, j)] + if i >= n { 0.5 } else { 0.0 }

@@ -8,6 +8,13 @@ pub trait Scalar: DualNum<f64> + Copy {}
 
 impl<T: DualNum<f64> + Copy> Scalar for T {}
 
+/// Whether `a` and `b` hold the same numbers bit for bit (a point a kept result was taken at
+/// against the one asked for: equal values that differ in their bits, 0 and −0, count as
+/// different, and a NaN as itself).
+pub(crate) fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
 /// The LU with full pivoting of a square, finite `m` that is provably far from rank
 /// deficiency: its smallest singular value above `rank_tol` times its largest, the test an SVD
 /// would make, at a fraction of its cost. Two bounds, the cheaper first:
@@ -351,6 +358,7 @@ mod tests {
         // small integers (ties between pivot candidates), zeros, rank-deficient and singular
         // matrices, and general reals: the factors, the solutions and the inverses must be
         // nalgebra's bit for bit (the cross-check's answers are solved with them)
+        // a generator of its own: `crate::sample::Rng` sits above this module (it reads models)
         let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
         let mut next = move || {
             seed ^= seed << 13;

@@ -25,6 +25,7 @@
 
 use crate::kinematics::Kinematics;
 use crate::pose::SparseGrad;
+use crate::scalar::same_bits;
 use crate::solver::ScaledResidual;
 use crate::sparse::{SaddleSolve, Storage, Triplets};
 use crate::tolerances::{ELASTIC_BALANCE_FLOOR, STEP_LIMIT_ANGLE, STEP_LIMIT_LENGTH};
@@ -87,10 +88,7 @@ impl Memo {
 
     /// Whether the memo holds the derivatives at (p, u), bit for bit.
     fn holds(&self, p: &[f64], u: &[f64]) -> bool {
-        let same = |a: &[f64], b: &[f64]| {
-            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
-        };
-        self.valid && same(&self.p, p) && same(&self.u, u)
+        self.valid && same_bits(&self.p, p) && same_bits(&self.u, u)
     }
 }
 

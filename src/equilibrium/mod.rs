@@ -18,6 +18,7 @@ use crate::error::{quoted_list, Error, ErrorKind};
 use crate::ids::JointId;
 use crate::kinematics::{assemble_checked, Assembly, Kinematics};
 use crate::model::{Instance, Model, UnknownTarget};
+use crate::scalar::same_bits;
 use crate::tolerances::{SCALE_FLOOR, STEP_LIMIT_ANGLE, STEP_LIMIT_LENGTH};
 use crate::virtual_work::{self, Term};
 use nalgebra::{DMatrix, DVector};
@@ -346,33 +347,29 @@ impl<'a> Equilibrium<'a> {
     /// ∂Q/∂(q_a, u_b) at an evaluated configuration, in dual numbers: returns the n×(nq + nu)
     /// matrix whose columns are ∂Q/∂q_j for every coordinate j, then ∂Q/∂u_i.
     pub(crate) fn derivatives(&self, ev: &Evaluation) -> Result<DMatrix<f64>, Error> {
-        if let Some((p, u, d)) = self.last_derivatives.borrow().as_ref() {
-            if same_bits(p, &ev.p) && same_bits(u, &ev.u) {
-                return Ok(d.clone());
-            }
+        match self.kept(ev) {
+            Some(d) => Ok(d),
+            None => self.derivatives_at(ev, true),
         }
-        self.derivatives_at(ev, true)
     }
 
     /// ∂Q/∂q alone (the n×n block of [`Equilibrium::derivatives`], the same numbers): what the
     /// stability needs, without the columns of the magnitudes where nothing has computed them.
     pub(crate) fn coordinate_derivatives(&self, ev: &Evaluation) -> Result<DMatrix<f64>, Error> {
         let n = self.k.coords.len();
-        if self.nu() == 0 {
-            return self.derivatives(ev);
+        match self.kept(ev) {
+            Some(d) if d.ncols() == n => Ok(d),
+            Some(d) => Ok(d.columns(0, n).into_owned()),
+            None => self.derivatives_at(ev, false),
         }
-        if self.is_kept(ev) {
-            return self.derivatives(ev).map(|d| d.columns(0, n).into_owned());
-        }
-        self.derivatives_at(ev, false)
     }
 
-    /// Whether [`Equilibrium::derivatives`] at `ev` comes from the last kept one.
-    fn is_kept(&self, ev: &Evaluation) -> bool {
-        self.last_derivatives
-            .borrow()
-            .as_ref()
-            .is_some_and(|(p, u, _)| same_bits(p, &ev.p) && same_bits(u, &ev.u))
+    /// The ∂Q/∂(q, u) kept by [`Equilibrium::derivatives_kept`], where it was taken at `ev`'s p
+    /// and u (bit for bit).
+    fn kept(&self, ev: &Evaluation) -> Option<DMatrix<f64>> {
+        let kept = self.last_derivatives.borrow();
+        let (p, u, d) = kept.as_ref()?;
+        (same_bits(p, &ev.p) && same_bits(u, &ev.u)).then(|| d.clone())
     }
 
     /// [`Equilibrium::derivatives`], kept for the next call at the same p and u (the answer's:
@@ -629,11 +626,6 @@ impl<'a> Equilibrium<'a> {
         }
         out
     }
-}
-
-/// Whether `a` and `b` hold the same numbers bit for bit.
-fn same_bits(a: &[f64], b: &[f64]) -> bool {
-    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 fn singular_here() -> Error {

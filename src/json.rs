@@ -189,76 +189,144 @@ fn at_mut<'a>(v: &'a mut serde_json::Value, path: &str) -> Option<&'a mut serde_
     Some(cur)
 }
 
-/// The error a problem file's value gives, without its position.
-fn error_of(v: &serde_json::Value) -> Option<String> {
-    serde_json::from_value::<crate::format::ProblemFile>(v.clone())
-        .err()
-        .map(|e| e.to_string())
+/// How much the narrowing may read: each try reads the whole file again, so the tries are
+/// bounded by the file's size (16 MiB read in all, about 0.1 s), and a file too large for a
+/// few tries keeps the place serde gave. Without a bound the tries were quadratic in the file
+/// (one per element of an array): a 330 kB file with one unknown field took 34 s to refuse.
+const NARROW_BUDGET: usize = 16 << 20;
+
+/// The values tried by [`narrow_path`]: the file's value, the error to reproduce, and how many
+/// more reads of the whole file are allowed.
+struct Narrowing<'m> {
+    root: serde_json::Value,
+    message: &'m str,
+    tries: usize,
+}
+
+impl Narrowing<'_> {
+    /// The error the file's value `v` gives, without its position; `None` once the budget is
+    /// spent (`Err`), so that the search stops.
+    fn error_of(&mut self, v: serde_json::Value) -> Result<Option<String>, ()> {
+        if self.tries == 0 {
+            return Err(());
+        }
+        self.tries -= 1;
+        Ok(serde_json::from_value::<crate::format::ProblemFile>(v)
+            .err()
+            .map(|e| e.to_string()))
+    }
+
+    /// Whether the file's value, changed at `here` by `change`, still gives the same error
+    /// (`Err` once the budget is spent).
+    fn same_with(
+        &mut self,
+        here: &str,
+        change: impl FnOnce(&mut serde_json::Value),
+    ) -> Result<Option<String>, ()> {
+        let mut v = self.root.clone();
+        if let Some(node) = at_mut(&mut v, here) {
+            change(node);
+        }
+        self.error_of(v)
+    }
 }
 
 /// Narrows the place of a type error `message` reported at `path` of `text` (a tagged element)
 /// down to the field that causes it: the first key whose removal makes the error go away (a
 /// field's type error is met while its element is read, a missing one only at the end, so
 /// removing any other key leaves the same error), descending through objects. Returns `path`
-/// when nothing narrower is found.
+/// when nothing narrower is found, or when the budget of reads ([`NARROW_BUDGET`]) is spent.
 pub(crate) fn narrow_path(text: &str, path: &str, message: &str) -> String {
     let Ok(root) = serde_json::from_str::<serde_json::Value>(text) else {
         return path.to_string();
     };
-    if error_of(&root).as_deref() != Some(message) {
-        return path.to_string(); // not the error this function can reproduce
+    // an unknown field is named by the message: at the path, or a key of the object there
+    if let Some(field) = message
+        .strip_prefix("unknown field `")
+        .and_then(|m| m.split('`').next())
+    {
+        if path.rsplit(['.', ']']).next() == Some(field) {
+            return path.to_string();
+        }
+        if let Some(serde_json::Value::Object(m)) = at(&root, path) {
+            if m.contains_key(field) {
+                return format!("{path}.{field}");
+            }
+        }
+    }
+    let mut n = Narrowing {
+        tries: NARROW_BUDGET / text.len().max(1),
+        root,
+        message,
+    };
+    if n.error_of(n.root.clone()).ok().flatten().as_deref() != Some(message) {
+        return path.to_string(); // not the error this function can reproduce (or too large)
     }
     let mut here = path.to_string();
     // at most a few levels: elements hold objects of points, guesses, specs
     for _ in 0..5 {
-        let Some(node) = at_mut(&mut root.clone(), &here).map(|v| v.clone()) else {
-            break;
-        };
-        let culprit = match node {
-            serde_json::Value::Object(m) => object_culprit(&root, &here, &m, message),
-            serde_json::Value::Array(a) => array_culprit(&root, &here, a.len(), message),
-            _ => None,
+        let culprit = match at(&n.root, &here) {
+            Some(serde_json::Value::Object(m)) => {
+                let keys: Vec<String> = m.keys().filter(|k| *k != "type").cloned().collect();
+                object_culprit(&mut n, &here, &keys)
+            }
+            Some(serde_json::Value::Array(a)) => {
+                let len = a.len();
+                array_culprit(&mut n, &here, len)
+            }
+            _ => Ok(None),
         };
         match culprit {
-            Some(next) => here = next,
-            None => break,
+            Ok(Some(next)) => here = next,
+            _ => break,
         }
     }
     here
 }
 
-/// In an object: the first key whose removal makes the error go away (a field's type error is
-/// met while the object is read, a missing field only at its end).
-fn object_culprit(
-    root: &serde_json::Value,
-    here: &str,
-    m: &serde_json::Map<String, serde_json::Value>,
-    message: &str,
-) -> Option<String> {
-    for key in m.keys().filter(|k| *k != "type") {
-        let mut v = root.clone();
-        if let Some(serde_json::Value::Object(obj)) = at_mut(&mut v, here) {
-            obj.remove(key);
+/// The value at a JSON path (`joints[1].points`).
+fn at<'a>(v: &'a serde_json::Value, path: &str) -> Option<&'a serde_json::Value> {
+    let mut cur = v;
+    for part in path.split('.').filter(|p| !p.is_empty()) {
+        let (key, rest) = part.split_at(part.find('[').unwrap_or(part.len()));
+        if !key.is_empty() {
+            cur = cur.get(key)?;
         }
-        if error_of(&v).as_deref() != Some(message) {
-            return Some(format!("{here}.{key}"));
+        for n in rest.split(['[', ']']).filter(|s| !s.is_empty()) {
+            cur = cur.get(n.parse::<usize>().ok()?)?;
+        }
+    }
+    Some(cur)
+}
+
+/// In an object (its `keys` but `type`): the first key whose removal makes the error go away
+/// (a field's type error is met while the object is read, a missing field only at its end).
+fn object_culprit(n: &mut Narrowing, here: &str, keys: &[String]) -> Result<Option<String>, ()> {
+    for key in keys {
+        let e = n.same_with(here, |node| {
+            if let serde_json::Value::Object(obj) = node {
+                obj.remove(key);
+            }
+        })?;
+        if e.as_deref() != Some(n.message) {
+            return Ok(Some(format!("{here}.{key}")));
         }
     }
     // an untagged value (a parameter given as a number or an object) fails as a whole, with or
     // without the field: the field is the one whose plain replacement makes it read
-    let keys: Vec<&String> = m.keys().filter(|k| *k != "type").collect();
     for key in keys.iter().rev() {
         for p in PLAIN.iter() {
-            let mut v = root.clone();
-            if let Some(serde_json::Value::Object(obj)) = at_mut(&mut v, here) {
-                obj.insert((*key).clone(), p.clone());
-            }
-            if error_of(&v).is_none() {
-                return Some(format!("{here}.{key}"));
+            let e = n.same_with(here, |node| {
+                if let serde_json::Value::Object(obj) = node {
+                    obj.insert(key.clone(), p.clone());
+                }
+            })?;
+            if e.is_none() {
+                return Ok(Some(format!("{here}.{key}")));
             }
         }
     }
-    None
+    Ok(None)
 }
 
 /// Plain values a field may be replaced by to see whether it is the trouble.
@@ -272,24 +340,22 @@ static PLAIN: std::sync::LazyLock<[serde_json::Value; 3]> = std::sync::LazyLock:
 
 /// In an array, read in order: the last element whose replacement by some plain value makes
 /// the error go away (changing a later element cannot, the error being met first).
-fn array_culprit(
-    root: &serde_json::Value,
-    here: &str,
-    len: usize,
-    message: &str,
-) -> Option<String> {
+fn array_culprit(n: &mut Narrowing, here: &str, len: usize) -> Result<Option<String>, ()> {
     for i in (0..len).rev() {
         for p in PLAIN.iter() {
-            let mut v = root.clone();
-            if let Some(serde_json::Value::Array(a)) = at_mut(&mut v, here) {
-                a[i] = p.clone();
-            }
-            if error_of(&v).as_deref() != Some(message) {
-                return Some(format!("{here}[{i}]"));
+            let e = n.same_with(here, |node| {
+                if let serde_json::Value::Array(a) = node {
+                    if let Some(slot) = a.get_mut(i) {
+                        *slot = p.clone();
+                    }
+                }
+            })?;
+            if e.as_deref() != Some(n.message) {
+                return Ok(Some(format!("{here}[{i}]")));
             }
         }
     }
-    None
+    Ok(None)
 }
 
 #[cfg(test)]
@@ -396,5 +462,76 @@ mod unique_key_tests {
                 "accepted {to}"
             );
         }
+    }
+
+    /// The hanging bar's file with `extra` joints and a top-level field `field` added.
+    fn bar_with(extra: usize, field: &str) -> String {
+        let text = include_str!("../problems/hanging_bar.json");
+        let pivots: String = (0..extra)
+            .map(|i| {
+                format!(
+                    r#", {{ "name": "J{i}", "type": "pivot", "point": "bar.B", "at": [2, 0] }}"#
+                )
+            })
+            .collect();
+        let text = text.replacen(
+            r#""at": [0, 0] }"#,
+            &format!(r#""at": [0, 0] }}{pivots}"#),
+            1,
+        );
+        text.replacen("\"unknowns\"", &format!("\"{field}\": 1, \"unknowns\""), 1)
+    }
+
+    #[test]
+    fn an_unknown_field_is_placed_by_its_name_without_reading_the_file_again() {
+        // at the top level: the path serde gave is the field itself
+        let text = bar_with(3, "jionts");
+        let msg = "unknown field `jionts`, expected one of `bodies`";
+        assert_eq!(super::narrow_path(&text, "jionts", msg), "jionts");
+        // in a tagged element (read from a buffer, placed at the element): its key
+        let text = include_str!("../problems/hanging_bar.json").replacen(
+            r#""at": [0, 0] }"#,
+            r#""at": [0, 0], "angel": 1 }"#,
+            1,
+        );
+        let msg = "unknown field `angel`, expected one of `name`";
+        assert_eq!(
+            super::narrow_path(&text, "joints[0]", msg),
+            "joints[0].angel"
+        );
+    }
+
+    #[test]
+    fn the_narrowing_reads_the_file_a_bounded_number_of_times() {
+        // a type error in the last of many elements: each try reads the whole file again
+        let text = bar_with(3000, "x").replacen(r#""x": 1, "#, "", 1);
+        let text = text.replacen(
+            r#""name": "J2999", "type": "pivot", "point": "bar.B""#,
+            r#""name": "J2999", "type": "pivot", "point": 5"#,
+            1,
+        );
+        let value: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let message = serde_json::from_value::<crate::format::ProblemFile>(value.clone())
+            .err()
+            .map(|e| e.to_string())
+            .expect("the file has a type error");
+        let mut n = super::Narrowing {
+            root: value,
+            message: &message,
+            tries: 3,
+        };
+        for _ in 0..3 {
+            assert!(n.same_with("joints", |_| {}).is_ok());
+        }
+        assert!(
+            n.same_with("joints", |_| {}).is_err(),
+            "a fourth read past a budget of 3"
+        );
+        // the budget is the file's size into NARROW_BUDGET: this 200 kB file gets ~80 reads,
+        // not the 9000 the array's elements would take, and the error is still placed
+        assert!(text.len() > 150_000);
+        assert!(super::NARROW_BUDGET / text.len() < 120);
+        let placed = super::narrow_path(&text, "joints[3000]", &message);
+        assert_eq!(placed, "joints[3000].point");
     }
 }

@@ -395,17 +395,158 @@ fn continuation_rescues_a_poor_start_in_maximal_coordinates() {
     );
     assert!(sol.cross_check.agrees);
     // the chain started from a V twice as deep as its links allow (past vertical): neither
-    // Newton nor continuation gets there, and the message says what was tried and what to do
-    let folded = chain_example::chain(300).replace("0.8410686705679303", "1.6821373411358606");
-    let e = Problem::from_json(&folded).unwrap().solve().unwrap_err();
+    // Newton nor continuation in t gets there; relaxation does, to the discrete catenary
+    let n = 300;
+    let folded = chain_example::chain(n).replace("0.8410686705679303", "1.6821373411358606");
+    let sol = solve_text(&folded);
+    assert!(
+        sol.solver.stopping_reason.contains("relaxation"),
+        "{}",
+        sol.solver.stopping_reason
+    );
+    let (exact, h) = catenary(n);
+    let s = TOTAL / n as f64;
+    let (mut x, mut y, mut worst) = (0.0f64, 0.0f64, 0.0f64);
+    for (k, phi) in exact.iter().enumerate() {
+        let pose = &sol.poses[&format!("L{k}")];
+        worst = worst.max((pose.x - x).abs()).max((pose.y - y).abs());
+        x += s * phi.cos();
+        y += s * phi.sin();
+    }
+    assert!(
+        worst <= 1e-12 * TOTAL,
+        "a joint is {worst:.3e} from the catenary"
+    );
+    common::close("A.fx", -sol.cross_check.reactions["A"].fx, h, 1e-10);
+    assert_eq!(sol.stability.kind, "stable");
+    assert!(sol.cross_check.agrees);
+    // a block pushed along its slider has no equilibrium: every method is tried, and the
+    // message says so and what to do
+    let runaway = json!({
+        "settings": { "engine": "maximal" },
+        "bodies": [{ "name": "cart", "type": "block" }],
+        "joints": [{ "name": "S", "type": "slider", "point": "cart.origin",
+                     "through": [0, 0], "direction": [1, 0] }],
+        "loads": [{ "name": "P", "type": "force", "point": "cart.origin", "vector": [1, -1] },
+                  { "name": "M", "type": "couple", "body": "cart" }],
+        "coordinates": [{ "name": "x", "type": "x", "point": "cart.origin", "guess": 0 },
+                        { "name": "phi", "type": "angle", "body": "cart", "value": 0 }],
+        "unknowns": ["x", "M"]
+    });
+    let e = Problem::from_json(&runaway.to_string())
+        .unwrap()
+        .solve()
+        .unwrap_err();
     assert_eq!(e.kind, ErrorKind::NoConvergence);
     let text = e.to_string();
     assert!(
         text.contains("did not converge")
             && text.contains("continuation")
+            && text.contains("relaxation")
             && text.contains("hint: give guesses closer"),
         "{text}"
     );
+}
+
+/// The closed chain of `n` links with a horizontal force `pull` added at the center of link
+/// `k`, by shooting, independently of the solver: a link with the force F at its start (from
+/// the link before, or the support) and the load w at its center is in tension along
+/// −(2F + w) (its moment about the center vanishes), and passes F + w on; the force at the
+/// support A is the root of "the last link ends at B", found by Newton on those two equations
+/// (central differences, each step halved until the miss shrinks). The joints' positions, and the force of the support A on the chain.
+fn pulled_chain(n: usize, k: usize, pull: f64) -> (Vec<(f64, f64)>, (f64, f64)) {
+    let s = TOTAL / n as f64;
+    let shoot = |a: (f64, f64)| -> Vec<(f64, f64)> {
+        let (mut f, mut at) = (a, (0.0, 0.0));
+        let mut joints = vec![at];
+        for i in 0..n {
+            let w = (if i == k { pull } else { 0.0 }, -s);
+            let d = (-(2.0 * f.0 + w.0), -(2.0 * f.1 + w.1));
+            let len = d.0.hypot(d.1);
+            at = (at.0 + s * d.0 / len, at.1 + s * d.1 / len);
+            joints.push(at);
+            f = (f.0 + w.0, f.1 + w.1);
+        }
+        joints
+    };
+    let miss = |a: (f64, f64)| {
+        let end = *shoot(a).last().unwrap();
+        (end.0 - SPAN, end.1)
+    };
+    // Newton from the supports' share of the loads, the pull on A's side
+    let mut a = (-pull, TOTAL / 2.0);
+    for _ in 0..100 {
+        let r = miss(a);
+        if r.0.hypot(r.1) < 1e-15 {
+            break;
+        }
+        let e = 1e-7;
+        let (px, mx) = (miss((a.0 + e, a.1)), miss((a.0 - e, a.1)));
+        let (py, my) = (miss((a.0, a.1 + e)), miss((a.0, a.1 - e)));
+        let j = [
+            [(px.0 - mx.0) / (2.0 * e), (py.0 - my.0) / (2.0 * e)],
+            [(px.1 - mx.1) / (2.0 * e), (py.1 - my.1) / (2.0 * e)],
+        ];
+        let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+        let d = (
+            -(j[1][1] * r.0 - j[0][1] * r.1) / det,
+            -(-j[1][0] * r.0 + j[0][0] * r.1) / det,
+        );
+        // halved until the miss shrinks
+        let mut t = 1.0;
+        while t > 1e-6 {
+            let m = miss((a.0 + t * d.0, a.1 + t * d.1));
+            if m.0.hypot(m.1) < r.0.hypot(r.1) {
+                break;
+            }
+            t *= 0.5;
+        }
+        a = (a.0 + t * d.0, a.1 + t * d.1);
+    }
+    let r = miss(a);
+    assert!(r.0.hypot(r.1) < 1e-14, "the shooting did not close: {r:?}");
+    (shoot(a), a)
+}
+
+#[test]
+fn a_chain_pulled_sideways_far_from_its_guess_is_found_by_relaxation() {
+    // the closed chain, the link at 39 % of it pulled sideways by 1 (67 times the weight of
+    // one of 100 links): from the V, Newton stalls and the homotopy's path turns back in t
+    // (the chain snaps through); relaxation reaches the equilibrium, which shooting computes
+    // on its own
+    for n in [100usize, 1000] {
+        let (k, pull) = (39 * n / 100, 1.0);
+        let s = TOTAL / n as f64;
+        let weight = |v: f64| {
+            format!("\"name\": \"w{k}\", \"type\": \"force\", \"point\": \"L{k}.center\", \"vector\": [{v}, ")
+        };
+        let text = chain_example::chain(n).replacen(&weight(0.0), &weight(pull), 1);
+        assert!(text.contains(&format!("\"vector\": [{pull}, {}]", -s)));
+        let sol = solve_text(&text);
+        assert!(
+            sol.solver.stopping_reason.contains("relaxation"),
+            "N = {n}: {}",
+            sol.solver.stopping_reason
+        );
+        let (joints, (ax, ay)) = pulled_chain(n, k, pull);
+        let mut worst = 0.0f64;
+        for (i, &(x, y)) in joints.iter().take(n).enumerate() {
+            let pose = &sol.poses[&format!("L{i}")];
+            worst = worst.max((pose.x - x).abs()).max((pose.y - y).abs());
+        }
+        assert!(
+            worst <= 1e-10 * TOTAL,
+            "N = {n}: a joint is {worst:.3e} from the shooting's"
+        );
+        let r = &sol.cross_check.reactions;
+        common::close(&format!("N = {n}: A.fx"), r["A"].fx, ax, 1e-9);
+        common::close(&format!("N = {n}: A.fy"), r["A"].fy, ay, 1e-9);
+        // the supports carry the pull and the weight between them
+        common::close("A.fx + B.fx", r["A"].fx + r["B"].fx, -pull, 1e-10);
+        common::close("A.fy + B.fy", r["A"].fy + r["B"].fy, TOTAL, 1e-10);
+        assert_eq!(sol.stability.kind, "stable", "N = {n}");
+        assert!(sol.cross_check.agrees, "N = {n}");
+    }
 }
 
 #[test]

@@ -18,6 +18,7 @@
 //! `settings.engine` chooses for any problem.
 
 mod elastic;
+mod relax;
 mod report;
 mod saddle;
 
@@ -306,7 +307,13 @@ fn newton<'k, 'a>(
     } else if !continue_on_stall {
         return Err(not_converged(&direct, deadline, false));
     } else {
-        match continuation(&sys, x0, direct.linear.clone(), model, deadline)? {
+        // continuation in t, then relaxation where the homotopy's path turns back in t
+        let in_t = continuation(&sys, x0.clone(), direct.linear.clone(), model, deadline)?;
+        let found = match in_t {
+            Some(r) => Some(r),
+            None => relax::relax(&sys, x0, direct.linear.clone(), model, deadline)?,
+        };
+        match found {
             Some(r) => r,
             None => return Err(not_converged(&direct, deadline, true)),
         }
@@ -444,7 +451,7 @@ fn not_converged(r: &Run, deadline: Instant, continued: bool) -> Error {
             r.iterations,
             fmt_num(r.cost),
             if continued {
-                "; continuation from the guess did not reach it either"
+                "; continuation from the guess and relaxation did not reach it either"
             } else {
                 ""
             }

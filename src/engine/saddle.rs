@@ -219,6 +219,11 @@ impl<'k, 'a> Saddle<'k, 'a> {
         self.np + self.nc + self.nu
     }
 
+    /// Number of pose unknowns (the first ones, before the multipliers).
+    pub(crate) fn positions(&self) -> usize {
+        self.np
+    }
+
     /// Number of equations.
     pub(crate) fn equations(&self) -> usize {
         self.np + self.nc + self.known.len()

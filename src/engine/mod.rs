@@ -134,7 +134,8 @@ fn solve_elastic(
 /// values in `q`: the fallback of the minimal-coordinate path when Newton on Q(q) fails there
 /// (its closure amplifies every step on long closed chains; this iteration has no position
 /// analysis). Dimensionless like the engine, so whether it rescues a guess does not depend on
-/// the units.
+/// the units. With `continued`, where Newton stalls, the engine's continuation and relaxation
+/// follow (the minimal-coordinate path's last resort).
 ///
 /// # Errors
 /// [`ErrorKind::NoConvergence`] when it does not converge by the deadline.
@@ -143,12 +144,13 @@ pub(crate) fn maximal_newton(
     terms: &[virtual_work::Term],
     q: &[f64],
     p0: &[f64],
-    deadline: Instant,
+    (deadline, continued): (Instant, bool),
 ) -> Result<Found, Error> {
     let force = force_scale(k, terms, p0);
     let sys = Saddle::new(k, terms, q, force);
-    // the minimal-coordinate path has its own continuation to follow
-    newton(sys, p0, k.model, deadline, (false, None)).map(|(found, _)| found)
+    // the minimal-coordinate path has its own continuation to follow: the engine's own
+    // (continuation in t, then relaxation) only where that has failed too
+    newton(sys, p0, k.model, deadline, (continued, None)).map(|(found, _)| found)
 }
 
 /// The degrees of freedom (joints as independent rows) against the unknowns and coordinates.

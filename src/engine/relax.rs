@@ -24,8 +24,8 @@ use argmin::core::Jacobian;
 use nalgebra::DVector;
 use std::time::Instant;
 
-/// At most this many relaxation steps.
-const MAX_STEPS: usize = 400;
+/// At most this many relaxation steps (and no more than `settings.max_iterations`).
+const MAX_STEPS: u64 = 400;
 /// The first drag, in the engine's dimensionless units (forces by the load scale, lengths by
 /// the length scale: the stiffness of a load of the scale over a length of the scale).
 const FIRST_DRAG: f64 = 1.0;
@@ -59,9 +59,10 @@ pub(super) fn relax(
     let mut x = x0;
     let (mut r, mut cost) = residual(&x);
     let mut drag = FIRST_DRAG;
+    let max_steps = model.max_iterations.min(MAX_STEPS);
     let mut steps = 0u64;
     while cost > CONTINUATION_STAGE_TOL {
-        if steps as usize >= MAX_STEPS || Instant::now() >= deadline || !cost.is_finite() {
+        if steps >= max_steps || Instant::now() >= deadline || !cost.is_finite() {
             return Ok(None);
         }
         steps += 1;

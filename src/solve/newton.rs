@@ -120,18 +120,19 @@ fn homotopy_stage(
 
 /// Newton's method in maximal coordinates (p, λ, u) by the sparse engine, handed back to
 /// minimal coordinates: the fallback when Newton on Q(q) fails. `warm` is where the
-/// minimal-coordinate run ended.
+/// minimal-coordinate run ended; with `continued`, the engine's continuation and relaxation
+/// follow where its Newton stalls (the last resort, after the homotopy in Q).
 fn maximal_run(
     eq: &Equilibrium,
     z0: &DVector<f64>,
     warm: &[f64],
-    deadline: Instant,
+    (deadline, continued): (Instant, bool),
 ) -> Result<Run, Error> {
     let model = eq.k.model;
     // the start: the configuration at z0 (the engine needs no derivatives there)
     let (q0, _) = eq.split(z0.as_slice());
     let p0 = eq.assembled_at(&q0, warm)?;
-    let found = crate::engine::maximal_newton(&eq.k, &eq.terms, &q0, &p0, deadline)?;
+    let found = crate::engine::maximal_newton(&eq.k, &eq.terms, &q0, &p0, (deadline, continued))?;
     // back to minimal coordinates: read the unknown coordinates off p, then re-evaluate Q
     let mut z = z0.clone();
     for &(zi, c) in &eq.z_coords {
@@ -178,6 +179,8 @@ enum Path {
     Maximal,
     /// Continuation, in this many stages.
     Continuation(usize),
+    /// The engine's continuation or relaxation, after the homotopy in Q failed.
+    Relaxed,
 }
 
 /// Continuation: a Newton homotopy from the guess, Q(z) − (1 − λ) Q(z0) = 0 for λ from 0 to 1,
@@ -258,11 +261,15 @@ pub(super) fn solve_newton(
                 Ok(r) => r.warm.clone(),
                 Err(_) => eq.assembly.p.clone(),
             };
-            match maximal_run(eq, &z0, &warm, deadline) {
+            match maximal_run(eq, &z0, &warm, (deadline, false)) {
                 Ok(r) if r.converged => (r, Path::Maximal),
                 _ => match continuation(eq, &z0, deadline)? {
                     Some((r, stages)) => (r, Path::Continuation(stages)),
-                    None => return Err(not_converged(eq, first?, deadline)),
+                    // the engine's continuation and relaxation, from the guess
+                    None => match maximal_run(eq, &z0, &eq.assembly.p, (deadline, true)) {
+                        Ok(r) if r.converged => (r, Path::Relaxed),
+                        _ => return Err(not_converged(eq, first?, deadline)),
+                    },
                 },
             }
         }
@@ -286,6 +293,9 @@ pub(super) fn solve_newton(
         Path::Direct => {}
         Path::Maximal => stop = format!(
             "{stop}, by Newton's method in maximal coordinates (positions, reactions and magnitudes at once) after Newton on Q(q) from the guess failed"
+        ),
+        Path::Relaxed => stop = format!(
+            "{stop}, by the sparse engine's continuation and relaxation in maximal coordinates (the bodies moved by their unbalanced forces against a drag that fades) after Newton on Q(q) and the homotopy from the guess failed"
         ),
         Path::Continuation(stages) => stop = format!(
             "{stop}, by continuation: Newton from the guess failed, so the residual at the guess was scaled away in {stages} stages (a Newton homotopy)"

@@ -29,13 +29,20 @@ const MAX_STEPS: u64 = 400;
 /// The first drag, in the engine's dimensionless units (forces by the load scale, lengths by
 /// the length scale: the stiffness of a load of the scale over a length of the scale).
 const FIRST_DRAG: f64 = 1.0;
-/// A step may raise the residual this many times before the drag is raised instead (×4).
+/// A step may raise the residual this many times before the drag is raised instead.
 const GROWTH: f64 = 10.0;
 /// Each step taken lowers the drag by this factor besides the residual's ratio. Measured on
 /// the closed chain pulled sideways (100, 300, 1000 links) and started folded (300): 0.4–0.8
 /// reach every one in 8–32 steps; at 0.3 the steps turn into Newton's too soon and stall; the
 /// residual's ratio alone (1) takes 251 steps at 100 links and does not get there at 300.
 const SHRINK: f64 = 0.6;
+
+/// The drag after a step that failed (a singular matrix, or a residual grown past
+/// [`GROWTH`]): four times larger, and never below a millionth of the first (the drag may
+/// have fallen to nothing on the way to Newton's steps).
+fn raised(drag: f64) -> f64 {
+    (4.0 * drag).max(1e-6 * FIRST_DRAG)
+}
 
 /// From `x0`, relaxation steps until the residual is [`CONTINUATION_STAGE_TOL`], then Newton at
 /// the problem's tolerance: the run that converged, or `None`.
@@ -76,7 +83,7 @@ pub(super) fn relax(
             .solve(&jac, &-&r)
             .filter(|d| d.iter().all(|v| v.is_finite()));
         let Some(delta) = delta else {
-            drag *= 4.0;
+            drag = raised(drag);
             continue;
         };
         let t = delta.iter().zip(limits.iter()).fold(1.0f64, |t, (d, lim)| {
@@ -89,12 +96,10 @@ pub(super) fn relax(
         let trial = &x + &delta * t;
         let (rt, ct) = residual(&trial);
         if !(ct.is_finite() && ct <= GROWTH * cost) {
-            drag *= 4.0;
-
+            drag = raised(drag);
             continue;
         }
         drag *= SHRINK * rt.norm() / r.norm().max(f64::MIN_POSITIVE);
-
         (x, r, cost) = (trial, rt, ct);
     }
     let zero = DVector::zeros(r.len());

@@ -48,18 +48,34 @@ pub struct EnergyCurve {
 /// Most samples.
 pub const MAX_SAMPLES: usize = 100_000;
 
+/// The longest an energy curve may take: each sample is an assembly of the mechanism, and a
+/// large one that does not assemble over most of the range costs a quarter of a second a sample
+/// (a 200-bar scissor lift), so the samples alone do not bound the time.
+pub const TIME_LIMIT: std::time::Duration = std::time::Duration::from_secs(20);
+
 /// V(q) for coordinate `name` over `range` (default: a little more than a full turn about the
 /// equilibrium, ±1.1π, for an angle, ± two length scales for a length) at `samples` + 1 points.
 ///
 /// # Errors
 /// [`ErrorKind::Invalid`] for a name that is not a coordinate, an empty range, 0 samples, a
-/// load without potential energy (a pressure that turns with its bar); the solve's errors.
+/// load without potential energy (a pressure that turns with its bar); [`ErrorKind::Limit`]
+/// past [`TIME_LIMIT`]; the solve's errors.
 pub(crate) fn energy(
     model: &Model,
     params: &[f64],
     name: &str,
     range: Option<(f64, f64)>,
     samples: usize,
+) -> Result<EnergyCurve, Error> {
+    energy_within(model, params, (name, range, samples), TIME_LIMIT)
+}
+
+/// [`energy`] with the time limit `limit`.
+fn energy_within(
+    model: &Model,
+    params: &[f64],
+    (name, range, samples): (&str, Option<(f64, f64)>, usize),
+    limit: std::time::Duration,
 ) -> Result<EnergyCurve, Error> {
     if model.coords.is_empty() {
         return Err(Error::new(
@@ -122,7 +138,19 @@ pub(crate) fn energy(
     crate::sweep::check_range((from, to), samples, "range", MAX_SAMPLES)?;
     let p = model.positions(&sol.poses);
     let ts = terms(&k);
+    // past the time limit every sample and slope is left out, and the curve refused below
+    let deadline = std::time::Instant::now() + limit;
+    let (late, done) = (std::cell::Cell::new(false), std::cell::Cell::new(0usize));
+    let in_time = || {
+        let on = std::time::Instant::now() < deadline;
+        late.set(late.get() || !on);
+        on
+    };
     let at = |v: f64, p: &mut Vec<f64>| -> Option<f64> {
+        if !in_time() {
+            return None;
+        }
+        done.set(done.get() + 1);
         let mut q = q0.clone();
         q[c] = v;
         let (found, ok) = k.assemble(&q, p, 60);
@@ -134,6 +162,9 @@ pub(crate) fn energy(
     };
     // dV/dq exactly: V along ∂p/∂q (the square position system's solve) in dual numbers
     let slope = |v: f64, p: &[f64]| -> Option<f64> {
+        if !in_time() {
+            return None;
+        }
         let mut q = q0.clone();
         q[c] = v;
         let (found, ok) = k.assemble(&q, p, 60);
@@ -168,6 +199,9 @@ pub(crate) fn energy(
         .min_by(|a, b| (a.1 - q0[c]).abs().total_cmp(&(b.1 - q0[c]).abs()))
         .map_or(0, |(i, _)| i);
     let (energy, extrema) = walk(&values, start, &p, &curve);
+    if late.get() {
+        return Err(too_late(limit, done.get(), values.len()));
+    }
     let rows: Vec<EnergyRow> = values
         .iter()
         .zip(&energy)
@@ -176,6 +210,30 @@ pub(crate) fn energy(
             energy: *e,
         })
         .collect();
+    Ok(EnergyCurve {
+        coordinate: name.to_string(),
+        angle,
+        held: held(model, c, &q0, &u),
+        rows,
+        extrema,
+    })
+}
+
+/// The error of a curve stopped at its time limit `limit` after `done` of its `total` samples.
+fn too_late(limit: std::time::Duration, done: usize, total: usize) -> Error {
+    Error::new(
+        ErrorKind::Limit,
+        "steps",
+        format!(
+            "the energy curve reached the time limit of {} s after {done} of its {total} samples (each one an assembly of the mechanism)",
+            limit.as_secs()
+        ),
+    )
+    .hint("ask for fewer samples (--steps) or a shorter --range")
+}
+
+/// What the curve holds: the other coordinates at `q0`, the unknown magnitudes at `u`, by name.
+fn held(model: &Model, c: usize, q0: &[f64], u: &[f64]) -> indexmap::IndexMap<String, f64> {
     let mut held: indexmap::IndexMap<String, f64> = model
         .coords
         .iter()
@@ -183,16 +241,10 @@ pub(crate) fn energy(
         .filter(|(i, _)| *i != c)
         .map(|(i, cd)| (cd.name.clone(), q0[i]))
         .collect();
-    for (l, v) in model.magnitude_loads.iter().zip(&u) {
+    for (l, v) in model.magnitude_loads.iter().zip(u) {
         held.insert(model.load(*l).name.clone(), *v);
     }
-    Ok(EnergyCurve {
-        coordinate: name.to_string(),
-        angle,
-        held,
-        rows,
-        extrema,
-    })
+    held
 }
 
 /// V at every value, from sample `start` (whose positions are `p`) outwards, each side
@@ -385,5 +437,30 @@ impl EnergyCurve {
             ));
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_energy_curve_past_its_time_limit_is_refused_saying_how_far_it_got() {
+        let text = include_str!("../problems/rod_pivot.json");
+        let problem = crate::Problem::from_json(text).expect("a bundled problem");
+        let model = problem.model();
+        let name = model.coords[0].name.clone();
+        let params = model.parameter_values(&[]).expect("its parameters");
+        // within the limit: every sample
+        let curve = energy_within(model, &params, (&name, None, 12), TIME_LIMIT).expect("a curve");
+        assert_eq!(curve.rows.len(), 13);
+        // no time at all: refused, the samples done and the way out named
+        let e = energy_within(model, &params, (&name, None, 12), std::time::Duration::ZERO)
+            .expect_err("past the limit");
+        assert_eq!(e.kind, ErrorKind::Limit);
+        assert_eq!(e.path, "steps");
+        let text = e.to_string();
+        assert!(text.contains("after 0 of its 13 samples"), "{text}");
+        assert!(text.contains("--steps"), "{text}");
     }
 }

@@ -19,6 +19,10 @@ use serde::{Deserialize, Serialize};
 /// Most steps a sweep may take.
 pub const MAX_STEPS: usize = 10_000;
 
+/// The longest a sweep may take: each step gives Newton up to 2 s and a fold a search for
+/// every equilibrium, so the steps alone do not bound the time.
+pub const TIME_LIMIT: std::time::Duration = std::time::Duration::from_secs(60);
+
 /// One step of a sweep.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SweepRow {
@@ -91,7 +95,8 @@ struct Step {
 ///
 /// # Errors
 /// [`ErrorKind::Invalid`] for a parameter the problem does not have, FROM = TO, 0 steps or
-/// more than [`MAX_STEPS`], values that are not finite.
+/// more than [`MAX_STEPS`], values that are not finite; [`ErrorKind::Limit`] past
+/// [`TIME_LIMIT`].
 pub(crate) fn sweep(
     model: &Model,
     base: &[f64],
@@ -99,6 +104,17 @@ pub(crate) fn sweep(
     (from, to): (f64, f64),
     steps: usize,
 ) -> Result<Sweep, Error> {
+    sweep_within(model, base, (name, (from, to), steps), TIME_LIMIT)
+}
+
+/// [`sweep`] with the time limit `limit`.
+fn sweep_within(
+    model: &Model,
+    base: &[f64],
+    (name, (from, to), steps): (&str, (f64, f64), usize),
+    limit: std::time::Duration,
+) -> Result<Sweep, Error> {
+    let deadline = std::time::Instant::now() + limit;
     let idx = model.param_index(name).ok_or_else(|| {
         Error::new(
             ErrorKind::Invalid,
@@ -126,6 +142,9 @@ pub(crate) fn sweep(
     let mut branch = 0;
     let mut last: Option<Step> = None;
     for i in 0..=steps {
+        if std::time::Instant::now() >= deadline {
+            return Err(too_long(limit, i, steps + 1));
+        }
         let v = from + (to - from) * i as f64 / steps as f64;
         let next = match &last {
             Some(l) => continued(model, l, &at, v),
@@ -174,6 +193,19 @@ pub(crate) fn sweep(
         }
     }
     Ok(out)
+}
+
+/// The error of a sweep stopped at its time limit `limit` after `done` of its `total` values.
+fn too_long(limit: std::time::Duration, done: usize, total: usize) -> Error {
+    Error::new(
+        ErrorKind::Limit,
+        "steps",
+        format!(
+            "the sweep reached the time limit of {} s after {done} of its {total} values (each one an equilibrium)",
+            limit.as_secs()
+        ),
+    )
+    .hint("ask for fewer steps or a shorter range")
 }
 
 /// FROM..TO and the number of steps, checked: `option` names the range in messages
@@ -581,5 +613,30 @@ pub(crate) fn csv_field(s: &str) -> String {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {
         s.to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sweep_past_its_time_limit_is_refused_saying_how_far_it_got() {
+        let text = include_str!("../problems/rod_pivot.json");
+        let problem = crate::Problem::from_json(text).expect("a bundled problem");
+        let model = problem.model();
+        let name = model.params[0].name.clone();
+        let base = model.parameter_values(&[]).expect("its parameters");
+        let range = (base[0], base[0] * 1.5 + 1.0);
+        // within the limit: every value
+        let s = sweep_within(model, &base, (&name, range, 4), TIME_LIMIT).expect("a sweep");
+        assert_eq!(s.rows.len(), 5);
+        // no time at all: refused, the values done and the way out named
+        let e = sweep_within(model, &base, (&name, range, 4), std::time::Duration::ZERO)
+            .expect_err("past the limit");
+        assert_eq!(e.kind, ErrorKind::Limit);
+        let text = e.to_string();
+        assert!(text.contains("after 0 of its 5 values"), "{text}");
+        assert!(text.contains("fewer steps"), "{text}");
     }
 }

@@ -125,16 +125,7 @@ fn energy_within(
         })
         .collect();
     let angle = model.coords[c].is_angle();
-    let (from, to) = range.unwrap_or_else(|| {
-        // a little more than a full turn, so that an extremum opposite the equilibrium is
-        // inside the range, not on its ends
-        let w = if angle {
-            1.1 * std::f64::consts::PI
-        } else {
-            2.0 * inst.length_scale
-        };
-        (q0[c] - w, q0[c] + w)
-    });
+    let (from, to) = range.unwrap_or_else(|| default_range(q0[c], angle, inst.length_scale));
     crate::sweep::check_range((from, to), samples, "range", MAX_SAMPLES)?;
     let p = model.positions(&sol.poses);
     let ts = terms(&k);
@@ -200,7 +191,15 @@ fn energy_within(
         .map_or(0, |(i, _)| i);
     let (energy, extrema) = walk(&values, start, &p, &curve);
     if late.get() {
-        return Err(too_late(limit, done.get(), values.len()));
+        return Err(crate::sweep::past_time_limit(
+            (
+                "energy curve",
+                "samples (each one an assembly of the mechanism)",
+            ),
+            limit,
+            (done.get(), values.len()),
+            "ask for fewer samples (--steps) or a shorter --range",
+        ));
     }
     let rows: Vec<EnergyRow> = values
         .iter()
@@ -219,17 +218,16 @@ fn energy_within(
     })
 }
 
-/// The error of a curve stopped at its time limit `limit` after `done` of its `total` samples.
-fn too_late(limit: std::time::Duration, done: usize, total: usize) -> Error {
-    Error::new(
-        ErrorKind::Limit,
-        "steps",
-        format!(
-            "the energy curve reached the time limit of {} s after {done} of its {total} samples (each one an assembly of the mechanism)",
-            limit.as_secs()
-        ),
-    )
-    .hint("ask for fewer samples (--steps) or a shorter --range")
+/// The range about the equilibrium value `q`: a little more than a full turn for an angle, so
+/// that an extremum opposite the equilibrium is inside the range, not on its ends; ± two
+/// length scales for a length.
+fn default_range(q: f64, angle: bool, length_scale: f64) -> (f64, f64) {
+    let w = if angle {
+        1.1 * std::f64::consts::PI
+    } else {
+        2.0 * length_scale
+    };
+    (q - w, q + w)
 }
 
 /// What the curve holds: the other coordinates at `q0`, the unknown magnitudes at `u`, by name.

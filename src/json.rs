@@ -174,19 +174,32 @@ impl<'de> Visitor<'de> for Walker<'_, 'de> {
     }
 }
 
+/// The steps of a JSON path (`joints[1].points`): each key or array index, in order; `None`
+/// for an index that is not a number.
+fn steps(path: &str) -> impl Iterator<Item = Option<Step<'_>>> {
+    path.split('.').filter(|p| !p.is_empty()).flat_map(|part| {
+        let (key, rest) = part.split_at(part.find('[').unwrap_or(part.len()));
+        let key = (!key.is_empty()).then_some(Some(Step::Key(key)));
+        let indices = rest
+            .split(['[', ']'])
+            .filter(|s| !s.is_empty())
+            .map(|n| n.parse::<usize>().ok().map(Step::Index));
+        key.into_iter().chain(indices)
+    })
+}
+
+/// One step of a JSON path.
+enum Step<'a> {
+    Key(&'a str),
+    Index(usize),
+}
+
 /// The value at a JSON path (`joints[1].points`), mutably.
 fn at_mut<'a>(v: &'a mut serde_json::Value, path: &str) -> Option<&'a mut serde_json::Value> {
-    let mut cur = v;
-    for part in path.split('.').filter(|p| !p.is_empty()) {
-        let (key, rest) = part.split_at(part.find('[').unwrap_or(part.len()));
-        if !key.is_empty() {
-            cur = cur.get_mut(key)?;
-        }
-        for n in rest.split(['[', ']']).filter(|s| !s.is_empty()) {
-            cur = cur.get_mut(n.parse::<usize>().ok()?)?;
-        }
-    }
-    Some(cur)
+    steps(path).try_fold(v, |cur, step| match step? {
+        Step::Key(k) => cur.get_mut(k),
+        Step::Index(i) => cur.get_mut(i),
+    })
 }
 
 /// How much the narrowing may read: each try reads the whole file again, so the tries are
@@ -286,17 +299,10 @@ pub(crate) fn narrow_path(text: &str, path: &str, message: &str) -> String {
 
 /// The value at a JSON path (`joints[1].points`).
 fn at<'a>(v: &'a serde_json::Value, path: &str) -> Option<&'a serde_json::Value> {
-    let mut cur = v;
-    for part in path.split('.').filter(|p| !p.is_empty()) {
-        let (key, rest) = part.split_at(part.find('[').unwrap_or(part.len()));
-        if !key.is_empty() {
-            cur = cur.get(key)?;
-        }
-        for n in rest.split(['[', ']']).filter(|s| !s.is_empty()) {
-            cur = cur.get(n.parse::<usize>().ok()?)?;
-        }
-    }
-    Some(cur)
+    steps(path).try_fold(v, |cur, step| match step? {
+        Step::Key(k) => cur.get(k),
+        Step::Index(i) => cur.get(i),
+    })
 }
 
 /// In an object (its `keys` but `type`): the first key whose removal makes the error go away

@@ -143,7 +143,12 @@ fn sweep_within(
     let mut last: Option<Step> = None;
     for i in 0..=steps {
         if std::time::Instant::now() >= deadline {
-            return Err(too_long(limit, i, steps + 1));
+            return Err(past_time_limit(
+                ("sweep", "values (each one an equilibrium)"),
+                limit,
+                (i, steps + 1),
+                "ask for fewer steps or a shorter range",
+            ));
         }
         let v = from + (to - from) * i as f64 / steps as f64;
         let next = match &last {
@@ -195,17 +200,23 @@ fn sweep_within(
     Ok(out)
 }
 
-/// The error of a sweep stopped at its time limit `limit` after `done` of its `total` values.
-fn too_long(limit: std::time::Duration, done: usize, total: usize) -> Error {
+/// The error of a `what` (a sweep, an energy curve) stopped at its time limit `limit` after
+/// `done` of its `total` `points`; `hint` says what to ask for instead.
+pub(crate) fn past_time_limit(
+    (what, points): (&str, &str),
+    limit: std::time::Duration,
+    (done, total): (usize, usize),
+    hint: &str,
+) -> Error {
     Error::new(
         ErrorKind::Limit,
         "steps",
         format!(
-            "the sweep reached the time limit of {} s after {done} of its {total} values (each one an equilibrium)",
+            "the {what} reached the time limit of {} s after {done} of its {total} {points}",
             limit.as_secs()
         ),
     )
-    .hint("ask for fewer steps or a shorter range")
+    .hint(hint)
 }
 
 /// FROM..TO and the number of steps, checked: `option` names the range in messages

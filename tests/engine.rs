@@ -42,6 +42,21 @@ fn catenary(n: usize) -> (Vec<f64>, f64) {
     (angles(h), h)
 }
 
+/// How far the solution's joints are from the discrete catenary of `n` links (largest
+/// coordinate difference), and the catenary's horizontal force H.
+fn from_catenary(sol: &Solution, n: usize) -> (f64, f64) {
+    let (exact, h) = catenary(n);
+    let s = TOTAL / n as f64;
+    let (mut x, mut y, mut worst) = (0.0f64, 0.0f64, 0.0f64);
+    for (k, phi) in exact.iter().enumerate() {
+        let pose = &sol.poses[&format!("L{k}")];
+        worst = worst.max((pose.x - x).abs()).max((pose.y - y).abs());
+        x += s * phi.cos();
+        y += s * phi.sin();
+    }
+    (worst, h)
+}
+
 /// The problem text with `settings` added (as text: a round trip through `Value` would sort
 /// the parameters, whose order matters).
 fn with_settings(text: &str, settings: Value) -> String {
@@ -64,15 +79,7 @@ fn the_closed_chain_is_the_discrete_catenary_at_every_size() {
         // 1000 links take the sparse engine by themselves; the smaller ones are sent to it
         let text = with_settings(&chain_example::chain(n), json!({ "engine": "maximal" }));
         let sol = solve_text(&text);
-        let (exact, h) = catenary(n);
-        let s = TOTAL / n as f64;
-        let (mut x, mut y, mut worst) = (0.0f64, 0.0f64, 0.0f64);
-        for (k, phi) in exact.iter().enumerate() {
-            let pose = &sol.poses[&format!("L{k}")];
-            worst = worst.max((pose.x - x).abs()).max((pose.y - y).abs());
-            x += s * phi.cos();
-            y += s * phi.sin();
-        }
+        let (worst, h) = from_catenary(&sol, n);
         assert!(
             worst <= 1e-12 * TOTAL,
             "N = {n}: a joint is {worst:.3e} from the catenary"
@@ -404,15 +411,7 @@ fn continuation_rescues_a_poor_start_in_maximal_coordinates() {
         "{}",
         sol.solver.stopping_reason
     );
-    let (exact, h) = catenary(n);
-    let s = TOTAL / n as f64;
-    let (mut x, mut y, mut worst) = (0.0f64, 0.0f64, 0.0f64);
-    for (k, phi) in exact.iter().enumerate() {
-        let pose = &sol.poses[&format!("L{k}")];
-        worst = worst.max((pose.x - x).abs()).max((pose.y - y).abs());
-        x += s * phi.cos();
-        y += s * phi.sin();
-    }
+    let (worst, h) = from_catenary(&sol, n);
     assert!(
         worst <= 1e-12 * TOTAL,
         "a joint is {worst:.3e} from the catenary"

@@ -675,9 +675,16 @@ impl<'a> Kinematics<'a> {
             parts.push(format!("\"{}\" can still rotate{about}", body.name));
         }
         if parts.is_empty() {
-            "no body moves".to_string()
-        } else {
-            parts.join(", ")
+            return "no body moves".to_string();
+        }
+        // a long mechanism's every body would make a message of pages: the first few name it
+        let more = parts.len().saturating_sub(MOTION_LISTED);
+        parts.truncate(MOTION_LISTED);
+        let listed = parts.join(", ");
+        match more {
+            0 => listed,
+            1 => format!("{listed} and 1 more body"),
+            _ => format!("{listed} and {more} more bodies"),
         }
     }
 }
@@ -983,6 +990,9 @@ fn loose_bodies<'m>(k: &Kinematics<'m>) -> Vec<&'m str> {
         .collect()
 }
 
+/// The most bodies that [`Kinematics::describe_motion`] names; the others are counted.
+const MOTION_LISTED: usize = 8;
+
 fn count_error(k: &Kinematics, p: &[f64], dof: usize, nc: usize, grubler: i64) -> Error {
     let model = k.model;
     let names = crate::error::quoted_list(model.coords.iter().map(|c| c.name.as_str()));
@@ -1015,50 +1025,43 @@ fn count_error(k: &Kinematics, p: &[f64], dof: usize, nc: usize, grubler: i64) -
                 )
             },
         );
-        // suggest a body angle or point coordinate that would add rank
+        // one SVD of [Φ_p; s_p] (padded square, so that V is whole): its null space names a
+        // motion the coordinates do not cover, and a body's angle (or x) would add rank where
+        // its unit row leaves that null space, i.e. where its column of the null vectors is not
+        // zero (a rank test per body, each an SVD, cost seconds at 200 bodies)
         let base = k.scaled_jacobian(p, true);
-        let rank = |m: &DMatrix<f64>| {
-            if m.is_empty() {
-                return 0; // no joints, no coordinates: nothing holds any body
-            }
-            let Some(svd) = crate::scalar::svd(m.clone(), false, false) else {
-                return 0;
-            };
-            let s = svd.singular_values;
-            let smax = s.iter().fold(0.0f64, |a, &b| a.max(b));
-            s.iter().filter(|&&v| v > RANK_TOL * smax).count()
-        };
-        let r0 = rank(&base);
-        let mut suggestion = None;
-        for body in &model.bodies {
-            if body.kind == BodyKind::Particle {
-                continue;
-            }
-            let mut m = base.clone().insert_row(base.nrows(), 0.0);
-            let last = m.nrows() - 1;
-            m[(last, body.offset + 2)] = 1.0; // an angle row, dimensionless
-            if rank(&m) > r0 {
-                suggestion = Some(format!("the angle of {}", body.name));
-                break;
-            }
-        }
-        if suggestion.is_none() {
-            for body in &model.bodies {
-                let mut m = base.clone().insert_row(base.nrows(), 0.0);
-                let last = m.nrows() - 1;
-                m[(last, body.offset)] = 1.0;
-                if rank(&m) > r0 {
-                    suggestion = Some(format!("the x of {}", body.name));
-                    break;
-                }
-            }
-        }
         let add = dof - nc;
-        // name a motion the coordinates do not cover: a null vector of [Φ_p; s_p]
         let n = base.ncols();
         let mut sq = DMatrix::zeros(n.max(base.nrows()), n);
         sq.view_mut((0, 0), (base.nrows(), n)).copy_from(&base);
-        if let Some(vt) = crate::scalar::svd(sq, false, true).and_then(|svd| {
+        let svd = crate::scalar::svd(sq, false, true);
+        let suggestion = svd.as_ref().and_then(|svd| {
+            let vt = svd.v_t.as_ref()?;
+            let s = &svd.singular_values;
+            let smax = s.iter().fold(0.0f64, |a, &b| a.max(b));
+            let null: Vec<usize> = (0..s.len()).filter(|&i| s[i] <= RANK_TOL * smax).collect();
+            // a unit row's component outside the row space: the singular value it would add
+            let adds = |col: usize| {
+                let out = null
+                    .iter()
+                    .map(|&i| vt[(i, col)].powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                out > RANK_TOL * smax.max(1.0)
+            };
+            let bodies = &model.bodies;
+            let angle = bodies
+                .iter()
+                .find(|b| b.kind != BodyKind::Particle && adds(b.offset + 2));
+            match angle {
+                Some(b) => Some(format!("the angle of {}", b.name)),
+                None => bodies
+                    .iter()
+                    .find(|b| adds(b.offset))
+                    .map(|b| format!("the x of {}", b.name)),
+            }
+        });
+        if let Some(vt) = svd.and_then(|svd| {
             let (i, _) = smallest_singular(&svd.singular_values);
             svd.v_t.map(|vt| (i, vt))
         }) {

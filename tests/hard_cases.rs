@@ -550,3 +550,61 @@ fn a_chain_at_lengths_up_to_1e7_takes_the_same_newton_path() {
         }
     }
 }
+
+/// A hanging chain of `n` bars in series from a pivot, with only the first bar's angle as a
+/// coordinate: n degrees of freedom, one given.
+fn chain_with_one_coordinate(n: usize) -> String {
+    let bodies: Vec<String> = (0..n)
+        .map(|i| format!(r#"{{ "name": "L{i}", "type": "bar", "length": 1 }}"#))
+        .collect();
+    let mut joints =
+        vec![r#"{ "name": "O", "type": "pivot", "point": "L0.start", "at": [0, 0] }"#.to_string()];
+    joints.extend((1..n).map(|i| {
+        format!(
+            r#"{{ "name": "J{i}", "type": "pin", "points": ["L{}.end", "L{i}.start"] }}"#,
+            i - 1
+        )
+    }));
+    let loads: Vec<String> = (0..n)
+        .map(|i| format!(r#"{{ "name": "W{i}", "type": "force", "point": "L{i}.center", "vector": [0, -1] }}"#))
+        .collect();
+    format!(
+        r#"{{ "title": "chain", "bodies": [{}], "joints": [{}], "loads": [{}],
+  "coordinates": [{{ "name": "q", "type": "angle", "body": "L0", "reference": "down", "guess": 0.1 }}],
+  "unknowns": ["q"] }}"#,
+        bodies.join(", "),
+        joints.join(", "),
+        loads.join(", ")
+    )
+}
+
+/// Too few coordinates on a long mechanism (found by fuzz/cli: a 200-bar scissor lift with a
+/// broken stage took seconds, one SVD per body to find a coordinate to suggest, and named
+/// every body that moves): the first body that can still move is suggested, and the motion
+/// names a few bodies and counts the rest. 30 bars take the dense path; 120 the sparse engine,
+/// which leaves the counting error to the dense path.
+#[test]
+fn too_few_coordinates_on_a_long_chain_suggest_the_first_free_body_and_stay_short() {
+    for n in [30, 120] {
+        let (code, _, e) = solve(&chain_with_one_coordinate(n), &[]);
+        assert_eq!(code, 2, "{e}");
+        assert!(
+            e.contains(&format!("{n} degrees of freedom but 1 coordinate")),
+            "{e}"
+        );
+        // with L0's angle held, L1 is the first body free to turn
+        assert!(
+            e.contains(&format!("add {}, e.g. the angle of L1", n - 1)),
+            "{e}"
+        );
+        let named = e.matches("can still").count();
+        assert!((1..=8).contains(&named), "{named} bodies named: {e}");
+        if named == 8 {
+            assert!(
+                e.contains("more bodies") || e.contains("1 more body"),
+                "{e}"
+            );
+        }
+        assert!(e.len() < 1200, "{} bytes: {e}", e.len());
+    }
+}

@@ -512,9 +512,11 @@ fn a_chain_pulled_sideways_far_from_its_guess_is_found_by_relaxation() {
     // the closed chain, the link at 39 % of it pulled sideways by 1 (67 times the weight of
     // one of 100 links): from the V, Newton stalls and the homotopy's path turns back in t
     // (the chain snaps through); relaxation reaches the equilibrium, which shooting computes
-    // on its own. 20 links go to the minimal-coordinate path first, whose fallbacks (the
-    // engine's Newton, the homotopy in Q) fail the same way, and the engine's relaxation last.
-    for n in [20usize, 100, 1000] {
+    // on its own. 20 and 30 links go to the minimal-coordinate path first, whose fallbacks
+    // (the engine's Newton, the homotopy in Q) fail the same way, and the engine's relaxation
+    // last: the homotopy's stages each get a few iterations, as the direct run does (each got
+    // max_iterations: at 30 links a release build spent 7 s failing them).
+    for n in [20usize, 30, 100, 1000] {
         let (k, pull) = (39 * n / 100, 1.0);
         let s = TOTAL / n as f64;
         let weight = |v: f64| {

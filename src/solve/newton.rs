@@ -101,7 +101,14 @@ fn homotopy_stage(
     let model = eq.k.model;
     let (lambda, start) = stage;
     let problem = Homotopy::new(Reduced::new(eq, warm), lambda, start.to_vec());
-    let out = run_damped(problem, z, (tol, model.max_iterations, 0), model, deadline)?;
+    // a stage starts near its equilibrium: Newton reaches it in a few iterations or the step
+    // in λ was too long (it is halved), as for the direct run
+    let budget = (
+        tol,
+        model.max_iterations.min(NEWTON_DIRECT_ITERATIONS),
+        NEWTON_STALL_WINDOW,
+    );
+    let out = run_damped(problem, z, budget, model, deadline)?;
     let rel = out
         .problem
         .cost(&out.x)

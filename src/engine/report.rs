@@ -54,6 +54,43 @@ pub(crate) fn solution(
         .map(|(c, v)| (c.name.clone(), *v))
         .collect();
     let shown = shown_coordinates(model);
+    let columns = displacement_columns(k, p, &shown)?;
+    let generalized_forces = generalized_forces(model, k, terms, p, &found.u, &shown, &columns);
+    let named: Vec<(&str, &[f64])> = shown
+        .iter()
+        .zip(&columns)
+        .map(|(&j, c)| (model.coords[j].name.as_str(), c.as_slice()))
+        .collect();
+    let virtual_displacements = virtual_work::displacements(k, terms, p, &named);
+    if shown.len() < model.coords.len() {
+        warnings.push(format!(
+            "the virtual-work table is shown for {} of {} coordinates; ask for others with --displacements NAME,NAME (or \"settings\": {{\"displacements\": [...]}})",
+            shown.len(),
+            model.coords.len()
+        ));
+    }
+    let stability = if model.dim == k.constraints.len() {
+        // a rigid structure: nothing moves (the joints fix every body); one with elastic
+        // members moves by deforming them, and its stiffness is judged like a mechanism's
+        Stability {
+            kind: StabilityKind::Rigid,
+            eigenvalues: Vec::new(),
+        }
+    } else {
+        let linear = &mut found.linear;
+        stability(
+            sys,
+            &found.p,
+            &found.lambda,
+            &found.u,
+            (linear, &model.kept.inertia),
+        )
+    };
+    // the Newton steps' solve has done its last work: its analysis serves the next solve
+    model.kept.newton.keep(found.linear);
+    if stability.kind == StabilityKind::Unstable && model.coords.iter().any(|c| c.unknown) {
+        warnings.push("this equilibrium is unstable (the reduced stiffness has a negative eigenvalue); another guess may lead to a stable one".to_string());
+    }
     let by_virtual_work: Vec<(JointId, crate::elements::joint::Component, f64)> = k
         .constraints
         .iter()
@@ -64,47 +101,8 @@ pub(crate) fn solution(
         })
         .collect();
     let ev = Evaluation::configuration(found.p.clone(), q.clone(), found.u.clone());
-    // the Newton–Euler cross-check reads the answer, never virtual work's tables or stability:
-    // on a second core beside them where the mechanism is large
-    let check =
-        || crate::newton_euler::cross_check(model, k, &ev, &unknowns, &by_virtual_work, 0.0);
-    let linear = &mut found.linear;
-    let (ours, checked) = beside(model, check, || {
-        let columns = displacement_columns(k, p, &shown)?;
-        let generalized_forces = generalized_forces(model, k, terms, p, &found.u, &shown, &columns);
-        let named: Vec<(&str, &[f64])> = shown
-            .iter()
-            .zip(&columns)
-            .map(|(&j, c)| (model.coords[j].name.as_str(), c.as_slice()))
-            .collect();
-        let virtual_displacements = virtual_work::displacements(k, terms, p, &named);
-        let stability = if model.dim == k.constraints.len() {
-            // a rigid structure: nothing moves (the joints fix every body); one with elastic
-            // members moves by deforming them, and its stiffness is judged like a mechanism's
-            Stability {
-                kind: StabilityKind::Rigid,
-                eigenvalues: Vec::new(),
-            }
-        } else {
-            let kept = &model.kept.inertia;
-            stability(sys, p, &found.lambda, &found.u, (linear, kept))
-        };
-        Ok::<_, Error>((generalized_forces, virtual_displacements, stability))
-    });
-    // the Newton steps' solve has done its last work: its analysis serves the next solve
-    model.kept.newton.keep(found.linear);
-    let (generalized_forces, virtual_displacements, stability) = ours?;
-    let (mut cross_check, members) = checked?;
-    if shown.len() < model.coords.len() {
-        warnings.push(format!(
-            "the virtual-work table is shown for {} of {} coordinates; ask for others with --displacements NAME,NAME (or \"settings\": {{\"displacements\": [...]}})",
-            shown.len(),
-            model.coords.len()
-        ));
-    }
-    if stability.kind == StabilityKind::Unstable && model.coords.iter().any(|c| c.unknown) {
-        warnings.push("this equilibrium is unstable (the reduced stiffness has a negative eigenvalue); another guess may lead to a stable one".to_string());
-    }
+    let (mut cross_check, members) =
+        crate::newton_euler::cross_check(model, k, &ev, &unknowns, &by_virtual_work, 0.0)?;
     let mut unknowns = unknowns;
     let released = released(
         k,
@@ -152,40 +150,6 @@ pub(crate) fn solution(
         slack_tethers,
         cross_check,
         displacements_left_out: model.coords.len().saturating_sub(shown.len()),
-    })
-}
-
-/// `check` on a second core while `ours` runs, where the mechanism is large enough for a thread
-/// to pay ([`super::AHEAD_BODIES`]) and a core is free; one after the other otherwise. The two
-/// share no state (each has its own kept analysis), so the answers are the same either way; a
-/// panic in `check` is the caller's, as it would be without the thread.
-fn beside<A: Send, B>(
-    model: &Model,
-    check: impl FnOnce() -> A + Send,
-    ours: impl FnOnce() -> B,
-) -> (B, A) {
-    // the core count last: std reads it from the system at every call
-    let parallel = model.bodies.len() >= super::AHEAD_BODIES
-        && std::thread::available_parallelism().is_ok_and(|n| n.get() >= 2);
-    if !parallel {
-        let b = ours();
-        return (b, check());
-    }
-    // the job waits here, so that where the system refuses a thread it runs on this one
-    let job = std::sync::Mutex::new(Some(check));
-    let take = || job.lock().ok().and_then(|mut j| j.take());
-    std::thread::scope(|s| {
-        let spawned = std::thread::Builder::new().spawn_scoped(s, || take().map(|f| f()));
-        let b = ours();
-        let a = match spawned.map(std::thread::ScopedJoinHandle::join) {
-            Ok(Ok(a)) => a,
-            Ok(Err(panic)) => std::panic::resume_unwind(panic),
-            // no thread: the job is still here
-            Err(_) => take().map(|f| f()),
-        };
-        // the job is taken once, by the thread or (where there is none) here, and the lock is
-        // never held while it runs (so never poisoned): `a` is always there
-        (b, a.expect("the cross-check ran on one of the two threads"))
     })
 }
 

@@ -271,9 +271,10 @@ where
     Ok((out.problem, run))
 }
 
-/// The iteration budget of one run: the tolerance, a few iterations (Newton with an exact
+/// The iteration budget of one Newton run that starts near its answer (from the guess, or a
+/// continuation stage, on either path): the tolerance, a few iterations (Newton with an exact
 /// Jacobian converges in a few or not at all), the stall window.
-fn budget(model: &Model, tol: f64) -> (f64, u64, usize) {
+pub(crate) fn budget(model: &Model, tol: f64) -> (f64, u64, usize) {
     (
         tol,
         model.max_iterations.min(NEWTON_DIRECT_ITERATIONS),

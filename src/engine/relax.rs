@@ -86,13 +86,7 @@ pub(super) fn relax(
             drag = raised(drag);
             continue;
         };
-        let t = delta.iter().zip(limits.iter()).fold(1.0f64, |t, (d, lim)| {
-            if d.abs() * t > *lim {
-                lim / d.abs()
-            } else {
-                t
-            }
-        });
+        let t = crate::solver::step_fraction(&delta, &limits);
         let trial = &x + &delta * t;
         let (rt, ct) = residual(&trial);
         if !(ct.is_finite() && ct <= GROWTH * cost) {

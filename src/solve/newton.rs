@@ -103,11 +103,7 @@ fn homotopy_stage(
     let problem = Homotopy::new(Reduced::new(eq, warm), lambda, start.to_vec());
     // a stage starts near its equilibrium: Newton reaches it in a few iterations or the step
     // in λ was too long (it is halved), as for the direct run
-    let budget = (
-        tol,
-        model.max_iterations.min(NEWTON_DIRECT_ITERATIONS),
-        NEWTON_STALL_WINDOW,
-    );
+    let budget = crate::engine::budget(model, tol);
     let out = run_damped(problem, z, budget, model, deadline)?;
     let rel = out
         .problem
@@ -253,11 +249,7 @@ pub(super) fn solve_newton(
         eq,
         z0.clone(),
         eq.assembly.p.clone(),
-        (
-            model.tolerance,
-            model.max_iterations.min(NEWTON_DIRECT_ITERATIONS),
-            NEWTON_STALL_WINDOW,
-        ),
+        crate::engine::budget(model, model.tolerance),
         deadline,
     );
     let (mut run, path) = match direct {

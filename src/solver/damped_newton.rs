@@ -171,12 +171,7 @@ where
             }
         };
         let limits = problem.problem("step_limits", |o| Ok(o.step_limits()))?;
-        let mut t: f64 = 1.0;
-        for (d, lim) in delta.iter().zip(limits.iter()) {
-            if d.abs() > *lim {
-                t = t.min(lim / d.abs());
-            }
-        }
+        let mut t = step_fraction(&delta, &limits);
         let f0 = half_sq(&r);
         for _ in 0..self.max_backtracks {
             let trial = &x + &delta * t;
@@ -233,6 +228,18 @@ where
         Some(c) => Ok(c),
         None => problem.cost(x),
     }
+}
+
+/// The fraction of the step `delta` that keeps each component within its limit (the step
+/// limit: an angle change per body, a length per position); 1 where all are within.
+pub(crate) fn step_fraction(delta: &DVector<f64>, limits: &DVector<f64>) -> f64 {
+    let mut t: f64 = 1.0;
+    for (d, lim) in delta.iter().zip(limits.iter()) {
+        if d.abs() > *lim {
+            t = t.min(lim / d.abs());
+        }
+    }
+    t
 }
 
 #[cfg(test)]

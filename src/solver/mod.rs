@@ -5,7 +5,7 @@
 mod damped_newton;
 mod run;
 
-pub(crate) use damped_newton::DampedNewton;
+pub(crate) use damped_newton::{step_fraction, DampedNewton};
 use nalgebra::{DMatrix, DVector};
 pub(crate) use run::{run, Outcome};
 

@@ -92,6 +92,20 @@ impl Memo {
     }
 }
 
+/// Triplets being assembled whose entries are weighted as they are added: v at (r, c) becomes
+/// v·(rows[r]·cols[c]), the number a scaling of the finished matrix would make.
+struct Weighted<'w> {
+    t: Triplets,
+    rows: &'w [f64],
+    cols: &'w [f64],
+}
+
+impl Weighted<'_> {
+    fn push(&mut self, r: usize, c: usize, v: f64) {
+        self.t.push(r, c, v * (self.rows[r] * self.cols[c]));
+    }
+}
+
 /// A sparse derivative's entry: (column, value).
 type Entry = (usize, f64);
 
@@ -301,15 +315,21 @@ impl<'k, 'a> Saddle<'k, 'a> {
         out
     }
 
-    /// The unweighted Jacobian. Its triplets come in the same order at every call (the
+    /// The Jacobian at (p, λ, u), each entry weighted as it is added (its row's weight times its
+    /// column's scale: the dimensionless Jacobian in the scaled unknowns, without a second pass
+    /// over the entries). Its triplets come in the same order at every call (the
     /// factorizations keep their analysis of the pattern), every position's diagonal included.
-    fn jacobian_raw(&self, p: &[f64], lambda: &[f64], u: &[f64]) -> Triplets {
+    fn jacobian_weighted(&self, p: &[f64], lambda: &[f64], u: &[f64]) -> Triplets {
         let k = self.k;
         let g = k.layout();
         let (np, nc) = (self.np, self.nc);
         let n = self.len();
         let cap = 48 * (nc + self.terms.len()) + np + 8;
-        let mut t = Triplets::reusing(self.equations(), n, cap, self.spare.take());
+        let mut t = Weighted {
+            t: Triplets::reusing(self.equations(), n, cap, self.spare.take()),
+            rows: &self.row_w,
+            cols: &self.col_s,
+        };
         for c in 0..np {
             t.push(c, c, 0.0);
         }
@@ -421,15 +441,13 @@ impl<'k, 'a> Saddle<'k, 'a> {
                 t.push(np + nc + i, col, v);
             }
         }
-        t
+        t.t
     }
 
     /// The weighted (dimensionless) Jacobian in the scaled unknowns.
     pub(crate) fn scaled_jacobian(&self, xs: &[f64]) -> Triplets {
         let (p, lambda, u) = self.split(xs);
-        let mut j = self.jacobian_raw(&p, &lambda, &u);
-        j.scale(&self.row_w, &self.col_s);
-        j
+        self.jacobian_weighted(&p, &lambda, &u)
     }
 
     /// The weighted residual at the scaled unknowns.
@@ -538,7 +556,7 @@ impl<'k, 'a> Saddle<'k, 'a> {
             // no border: the Jacobian is the block
             return j;
         }
-        let mut out = Triplets::new(m, m, j.entries().count());
+        let mut out = Triplets::new(m, m, j.len());
         for (r, c, v) in j.entries() {
             if r < m && c < m {
                 out.push(r, c, v);

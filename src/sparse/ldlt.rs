@@ -562,7 +562,7 @@ impl Ldlt {
     /// Whether `a` has as many entries as this analysis was made for.
     #[cfg(test)]
     pub(crate) fn matches(&self, a: &Triplets) -> bool {
-        a.nrows() == self.n && a.entries().count() == self.singles
+        a.nrows() == self.n && a.len() == self.singles
     }
 
     /// Factorizes the matrix with the triplets `a` (the pattern analyzed).

@@ -14,30 +14,75 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use nalgebra::DVector;
 
 /// A sparse matrix as (row, column, value) entries; repeated positions add up.
-#[derive(Debug, Clone, Default)]
+///
+/// The values and the positions are kept apart. A matrix built in the storage of an earlier
+/// one ([`Triplets::reusing`]: the engine's Newton steps, whose matrices have the same pattern
+/// every time) compares each position with the one the earlier matrix had there instead of
+/// writing it, and keeps that matrix's pattern identity ([`PatternId`]) while they agree: an
+/// analysis made for the pattern then knows it again without another pass over the entries,
+/// and the factorizations read the values where they are, without a copy.
+#[derive(Debug, Default)]
 pub(crate) struct Triplets {
     nrows: usize,
     ncols: usize,
-    entries: Vec<Entry>,
+    /// The entries' values, in the order added.
+    vals: Vec<f64>,
+    /// Their positions ([`key`]); past `vals.len()`, the rest of the earlier matrix's, while
+    /// the entries follow them (not `diverged`).
+    pos: Vec<u64>,
+    /// The pattern `pos` belongs to: a fresh number whenever positions are written, the
+    /// earlier matrix's while they are only compared.
+    lineage: u64,
+    /// Whether an entry has left the earlier matrix's positions (or gone past them): positions
+    /// are then written.
+    diverged: bool,
 }
 
-/// One entry of a [`Triplets`]. Its indices are 32-bit: the file's limits (200 000 bodies,
-/// 400 000 joints, loads or coordinates) keep every matrix far below 2³² rows, and 16 bytes an
-/// entry instead of 24 is a third less memory to stream at every Newton step.
-#[derive(Debug, Clone, Copy)]
-struct Entry {
-    row: u32,
-    col: u32,
-    val: f64,
+/// What makes two [`Triplets`] have the same positions in the same order: the same lineage
+/// (positions of one lineage never change once written), as many entries, the same shape.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub(crate) struct PatternId {
+    lineage: u64,
+    len: usize,
+    nrows: usize,
+    ncols: usize,
 }
 
-impl Entry {
-    fn row(&self) -> usize {
-        self.row as usize
-    }
+/// A position as one number: the row in the high 32 bits, the column in the low. The file's
+/// limits (200 000 bodies, 400 000 joints, loads or coordinates) keep every matrix far below
+/// 2³² rows and columns.
+fn key(r: usize, c: usize) -> u64 {
+    debug_assert!(u32::try_from(r.max(c)).is_ok());
+    ((r as u64) << 32) | (c as u64 & u64::from(u32::MAX))
+}
 
-    fn col(&self) -> usize {
-        self.col as usize
+/// The (row, column) of a [`key`].
+fn unkey(k: u64) -> (usize, usize) {
+    ((k >> 32) as usize, (k & u64::from(u32::MAX)) as usize)
+}
+
+/// A lineage number no matrix has had.
+fn fresh_lineage() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+}
+
+impl Clone for Triplets {
+    fn clone(&self) -> Self {
+        Triplets {
+            nrows: self.nrows,
+            ncols: self.ncols,
+            vals: self.vals.clone(),
+            pos: self.pos.clone(),
+            // positions written from here on would differ from the original's under one
+            // number: a copy that may still write them has a lineage of its own
+            lineage: if self.diverged {
+                fresh_lineage()
+            } else {
+                self.lineage
+            },
+            diverged: self.diverged,
+        }
     }
 }
 
@@ -47,34 +92,56 @@ impl Triplets {
         Triplets::reusing(nrows, ncols, cap, Storage::default())
     }
 
-    /// An empty `nrows` × `ncols` matrix in the storage of an earlier one (its entries
-    /// dropped), with room for `cap` entries.
+    /// An empty `nrows` × `ncols` matrix in the storage of an earlier one (its values dropped,
+    /// its positions kept to compare the new entries with), with room for `cap` entries.
     pub(crate) fn reusing(nrows: usize, ncols: usize, cap: usize, storage: Storage) -> Self {
         debug_assert!(u32::try_from(nrows.max(ncols)).is_ok());
-        let mut entries = storage.0;
-        entries.clear();
-        entries.reserve(cap);
+        let Storage {
+            mut vals,
+            mut pos,
+            lineage,
+        } = storage;
+        vals.clear();
+        let cap = cap.max(pos.len());
+        vals.reserve(cap);
+        // room for positions written, where the entries leave the earlier ones
+        pos.reserve(cap - pos.len());
         Triplets {
             nrows,
             ncols,
-            entries,
+            vals,
+            pos,
+            lineage,
+            diverged: false,
         }
     }
 
     /// The storage of the entries, for [`Triplets::reusing`].
-    pub(crate) fn into_storage(self) -> Storage {
-        Storage(self.entries)
+    pub(crate) fn into_storage(mut self) -> Storage {
+        self.pos.truncate(self.vals.len());
+        Storage {
+            vals: self.vals,
+            pos: self.pos,
+            lineage: self.lineage,
+        }
     }
 
     /// Adds `v` at (r, c). Zeros are kept: the pattern stays the same from step to step.
     pub(crate) fn push(&mut self, r: usize, c: usize, v: f64) {
         debug_assert!(r < self.nrows && c < self.ncols);
-        // r < nrows and c < ncols, both below 2³² (the file's limits)
-        self.entries.push(Entry {
-            row: r as u32,
-            col: c as u32,
-            val: v,
-        });
+        let k = key(r, c);
+        let i = self.vals.len();
+        if self.diverged {
+            self.pos.push(k);
+        } else if self.pos.get(i) != Some(&k) {
+            // the earlier matrix's positions end here: from here on they are written, under a
+            // number of their own
+            self.diverged = true;
+            self.lineage = fresh_lineage();
+            self.pos.truncate(i);
+            self.pos.push(k);
+        }
+        self.vals.push(v);
     }
 
     /// Number of rows.
@@ -87,44 +154,112 @@ impl Triplets {
         self.ncols
     }
 
-    /// The entries.
-    pub(crate) fn entries(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
-        self.entries.iter().map(|t| (t.row(), t.col(), t.val))
+    /// The number of entries.
+    pub(crate) fn len(&self) -> usize {
+        self.vals.len()
     }
 
-    /// Scales row r by `rows[r]` and column c by `cols[c]`.
-    pub(crate) fn scale(&mut self, rows: &[f64], cols: &[f64]) {
-        for t in &mut self.entries {
-            t.val *= rows[t.row()] * cols[t.col()];
-        }
+    /// The entries' positions, in order, as [`key`]s.
+    fn keys(&self) -> &[u64] {
+        &self.pos[..self.vals.len()]
+    }
+
+    /// The entries.
+    pub(crate) fn entries(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
+        self.keys().iter().zip(&self.vals).map(|(&k, &v)| {
+            let (r, c) = unkey(k);
+            (r, c, v)
+        })
+    }
+
+    /// The entries' values, in order.
+    pub(crate) fn values(&self) -> &[f64] {
+        &self.vals
     }
 
     /// Replaces each entry's value v at (r, c) by `f(r, c, v)`, in place (the pattern and the
     /// order stay, so a factorization's analysis of them still holds).
     pub(crate) fn map_values(&mut self, f: impl Fn(usize, usize, f64) -> f64) {
-        for t in &mut self.entries {
-            t.val = f(t.row(), t.col(), t.val);
+        let n = self.vals.len();
+        for (v, &k) in self.vals.iter_mut().zip(&self.pos[..n]) {
+            let (r, c) = unkey(k);
+            *v = f(r, c, *v);
         }
     }
 
     /// Whether every entry is finite.
     pub(crate) fn is_finite(&self) -> bool {
-        self.entries.iter().all(|t| t.val.is_finite())
+        self.vals.iter().all(|v| v.is_finite())
+    }
+
+    /// What identifies the entries' positions ([`PatternId`]).
+    pub(crate) fn id(&self) -> PatternId {
+        PatternId {
+            lineage: self.lineage,
+            len: self.vals.len(),
+            nrows: self.nrows,
+            ncols: self.ncols,
+        }
+    }
+
+    /// The positions of the entries, in order: what an analysis of this matrix is made for.
+    pub(crate) fn pattern(&self) -> PatternKey {
+        PatternKey {
+            keys: self.keys().to_vec(),
+            id: std::cell::Cell::new(self.id()),
+        }
+    }
+
+    /// Whether the entries' positions are `key`'s, in order: at once where this matrix's
+    /// pattern is the one `key` last matched, else by comparing them (once per matrix lineage).
+    pub(crate) fn has_pattern(&self, key: &PatternKey) -> bool {
+        let id = self.id();
+        // lineage 0: no entry was ever added (compared, at no cost)
+        if key.id.get() == id && id.lineage != 0 {
+            return true;
+        }
+        let same = self.keys() == key.keys.as_slice();
+        if same {
+            key.id.set(id);
+        }
+        same
     }
 
     /// A x.
     pub(crate) fn mul(&self, x: &[f64]) -> Vec<f64> {
         let mut y = vec![0.0; self.nrows];
-        for t in &self.entries {
-            y[t.row()] += t.val * x[t.col()];
+        for (&k, &v) in self.keys().iter().zip(&self.vals) {
+            let (r, c) = unkey(k);
+            y[r] += v * x[c];
         }
         y
     }
 }
 
-/// The storage of a [`Triplets`]' entries, kept to build the next one in.
+/// The positions of a [`Triplets`]' entries, in order ([`Triplets::pattern`]), and the identity
+/// of the last matrix found to have them (so that the next one of its lineage is known again at
+/// once).
+#[derive(Debug, Clone)]
+pub(crate) struct PatternKey {
+    keys: Vec<u64>,
+    id: std::cell::Cell<PatternId>,
+}
+
+impl PatternKey {
+    /// The position (row, column) of entry `k`.
+    pub(crate) fn at(&self, k: usize) -> (usize, usize) {
+        unkey(self.keys[k])
+    }
+}
+
+/// The storage of a [`Triplets`]' entries, kept to build the next one in: the values' buffer,
+/// and the positions to compare the next matrix's with.
 #[derive(Debug, Default)]
-pub(crate) struct Storage(Vec<Entry>);
+pub(crate) struct Storage {
+    vals: Vec<f64>,
+    pos: Vec<u64>,
+    lineage: u64,
+}
 
 /// A fixed sparsity pattern: the compressed-column structure of a sequence of triplet
 /// positions, where each triplet lands in it, and faer's symbolic LU of it. The engine emits
@@ -132,7 +267,7 @@ pub(crate) struct Storage(Vec<Entry>);
 /// triplets sorted) once and each step only adds values into place.
 #[derive(Debug, Clone)]
 struct Pattern {
-    positions: Vec<(usize, usize)>,
+    key: PatternKey,
     symbolic: SymbolicSparseColMat<usize>,
     slot: Vec<usize>,
     lu: SymbolicLu<usize>,
@@ -140,17 +275,16 @@ struct Pattern {
 
 impl Pattern {
     fn new(a: &Triplets) -> Option<Pattern> {
-        let n = a.entries.len();
+        let n = a.len();
         // the entries by column, each column by row (counting sorts: linear in the entries)
-        let cols: Vec<usize> = a.entries.iter().map(Entry::col).collect();
-        let rows: Vec<usize> = a.entries.iter().map(Entry::row).collect();
+        let (rows, cols): (Vec<usize>, Vec<usize>) = a.entries().map(|(r, c, _)| (r, c)).unzip();
         let (_, order) = super::order::counting_order_pairs((a.ncols, &cols), (a.nrows, &rows));
         let mut col_ptr = vec![0usize; a.ncols + 1];
         let mut row_idx = Vec::with_capacity(n);
         let mut slot = vec![0usize; n];
         let mut last = None;
         for &i in &order {
-            let (r, c) = (a.entries[i].row(), a.entries[i].col());
+            let (r, c) = (rows[i], cols[i]);
             if last != Some((r, c)) {
                 row_idx.push(r);
                 col_ptr[c + 1] += 1;
@@ -164,7 +298,7 @@ impl Pattern {
         let symbolic = SymbolicSparseColMat::new_checked(a.nrows, a.ncols, col_ptr, None, row_idx);
         let lu = SymbolicLu::try_new(symbolic.as_ref()).ok()?;
         Some(Pattern {
-            positions: a.entries.iter().map(|t| (t.row(), t.col())).collect(),
+            key: a.pattern(),
             symbolic,
             slot,
             lu,
@@ -173,18 +307,14 @@ impl Pattern {
 
     /// Whether `a` has this pattern's triplet positions, in order.
     fn matches(&self, a: &Triplets) -> bool {
-        a.entries.len() == self.positions.len()
-            && a.entries
-                .iter()
-                .zip(&self.positions)
-                .all(|(t, &(r, c))| t.row() == r && t.col() == c)
+        a.has_pattern(&self.key)
     }
 
     /// The compressed values of `a` (repeated positions added).
     fn values(&self, a: &Triplets) -> Vec<f64> {
         let mut v = vec![0.0; self.symbolic.row_idx().len()];
-        for (t, &s) in a.entries.iter().zip(&self.slot) {
-            v[s] += t.val;
+        for (&x, &s) in a.values().iter().zip(&self.slot) {
+            v[s] += x;
         }
         v
     }
@@ -333,13 +463,13 @@ fn least_squares_with(solve: &mut super::SaddleSolve, a: &Triplets, b: &[f64]) -
 /// [[I, A], [Aᵀ, 0]]: the augmented system whose solution [r; x] has x minimize |A x − b|.
 fn augmented(a: &Triplets) -> Triplets {
     let (m, n) = (a.nrows, a.ncols);
-    let mut k = Triplets::new(m + n, m + n, m + 2 * a.entries.len());
+    let mut k = Triplets::new(m + n, m + n, m + 2 * a.len());
     for i in 0..m {
         k.push(i, i, 1.0);
     }
-    for t in &a.entries {
-        k.push(t.row(), m + t.col(), t.val);
-        k.push(m + t.col(), t.row(), t.val);
+    for (r, c, v) in a.entries() {
+        k.push(r, m + c, v);
+        k.push(m + c, r, v);
     }
     k
 }
@@ -364,6 +494,66 @@ pub(crate) fn analyze_least_squares(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A 3 × 3 matrix with entries at `at`, all of value `v`, built in `storage`.
+    fn built(storage: Storage, at: &[(usize, usize)], v: f64) -> Triplets {
+        let mut t = Triplets::reusing(3, 3, at.len(), storage);
+        for &(r, c) in at {
+            t.push(r, c, v);
+        }
+        t
+    }
+
+    #[test]
+    fn a_matrix_built_on_an_earlier_ones_positions_is_known_as_its_pattern() {
+        let at = [(0, 0), (1, 2), (2, 1), (1, 2)];
+        let first = built(Storage::default(), &at, 1.0);
+        let key = first.pattern();
+        let id = first.id();
+        // the same positions in the same storage: the same pattern, known at once, the new values
+        let again = built(first.into_storage(), &at, 2.0);
+        assert_eq!(again.id(), id);
+        assert!(again.has_pattern(&key));
+        assert_eq!(again.values(), &[2.0; 4]);
+        let got: Vec<_> = again.entries().collect();
+        assert_eq!(got[1], (1, 2, 2.0));
+        // one position changed, one missing, one more: another pattern each time
+        let mut moved = at;
+        moved[2] = (2, 0);
+        let storage = again.into_storage();
+        let other = built(storage, &moved, 1.0);
+        assert_ne!(other.id(), id);
+        assert!(!other.has_pattern(&key));
+        let shorter = built(other.into_storage(), &at[..3], 1.0);
+        assert!(!shorter.has_pattern(&key));
+        let longer = built(
+            shorter.into_storage(),
+            &[at.as_slice(), &[(0, 1)]].concat(),
+            1.0,
+        );
+        assert!(!longer.has_pattern(&key));
+        // the same positions built apart: compared once, then known by their identity
+        let apart = built(Storage::default(), &at, 3.0);
+        assert_ne!(apart.id(), id);
+        assert!(apart.has_pattern(&key));
+        assert_eq!(key.id.get(), apart.id());
+        // back in the storage after a shorter matrix, the positions follow the new ones
+        let back = built(longer.into_storage(), &at, 1.0);
+        assert!(back.has_pattern(&key));
+    }
+
+    #[test]
+    fn copies_of_a_matrix_being_built_do_not_share_a_pattern_they_may_write_apart() {
+        let mut a = built(Storage::default(), &[(0, 0)], 1.0);
+        let mut b = a.clone();
+        a.push(1, 1, 1.0);
+        b.push(2, 2, 1.0);
+        assert_ne!(a.id(), b.id());
+        assert!(!b.has_pattern(&a.pattern()));
+        // a copy of a finished matrix is the same pattern
+        let c = a.clone();
+        assert!(c.has_pattern(&a.pattern()));
+    }
 
     #[test]
     fn lu_solves_a_saddle_point_system_and_refuses_a_singular_one() {

@@ -22,7 +22,7 @@
 //! like the plain solve, and left to the LU where that does not hold.
 
 use super::ldlt::{group_order, Inertia, Ldlt, RowsAfter};
-use super::lu::{SparseLu, Triplets};
+use super::lu::{PatternKey, SparseLu, Triplets};
 use super::order::Grouped;
 use crate::solver::LinearSolve;
 use nalgebra::{DMatrix, DVector};
@@ -46,8 +46,6 @@ pub(crate) struct SaddleSolve {
     border: usize,
     /// What is known about the last pattern seen.
     plan: Option<Plan>,
-    /// The last matrix's entry values (storage kept between solves).
-    values: Vec<f64>,
     lu: SparseLu,
 }
 
@@ -56,7 +54,8 @@ pub(crate) struct SaddleSolve {
 /// by ρ·b_i·b_j for every pair of entries (i, j) of each row of B.
 #[derive(Debug, Clone)]
 struct Plan {
-    positions: Vec<(usize, usize)>,
+    /// J's entries' positions, in order.
+    key: PatternKey,
     /// Per row of B: (column, index among J's entries) of its entries.
     brows: Grouped<(usize, usize)>,
     /// Indices among J's entries of the position block's diagonal.
@@ -80,23 +79,19 @@ struct Border {
 }
 
 impl Plan {
-    /// A plan for the LU alone: `positions` are not of the (symmetric, bordered) saddle form.
-    fn lu_only(positions: Vec<(usize, usize)>) -> Plan {
+    /// A plan for the LU alone: `jac`'s pattern is not of the (symmetric, bordered) saddle form.
+    fn lu_only(jac: &Triplets) -> Plan {
         Plan {
             brows: Grouped::new(0, std::iter::empty()),
             diag: Vec::new(),
             ldlt: None,
             border: None,
-            positions,
+            key: jac.pattern(),
         }
     }
 
     fn matches(&self, jac: &Triplets) -> bool {
-        jac.entries().count() == self.positions.len()
-            && jac
-                .entries()
-                .zip(&self.positions)
-                .all(|((r, c, _), &(pr, pc))| r == pr && c == pc)
+        jac.has_pattern(&self.key)
     }
 }
 
@@ -113,7 +108,6 @@ impl SaddleSolve {
             accept: ALREADY_REFINED,
             border: 0,
             plan: None,
-            values: Vec::new(),
             lu: SparseLu::default(),
         }
     }
@@ -170,10 +164,9 @@ impl SaddleSolve {
         self.plan.is_some()
     }
 
-    /// Frees the numbers of the last factorization and the entry values, keeping the
+    /// Frees the numbers of the last factorization, keeping the
     /// analysis (what a problem keeps between solves: [`super::kept`]).
     pub(crate) fn shed(&mut self) {
-        self.values = Vec::new();
         if let Some(ldlt) = self.plan.as_mut().and_then(|p| p.ldlt.as_mut()) {
             ldlt.shed();
         }
@@ -201,7 +194,7 @@ impl SaddleSolve {
         let saddle =
             jac.ncols() == n && n >= np && positions.iter().all(|&(r, c)| r < np || c < np);
         if !saddle {
-            return Plan::lu_only(positions);
+            return Plan::lu_only(jac);
         }
         if self.border > 0 {
             return self.analyze_bordered(jac, positions);
@@ -225,7 +218,7 @@ impl SaddleSolve {
             diag,
             ldlt: None,
             border: None,
-            positions,
+            key: jac.pattern(),
         };
         if !self.symmetric && !is_symmetric(jac) {
             return plan;
@@ -233,8 +226,7 @@ impl SaddleSolve {
         // the group graph from K's own entries (the ρBᵀB pairs join what each row of B joins);
         // where eliminating each row of B after the last group it touches would fill in past
         // the budget (a hub joined to many bodies), after the first
-        let edges = plan
-            .positions
+        let edges = positions
             .iter()
             .copied()
             .filter(|&(r, c)| r < np && c < np && r != c);
@@ -245,7 +237,7 @@ impl SaddleSolve {
                 .find_map(|after| {
                     let (order, starts) = groups.blocks(&self.group, cliques, after)?;
                     // J's entries, then each row of B's clique (the ρBᵀB pairs)
-                    Ldlt::analyze_positions(n, &plan.positions, cliques, &order, &starts)
+                    Ldlt::analyze_positions(n, &positions, cliques, &order, &starts)
                 })
         });
         plan
@@ -263,7 +255,7 @@ impl SaddleSolve {
                 (r < lead_n && c < lead_n) || (r < np && c >= lead_n) || (r >= lead_n && c < np)
             });
         if !bordered {
-            return Plan::lu_only(positions);
+            return Plan::lu_only(jac);
         }
         let lead: Vec<usize> = (0..positions.len())
             .filter(|&i| positions[i].0 < lead_n && positions[i].1 < lead_n)
@@ -289,38 +281,26 @@ impl SaddleSolve {
         let inner = SaddleSolve {
             border: 0,
             plan: None,
-            values: Vec::new(),
             lu: SparseLu::default(),
             group: self.group.clone(),
             ..*self
         };
         let lead_plan = inner.analyze(&block);
         if lead_plan.ldlt.is_none() {
-            return Plan::lu_only(positions);
+            return Plan::lu_only(jac);
         }
         Plan {
-            positions,
+            key: jac.pattern(),
             border: Some(Border { lead, cols, rows }),
             ..lead_plan
         }
     }
 
-    /// Factorizes J_ρ for `jac`, whose entries' values are `j` (in order), with ρ =
-    /// `rho_factor` × its diagonal's size (signed) and returns ρ and J's inertia; `None` without
-    /// a symmetric saddle pattern or when it breaks down.
-    fn factor(
-        &mut self,
-        jac: &Triplets,
-        j: &[f64],
-        rho_factor: f64,
-        zero_tol: f64,
-    ) -> Option<(f64, Inertia)> {
-        self.plan(jac)?;
-        self.factor_planned(j, rho_factor, zero_tol)
-    }
-
-    /// [`SaddleSolve::factor`] on the pattern last planned (its saddle block's, where it is
-    /// bordered), the values `j`.
+    /// Factorizes J_ρ for the pattern last planned (its saddle block's, where it is bordered),
+    /// whose entries' values are `j` (in order), with ρ = `rho_factor` × its diagonal's size
+    /// (signed) and returns ρ and J's inertia; `None` without a symmetric saddle pattern or
+    /// when it breaks down. The caller has planned the matrix ([`SaddleSolve::plan`]: one
+    /// comparison of its pattern per matrix, not per factorization).
     fn factor_planned(
         &mut self,
         j: &[f64],
@@ -343,12 +323,11 @@ impl SaddleSolve {
     pub(crate) fn inertia(&mut self, jac: &Triplets, zero_tol: f64) -> Option<Inertia> {
         // a pivot can vanish by coincidence where K is indefinite: another ρ changes the
         // pivots, not the count
-        let j = self.take_values(jac);
-        let inertia = [1.0, 10.0, 0.1, 100.0]
+        self.plan(jac);
+        let j = jac.values();
+        [1.0, 10.0, 0.1, 100.0]
             .iter()
-            .find_map(|&f| self.factor(jac, &j, f, zero_tol).map(|(_, i)| i));
-        self.values = j;
-        inertia
+            .find_map(|&f| self.factor_planned(j, f, zero_tol).map(|(_, i)| i))
     }
 
     /// The inertia of `block` where this solve's last analysis has it: the Newton matrix
@@ -364,22 +343,22 @@ impl SaddleSolve {
         plan.ldlt.as_ref()?;
         let same = match &plan.border {
             Some(border) => {
-                block.entries().count() == border.lead.len()
+                block.len() == border.lead.len()
                     && block
                         .entries()
                         .zip(&border.lead)
-                        .all(|((r, c, _), &k)| plan.positions[k] == (r, c))
+                        .all(|((r, c, _), &k)| plan.key.at(k) == (r, c))
             }
             None => plan.matches(block),
         };
         if !same {
             return None;
         }
-        let j: Vec<f64> = block.entries().map(|(_, _, v)| v).collect();
+        let j = block.values();
         Some(
             [1.0, 10.0, 0.1, 100.0]
                 .iter()
-                .find_map(|&f| self.factor_planned(&j, f, zero_tol).map(|(_, i)| i)),
+                .find_map(|&f| self.factor_planned(j, f, zero_tol).map(|(_, i)| i)),
         )
     }
 
@@ -415,32 +394,16 @@ impl SaddleSolve {
     /// J x = b through J_ρ, refined once unless the residual is at round-off already; `None`
     /// where the factorization breaks down or the refined solution does not hold to 1e-8.
     fn refined(&mut self, jac: &Triplets, b: &[f64]) -> Option<Vec<f64>> {
-        let j = self.take_values(jac);
-        let x = self.refined_with(jac, &j, b);
-        self.values = j;
-        x
-    }
-
-    /// The values of `jac`'s entries, in order, in the buffer kept from solve to solve (the
-    /// caller puts it back in `self.values`).
-    fn take_values(&mut self, jac: &Triplets) -> Vec<f64> {
-        let mut j = std::mem::take(&mut self.values);
-        j.clear();
-        j.extend(jac.entries().map(|(_, _, v)| v));
-        j
-    }
-
-    /// [`SaddleSolve::refined`] with J's values `j`.
-    fn refined_with(&mut self, jac: &Triplets, j: &[f64], b: &[f64]) -> Option<Vec<f64>> {
         self.plan(jac)?;
+        let j = jac.values();
         if self.plan.as_ref().is_some_and(|p| p.border.is_some()) {
             return self.bordered_solve(jac, j, b);
         }
-        let (rho, _) = self.factor(jac, j, 1.0, 0.0)?;
+        let (rho, _) = self.factor_planned(j, 1.0, 0.0)?;
         refined_once(jac, b, self.accept, |rhs| self.ldlt_solve(j, rho, rhs))
     }
 
-    /// [`SaddleSolve::refined_with`] for a bordered matrix: the saddle block factorized, the
+    /// [`SaddleSolve::refined`] for a bordered matrix: the saddle block factorized, the
     /// border's Schur complement formed and solved densely, then checked (and refined once)
     /// against the whole matrix.
     fn bordered_solve(&mut self, jac: &Triplets, j: &[f64], b: &[f64]) -> Option<Vec<f64>> {
@@ -448,7 +411,8 @@ impl SaddleSolve {
             let border = self.plan.as_ref()?.border.as_ref()?;
             border.lead.iter().map(|&k| j[k]).collect()
         };
-        let (rho, _) = self.factor(jac, &lead, 1.0, 0.0)?;
+        // planned by the caller ([`SaddleSolve::refined`])
+        let (rho, _) = self.factor_planned(&lead, 1.0, 0.0)?;
         let nb = self.border;
         let n = b.len();
         let m = n.checked_sub(nb)?;

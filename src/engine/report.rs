@@ -102,7 +102,7 @@ pub(crate) fn solution(
         .collect();
     let ev = Evaluation::configuration(found.p.clone(), q.clone(), found.u.clone());
     let (mut cross_check, members) =
-        crate::newton_euler::cross_check(model, k, &ev, &unknowns, &by_virtual_work, 0.0)?;
+        crate::newton_euler::cross_check(model, (k, terms), &ev, &unknowns, &by_virtual_work, 0.0)?;
     let mut unknowns = unknowns;
     let released = released(
         k,

@@ -40,7 +40,9 @@ pub(crate) fn analyze_ahead(model: &Model, k: &Kinematics, ev: &Evaluation) {
     System::assemble(model, k, ev, &terms).analyze_ahead();
 }
 
-/// Runs the cross-check at an equilibrium. `by_virtual_work` holds the reactions virtual work
+/// Runs the cross-check at an equilibrium. `terms` lists the loads' parts
+/// ([`virtual_work::terms`]: which load acts on which body, nothing evaluated); `by_virtual_work`
+/// holds the reactions virtual work
 /// found by releasing each independent constraint (joint, component, value); `condition` is
 /// the condition number of the system virtual work solved: the tolerance is widened to
 /// 1000·ε·condition where that is larger.
@@ -50,14 +52,13 @@ pub(crate) fn analyze_ahead(model: &Model, k: &Kinematics, ev: &Evaluation) {
 /// link or spring).
 pub(crate) fn cross_check(
     model: &Model,
-    k: &Kinematics,
+    (k, terms): (&Kinematics, &[virtual_work::Term]),
     ev: &Evaluation,
     unknowns: &IndexMap<String, f64>,
     by_virtual_work: &[(JointId, Component, f64)],
     condition: f64,
 ) -> Result<(CrossCheck, IndexMap<String, crate::solution::Member>), Error> {
-    let terms = virtual_work::terms(k);
-    let sys = System::assemble(model, k, ev, &terms);
+    let sys = System::assemble(model, k, ev, terms);
     let solved = sys.solve()?;
     let (bodies, mut max_disc) = sys.body_residuals(&solved.x);
     let (ucheck, disc) = unknown_checks(model, &sys, &solved, ev, unknowns);

@@ -300,7 +300,7 @@ fn finish(
     };
     let (mut cross_check, members) = crate::newton_euler::cross_check(
         model,
-        k,
+        (k, &eq.terms),
         &ev,
         &unknowns,
         &eq.released_reactions(&ev),

@@ -69,7 +69,7 @@ pub(crate) fn cross_check(
         model,
         k,
         &sys,
-        &terms,
+        terms,
         &found.reactions,
         (&ev.p, &ev.u),
         sys.force_scale,
@@ -79,7 +79,7 @@ pub(crate) fn cross_check(
         .filter(|(_, m)| m.kind == "bar")
         .filter_map(|(n, m)| Some((n.clone(), m.force?)))
         .collect();
-    let applied = applied_loads(model, k, &terms, ev, &sys);
+    let applied = applied_loads(model, k, terms, ev, &sys);
     // near a singular position round-off is amplified by the condition number: the check can
     // only ask for the accuracy the conditioning allows
     let tolerance = model.cross_check_tolerance.max(if condition.is_finite() {

@@ -221,12 +221,13 @@ pub(crate) struct Ldlt {
     /// Block s has the order positions `start[s]..start[s + 1]`.
     start: Vec<usize>,
     /// Block s's panel rows (order positions, increasing; its own first):
-    /// `rows[row_ptr[s]..row_ptr[s + 1]]`.
+    /// `rows[row_ptr[s]..row_ptr[s + 1]]`. In 32 bits (the analysis has checked that every
+    /// position fits), half the memory that every factorization and solve reads.
     row_ptr: Vec<usize>,
-    rows: Vec<usize>,
+    rows: Vec<u32>,
     /// For each panel row past a block's own: its index in the parent's panel (same layout as
-    /// `rows`).
-    rel: Vec<usize>,
+    /// `rows`; `u32::MAX` at a block's own rows, never read).
+    rel: Vec<u32>,
     /// The blocks whose parent is block s, in order.
     children: Grouped<usize>,
     /// Where block s's panel (m × ns, column by column) starts in `lx`, and its update matrix
@@ -475,6 +476,7 @@ impl Ldlt {
             || !fits(numbers)
             || !fits(entries)
             || !fits(cliques.items())
+            || !fits(n)
         {
             return None;
         }
@@ -491,7 +493,7 @@ impl Ldlt {
         let mut local = vec![NONE; n];
         // (u32::MAX: an upper-triangle mirror, which does not land)
         let mut slot = vec![u32::MAX; entries];
-        let mut rel = vec![NONE; rows.len()];
+        let mut rel = vec![u32::MAX; rows.len()];
         for b in 0..nb {
             let panel = &rows[row_ptr[b]..row_ptr[b + 1]];
             for (k, &pos) in panel.iter().enumerate() {
@@ -526,7 +528,8 @@ impl Ldlt {
             for &c in children.of(b) {
                 let own = starts[c + 1] - starts[c];
                 for k in row_ptr[c] + own..row_ptr[c + 1] {
-                    rel[k] = at(rows[k])?;
+                    // a panel index: below the panel's size, which fits (checked above)
+                    rel[k] = at(rows[k])? as u32;
                 }
             }
         }
@@ -546,7 +549,8 @@ impl Ldlt {
             lx: Vec::new(),
             upd: Vec::new(),
             row_ptr: sym.row_ptr,
-            rows: sym.rows,
+            // positions below n, which fits (checked above)
+            rows: sym.rows.iter().map(|&r| r as u32).collect(),
             l_ptr: sym.l_ptr,
             u_ptr: sym.u_ptr,
             d: Vec::new(),
@@ -677,13 +681,14 @@ impl Ldlt {
                 for (j, &pj) in rel.iter().enumerate() {
                     // rel increases: the rows at and after j land at or below row pj, in the
                     // panel's column pj or the update matrix's column pj − ns (rows from ns)
+                    let pj = pj as usize;
                     let (dst, first) = if pj < ns {
                         (&mut panel[pj * m..(pj + 1) * m], 0)
                     } else {
                         (&mut u[(pj - ns) * t..(pj - ns + 1) * t], ns)
                     };
                     for (&pi, &v) in rel[j..].iter().zip(&uc[j * tc + j..(j + 1) * tc]) {
-                        dst[pi - first] += v;
+                        dst[pi as usize - first] += v;
                     }
                 }
             }
@@ -940,7 +945,7 @@ fn sized_update((columns, stride, from): (&mut [f64], usize, usize), l: &[f64], 
 fn forward(
     x: &mut [f64],
     s0: usize,
-    (rows, l): (&[usize], &[f64]),
+    (rows, l): (&[u32], &[f64]),
     (ns, m): (usize, usize),
 ) -> Option<()> {
     let (rows, l) = (rows.get(..m)?, l.get(..m * ns)?);
@@ -954,7 +959,7 @@ fn forward(
         }
     }
     for i in ns..m {
-        let v = tail.get_mut(rows[i].checked_sub(s0 + ns)?)?;
+        let v = tail.get_mut((rows[i] as usize).checked_sub(s0 + ns)?)?;
         for (j, &xj) in own.iter().enumerate() {
             *v -= l[j * m + i] * xj;
         }
@@ -968,7 +973,7 @@ fn forward(
 fn forward_sized<const NS: usize, const M: usize>(
     x: &mut [f64],
     s0: usize,
-    (rows, l): (&[usize], &[f64]),
+    (rows, l): (&[u32], &[f64]),
 ) -> Option<()> {
     let (rows, l) = (rows.get(..M)?, l.get(..M * NS)?);
     let (head, tail) = x.split_at_mut(s0 + NS);
@@ -982,7 +987,7 @@ fn forward_sized<const NS: usize, const M: usize>(
     }
     *own = o;
     for i in NS..M {
-        let v = tail.get_mut(rows[i].checked_sub(s0 + NS)?)?;
+        let v = tail.get_mut((rows[i] as usize).checked_sub(s0 + NS)?)?;
         let mut s = *v;
         for j in 0..NS {
             s -= l[j * M + i] * o[j];
@@ -998,13 +1003,13 @@ fn forward_sized<const NS: usize, const M: usize>(
 fn backward_sized<const NS: usize, const M: usize>(
     x: &mut [f64],
     s0: usize,
-    (rows, l): (&[usize], &[f64]),
+    (rows, l): (&[u32], &[f64]),
 ) -> Option<()> {
     let (rows, l) = (rows.get(..M)?, l.get(..M * NS)?);
     let (head, tail) = x.split_at_mut(s0 + NS);
     let mut past = [0.0f64; M];
     for i in NS..M {
-        past[i] = *tail.get(rows[i].checked_sub(s0 + NS)?)?;
+        past[i] = *tail.get((rows[i] as usize).checked_sub(s0 + NS)?)?;
     }
     let own: &mut [f64; NS] = head.get_mut(s0..)?.try_into().ok()?;
     let mut o = *own;
@@ -1029,13 +1034,13 @@ fn backward_sized<const NS: usize, const M: usize>(
 fn backward(
     x: &mut [f64],
     s0: usize,
-    (rows, l, past): (&[usize], &[f64], &mut [f64]),
+    (rows, l, past): (&[u32], &[f64], &mut [f64]),
     (ns, m): (usize, usize),
 ) -> Option<()> {
     let (rows, l, past) = (rows.get(..m)?, l.get(..m * ns)?, past.get_mut(..m)?);
     let (head, tail) = x.split_at_mut(s0 + ns);
     for i in ns..m {
-        past[i] = *tail.get(rows[i].checked_sub(s0 + ns)?)?;
+        past[i] = *tail.get((rows[i] as usize).checked_sub(s0 + ns)?)?;
     }
     let own = head.get_mut(s0..)?;
     for j in (0..ns).rev() {

@@ -40,7 +40,7 @@ pub(crate) struct Triplets {
 
 /// What makes two [`Triplets`] have the same positions in the same order: the same lineage
 /// (positions of one lineage never change once written), as many entries, the same shape.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct PatternId {
     lineage: u64,
     len: usize,

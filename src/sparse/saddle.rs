@@ -323,7 +323,7 @@ impl SaddleSolve {
     pub(crate) fn inertia(&mut self, jac: &Triplets, zero_tol: f64) -> Option<Inertia> {
         // a pivot can vanish by coincidence where K is indefinite: another ρ changes the
         // pivots, not the count
-        self.plan(jac);
+        self.plan(jac)?;
         let j = jac.values();
         [1.0, 10.0, 0.1, 100.0]
             .iter()

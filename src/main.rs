@@ -967,8 +967,9 @@ fn solve_command(a: SolveArgs) -> Result<u8, Error> {
         _ => None,
     };
     // the problem (its model and the sparse engine's kept analyses) is not needed to write
-    // the answer out: a large mechanism's memory peaks while its JSON is built
-    drop(problem);
+    // the answer out: it is freed on another core while the answer is written (a mechanism of
+    // 10⁴ bodies takes milliseconds to free), here where no thread is to be had
+    let _ = std::thread::Builder::new().spawn(move || drop(problem));
     use virtwork::sheet::{sheet, SheetFormat};
     match format {
         SolveFormat::Json => emit_json(&solution)?,
@@ -990,14 +991,19 @@ fn solve_command(a: SolveArgs) -> Result<u8, Error> {
         eprintln!("hint: reverse the tether (anchor it on the other side) or change the loads");
         return Ok(exit_code(ErrorKind::NoEquilibrium));
     }
-    if !solution.cross_check.agrees {
+    let code = if solution.cross_check.agrees {
+        0
+    } else {
         eprintln!(
             "error: the Newton–Euler cross-check disagrees with virtual work (max relative discrepancy {:.3e} > {:.1e})",
             solution.cross_check.max_relative_discrepancy, solution.cross_check.tolerance
         );
-        return Ok(exit_code(ErrorKind::CrossCheck));
-    }
-    Ok(0)
+        exit_code(ErrorKind::CrossCheck)
+    };
+    // the process ends here: the answer's memory goes with it, without freeing its maps one
+    // entry at a time
+    std::mem::forget(solution);
+    Ok(code)
 }
 
 /// `solve --all`: every equilibrium, each with its stability.

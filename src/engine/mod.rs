@@ -68,10 +68,11 @@ pub(crate) fn solve(model: &Model, inst: &Instance, deadline: Instant) -> Result
     let sys = Saddle::new(&k, &terms, &inst.coords, force);
     let (found, sys) = std::thread::scope(|s| {
         if let Some(ev) = ahead(model, &k, &p0) {
-            let k = &k;
+            let (k, terms) = (&k, terms.as_slice());
             // where the system refuses a thread, the cross-check analyzes as it always did
-            let _ = std::thread::Builder::new()
-                .spawn_scoped(s, move || crate::newton_euler::analyze_ahead(model, k, &ev));
+            let _ = std::thread::Builder::new().spawn_scoped(s, move || {
+                crate::newton_euler::analyze_ahead(model, (k, terms), &ev)
+            });
         }
         newton(sys, &p0, model, deadline, (true, Some(&model.kept.newton)))
     })?;

@@ -34,18 +34,20 @@ use indexmap::IndexMap;
 /// the pattern it will have at the answer (every joint's and load's entries are kept, zeros
 /// too), and its analysis is left in the problem ([`crate::sparse::Kept`]'s `free_body`), where
 /// the cross-check's solve finds it; nothing is factorized. A pattern that differs at the
-/// answer is analyzed there again, as without this.
-pub(crate) fn analyze_ahead(model: &Model, k: &Kinematics, ev: &Evaluation) {
-    let terms = virtual_work::terms(k);
-    System::assemble(model, k, ev, &terms).analyze_ahead();
+/// answer is analyzed there again, as without this. `terms` as for [`cross_check`].
+pub(crate) fn analyze_ahead(
+    model: &Model,
+    (k, terms): (&Kinematics, &[virtual_work::Term]),
+    ev: &Evaluation,
+) {
+    System::assemble(model, k, ev, terms).analyze_ahead();
 }
 
 /// Runs the cross-check at an equilibrium. `terms` lists the loads' parts
-/// ([`virtual_work::terms`]: which load acts on which body, nothing evaluated); `by_virtual_work`
-/// holds the reactions virtual work
-/// found by releasing each independent constraint (joint, component, value); `condition` is
-/// the condition number of the system virtual work solved: the tolerance is widened to
-/// 1000·ε·condition where that is larger.
+/// ([`virtual_work::terms`]: which load acts on which body, nothing evaluated);
+/// `by_virtual_work` holds the reactions virtual work found by releasing each independent
+/// constraint (joint, component, value); `condition` is the condition number of the system
+/// virtual work solved: the tolerance is widened to 1000·ε·condition where that is larger.
 ///
 /// # Errors
 /// [`crate::ErrorKind::Singular`] when the free-body equations are not finite (a zero-length

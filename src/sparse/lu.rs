@@ -245,13 +245,6 @@ pub(crate) struct PatternKey {
     id: std::cell::Cell<PatternId>,
 }
 
-impl PatternKey {
-    /// The position (row, column) of entry `k`.
-    pub(crate) fn at(&self, k: usize) -> (usize, usize) {
-        unkey(self.keys[k])
-    }
-}
-
 /// The storage of a [`Triplets`]' entries, kept to build the next one in: the values' buffer,
 /// and the positions to compare the next matrix's with.
 #[derive(Debug, Default)]

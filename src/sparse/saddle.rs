@@ -72,6 +72,8 @@ struct Plan {
 struct Border {
     /// The index among the matrix's entries of each of the saddle block's, in order.
     lead: Vec<usize>,
+    /// The saddle block's entries' positions, in order (those of `lead`).
+    lead_key: PatternKey,
     /// Per border column: (row, index among the matrix's entries) of its entries.
     cols: Grouped<(usize, usize)>,
     /// Per border row: (column, index among the matrix's entries) of its entries.
@@ -291,7 +293,12 @@ impl SaddleSolve {
         }
         Plan {
             key: jac.pattern(),
-            border: Some(Border { lead, cols, rows }),
+            border: Some(Border {
+                lead,
+                lead_key: lead_plan.key,
+                cols,
+                rows,
+            }),
             ..lead_plan
         }
     }
@@ -342,13 +349,7 @@ impl SaddleSolve {
         let plan = self.plan.as_ref()?;
         plan.ldlt.as_ref()?;
         let same = match &plan.border {
-            Some(border) => {
-                block.len() == border.lead.len()
-                    && block
-                        .entries()
-                        .zip(&border.lead)
-                        .all(|((r, c, _), &k)| plan.key.at(k) == (r, c))
-            }
+            Some(border) => block.has_pattern(&border.lead_key),
             None => plan.matches(block),
         };
         if !same {

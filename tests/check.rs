@@ -363,8 +363,8 @@ fn cli_json_has_answers_with_verdict_score_feedback() {
 
 #[test]
 fn cli_answers_file_and_exit_codes() {
-    let dir = std::env::temp_dir().join(format!("virtwork-check-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = common::Scratch::new("check");
+    let dir = scratch.path();
     let answers = dir.join("answers.json");
     std::fs::write(&answers, r#"{"R": "F*cot(theta)/2", "dx_C/dtheta": -1}"#).unwrap();
     let (code, out, err) = cli(&[
@@ -578,10 +578,8 @@ fn the_exercise_can_be_a_section_of_the_problem_file() {
         r#""unknowns": ["R"],
   "exercise": { "quantities": [ { "name": "R", "points": 3, "tolerance": { "absolute": 1 } }, { "name": "V", "points": 2 } ], "draws": 30 }"#,
     );
-    let dir = std::env::temp_dir().join(format!("virtwork-ex-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("cart.json");
-    std::fs::write(&file, text).unwrap();
+    let dir = common::Scratch::new("ex");
+    let file = dir.file("cart.json", text);
     let (code, out, err) = cli(&[
         "check",
         file.to_str().unwrap(),

@@ -518,10 +518,9 @@ fn cart() -> String {
     format!("{}/problems/tethered_cart.json", env!("CARGO_MANIFEST_DIR"))
 }
 
-fn temp(name: &str, bytes: &[u8]) -> String {
-    let p = std::env::temp_dir().join(format!("virtwork-integrity-{}-{name}", std::process::id()));
-    std::fs::write(&p, bytes).unwrap();
-    p.to_string_lossy().into_owned()
+/// Writes a file into `dir` and returns its path as a string for the command line.
+fn temp(dir: &common::Scratch, name: &str, bytes: &[u8]) -> String {
+    dir.file(name, bytes).to_string_lossy().into_owned()
 }
 
 #[test]
@@ -568,7 +567,9 @@ fn a_batch_grades_every_line_it_can_in_input_order() {
 
 #[test]
 fn a_csv_gradebook() {
+    let dir = common::Scratch::new("integrity-csv");
     let subs = temp(
+        &dir,
         "gradebook.jsonl",
         b"{\"id\": \"ann\", \"answers\": {\"R\": \"F/(2*tan(theta))\", \"dx_C/dtheta\": \"-2*l*sin(theta)\"}}\n{\"id\": \"=cmd()\", \"answers\": {\"R\": \"1\"}}\nnot json\n",
     );
@@ -620,7 +621,8 @@ fn cli_conflicts_and_file_limits() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("cannot be used with"), "{err}");
     // an answers file over 1 MiB: said so, no hint about problem files
-    let big = temp("big.json", &vec![b' '; 2 << 20]);
+    let dir = common::Scratch::new("integrity-limits");
+    let big = temp(&dir, "big.json", &vec![b' '; 2 << 20]);
     let (code, _, err) = cli(&["check", &cart(), "--answers", &big], None);
     assert_eq!(code, 2, "{err}");
     assert!(
@@ -629,8 +631,13 @@ fn cli_conflicts_and_file_limits() {
     );
     // byte-order marks are not errors: problem file, answers file
     let problem = std::fs::read(cart()).unwrap();
-    let bom_problem = temp("bom.json", &[b"\xef\xbb\xbf".as_slice(), &problem].concat());
+    let bom_problem = temp(
+        &dir,
+        "bom.json",
+        &[b"\xef\xbb\xbf".as_slice(), &problem].concat(),
+    );
     let bom_answers = temp(
+        &dir,
         "bom-answers.json",
         b"\xef\xbb\xbf{\"R\": \"F/(2*tan(theta))\"}",
     );
@@ -638,7 +645,7 @@ fn cli_conflicts_and_file_limits() {
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("R: correct"), "{out}");
     // duplicate keys in an answers file: that answer is invalid
-    let dup = temp("dup.json", br#"{"R": "1", "R": "F/(2*tan(theta))"}"#);
+    let dup = temp(&dir, "dup.json", br#"{"R": "1", "R": "F/(2*tan(theta))"}"#);
     let (code, out, _) = cli(&["check", &cart(), "--answers", &dup], None);
     assert_eq!(code, 0);
     assert!(

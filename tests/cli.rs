@@ -572,11 +572,9 @@ fn every_message_names_the_file_and_the_place_and_says_what_to_do() {
         o.stderr
     );
     // a file over the limit: its own size
-    let dir = std::env::temp_dir().join(format!("virtwork-msg-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let big = dir.join("big.json");
+    let dir = common::Scratch::new("msg");
     let size = virtwork::MAX_FILE_SIZE + 1024 * 1024;
-    std::fs::write(&big, vec![b' '; size]).unwrap();
+    let big = dir.file("big.json", vec![b' '; size]);
     let o = run(&["solve", big.to_str().unwrap()], None);
     assert_eq!(o.code, 2);
     assert!(
@@ -589,7 +587,7 @@ fn every_message_names_the_file_and_the_place_and_says_what_to_do() {
         o.stderr
     );
     assert!(o.stderr.contains("hint:"), "{}", o.stderr);
-    std::fs::remove_file(&big).unwrap();
+    drop(dir);
     // a 100,000-deep expression: quoted around the place, not whole
     let mut v: serde_json::Value = serde_json::from_str(&read("hanging_bar.json")).unwrap();
     v["parameters"]["F"] = ("(".repeat(100_000) + "1" + &")".repeat(100_000)).into();
@@ -740,7 +738,8 @@ fn modes_and_simulate_from_the_command_line() {
     assert_eq!(out.code, 2);
     assert!(out.stderr.contains("--tolerance"), "{}", out.stderr);
     // the forced response: a CSV row per frequency, and its plot
-    let svg = std::env::temp_dir().join(format!("virtwork-response-{}.svg", std::process::id()));
+    let dir = common::Scratch::new("response");
+    let svg = dir.path().join("response.svg");
     let svg_path = svg.to_str().unwrap();
     let out = run(
         &[
@@ -762,7 +761,6 @@ fn modes_and_simulate_from_the_command_line() {
     assert!(lines[0].starts_with("omega,x_amplitude,x_phase_deg,theta_amplitude"));
     let drawn = std::fs::read_to_string(&svg).unwrap();
     assert!(drawn.starts_with("<svg") && drawn.contains("theta"));
-    let _ = std::fs::remove_file(&svg);
     let out = run(&["modes", &file, "--forced", "zeta=1..2"], None);
     assert_eq!(out.code, 2);
     assert!(out.stderr.contains("--forced"), "{}", out.stderr);

@@ -92,3 +92,36 @@ pub fn run_cli(args: &[&str], stdin: &str) -> std::process::Output {
         .expect("write the problem");
     child.wait_with_output().expect("virtwork's output")
 }
+
+/// A temporary directory of this test process, removed with everything in it when dropped (also
+/// when the test fails and unwinds), so that test runs leave nothing behind in the system's
+/// temporary directory.
+pub struct Scratch(std::path::PathBuf);
+
+impl Scratch {
+    /// A fresh, empty directory `virtwork-{tag}-{pid}` in the system's temporary directory.
+    pub fn new(tag: &str) -> Scratch {
+        let dir = std::env::temp_dir().join(format!("virtwork-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+        Scratch(dir)
+    }
+
+    /// The directory.
+    pub fn path(&self) -> &std::path::Path {
+        &self.0
+    }
+
+    /// Writes `bytes` to the file `name` in the directory and returns its path.
+    pub fn file(&self, name: &str, bytes: impl AsRef<[u8]>) -> std::path::PathBuf {
+        let p = self.0.join(name);
+        std::fs::write(&p, bytes).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        p
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}

@@ -218,8 +218,10 @@ pub struct PoseGuess {
     pub angle: Option<Value>,
 }
 
+crate::tagged::tagged_enum! {
+expecting = "a body: an object with its \"type\" and fields";
 /// A rigid body.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Body {
     /// A straight bar. Its local x axis runs from `start` (the origin) to `end` = [length, 0];
@@ -280,6 +282,7 @@ pub enum Body {
         guess: Option<PoseGuess>,
     },
 }
+}
 
 impl Body {
     /// The body's name.
@@ -301,9 +304,11 @@ pub enum PointRef {
     Ground(Vec2),
 }
 
+crate::tagged::tagged_enum! {
+expecting = "a joint: an object with its \"type\" and fields";
 /// A joint: a constraint between bodies or to ground. Each locked direction is one reaction
 /// component, reported under the joint's name.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Joint {
     /// A body point pinned to a fixed ground point (a revolute joint to ground, a hinge).
@@ -383,9 +388,12 @@ pub enum Joint {
         angle: Option<Value>,
     },
 }
+}
 
+crate::tagged::tagged_enum! {
+expecting = "a load: an object with its \"type\" and fields";
 /// An applied load.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Load {
     /// A force at a point: `vector` [Fx, Fy], or `magnitude` along `direction` (which need not
@@ -511,6 +519,7 @@ pub enum Load {
         tension: Option<Value>,
     },
 }
+}
 
 /// A distributed load's direction: fixed in space, or normal to its bar.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -522,8 +531,10 @@ pub enum LoadDirection {
     Word(String),
 }
 
+crate::tagged::tagged_enum! {
+expecting = "a coordinate: an object with its \"type\" and fields";
 /// A named generalized coordinate.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Coordinate {
     /// A body's angle, counter-clockwise from `reference`.
@@ -611,6 +622,7 @@ pub enum Coordinate {
         velocity: Option<Value>,
     },
 }
+}
 
 impl Coordinate {
     /// The coordinate's name.
@@ -696,4 +708,108 @@ pub enum Engine {
 pub fn schema_json() -> String {
     let schema = schemars::schema_for!(ProblemFile);
     serde_json::to_string_pretty(&schema).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+}
+
+#[cfg(test)]
+/// The reading of tagged elements (`crate::tagged`), on the format's own enums.
+mod tagged_tests {
+    use super::{Body, Joint, Value};
+
+    fn body(text: &str) -> Result<Body, String> {
+        serde_json::from_str(text).map_err(|e| e.to_string())
+    }
+
+    /// The path and message of serde_path_to_error, as the slow path of a file's reading has them.
+    fn placed(text: &str) -> (String, String) {
+        let mut de = serde_json::Deserializer::from_str(text);
+        let e = serde_path_to_error::deserialize::<_, Vec<Body>>(&mut de).unwrap_err();
+        (e.path().to_string(), e.into_inner().to_string())
+    }
+
+    #[test]
+    fn the_tag_may_come_anywhere_among_the_fields() {
+        let want = Body::Bar {
+            name: "b".into(),
+            length: Value::Number(2.0),
+            points: Default::default(),
+            mass: Some(Value::Expr("m".into())),
+            mass_center: None,
+            inertia: None,
+            guess: None,
+        };
+        for text in [
+            r#"{"type": "bar", "name": "b", "length": 2, "mass": "m"}"#,
+            r#"{"name": "b", "type": "bar", "length": 2, "mass": "m"}"#,
+            r#"{"name": "b", "length": 2, "mass": "m", "type": "bar"}"#,
+            r#"{"name": "b", "length": 2, "mass": "m", "typ\u0065": "bar"}"#,
+        ] {
+            assert_eq!(body(text).as_ref(), Ok(&want), "{text}");
+        }
+        // an optional field met before the tag is still optional (read from the buffer)
+        let j: Joint =
+            serde_json::from_str(r#"{"name": "O", "type": "pin", "points": ["a", "b"]}"#).unwrap();
+        assert_eq!(
+            j,
+            Joint::Pin {
+                name: Some("O".into()),
+                points: ["a".into(), "b".into()]
+            }
+        );
+    }
+
+    #[test]
+    fn serde_s_messages_are_kept() {
+        let e = body(r#"{"name": "b", "length": 2}"#).unwrap_err();
+        assert!(e.starts_with("missing field `type`"), "{e}");
+        let e = body(r#"{"name": "b", "type": "beam"}"#).unwrap_err();
+        assert!(
+            e.starts_with("unknown variant `beam`, expected one of `bar`, `block`, `particle`"),
+            "{e}"
+        );
+        // the variant's own fields, without the tag
+        let e = body(r#"{"type": "particle", "name": "p", "length": 1}"#).unwrap_err();
+        assert!(
+            e.starts_with("unknown field `length`, expected one of `name`, `mass`, `guess`"),
+            "{e}"
+        );
+        let e = body(r#"{"name": "b", "length": 1}"#.replace('{', r#"{"type": "bar", "type": "bar", "#).as_str())
+            .unwrap_err();
+        assert!(e.starts_with("duplicate field `type`"), "{e}");
+        let e = body(r#"{"type": "bar", "name": "b", "name": "c", "length": 1}"#).unwrap_err();
+        assert!(e.starts_with("duplicate field `name`"), "{e}");
+        let e = body("[1, 2]").unwrap_err();
+        assert!(
+            e.contains("expected a body: an object with its \"type\""),
+            "{e}"
+        );
+        // the tag is a name, not a variant's index as serde's buffer would take it
+        let e = body(r#"{"type": 0, "name": "b", "length": 1}"#).unwrap_err();
+        assert!(e.starts_with("invalid type: integer `0`"), "{e}");
+    }
+
+    #[test]
+    fn a_key_given_twice_before_the_tag_is_refused_at_any_depth() {
+        // serde_json::Value would keep the last one: the buffer refuses it as serde's structs do
+        let e = body(r#"{"name": "b", "guess": {"x": 1, "x": 2}, "type": "bar", "length": 1}"#)
+            .unwrap_err();
+        assert!(e.starts_with("duplicate field `x`"), "{e}");
+        let e = body(
+            r#"{"points": {"A": [1, 0], "A": [2, 0]}, "type": "bar", "name": "b", "length": 1}"#,
+        )
+        .unwrap_err();
+        assert!(e.contains("given twice") || e.contains("duplicate"), "{e}");
+    }
+
+    #[test]
+    fn an_error_after_the_tag_is_placed_at_its_field() {
+        let (path, msg) = placed(
+            r#"[{"name": "a", "type": "bar", "length": 1}, {"name": "b", "type": "bar", "length": 1, "guess": {"x": [1]}}]"#,
+        );
+        assert_eq!(path, "[1].guess.x");
+        assert!(msg.contains("column"), "{msg}");
+        // before the tag the buffer is read without the path: the element is the place
+        let (path, _) =
+            placed(r#"[{"name": "b", "guess": {"x": [1]}, "type": "bar", "length": 1}]"#);
+        assert_eq!(path, "[0]");
+    }
 }

@@ -1,8 +1,11 @@
 //! JSON the parsers accept silently but a problem file must not have: the same key twice in
 //! one object (serde_json, like most parsers, keeps the last one without a word); and the exact
-//! place of a type error inside a tagged element (a body, joint, load or coordinate), which
-//! serde reports only at the element, because it buffers a tagged enum before reading it.
+//! place of a type error inside a tagged element (a body, joint, load or coordinate) in a field
+//! given before its `type`, which is reported only at the element, because those fields are
+//! buffered until the type is known (`tagged`), or in a number-or-expression or a point, which
+//! serde buffers to tell which of its forms it is.
 
+use crate::tagged::Key;
 use serde::de::{DeserializeSeed, Deserializer, MapAccess, SeqAccess, Visitor};
 use std::borrow::Cow;
 use std::collections::HashSet;
@@ -34,29 +37,6 @@ enum Segment<'t> {
 struct Walker<'a, 't> {
     path: &'a mut Vec<Segment<'t>>,
     found: &'a mut Option<String>,
-}
-
-/// An object's key as the text has it: borrowed, with no copy, unless it has escapes.
-struct Key;
-
-impl<'de> DeserializeSeed<'de> for Key {
-    type Value = Cow<'de, str>;
-    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Cow<'de, str>, D::Error> {
-        d.deserialize_str(self)
-    }
-}
-
-impl<'de> Visitor<'de> for Key {
-    type Value = Cow<'de, str>;
-    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        f.write_str("a key")
-    }
-    fn visit_borrowed_str<E>(self, v: &'de str) -> Result<Cow<'de, str>, E> {
-        Ok(Cow::Borrowed(v))
-    }
-    fn visit_str<E>(self, v: &str) -> Result<Cow<'de, str>, E> {
-        Ok(Cow::Owned(v.to_string()))
-    }
 }
 
 impl Walker<'_, '_> {

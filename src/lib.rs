@@ -60,6 +60,7 @@ mod solve;
 mod solver;
 mod sparse;
 pub mod sweep;
+mod tagged;
 mod tolerances;
 mod virtual_work;
 
@@ -575,7 +576,8 @@ fn parse_file(text: &str) -> Result<ProblemFile, Error> {
                 }
                 serde_json::error::Category::Data => {
                     let msg = strip_position(&inner.to_string());
-                    // a tagged element is read from a buffer: find the field inside it
+                    // a field read from a buffer (before a tagged element's type, or a value of an
+                    // untagged enum) is placed at the element or the value: find the field inside
                     let narrowed = if path == "." {
                         path.clone()
                     } else if let Some(field) = msg
@@ -599,10 +601,15 @@ fn parse_file(text: &str) -> Result<ProblemFile, Error> {
                     if msg.contains("did not match any variant") {
                         err = err.hint("a value is a number or an expression string such as \"l/2\" or \"30 deg\"; a point is \"body.point\" or [x, y]");
                     }
-                    if msg.contains("missing field") {
+                    if msg == "missing field `type`" {
+                        err = err.hint("every body, joint, load and coordinate says its kind in \"type\", e.g. \"type\": \"bar\"; `virtwork schema` prints the kinds and their fields");
+                    } else if msg.contains("missing field") {
                         err = err.hint("a problem file has at least \"bodies\" and \"coordinates\"; `virtwork schema` prints every field");
                     }
-                    if msg.contains("unknown field") || msg.contains("unknown variant") {
+                    if msg.contains("unknown field")
+                        || msg.contains("unknown variant")
+                        || msg.contains("an object with its \"type\"")
+                    {
                         err = err.hint("`virtwork schema` prints every field the format has");
                     }
                     err

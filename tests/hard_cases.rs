@@ -296,13 +296,22 @@ fn limits_on_size_and_counts() {
 
 #[test]
 fn deep_json_and_deep_expressions_do_not_overflow_the_stack() {
-    // a tagged body is buffered before its type is known: nesting there recurses in serde_json
+    // a tagged body's fields before its type are buffered, and a number-or-expression is
+    // buffered to tell which it is: nesting in either recurses in serde_json, which stops it
+    let nest = format!("{}{}", "[".repeat(100_000), "]".repeat(100_000));
     let deep = format!(
-        r#"{{"bodies": [{{"type": "bar", "name": "b", "x": {}{}}}], "coordinates": []}}"#,
-        "[".repeat(100_000),
-        "]".repeat(100_000)
+        r#"{{"bodies": [{{"name": "b", "x": {nest}, "type": "bar"}}], "coordinates": []}}"#
     );
     expect(&deep, &[], 2, &["recursion limit"]);
+    let deep = format!(
+        r#"{{"bodies": [{{"type": "bar", "name": "b", "length": {nest}}}], "coordinates": []}}"#
+    );
+    expect(&deep, &[], 2, &["recursion limit"]);
+    // after the type, a field the kind does not have is refused before its value is read
+    let deep = format!(
+        r#"{{"bodies": [{{"type": "bar", "name": "b", "x": {nest}}}], "coordinates": []}}"#
+    );
+    expect(&deep, &[], 2, &["bodies[0]", "unknown field `x`"]);
     let cart = problem_text("tethered_cart.json");
     let e = format!("{}F{}", "(".repeat(3000), ")".repeat(3000));
     expect(

@@ -9,7 +9,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// A number, or an expression over the file's parameters (`"l/2"`, `"30 deg"`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 #[serde(untagged)]
 pub enum Value {
     /// A plain number.
@@ -31,8 +31,38 @@ impl From<&str> for Value {
     }
 }
 
+impl<'de> Deserialize<'de> for Value {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        crate::tagged::ByType::<Value> {
+            expecting: "a number or an expression string such as \"l/2\" or \"30 deg\"",
+            number: Some(Value::Number),
+            text: Value::Expr,
+            seq: None,
+        }
+        .read(d)
+    }
+}
+
 /// A 2-vector `[x, y]` of numbers or expressions.
 pub type Vec2 = [Value; 2];
+
+/// Reads an enum of a name (a string) or a pair `[x, y]` by the JSON type given:
+/// `name_or_pair!(Type: NameVariant or PairVariant, "what a message says it expected")`.
+macro_rules! name_or_pair {
+    ($ty:ident: $name:ident or $pair:ident, $expecting:literal) => {
+        impl<'de> Deserialize<'de> for $ty {
+            fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                crate::tagged::ByType {
+                    expecting: $expecting,
+                    number: None,
+                    text: $ty::$name,
+                    seq: Some($ty::$pair),
+                }
+                .read(d)
+            }
+        }
+    };
+}
 
 /// A whole problem file.
 #[derive(Debug, Clone, Default, Serialize, Deserialize, JsonSchema)]
@@ -194,7 +224,7 @@ impl Parameter {
 }
 
 /// A point given in a body's own frame: `[x, y]`, or the name of one of its points.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 #[serde(untagged)]
 pub enum LocalPoint {
     /// Local coordinates.
@@ -202,6 +232,8 @@ pub enum LocalPoint {
     /// A named point of the same body (`"end"`, `"center"`, or one of `points`).
     Name(String),
 }
+
+name_or_pair!(LocalPoint: Name or Coords, "a point of the body: its name, or [x, y] in its frame");
 
 /// A starting guess for a body's pose; it picks the assembly branch where a loop closes.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -295,7 +327,7 @@ impl Body {
 
 /// A point of a mechanism: `"body.point"` (`"body"` alone is its origin, a bar's start), or a
 /// fixed ground point `[x, y]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 #[serde(untagged)]
 pub enum PointRef {
     /// `"body.point"` or `"body"`.
@@ -303,6 +335,8 @@ pub enum PointRef {
     /// A ground point.
     Ground(Vec2),
 }
+
+name_or_pair!(PointRef: Named or Ground, "a point: \"body.point\", or a ground point [x, y]");
 
 crate::tagged::tagged_enum! {
 expecting = "a joint: an object with its \"type\" and fields";
@@ -522,7 +556,7 @@ pub enum Load {
 }
 
 /// A distributed load's direction: fixed in space, or normal to its bar.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 #[serde(untagged)]
 pub enum LoadDirection {
     /// `[dx, dy]`, fixed in space (any length: it is normalized).
@@ -530,6 +564,8 @@ pub enum LoadDirection {
     /// `"normal"`: perpendicular to the bar (its local +y), turning with it.
     Word(String),
 }
+
+name_or_pair!(LoadDirection: Word or Fixed, "a direction: [dx, dy], or \"normal\"");
 
 crate::tagged::tagged_enum! {
 expecting = "a coordinate: an object with its \"type\" and fields";
@@ -713,7 +749,7 @@ pub fn schema_json() -> String {
 #[cfg(test)]
 /// The reading of tagged elements (`crate::tagged`), on the format's own enums.
 mod tagged_tests {
-    use super::{Body, Joint, Value};
+    use super::{Body, IndexMap, Joint, LoadDirection, LocalPoint, Parameter, PointRef, Value};
 
     fn body(text: &str) -> Result<Body, String> {
         serde_json::from_str(text).map_err(|e| e.to_string())
@@ -785,6 +821,51 @@ mod tagged_tests {
         // the tag is a name, not a variant's index as serde's buffer would take it
         let e = body(r#"{"type": 0, "name": "b", "length": 1}"#).unwrap_err();
         assert!(e.starts_with("invalid type: integer `0`"), "{e}");
+    }
+
+    #[test]
+    fn values_of_several_forms_are_read_by_their_json_type() {
+        let v = |t: &str| serde_json::from_str::<Value>(t).map_err(|e| e.to_string());
+        assert_eq!(v("2"), Ok(Value::Number(2.0)));
+        assert_eq!(v("-3"), Ok(Value::Number(-3.0)));
+        assert_eq!(v("1.5e-3"), Ok(Value::Number(1.5e-3)));
+        assert_eq!(v(r#""l/2""#), Ok(Value::Expr("l/2".into())));
+        for (bad, what) in [
+            ("true", "boolean `true`"),
+            ("null", "null"),
+            ("[1]", "sequence"),
+        ] {
+            let e = v(bad).unwrap_err();
+            assert!(
+                e.starts_with(&format!(
+                    "invalid type: {what}, expected a number or an expression"
+                )),
+                "{e}"
+            );
+        }
+        let p = |t: &str| serde_json::from_str::<PointRef>(t).map_err(|e| e.to_string());
+        assert_eq!(p(r#""bar.end""#), Ok(PointRef::Named("bar.end".into())));
+        assert_eq!(
+            p(r#"[1, "l"]"#),
+            Ok(PointRef::Ground([
+                Value::Number(1.0),
+                Value::Expr("l".into())
+            ]))
+        );
+        assert!(p("1").unwrap_err().contains("expected a point"));
+        assert!(p("[1]").unwrap_err().contains("invalid length 1"));
+        let d = |t: &str| serde_json::from_str::<LoadDirection>(t).unwrap();
+        assert_eq!(d(r#""normal""#), LoadDirection::Word("normal".into()));
+        assert_eq!(d("[0, 1]"), LoadDirection::Fixed([0.0.into(), 1.0.into()]));
+        let l = |t: &str| serde_json::from_str::<LocalPoint>(t).unwrap();
+        assert_eq!(l(r#""end""#), LocalPoint::Name("end".into()));
+        assert_eq!(l("[0.5, 0]"), LocalPoint::Coords([0.5.into(), 0.0.into()]));
+        // inside serde's own buffer (a parameter's two forms): the same readings
+        let ps: IndexMap<String, Parameter> =
+            serde_json::from_str(r#"{"F": 100, "l": {"value": "2*F", "range": [1, "F"]}}"#)
+                .unwrap();
+        assert_eq!(ps["F"], Parameter::Value(Value::Number(100.0)));
+        assert_eq!(ps["l"].value(), &Value::Expr("2*F".into()));
     }
 
     #[test]

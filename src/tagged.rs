@@ -11,6 +11,10 @@
 //! `duplicate field \`type\``; and a type error after the tag is now placed at its field (its
 //! path and line), where the buffered reading placed it at the element.
 //!
+//! The values of several forms are read by their JSON type in the same way ([`ByType`]): serde's untagged enums buffer a value to try each form on it, and say only
+//! that none matched (`data did not match any variant of untagged enum Value`); these say what
+//! was expected, at the value's own line and column.
+//!
 //! [`tagged_enum!`] writes the enum as given (docs, serde attributes for `Serialize` and the
 //! schema) and, beside it, one plain struct per variant with the same fields and attributes
 //! for serde to derive a reader for, so that each field is written once.
@@ -281,3 +285,65 @@ macro_rules! tagged_enum {
 }
 
 pub(crate) use tagged_enum;
+
+/// Makes a value of one of several forms from what the file gives for it.
+pub(crate) type Make<X, T> = fn(X) -> T;
+
+/// A value of several forms, read by its JSON type: a number (where `number` is given), a
+/// string, an array read as `P` (where `seq` is given); anything else is refused as not what
+/// `expecting` says (`1.5` or `"l/2"`; `"body.point"` or `[x, y]`).
+pub(crate) struct ByType<T, P = ()> {
+    pub(crate) expecting: &'static str,
+    pub(crate) number: Option<Make<f64, T>>,
+    pub(crate) text: Make<String, T>,
+    pub(crate) seq: Option<Make<P, T>>,
+}
+
+impl<T, P> ByType<T, P> {
+    /// Reads the value from `d`.
+    pub(crate) fn read<'de, D: Deserializer<'de>>(self, d: D) -> Result<T, D::Error>
+    where
+        P: de::Deserialize<'de>,
+    {
+        d.deserialize_any(self)
+    }
+
+    fn number<E: de::Error>(self, v: f64, unexpected: de::Unexpected) -> Result<T, E> {
+        match self.number {
+            Some(f) => Ok(f(v)),
+            None => Err(de::Error::invalid_type(unexpected, &self.expecting)),
+        }
+    }
+}
+
+impl<'de, T, P: de::Deserialize<'de>> Visitor<'de> for ByType<T, P> {
+    type Value = T;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str(self.expecting)
+    }
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<T, E> {
+        self.number(v, de::Unexpected::Float(v))
+    }
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<T, E> {
+        // as serde reads an integer into an f64
+        self.number(v as f64, de::Unexpected::Signed(v))
+    }
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<T, E> {
+        self.number(v as f64, de::Unexpected::Unsigned(v))
+    }
+    fn visit_str<E>(self, v: &str) -> Result<T, E> {
+        Ok((self.text)(v.to_string()))
+    }
+    fn visit_string<E>(self, v: String) -> Result<T, E> {
+        Ok((self.text)(v))
+    }
+    fn visit_seq<S: de::SeqAccess<'de>>(self, seq: S) -> Result<T, S::Error> {
+        match self.seq {
+            Some(f) => P::deserialize(de::value::SeqAccessDeserializer::new(seq)).map(f),
+            None => Err(de::Error::invalid_type(
+                de::Unexpected::Seq,
+                &self.expecting,
+            )),
+        }
+    }
+}

@@ -296,22 +296,33 @@ fn limits_on_size_and_counts() {
 
 #[test]
 fn deep_json_and_deep_expressions_do_not_overflow_the_stack() {
-    // a tagged body's fields before its type are buffered, and a number-or-expression is
-    // buffered to tell which it is: nesting in either recurses in serde_json, which stops it
+    // a tagged body's fields before its type are buffered, and a parameter is buffered to
+    // tell its forms apart: nesting in either recurses in serde_json, which stops it
     let nest = format!("{}{}", "[".repeat(100_000), "]".repeat(100_000));
     let deep = format!(
         r#"{{"bodies": [{{"name": "b", "x": {nest}, "type": "bar"}}], "coordinates": []}}"#
     );
     expect(&deep, &[], 2, &["recursion limit"]);
-    let deep = format!(
-        r#"{{"bodies": [{{"type": "bar", "name": "b", "length": {nest}}}], "coordinates": []}}"#
-    );
+    let deep = format!(r#"{{"parameters": {{"F": {nest}}}, "bodies": [], "coordinates": []}}"#);
     expect(&deep, &[], 2, &["recursion limit"]);
-    // after the type, a field the kind does not have is refused before its value is read
+    // after the type, a field the kind does not have is refused before its value is read,
+    // and a number-or-expression at the array's first bracket
     let deep = format!(
         r#"{{"bodies": [{{"type": "bar", "name": "b", "x": {nest}}}], "coordinates": []}}"#
     );
     expect(&deep, &[], 2, &["bodies[0]", "unknown field `x`"]);
+    let deep = format!(
+        r#"{{"bodies": [{{"type": "bar", "name": "b", "length": {nest}}}], "coordinates": []}}"#
+    );
+    expect(
+        &deep,
+        &[],
+        2,
+        &[
+            "bodies[0].length",
+            "invalid type: sequence, expected a number",
+        ],
+    );
     let cart = problem_text("tethered_cart.json");
     let e = format!("{}F{}", "(".repeat(3000), ")".repeat(3000));
     expect(

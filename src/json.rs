@@ -2,8 +2,8 @@
 //! one object (serde_json, like most parsers, keeps the last one without a word); and the exact
 //! place of a type error inside a tagged element (a body, joint, load or coordinate) in a field
 //! given before its `type`, which is reported only at the element, because those fields are
-//! buffered until the type is known (`tagged`), or in a number-or-expression or a point, which
-//! serde buffers to tell which of its forms it is.
+//! buffered until the type is known (`tagged`), or in a parameter, which serde buffers to tell
+//! its two forms apart.
 
 use crate::tagged::Key;
 use serde::de::{DeserializeSeed, Deserializer, MapAccess, SeqAccess, Visitor};

@@ -598,7 +598,9 @@ fn parse_file(text: &str) -> Result<ProblemFile, Error> {
                         format!("{path} ({at})")
                     };
                     let mut err = Error::new(ErrorKind::Format, place, msg.clone());
-                    if msg.contains("did not match any variant") {
+                    if msg.contains("untagged enum Parameter") {
+                        err = err.hint("a parameter is a number, an expression string such as \"2*l\", or an object such as {\"value\": 1, \"range\": [0.5, 2]}");
+                    } else if msg.contains("did not match any variant") {
                         err = err.hint("a value is a number or an expression string such as \"l/2\" or \"30 deg\"; a point is \"body.point\" or [x, y]");
                     }
                     if msg == "missing field `type`" {

@@ -368,3 +368,80 @@ fn several_errors_are_reported_together() {
     );
     assert_eq!(e.more.len(), 1);
 }
+
+/// A value of the wrong JSON type: the message says what was expected, placed at the value
+/// (its path and its line), with a hint where serde's own message says less.
+#[test]
+fn values_of_the_wrong_json_type_say_what_was_expected() {
+    let err = |v: serde_json::Value| {
+        Problem::from_json(&serde_json::to_string_pretty(&v).unwrap()).unwrap_err()
+    };
+    // serde_json writes the keys in order ("length" before "type"): a field before the type is
+    // buffered, and placed by its path
+    let mut v = base();
+    v["bodies"][1]["length"] = true.into();
+    let e = err(v);
+    assert_eq!(e.kind, ErrorKind::Format);
+    assert_eq!(e.path, "bodies[1].length", "{e}");
+    assert!(
+        e.message
+            .starts_with("invalid type: boolean `true`, expected a number or an expression string"),
+        "{e}"
+    );
+    // after the type (as the bundled files have it): placed by its path and its line too
+    let path = format!("{}/problems/hanging_bar.json", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(path).unwrap();
+    let (good, bad) = (
+        r#""type": "bar", "length": "l""#,
+        r#""type": "bar", "length": true"#,
+    );
+    assert!(text.contains(good));
+    let text = text.replace(good, bad);
+    let e = Problem::from_json(&text).unwrap_err();
+    let line = 1 + text[..text.find(bad).unwrap()].matches('\n').count();
+    assert!(
+        e.path
+            .starts_with(&format!("bodies[0].length (line {line}, column ")),
+        "{e}"
+    );
+    assert!(
+        e.message
+            .contains("expected a number or an expression string"),
+        "{e}"
+    );
+    let mut v = base();
+    v["loads"][2]["points"][0] = 7.into();
+    let e = err(v);
+    assert_eq!(e.path, "loads[2].points[0]", "{e}");
+    assert!(
+        e.message
+            .contains("expected a point: \"body.point\", or a ground point [x, y]"),
+        "{e}"
+    );
+    let mut v = base();
+    v["joints"][0] = serde_json::json!(["slider", "cart"]);
+    let e = err(v);
+    assert!(e.path.starts_with("joints[0] (line "), "{e}");
+    assert!(
+        e.message
+            .contains("expected a joint: an object with its \"type\""),
+        "{e}"
+    );
+    assert!(e.hints.iter().any(|h| h.contains("virtwork schema")), "{e}");
+    let mut v = base();
+    v["bodies"][2].as_object_mut().unwrap().remove("type");
+    let e = err(v);
+    assert_eq!(e.message, "missing field `type`");
+    assert!(
+        e.hints
+            .iter()
+            .any(|h| h.contains("says its kind in \"type\"")),
+        "{e}"
+    );
+    // a parameter is still read by serde's untagged enum: the hint says its forms
+    let mut v = base();
+    v["parameters"]["l"] = true.into();
+    let e = err(v);
+    assert!(e.message.contains("untagged enum Parameter"), "{e}");
+    assert!(e.hints.iter().any(|h| h.contains("\"range\"")), "{e}");
+}

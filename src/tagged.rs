@@ -2,18 +2,19 @@
 //! a body, joint, load or coordinate) as it streams by.
 //!
 //! serde's derived reading of an internally tagged enum buffers the whole element into a tree of
-//! its own, finds the tag there, then reads the variant from the tree. For a file of 10⁴ bodies
-//! and joints that buffering was most of the reading (about 10⁸ instructions at 10⁴ links).
-//! Here only the keys met before the tag are buffered (a file usually gives `name` first, then
-//! `type`); once the tag is known, the rest of the element is read by the variant's own derived
-//! reader straight from the file. The messages are serde's: `missing field \`type\``, `unknown
-//! variant …, expected one of …`, `unknown field …, expected one of …` (the variant's fields),
-//! `duplicate field \`type\``; and a type error after the tag is now placed at its field (its
-//! path and line), where the buffered reading placed it at the element.
+//! its own, finds the tag there, then reads the variant from the tree: for the 10⁴-link chain
+//! (4·10⁴ elements) a sixth of the reading, 158·10⁶ instructions against 134·10⁶ now. Here
+//! only the keys met before the tag are buffered (a file usually gives `name` first, then
+//! `type`); once the tag is known, the rest of the element is read by the variant's own
+//! derived reader straight from the file. The messages are serde's (``missing field `type` ``,
+//! ``unknown variant …, expected one of …``, ``unknown field …, expected one of …`` with the
+//! variant's fields, ``duplicate field `type` ``), and a type error after the tag is now placed
+//! at its field (its path and line), where the buffered reading placed it at the element.
 //!
-//! The values of several forms are read by their JSON type in the same way ([`ByType`]): serde's untagged enums buffer a value to try each form on it, and say only
-//! that none matched (`data did not match any variant of untagged enum Value`); these say what
-//! was expected, at the value's own line and column.
+//! The values of several forms are read by their JSON type in the same way ([`ByType`]):
+//! serde's untagged enums buffer a value to try each form on it, and say only that none
+//! matched (`data did not match any variant of untagged enum Value`); these say what was
+//! expected, at the value's own line and column.
 //!
 //! [`tagged_enum!`] writes the enum as given (docs, serde attributes for `Serialize` and the
 //! schema) and, beside it, one plain struct per variant with the same fields and attributes
@@ -81,8 +82,8 @@ impl<'de, T: Tagged<'de>> Visitor<'de> for ElementVisitor<T> {
 }
 
 /// An element's keys and values after its tag: first those met before it (buffered as JSON
-/// values: most often the name, a string it holds anyway), then the
-/// rest as the file has them. A second tag is refused as serde refuses it.
+/// values: most often the name, a string it holds anyway), then the rest as the file has
+/// them. A second tag is refused as serde refuses it.
 pub(crate) struct Rest<'de, A> {
     before: std::vec::IntoIter<(Cow<'de, str>, serde_json::Value)>,
     pending: Option<serde_json::Value>,

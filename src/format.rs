@@ -251,7 +251,7 @@ pub struct PoseGuess {
 }
 
 crate::tagged::tagged_enum! {
-expecting = "a body: an object with its \"type\" and fields";
+expecting = "a body";
 /// A rigid body.
 #[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
@@ -339,7 +339,7 @@ pub enum PointRef {
 name_or_pair!(PointRef: Named or Ground, "a point: \"body.point\", or a ground point [x, y]");
 
 crate::tagged::tagged_enum! {
-expecting = "a joint: an object with its \"type\" and fields";
+expecting = "a joint";
 /// A joint: a constraint between bodies or to ground. Each locked direction is one reaction
 /// component, reported under the joint's name.
 #[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
@@ -425,7 +425,7 @@ pub enum Joint {
 }
 
 crate::tagged::tagged_enum! {
-expecting = "a load: an object with its \"type\" and fields";
+expecting = "a load";
 /// An applied load.
 #[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
@@ -568,7 +568,7 @@ pub enum LoadDirection {
 name_or_pair!(LoadDirection: Word or Fixed, "a direction: [dx, dy], or \"normal\"");
 
 crate::tagged::tagged_enum! {
-expecting = "a coordinate: an object with its \"type\" and fields";
+expecting = "a coordinate";
 /// A named generalized coordinate.
 #[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]

@@ -603,14 +603,14 @@ fn parse_file(text: &str) -> Result<ProblemFile, Error> {
                     } else if msg.contains("did not match any variant") {
                         err = err.hint("a value is a number or an expression string such as \"l/2\" or \"30 deg\"; a point is \"body.point\" or [x, y]");
                     }
-                    if msg == "missing field `type`" {
+                    if msg == format!("missing field `{}`", tagged::TAG) {
                         err = err.hint("every body, joint, load and coordinate says its kind in \"type\", e.g. \"type\": \"bar\"; `virtwork schema` prints the kinds and their fields");
                     } else if msg.contains("missing field") {
                         err = err.hint("a problem file has at least \"bodies\" and \"coordinates\"; `virtwork schema` prints every field");
                     }
                     if msg.contains("unknown field")
                         || msg.contains("unknown variant")
-                        || msg.contains("an object with its \"type\"")
+                        || msg.contains(tagged::AN_ELEMENT)
                     {
                         err = err.hint("`virtwork schema` prints every field the format has");
                     }

@@ -30,7 +30,8 @@ use std::marker::PhantomData;
 pub(crate) trait Tagged<'de>: Sized {
     /// The variants' names, read from the tag's value (a derived `variant_identifier`).
     type Tag: de::Deserialize<'de>;
-    /// What an element that is not an object should have been (`a body: …`), for the message.
+    /// What an element that is not an object should have been (`a body`), for the message
+    /// (followed by [`AN_ELEMENT`]).
     const EXPECTING: &'static str;
     /// Reads the variant `tag` from the rest of the element.
     fn variant<A: MapAccess<'de>>(tag: Self::Tag, rest: Rest<'de, A>) -> Result<Self, A::Error>;
@@ -38,6 +39,10 @@ pub(crate) trait Tagged<'de>: Sized {
 
 /// The key of the tag in every tagged element of the format.
 pub(crate) const TAG: &str = "type";
+
+/// What every tagged element is, in the message of one that is not an object
+/// (`expected a body: an object with its "type" and fields`).
+pub(crate) const AN_ELEMENT: &str = "an object with its \"type\" and fields";
 
 /// Reads `T` from a JSON object whose `"type"` names the variant.
 pub(crate) fn read<'de, T: Tagged<'de>, D: Deserializer<'de>>(d: D) -> Result<T, D::Error> {
@@ -57,11 +62,12 @@ impl<'de, T: Tagged<'de>> Visitor<'de> for ElementVisitor<T> {
     type Value = T;
 
     fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        f.write_str(T::EXPECTING)
+        write!(f, "{}: {AN_ELEMENT}", T::EXPECTING)
     }
 
     fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<T, A::Error> {
-        let mut before = Vec::new();
+        // most often one (the name): held inline, no allocation per element
+        let mut before = smallvec::SmallVec::new();
         loop {
             let Some(key) = map.next_key_seed(Key)? else {
                 return Err(de::Error::missing_field(TAG));
@@ -85,7 +91,7 @@ impl<'de, T: Tagged<'de>> Visitor<'de> for ElementVisitor<T> {
 /// values: most often the name, a string it holds anyway), then the rest as the file has
 /// them. A second tag is refused as serde refuses it.
 pub(crate) struct Rest<'de, A> {
-    before: std::vec::IntoIter<(Cow<'de, str>, serde_json::Value)>,
+    before: smallvec::IntoIter<[(Cow<'de, str>, serde_json::Value); 2]>,
     pending: Option<serde_json::Value>,
     map: A,
 }
@@ -217,11 +223,12 @@ impl<'de> Visitor<'de> for Buffer {
     }
 }
 
-/// Writes an internally tagged enum of struct variants (after `expecting = "a body";`, what the
-/// message of an element that is not an object says it expected) (its `#[derive]` without `Deserialize`,
-/// its `#[serde(tag = "type", rename_all = "snake_case", …)]` for `Serialize` and the schema)
-/// and reads it with [`read`]: a `variant_identifier` for the tag, and per variant a struct of
-/// the same fields and field attributes, `deny_unknown_fields`, that serde derives a reader for.
+/// Writes an internally tagged enum of struct variants as given (its `#[derive]` without
+/// `Deserialize`, its `#[serde(tag = "type", rename_all = "snake_case", …)]` for `Serialize` and
+/// the schema) and reads it with [`read`]: a `variant_identifier` for the tag, and per variant a
+/// struct of the same fields and field attributes, `deny_unknown_fields`, that serde derives a
+/// reader for. It starts with `expecting = "a body";`: what an element that is not an object
+/// should have been ([`Tagged::EXPECTING`]).
 macro_rules! tagged_enum {
     (
         expecting = $expecting:literal;

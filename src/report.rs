@@ -364,11 +364,15 @@ fn solver(o: &mut String, sol: &Solution) {
             let _ = writeln!(o, "  {}", s.stopping_reason);
         }
     }
-    // the sparse engine does not estimate a condition number (0)
+    // the sparse engine does not estimate a condition number (0): it estimates the error
     let condition = if s.condition_number > 0.0 {
         format!("; condition number {:.3e}", s.condition_number)
     } else {
         String::new()
+    };
+    let condition = match s.error_estimate {
+        Some(e) => format!("{condition}; estimated error {e:.1e} (one more Newton step's size)"),
+        None => condition,
     };
     let _ = writeln!(
         o,

@@ -128,6 +128,11 @@ pub(crate) const ARMIJO: f64 = 1e-4;
 /// relative residual is below this (the default), and never above it.
 pub(crate) const STALL_ACCEPT: f64 = 1e-10;
 
+/// A relative residual at which a further Newton step only moves round-off (100 ε): below it
+/// Newton stops at its target whatever its error estimate says (the estimate itself is then
+/// round-off amplified by the conditioning, which no iteration lowers).
+pub(crate) const ROUND_OFF_RESIDUAL: f64 = 100.0 * f64::EPSILON;
+
 /// The cap on the stall acceptance: 1000 times the tolerance, but at most this.
 pub(crate) const STALL_ACCEPT_CAP: f64 = 1e-9;
 

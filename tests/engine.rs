@@ -73,6 +73,38 @@ fn solve_text(text: &str) -> Solution {
 }
 
 #[test]
+fn a_loose_tolerance_on_a_long_chain_still_gives_the_catenary_to_round_off() {
+    // at 10⁻⁹ the residual alone would stop one iteration early, at 2.5·10⁻¹⁰, with the
+    // joints 1.2·10⁻⁸·L from the catenary (measured without the error estimate): the estimate
+    // there, above the tolerance, takes one more step
+    let n = 1000;
+    let text = with_settings(
+        &chain_example::chain(n),
+        json!({ "engine": "maximal", "tolerance": 1e-9 }),
+    );
+    let sol = solve_text(&text);
+    let (worst, h) = from_catenary(&sol, n);
+    assert!(
+        worst <= 1e-12 * TOTAL,
+        "a joint is {worst:.3e} from the catenary"
+    );
+    common::close("A.fx", -sol.cross_check.reactions["A"].fx, h, 1e-12);
+    let reason = &sol.solver.stopping_reason;
+    assert!(reason.contains("one more step taken"), "{reason}");
+    assert!(reason.contains("above it"), "{reason}");
+    // the answer's own estimate is at round-off; the default tolerance needs no extra step
+    let estimate = sol.solver.error_estimate.expect("an error estimate");
+    assert!(estimate < 1e-12, "estimate {estimate:e}");
+    let sol = solve_text(&with_settings(
+        &chain_example::chain(n),
+        json!({ "engine": "maximal" }),
+    ));
+    assert!(!sol.solver.stopping_reason.contains("one more step"));
+    assert_eq!(sol.solver.iterations, 5);
+    assert!(sol.solver.error_estimate.is_some_and(|e| e < 1e-12));
+}
+
+#[test]
 fn the_closed_chain_is_the_discrete_catenary_at_every_size() {
     let mut iterations = Vec::new();
     for n in [10usize, 100, 1000] {

@@ -47,6 +47,8 @@ pub(crate) struct Found {
     pub(crate) iterations: u64,
     pub(crate) cost: f64,
     pub(crate) history: Vec<f64>,
+    /// The estimated error of the answer ([`crate::solution::SolverReport::error_estimate`]).
+    pub(crate) error_estimate: Option<f64>,
     pub(crate) reason: String,
     /// The Newton steps' linear solve, with its analysis of the saddle-point pattern.
     pub(crate) linear: SaddleSolve,
@@ -232,6 +234,7 @@ struct Run {
     reason: String,
     iterations: u64,
     history: Vec<f64>,
+    error_estimate: Option<f64>,
     linear: SaddleSolve,
 }
 
@@ -259,14 +262,19 @@ where
         converged: out.reached()
             && out.cost.is_finite()
             && out.cost <= tol.max(model.tolerance) * 1e3,
-        reason: out
-            .reason
-            .as_ref()
-            .map_or_else(|| "stopped".to_string(), |r| r.text().to_string()),
+        reason: match (out.reason.as_ref(), out.extra_step_for) {
+            (None, _) => "stopped".to_string(),
+            (Some(r), None) => r.text().to_string(),
+            (Some(r), Some(e)) => format!(
+                "{}, and one more step taken: where the residual first met the tolerance the estimated error was {e:.1e}, above it (a small residual of an ill-conditioned system is not a small error)",
+                r.text(),
+            ),
+        },
         iterations: out.iters,
         cost: out.cost,
         x: out.x,
         history: out.history,
+        error_estimate: out.error_estimate,
         linear: out.linear,
     };
     Ok((out.problem, run))
@@ -330,6 +338,7 @@ fn newton<'k, 'a>(
         iterations: done.iterations,
         cost: done.cost,
         history: done.history,
+        error_estimate: done.error_estimate,
         reason: done.reason,
         linear: done.linear,
     };

@@ -143,6 +143,7 @@ pub(crate) fn solution(
             ),
             history: found.history,
             condition_number: 0.0,
+            error_estimate: found.error_estimate,
         },
         stability,
         poses,

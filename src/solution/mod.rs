@@ -166,6 +166,14 @@ pub struct SolverReport {
     pub history: Vec<f64>,
     /// Condition number of the system solved last (scaled).
     pub condition_number: f64,
+    /// The estimated error of the answer, where the solver makes one (Newton in maximal
+    /// coordinates, the sparse engine): the largest change that one more Newton step would
+    /// make to an unknown (positions in units of the length scale, angles in radians,
+    /// multipliers and magnitudes in units of the force scale), relative to the unknown's
+    /// size where that is above 1. Newton takes that step itself where the estimate is above
+    /// the tolerance and the residual is not yet at round-off. Added in this release.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error_estimate: Option<f64>,
 }
 
 /// Stability.

@@ -74,6 +74,7 @@ pub(super) fn solve_linear(
                     .to_string(),
             history: vec![],
             condition_number: 1.0,
+            error_estimate: None,
         };
         return Ok((ev, report));
     }
@@ -135,6 +136,7 @@ pub(super) fn solve_linear(
         stopping_reason: "solved the linear system Q(u) = 0 for the unknown magnitudes".to_string(),
         history: vec![rel],
         condition_number: condition,
+        error_estimate: None,
     };
     Ok((ev, report))
 }

@@ -309,6 +309,8 @@ pub(super) fn solve_newton(
         stopping_reason: stop,
         history: run.history,
         condition_number,
+        // the minimal-coordinate path reports the condition number of ∂Q/∂z instead
+        error_estimate: None,
     };
     Ok((ev, report))
 }

@@ -10,7 +10,7 @@
 //! (the problem's [`CostFunction`]); the Executor stops when it reaches the target cost.
 
 use super::{DenseLu, LinearSolve, ScaledResidual};
-use crate::tolerances::{ARMIJO, STALL_ACCEPT};
+use crate::tolerances::{ARMIJO, ROUND_OFF_RESIDUAL, STALL_ACCEPT};
 use argmin::core::{
     CostFunction, Error, IterState, Jacobian, Operator, Problem, Solver, State, TerminationReason,
     TerminationStatus, KV,
@@ -36,6 +36,26 @@ pub(crate) struct DampedNewton<L = DenseLu> {
     seen: Vec<f64>,
     /// The relative residual after every iteration.
     history: Vec<f64>,
+    /// What the run knows of its answer's accuracy.
+    accuracy: Accuracy,
+}
+
+/// The accuracy of an iterate that reached the target cost, by the step that a further Newton
+/// iteration would take: δ with J δ = −r there, J the last step's Jacobian (its factorization
+/// kept, so one back-substitution; to first order the iterate's error). A small residual is
+/// not a small error on an ill-conditioned system (on a chain of 3000 links a relative residual
+/// of 8·10⁻¹¹ leaves errors of 10⁻⁸ in the positions); where the step is larger than the target,
+/// one more iteration is taken.
+#[derive(Debug, Clone, Default)]
+struct Accuracy {
+    /// The last estimate: the largest |δ_i| / max(1, |x_i|) (the unknowns are dimensionless).
+    estimate: Option<f64>,
+    /// The estimate asks for one more iteration before the run may stop at its target.
+    one_more: bool,
+    /// That iteration has been taken: at most one per run (past it, round-off).
+    extended: bool,
+    /// The estimate that asked for it.
+    asked: Option<f64>,
 }
 
 impl DampedNewton {
@@ -56,6 +76,7 @@ impl<L: LinearSolve> DampedNewton<L> {
             stall_window: 0,
             seen: Vec::new(),
             history: Vec::new(),
+            accuracy: Accuracy::default(),
         }
     }
 
@@ -90,6 +111,17 @@ impl<L: LinearSolve> DampedNewton<L> {
     /// The relative residual after every iteration of the last run.
     pub(crate) fn history(&self) -> &[f64] {
         &self.history
+    }
+
+    /// The estimated error of the last iterate that reached the target cost (see
+    /// [`Accuracy`]), where the linear solve could make one.
+    pub(crate) fn error_estimate(&self) -> Option<f64> {
+        self.accuracy.estimate
+    }
+
+    /// The error estimate that asked for one more iteration at the target, where one did.
+    pub(crate) fn extra_step_for(&self) -> Option<f64> {
+        self.accuracy.asked
     }
 }
 
@@ -152,15 +184,21 @@ where
         if let Some(o) = problem.problem.as_mut() {
             o.accept(&x)?;
         }
+        // the iteration that the error estimate asked for, from an iterate at the target
+        let extending = self.accuracy.one_more;
+        if extending {
+            self.accuracy.one_more = false;
+            self.accuracy.extended = true;
+        }
         let mut jac = problem.jacobian(&x)?;
         let rhs = -&r;
         let solved = self.linear.solve(&jac, &rhs);
-        if let Some(o) = problem.problem.as_ref() {
-            o.recycle(&mut jac);
-        }
         let delta = match solved {
             Some(d) if d.iter().all(|v| v.is_finite()) => d,
             _ => {
+                if let Some(o) = problem.problem.as_ref() {
+                    o.recycle(&mut jac);
+                }
                 self.history.push(cost);
                 let state = state.param(x).residuals(r).cost(cost);
                 let why = problem.problem("singular", |o| Ok(o.singular()))?;
@@ -170,22 +208,24 @@ where
                 ));
             }
         };
-        let limits = problem.problem("step_limits", |o| Ok(o.step_limits()))?;
-        let mut t = step_fraction(&delta, &limits);
-        let f0 = half_sq(&r);
-        for _ in 0..self.max_backtracks {
-            let trial = &x + &delta * t;
-            if let Ok(rt) = problem.apply(&trial) {
-                let ft = half_sq(&rt);
-                // Armijo on ½‖r‖²: its slope along the Newton direction is −2·f0
-                if ft.is_finite() && ft <= f0 * (1.0 - 2.0 * self.armijo * t) {
-                    let c = cost_at(problem, &trial, &rt)?;
-                    self.history.push(c);
-                    let kv = argmin::kv!("step" => t;);
-                    return Ok((state.param(trial).residuals(rt).cost(c), Some(kv)));
-                }
-            }
-            t *= 0.5;
+        let target = (state.get_target_cost(), extending);
+        let found = self.line_search(problem, (&x, &r, &delta), &jac, target);
+        if let Some(o) = problem.problem.as_ref() {
+            o.recycle(&mut jac);
+        }
+        if let Some((trial, rt, c, t)) = found? {
+            self.history.push(c);
+            let kv = argmin::kv!("step" => t;);
+            return Ok((state.param(trial).residuals(rt).cost(c), Some(kv)));
+        }
+        if extending {
+            // the step left the target (round-off): the iterate stays, at its target
+            self.history.push(cost);
+            let state = state.param(x).residuals(r).cost(cost);
+            return Ok((
+                state.terminate_with(TerminationReason::TargetCostReached),
+                None,
+            ));
         }
         let stalled_ok = cost <= self.stall_accept;
         self.history.push(cost);
@@ -200,8 +240,30 @@ where
         Ok((state.terminate_with(reason), None))
     }
 
+    /// argmin's order (the solver's own rules, the iteration budget, the target), except
+    /// that an iterate at the target whose error estimate asks for one more iteration gets it
+    /// (within the budget: at its end the target counts as reached).
+    fn terminate_internal(&mut self, state: &NewtonStateOf<L::Matrix>) -> TerminationStatus {
+        let own = <Self as Solver<O, NewtonStateOf<L::Matrix>>>::terminate(self, state);
+        if own.terminated() {
+            return own;
+        }
+        let at_target = state.get_best_cost() <= state.get_target_cost();
+        if state.get_iter() >= state.get_max_iters() {
+            return TerminationStatus::Terminated(if at_target {
+                TerminationReason::TargetCostReached
+            } else {
+                TerminationReason::MaxItersReached
+            });
+        }
+        if at_target && !self.accuracy.one_more {
+            return TerminationStatus::Terminated(TerminationReason::TargetCostReached);
+        }
+        TerminationStatus::NotTerminated
+    }
+
     fn terminate(&mut self, state: &NewtonStateOf<L::Matrix>) -> TerminationStatus {
-        if state.get_cost() <= state.get_target_cost() {
+        if state.get_cost() <= state.get_target_cost() && !self.accuracy.one_more {
             return TerminationStatus::Terminated(TerminationReason::TargetCostReached);
         }
         self.seen.push(state.get_cost());
@@ -215,6 +277,81 @@ where
             }
         }
         TerminationStatus::NotTerminated
+    }
+}
+
+/// A point the line search took: the iterate, its residual, its cost, the fraction of the step.
+type Taken = (DVector<f64>, DVector<f64>, f64, f64);
+
+impl<L: LinearSolve> DampedNewton<L> {
+    /// Backtracks along the step `delta` from `x` (residual `r`), within the step limits,
+    /// until ‖r‖ decreases (Armijo): the point taken, its residual, its cost and the fraction
+    /// of the step; `None` when no fraction lowers the residual. Where the point reaches the
+    /// target cost, its accuracy is estimated by `jac`'s factorization ([`Accuracy`]). The
+    /// step the estimate asked for (`extending`, from an iterate at the target) is tried once,
+    /// whole, and taken where it stays at the target: it corrects an error the residual does
+    /// not show, and near round-off the residual need not fall.
+    fn line_search<O>(
+        &mut self,
+        problem: &mut Problem<O>,
+        (x, r, delta): (&DVector<f64>, &DVector<f64>, &DVector<f64>),
+        jac: &L::Matrix,
+        (target, extending): (f64, bool),
+    ) -> Result<Option<Taken>, Error>
+    where
+        O: Operator<Param = DVector<f64>, Output = DVector<f64>>
+            + CostFunction<Param = DVector<f64>, Output = f64>
+            + ScaledResidual,
+    {
+        let limits = problem.problem("step_limits", |o| Ok(o.step_limits()))?;
+        let mut t = step_fraction(delta, &limits);
+        let f0 = half_sq(r);
+        let tries = if extending { 1 } else { self.max_backtracks };
+        for _ in 0..tries {
+            let trial = x + delta * t;
+            if let Ok(rt) = problem.apply(&trial) {
+                let ft = half_sq(&rt);
+                // Armijo on ½‖r‖²: its slope along the Newton direction is −2·f0
+                let armijo = ft <= f0 * (1.0 - 2.0 * self.armijo * t);
+                if ft.is_finite() && (armijo || extending) {
+                    let c = cost_at(problem, &trial, &rt)?;
+                    if c <= target {
+                        self.estimate(jac, (&trial, &rt, c), target);
+                    }
+                    if armijo || c <= target {
+                        return Ok(Some((trial, rt, c, t)));
+                    }
+                }
+            }
+            t *= 0.5;
+        }
+        Ok(None)
+    }
+
+    /// Estimates the error of the iterate `x` (residual `r`, cost `c` at or below `target`)
+    /// by the last factorization, and asks for one more iteration where it is larger than the
+    /// target, the run has not taken one for it yet, and the residual is not at round-off
+    /// already ([`ROUND_OFF_RESIDUAL`]).
+    fn estimate(
+        &mut self,
+        jac: &L::Matrix,
+        (x, r, c): (&DVector<f64>, &DVector<f64>, f64),
+        target: f64,
+    ) {
+        let estimate = self.linear.resolve(jac, &-r).and_then(|d| {
+            let e = d
+                .iter()
+                .zip(x.iter())
+                .fold(0.0f64, |e, (d, x)| e.max(d.abs() / x.abs().max(1.0)));
+            e.is_finite().then_some(e)
+        });
+        self.accuracy.estimate = estimate;
+        self.accuracy.one_more = !self.accuracy.extended
+            && c > ROUND_OFF_RESIDUAL
+            && estimate.is_some_and(|e| e > target);
+        if self.accuracy.one_more {
+            self.accuracy.asked = estimate;
+        }
     }
 }
 
@@ -473,5 +610,118 @@ mod tests {
             panic!("ran without a starting point");
         };
         assert!(err.to_string().contains("needs a starting point"), "{err}");
+    }
+
+    /// A dense LU that keeps its last factorization, so that the solver can estimate an
+    /// iterate's error as the sparse engine's solve does.
+    #[derive(Default)]
+    struct KeptLu(
+        Option<(
+            DMatrix<f64>,
+            nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+        )>,
+    );
+
+    impl LinearSolve for KeptLu {
+        type Matrix = DMatrix<f64>;
+        fn solve(&mut self, jac: &DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
+            let lu = jac.clone().lu();
+            let x = lu.solve(b);
+            self.0 = Some((jac.clone(), lu));
+            x
+        }
+        fn resolve(&mut self, jac: &DMatrix<f64>, b: &DVector<f64>) -> Option<DVector<f64>> {
+            let (kept, lu) = self.0.as_ref()?;
+            (kept == jac).then(|| lu.solve(b)).flatten()
+        }
+    }
+
+    /// r = ε(e + e²), e = x − 1: a root of slope ε = 10⁻⁵, so that a residual is 10⁵ times
+    /// smaller than the error it leaves. From x = 1.5 the errors are 0.5, 0.125, 1.25·10⁻²,
+    /// 1.5·10⁻⁴, 2.3·10⁻⁸ (e ↦ e²/(1 + 2e)): the fourth iterate's residual 2.3·10⁻¹³ is
+    /// below the target 10⁻¹⁰, its error is not.
+    fn flat_root() -> Line {
+        Line::new(
+            |x| 1e-5 * ((x - 1.0) + (x - 1.0) * (x - 1.0)),
+            |x| 1e-5 * (1.0 + 2.0 * (x - 1.0)),
+        )
+    }
+
+    #[test]
+    fn takes_one_more_step_where_the_error_estimate_is_above_the_target() {
+        let start = |s: NewtonStateOf<DMatrix<f64>>| {
+            s.param(DVector::from_element(1, 1.5))
+                .max_iters(20)
+                .target_cost(1e-10)
+        };
+        // without an estimate (a solve that keeps no factorization): the residual alone
+        let plain = Executor::new(flat_root(), DampedNewton::new())
+            .configure(start)
+            .run()
+            .unwrap();
+        let left = plain.state().get_best_param().unwrap()[0] - 1.0;
+        assert_eq!(plain.state().get_iter(), 4);
+        assert!((left / 2.323e-8 - 1.0).abs() < 1e-3, "error {left:e}");
+        assert_eq!(plain.solver().error_estimate(), None);
+        // with one: the estimate at the fourth iterate is its error, and one more step
+        // brings it to round-off
+        let kept = Executor::new(flat_root(), DampedNewton::with_linear(KeptLu::default()))
+            .configure(start)
+            .run()
+            .unwrap();
+        let x = kept.state().get_best_param().unwrap()[0];
+        assert_eq!(
+            reason_of(kept.state()),
+            TerminationReason::TargetCostReached
+        );
+        assert_eq!(kept.state().get_iter(), 5);
+        assert!((x - 1.0).abs() < 1e-14, "error {:e}", x - 1.0);
+        // to first order: within the last error (1.5·10⁻⁴) relative
+        let asked = kept.solver().extra_step_for().unwrap();
+        assert!(
+            (asked / left - 1.0).abs() < 1e-3,
+            "estimate {asked:e}, error {left:e}"
+        );
+        assert!(kept.solver().error_estimate().unwrap() < 1e-14);
+    }
+
+    #[test]
+    fn takes_no_extra_step_at_the_iteration_cap_or_at_round_off() {
+        // at the cap: the fourth iterate is at the target, and the run ends there as reached
+        let capped = Executor::new(flat_root(), DampedNewton::with_linear(KeptLu::default()))
+            .configure(|s| {
+                s.param(DVector::from_element(1, 1.5))
+                    .max_iters(4)
+                    .target_cost(1e-10)
+            })
+            .run()
+            .unwrap();
+        assert_eq!(
+            reason_of(capped.state()),
+            TerminationReason::TargetCostReached
+        );
+        assert_eq!(capped.state().get_iter(), 4);
+        // a residual at round-off (below 100 ε) stops whatever the estimate says: r = 10⁻¹²·(e
+        // + e²) from e = 0.5 has residuals 7.5·10⁻¹³, 1.4·10⁻¹³, 1.3·10⁻¹⁴ with the errors
+        // 0.5, 0.125, 1.25·10⁻²
+        let tiny = Line::new(
+            |x| 1e-12 * ((x - 1.0) + (x - 1.0) * (x - 1.0)),
+            |x| 1e-12 * (1.0 + 2.0 * (x - 1.0)),
+        );
+        let res = Executor::new(tiny, DampedNewton::with_linear(KeptLu::default()))
+            .configure(|s| {
+                s.param(DVector::from_element(1, 1.5))
+                    .max_iters(20)
+                    .target_cost(1e-13)
+            })
+            .run()
+            .unwrap();
+        assert_eq!(res.state().get_iter(), 2);
+        assert_eq!(res.solver().extra_step_for(), None);
+        assert!(res.solver().error_estimate().unwrap() > 1e-3);
+    }
+
+    fn reason_of(state: &NewtonStateOf<DMatrix<f64>>) -> TerminationReason {
+        state.get_termination_reason().cloned().unwrap()
     }
 }

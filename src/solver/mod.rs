@@ -16,6 +16,13 @@ pub(crate) trait LinearSolve {
     type Matrix: 'static;
     /// δ with J δ = b, or `None` when J is singular (to the solve's own pivot test).
     fn solve(&mut self, jac: &Self::Matrix, b: &DVector<f64>) -> Option<DVector<f64>>;
+
+    /// δ with J δ = b by the factorization that the last [`LinearSolve::solve`] made, where
+    /// that solve was of `jac` and its factorization is still held (nothing factorized since):
+    /// a back-substitution, no new factorization. `None` where the solve keeps none.
+    fn resolve(&mut self, _jac: &Self::Matrix, _b: &DVector<f64>) -> Option<DVector<f64>> {
+        None
+    }
 }
 
 /// nalgebra's dense LU with partial pivoting, for small systems.

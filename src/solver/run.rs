@@ -20,6 +20,11 @@ pub(crate) struct Outcome<O, L> {
     pub(crate) reason: Option<TerminationReason>,
     /// The relative residual after every iteration.
     pub(crate) history: Vec<f64>,
+    /// The estimated error of the last iterate at the target (where the linear solve kept
+    /// the factorization to make it).
+    pub(crate) error_estimate: Option<f64>,
+    /// The error estimate for which one more iteration was taken at the target, if any.
+    pub(crate) extra_step_for: Option<f64>,
     /// The linear solve, with what it kept (a factorization's analysis).
     pub(crate) linear: L,
 }
@@ -98,6 +103,8 @@ where
         iters,
         reason,
         history: res.solver.history().to_vec(),
+        error_estimate: res.solver.error_estimate(),
+        extra_step_for: res.solver.extra_step_for(),
         linear: res.solver.into_linear(),
     })
 }

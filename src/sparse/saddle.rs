@@ -47,6 +47,10 @@ pub(crate) struct SaddleSolve {
     /// What is known about the last pattern seen.
     plan: Option<Plan>,
     lu: SparseLu,
+    /// ρ of the L D Lᵀ that the last [`LinearSolve::solve`] left (of an unbordered matrix),
+    /// while no other factorization has overwritten it: what [`LinearSolve::resolve`] solves
+    /// with.
+    kept_rho: Option<f64>,
 }
 
 /// A saddle-point pattern, analyzed once: J's triplet positions, where B's entries are among
@@ -111,6 +115,7 @@ impl SaddleSolve {
             border: 0,
             plan: None,
             lu: SparseLu::default(),
+            kept_rho: None,
         }
     }
 
@@ -284,6 +289,7 @@ impl SaddleSolve {
             border: 0,
             plan: None,
             lu: SparseLu::default(),
+            kept_rho: None,
             group: self.group.clone(),
             ..*self
         };
@@ -315,6 +321,8 @@ impl SaddleSolve {
         zero_tol: f64,
     ) -> Option<(f64, Inertia)> {
         let sign = self.sign;
+        // the factorization is overwritten (or left broken): nothing may solve with it again
+        self.kept_rho = None;
         let plan = self.plan.as_mut()?;
         let ldlt = plan.ldlt.as_mut()?;
         let diag = plan.diag.iter().fold(0.0f64, |a, &i| a.max(j[i].abs()));
@@ -401,7 +409,9 @@ impl SaddleSolve {
             return self.bordered_solve(jac, j, b);
         }
         let (rho, _) = self.factor_planned(j, 1.0, 0.0)?;
-        refined_once(jac, b, self.accept, |rhs| self.ldlt_solve(j, rho, rhs))
+        let x = refined_once(jac, b, self.accept, |rhs| self.ldlt_solve(j, rho, rhs))?;
+        self.kept_rho = Some(rho);
+        Some(x)
     }
 
     /// [`SaddleSolve::refined`] for a bordered matrix: the saddle block factorized, the
@@ -513,8 +523,22 @@ impl LinearSolve for SaddleSolve {
         if let Some(x) = self.refined(jac, b) {
             return Some(DVector::from_vec(x));
         }
+        self.kept_rho = None;
         let f = self.lu.factor(jac)?;
         f.solve(b).map(DVector::from_vec)
+    }
+
+    fn resolve(&mut self, jac: &Triplets, b: &DVector<f64>) -> Option<DVector<f64>> {
+        let rho = self.kept_rho?;
+        // the pattern factorized; its values are the caller's promise (the matrix of the last
+        // solve, unchanged)
+        if !jac.has_pattern(&self.plan.as_ref()?.key) {
+            return None;
+        }
+        // not checked against J nor refined: what the caller makes of it is an estimate (the
+        // step's own solve was checked)
+        self.ldlt_solve(jac.values(), rho, b.as_slice())
+            .map(DVector::from_vec)
     }
 }
 

@@ -257,7 +257,16 @@ where
 {
     let tol = budget.0;
     let stall_accept = (model.tolerance * 1e3).min(STALL_ACCEPT_CAP);
-    let out = crate::solver::run(problem, x0, linear, budget, stall_accept, deadline)?;
+    // a stage of the continuation is a point on the way, not the answer
+    let accurate = tol <= model.tolerance;
+    let out = crate::solver::run(
+        problem,
+        x0,
+        linear,
+        budget,
+        (stall_accept, accurate),
+        deadline,
+    )?;
     let run = Run {
         converged: out.reached()
             && out.cost.is_finite()

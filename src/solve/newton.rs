@@ -48,7 +48,8 @@ where
         + ScaledResidual,
 {
     let stall_accept = (model.tolerance * 1e3).min(STALL_ACCEPT_CAP);
-    crate::solver::run(problem, x0, DenseLu, budget, stall_accept, deadline)
+    // a dense LU keeps no factorization to estimate the error by: no extra step either way
+    crate::solver::run(problem, x0, DenseLu, budget, (stall_accept, true), deadline)
 }
 
 /// Whether a run stopped because it reached its target (or round-off) with the residual `rel`.

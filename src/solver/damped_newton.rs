@@ -56,6 +56,8 @@ struct Accuracy {
     extended: bool,
     /// The estimate that asked for it.
     asked: Option<f64>,
+    /// No extra step, whatever the estimate (a continuation stage's target).
+    off: bool,
 }
 
 impl DampedNewton {
@@ -100,6 +102,13 @@ impl<L: LinearSolve> DampedNewton<L> {
     /// iterations, so that a fallback can take over early; 0 never stops.
     pub(crate) fn with_stall_window(mut self, window: usize) -> Self {
         self.stall_window = window;
+        self
+    }
+
+    /// Whether an iterate at the target whose error estimate is above it gets one more step
+    /// (the default): not where the target is a stage on the way to the answer.
+    pub(crate) fn with_accuracy_step(mut self, on: bool) -> Self {
+        self.accuracy.off = !on;
         self
     }
 
@@ -347,6 +356,7 @@ impl<L: LinearSolve> DampedNewton<L> {
         });
         self.accuracy.estimate = estimate;
         self.accuracy.one_more = !self.accuracy.extended
+            && !self.accuracy.off
             && c > ROUND_OFF_RESIDUAL
             && estimate.is_some_and(|e| e > target);
         if self.accuracy.one_more {

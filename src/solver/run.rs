@@ -43,7 +43,8 @@ impl<O, L> Outcome<O, L> {
 /// Runs [`DampedNewton`] with `linear` on `problem` from `x0`, stopping at the cost `tol`, after
 /// `max_iters`, when the residual has not halved in `stall_window` iterations (0: never), or
 /// at the deadline; an iterate the line search cannot improve is accepted below
-/// `stall_accept`.
+/// `stall_accept`. With `accurate` (a run to the answer, not to a continuation stage), an
+/// iterate at the target whose error estimate is above it gets one more step.
 ///
 /// # Errors
 /// The problem's own errors ([`Error`]s passed through argmin), else
@@ -53,7 +54,7 @@ pub(crate) fn run<O, L>(
     x0: DVector<f64>,
     linear: L,
     (tol, max_iters, stall_window): (f64, u64, usize),
-    stall_accept: f64,
+    (stall_accept, accurate): (f64, bool),
     deadline: Instant,
 ) -> Result<Outcome<O, L>, Error>
 where
@@ -66,7 +67,8 @@ where
     let solver = DampedNewton::with_linear(linear)
         .with_stall_accept(stall_accept)
         .map_err(|e| Error::new(ErrorKind::NoConvergence, "settings", e.to_string()))?
-        .with_stall_window(stall_window);
+        .with_stall_window(stall_window)
+        .with_accuracy_step(accurate);
     let left = deadline.saturating_duration_since(Instant::now());
     let mut res = Executor::new(problem, solver)
         .configure(|s| s.param(x0.clone()).max_iters(max_iters).target_cost(tol))

@@ -324,6 +324,15 @@ fn a_scissor_lift_of_many_loops_needs_p_equal_to_n_w_cot_theta() {
                 1e-10,
             );
             assert!(sparse.cross_check.agrees, "{n} stages");
+            // the bordered Newton matrix (P's column, θ's row) keeps its factorization for
+            // the error estimate as the plain one does
+            if sparse.solver.iterations > 0 {
+                let estimate = sparse.solver.error_estimate;
+                assert!(
+                    estimate.is_some_and(|e| e < 1e-8),
+                    "{n} stages: estimate {estimate:?}"
+                );
+            }
             let ne = sparse.cross_check.unknowns["P"].newton_euler.unwrap();
             common::close(&format!("{n} stages: P by Newton–Euler"), ne, want, 1e-9);
             if n <= 25 {

@@ -167,7 +167,9 @@ pub struct SolverReport {
     /// Condition number of the system solved last (scaled).
     pub condition_number: f64,
     /// The estimated error of the answer, where the solver makes one (Newton in maximal
-    /// coordinates, the sparse engine): the largest change that one more Newton step would
+    /// coordinates, the sparse engine, where it took a step through its L D Lᵀ: not where the
+    /// start was the answer, nor through the sparse LU that follower loads need, nor on the
+    /// dense path, which reports `condition_number`): the largest change that one more Newton step would
     /// make to an unknown (positions in units of the length scale, angles in radians,
     /// multipliers and magnitudes in units of the force scale), relative to the unknown's
     /// size where that is above 1. Newton takes that step itself where the estimate is above

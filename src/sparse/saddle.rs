@@ -47,10 +47,29 @@ pub(crate) struct SaddleSolve {
     /// What is known about the last pattern seen.
     plan: Option<Plan>,
     lu: SparseLu,
-    /// ρ of the L D Lᵀ that the last [`LinearSolve::solve`] left (of an unbordered matrix),
-    /// while no other factorization has overwritten it: what [`LinearSolve::resolve`] solves
-    /// with.
-    kept_rho: Option<f64>,
+    /// What the last [`LinearSolve::solve`] left to solve with again, while no other
+    /// factorization has overwritten it: what [`LinearSolve::resolve`] solves with.
+    kept: Option<Kept>,
+}
+
+/// A factorization kept for [`LinearSolve::resolve`].
+#[derive(Debug, Clone)]
+enum Kept {
+    /// The L D Lᵀ of J_ρ: its ρ.
+    Plain(f64),
+    /// A bordered matrix's: its saddle block's (in the plan's L D Lᵀ), with what the border
+    /// adds.
+    Bordered(Box<KeptBorder>),
+}
+
+/// A bordered matrix's solve [[J, E], [F, 0]]: the saddle block's values and ρ (its L D Lᵀ in
+/// the plan), J⁻¹E column by column, and the LU of the Schur complement F J⁻¹E.
+#[derive(Debug, Clone)]
+struct KeptBorder {
+    lead: Vec<f64>,
+    rho: f64,
+    inv_e: Vec<Vec<f64>>,
+    schur: nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
 }
 
 /// A saddle-point pattern, analyzed once: J's triplet positions, where B's entries are among
@@ -115,7 +134,7 @@ impl SaddleSolve {
             border: 0,
             plan: None,
             lu: SparseLu::default(),
-            kept_rho: None,
+            kept: None,
         }
     }
 
@@ -289,7 +308,7 @@ impl SaddleSolve {
             border: 0,
             plan: None,
             lu: SparseLu::default(),
-            kept_rho: None,
+            kept: None,
             group: self.group.clone(),
             ..*self
         };
@@ -322,7 +341,7 @@ impl SaddleSolve {
     ) -> Option<(f64, Inertia)> {
         let sign = self.sign;
         // the factorization is overwritten (or left broken): nothing may solve with it again
-        self.kept_rho = None;
+        self.kept = None;
         let plan = self.plan.as_mut()?;
         let ldlt = plan.ldlt.as_mut()?;
         let diag = plan.diag.iter().fold(0.0f64, |a, &i| a.max(j[i].abs()));
@@ -410,7 +429,7 @@ impl SaddleSolve {
         }
         let (rho, _) = self.factor_planned(j, 1.0, 0.0)?;
         let x = refined_once(jac, b, self.accept, |rhs| self.ldlt_solve(j, rho, rhs))?;
-        self.kept_rho = Some(rho);
+        self.kept = Some(Kept::Plain(rho));
         Some(x)
     }
 
@@ -438,19 +457,33 @@ impl SaddleSolve {
             inv_e.push(self.ldlt_solve(&lead, rho, &e)?);
         }
         let schur = DMatrix::from_fn(nb, nb, |i, c| row_dot(border.rows.of(i), j, &inv_e[c])).lu();
-        let once = |rhs: &[f64]| -> Option<Vec<f64>> {
-            let mut x = self.ldlt_solve(&lead, rho, &rhs[..m])?;
-            let f = DVector::from_fn(nb, |i, _| row_dot(border.rows.of(i), j, &x) - rhs[m + i]);
-            let u = schur.solve(&f)?;
-            for (c, w) in inv_e.iter().enumerate() {
-                for (xi, wi) in x.iter_mut().zip(w) {
-                    *xi -= u[c] * wi;
-                }
-            }
-            x.extend(u.iter());
-            Some(x)
+        let kept = KeptBorder {
+            lead,
+            rho,
+            inv_e,
+            schur,
         };
-        refined_once(jac, b, self.accept, once)
+        let x = refined_once(jac, b, self.accept, |rhs| self.bordered_once(&kept, j, rhs))?;
+        self.kept = Some(Kept::Bordered(Box::new(kept)));
+        Some(x)
+    }
+
+    /// x with [[J, E], [F, 0]] x = `rhs` by the saddle block's factorization and the border's
+    /// Schur complement in `kept`, the bordered matrix's values `j`.
+    fn bordered_once(&self, kept: &KeptBorder, j: &[f64], rhs: &[f64]) -> Option<Vec<f64>> {
+        let border = self.plan.as_ref()?.border.as_ref()?;
+        let nb = kept.inv_e.len();
+        let m = rhs.len().checked_sub(nb)?;
+        let mut x = self.ldlt_solve(&kept.lead, kept.rho, &rhs[..m])?;
+        let f = DVector::from_fn(nb, |i, _| row_dot(border.rows.of(i), j, &x) - rhs[m + i]);
+        let u = kept.schur.solve(&f)?;
+        for (c, w) in kept.inv_e.iter().enumerate() {
+            for (xi, wi) in x.iter_mut().zip(w) {
+                *xi -= u[c] * wi;
+            }
+        }
+        x.extend(u.iter());
+        Some(x)
     }
 }
 
@@ -523,13 +556,12 @@ impl LinearSolve for SaddleSolve {
         if let Some(x) = self.refined(jac, b) {
             return Some(DVector::from_vec(x));
         }
-        self.kept_rho = None;
+        self.kept = None;
         let f = self.lu.factor(jac)?;
         f.solve(b).map(DVector::from_vec)
     }
 
     fn resolve(&mut self, jac: &Triplets, b: &DVector<f64>) -> Option<DVector<f64>> {
-        let rho = self.kept_rho?;
         // the pattern factorized; its values are the caller's promise (the matrix of the last
         // solve, unchanged)
         if !jac.has_pattern(&self.plan.as_ref()?.key) {
@@ -537,8 +569,12 @@ impl LinearSolve for SaddleSolve {
         }
         // not checked against J nor refined: what the caller makes of it is an estimate (the
         // step's own solve was checked)
-        self.ldlt_solve(jac.values(), rho, b.as_slice())
-            .map(DVector::from_vec)
+        let (j, b) = (jac.values(), b.as_slice());
+        match self.kept.as_ref()? {
+            Kept::Plain(rho) => self.ldlt_solve(j, *rho, b),
+            Kept::Bordered(kept) => self.bordered_once(kept, j, b),
+        }
+        .map(DVector::from_vec)
     }
 }
 
@@ -625,6 +661,31 @@ mod tests {
         // without the border declared, the same matrix is not a symmetric saddle: LU only
         let mut s = SaddleSolve::new(2, vec![0, 0], 1);
         assert!(s.refined(&bordered_pendulum(0.5), b.as_slice()).is_none());
+    }
+
+    #[test]
+    fn solves_again_by_the_factorization_kept_plain_and_bordered_until_another_is_made() {
+        let b2 = DVector::from_vec(vec![-0.3, 0.7, 1.1]);
+        let j = pendulum(true);
+        let mut s = SaddleSolve::new(2, vec![0, 0], 1);
+        assert!(s.resolve(&j, &b2).is_none(), "nothing factorized yet");
+        s.solve(&j, &DVector::from_vec(vec![1.0, 2.0, 3.0]))
+            .unwrap();
+        let want = SparseLu::default().solve(&j, &b2).unwrap();
+        assert!((s.resolve(&j, &b2).unwrap() - &want).amax() < 1e-14);
+        // another factorization (the stability's) overwrites it
+        s.inertia(&j, 1e-12).unwrap();
+        assert!(s.resolve(&j, &b2).is_none());
+        // a bordered matrix: the saddle block's L D Lᵀ and the border's Schur complement
+        let j = bordered_pendulum(0.5);
+        let b4 = DVector::from_vec(vec![0.2, 1.5, -0.4, 0.9]);
+        let mut s = SaddleSolve::new(2, vec![0, 0], 1).bordered(1);
+        s.solve(&j, &DVector::from_vec(vec![1.0, -2.0, 0.5, 3.0]))
+            .unwrap();
+        let want = SparseLu::default().solve(&j, &b4).unwrap();
+        assert!((s.resolve(&j, &b4).unwrap() - &want).amax() < 1e-13);
+        // a matrix of another pattern is not the one factorized
+        assert!(s.resolve(&pendulum(true), &b2).is_none());
     }
 
     #[test]

@@ -162,6 +162,14 @@ pub(crate) const EXPONENT_STEP: f64 = 1e-5;
 /// fraction of the scale of the terms.
 pub(crate) const VARIANT_CONVERGED: f64 = 1e-11;
 
+/// Assembly in maximal coordinates (the sparse engine's, where Newton from a guess that does
+/// not meet the joints has stalled): the largest residual of the joints' and the known
+/// coordinates' rows (dimensionless, lengths by L) at which the guess counts as assembled.
+pub(crate) const MAXIMAL_ASSEMBLY_TOL: f64 = 1e-10;
+
+/// Assembly in maximal coordinates: at most this many minimum-norm steps.
+pub(crate) const MAXIMAL_ASSEMBLY_ITERATIONS: usize = 50;
+
 /// The largest Newton step in an angle, in radians (position analysis and equilibrium), so
 /// that a guess stays on its assembly branch.
 pub(crate) const STEP_LIMIT_ANGLE: f64 = 0.5;

@@ -423,6 +423,63 @@ fn a_problem_solved_again_gives_the_same_answer_to_the_bit() {
     }
 }
 
+/// The closed chain of `n` links with the middle link's angle given (0.05 rad, where the V
+/// guess has it at +α = 0.84) and held there by an unknown horizontal force P at its center.
+fn chain_with_a_link_held(n: usize, settings: Value) -> String {
+    let mid = n / 2;
+    let mut d: Value = serde_json::from_str(&chain_example::chain(n)).unwrap();
+    for c in d["coordinates"].as_array_mut().unwrap() {
+        if c["name"] == format!("phi{mid}").as_str() {
+            c["value"] = json!(0.05);
+            c.as_object_mut().unwrap().remove("guess");
+        }
+    }
+    d["loads"].as_array_mut().unwrap().push(json!({
+        "name": "P", "type": "force", "point": format!("L{mid}.center"), "direction": [1, 0]
+    }));
+    let unknowns = d["unknowns"].as_array_mut().unwrap();
+    unknowns.retain(|u| *u != format!("phi{mid}").as_str());
+    unknowns.push(json!("P"));
+    d["settings"] = settings;
+    d.to_string()
+}
+
+#[test]
+fn a_link_held_far_from_its_guess_is_found_from_the_guess_assembled() {
+    // the guess does not meet the given angle: Newton from it stalls; from the guess assembled
+    // first the engine finds the dense path's equilibrium (which assembles before its Newton
+    // too), where continuation found an unstable one far away and, at 10³ links, nothing
+    let n = 100;
+    let sparse = solve_text(&chain_with_a_link_held(n, json!({ "engine": "maximal" })));
+    let dense = solve_text(&chain_with_a_link_held(n, json!({ "engine": "reduced" })));
+    let reason = &sparse.solver.stopping_reason;
+    assert!(
+        reason.contains("from the guess assembled first"),
+        "{reason}"
+    );
+    assert_eq!(sparse.stability.kind, "stable");
+    assert_eq!(dense.stability.kind, "stable");
+    let p = dense.unknowns["P"];
+    common::close("P", sparse.unknowns["P"], p, 1e-9);
+    for (name, v) in &dense.unknowns {
+        assert!(
+            (sparse.unknowns[name] - v).abs() <= 1e-9 * (1.0 + v.abs()),
+            "{name}: {} against {v}",
+            sparse.unknowns[name]
+        );
+    }
+    // 10³ links: the supports and P balance the chain's weight (Newton–Euler, independently)
+    let n = 1000;
+    let sol = solve_text(&chain_with_a_link_held(n, json!({ "engine": "maximal" })));
+    assert!(sol.cross_check.agrees);
+    assert_eq!(sol.stability.kind, "stable");
+    let r = &sol.cross_check.reactions;
+    let p = sol.unknowns["P"];
+    let sum_x = r["A"].fx + r["B"].fx + p;
+    assert!(sum_x.abs() <= 1e-9 * TOTAL, "ΣFx = {sum_x:e}");
+    common::close("ΣFy", r["A"].fy + r["B"].fy, TOTAL, 1e-9);
+}
+
 #[test]
 fn continuation_rescues_a_poor_start_in_maximal_coordinates() {
     // the rod held nearly horizontal by a large side force (θ = atan(P/(W/2)) = atan 100),
@@ -442,13 +499,16 @@ fn continuation_rescues_a_poor_start_in_maximal_coordinates() {
         sol.solver.stopping_reason
     );
     assert!(sol.cross_check.agrees);
-    // the chain started from a V twice as deep as its links allow (past vertical): neither
-    // Newton nor continuation in t gets there; relaxation does, to the discrete catenary
+    // the chain started from a V twice as deep as its links allow (past vertical, its ends
+    // apart): Newton from it stalls; from the guess assembled first (the ends joined) Newton
+    // gets to the discrete catenary, where continuation in t did not and relaxation had to
     let n = 300;
     let folded = chain_example::chain(n).replace("0.8410686705679303", "1.6821373411358606");
     let sol = solve_text(&folded);
     assert!(
-        sol.solver.stopping_reason.contains("relaxation"),
+        sol.solver
+            .stopping_reason
+            .contains("from the guess assembled first"),
         "{}",
         sol.solver.stopping_reason
     );

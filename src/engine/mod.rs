@@ -17,6 +17,7 @@
 //! [`crate::tolerances::DENSE_FALLBACK_BODIES`] the dense path takes over what it refuses);
 //! `settings.engine` chooses for any problem.
 
+mod assemble;
 mod elastic;
 mod relax;
 mod report;
@@ -323,6 +324,28 @@ fn newton<'k, 'a>(
     let x0 = sys.start(p0, &mut linear);
     let tol = model.tolerance;
     let (sys, direct) = run(sys, x0.clone(), linear, budget(model, tol), model, deadline)?;
+    // where the guess does not meet the joints (a known coordinate far from the bodies'
+    // guesses), Newton from it stalls more often than not: Newton from the guess assembled
+    let assembled = (!direct.converged && continue_on_stall)
+        .then(|| assemble::assembled(&sys, p0))
+        .flatten();
+    let (sys, direct) = match assembled {
+        Some(pa) => {
+            let mut linear = direct.linear.clone();
+            let xa = sys.start(&pa, &mut linear);
+            let (sys, r) = run(sys, xa, linear, budget(model, tol), model, deadline)?;
+            let r = Run {
+                iterations: r.iterations + direct.iterations,
+                reason: format!(
+                    "{}, from the guess assembled first (the joints and the known coordinates met by minimum-norm steps) after Newton from the guess itself stalled",
+                    r.reason
+                ),
+                ..r
+            };
+            (sys, if r.converged { r } else { direct })
+        }
+        _ => (sys, direct),
+    };
     let done = if direct.converged {
         direct
     } else if !continue_on_stall {

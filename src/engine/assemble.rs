@@ -25,7 +25,7 @@ pub(crate) fn assembled(sys: &Saddle, p0: &[f64]) -> Option<Vec<f64>> {
         sys.len() - np - sys.constraint_rows(),
     );
     let mut x = sys.scaled(p0, &vec![0.0; nl], &vec![0.0; nu]);
-    let mut worst = closure_residual(sys, x.as_slice())?;
+    let (mut worst, mut r) = closure_residual(sys, x.as_slice())?;
     if worst <= MAXIMAL_ASSEMBLY_TOL {
         return None;
     }
@@ -36,7 +36,6 @@ pub(crate) fn assembled(sys: &Saddle, p0: &[f64]) -> Option<Vec<f64>> {
     for _ in 0..MAXIMAL_ASSEMBLY_ITERATIONS {
         let j = sys.scaled_jacobian(x.as_slice());
         let m = minimum_norm_matrix(&j, np, nc);
-        let r = sys.scaled_residual(x.as_slice());
         let mut rhs = vec![0.0; np + nc];
         for (b, v) in rhs[np..].iter_mut().zip(&r[np..]) {
             *b = -v;
@@ -50,7 +49,7 @@ pub(crate) fn assembled(sys: &Saddle, p0: &[f64]) -> Option<Vec<f64>> {
         for (xi, d) in x.iter_mut().zip(delta.iter()) {
             *xi += t * d;
         }
-        worst = closure_residual(sys, x.as_slice())?;
+        (worst, r) = closure_residual(sys, x.as_slice())?;
         if worst <= MAXIMAL_ASSEMBLY_TOL {
             let (p, _, _) = sys.split(x.as_slice());
             return Some(p);
@@ -67,13 +66,13 @@ pub(crate) fn assembled(sys: &Saddle, p0: &[f64]) -> Option<Vec<f64>> {
 }
 
 /// The largest residual of the joints' and the known coordinates' rows at the scaled unknowns
-/// `xs` (dimensionless: lengths by L); `None` where it is not finite.
-fn closure_residual(sys: &Saddle, xs: &[f64]) -> Option<f64> {
+/// `xs` (dimensionless: lengths by L), and the whole residual; `None` where it is not finite.
+fn closure_residual(sys: &Saddle, xs: &[f64]) -> Option<(f64, Vec<f64>)> {
     let r = sys.scaled_residual(xs);
     let worst = r[sys.positions()..]
         .iter()
         .fold(0.0f64, |w, v| w.max(v.abs()));
-    worst.is_finite().then_some(worst)
+    worst.is_finite().then_some((worst, r))
 }
 
 /// [[I, Cᵀ], [C, 0]] from the Newton matrix `j`: C its rows past the `np` positions (the

@@ -371,6 +371,14 @@ fn solver(o: &mut String, sol: &Solution) {
         String::new()
     };
     let condition = match s.error_estimate {
+        // at round-off the step is the residual's round-off amplified by the conditioning
+        Some(e)
+            if e > s.tolerance && s.relative_residual <= crate::tolerances::ROUND_OFF_RESIDUAL =>
+        {
+            format!(
+                "{condition}; estimated error {e:.1e} (one more Newton step's size: the residual's round-off times the conditioning)"
+            )
+        }
         Some(e) => format!("{condition}; estimated error {e:.1e} (one more Newton step's size)"),
         None => condition,
     };

@@ -141,6 +141,30 @@ fn json_output_has_the_promised_objects() {
 }
 
 #[test]
+fn the_sparse_engine_reports_its_error_estimate_and_the_dense_path_none() {
+    // the cart-pendulum by the sparse engine: Newton in maximal coordinates estimates its
+    // error by its last factorization (the JSON key, the text report's words)
+    let text =
+        read("cart_pendulum.json").replacen('{', r#"{"settings": {"engine": "maximal"},"#, 1);
+    let o = run(&["solve", "-", "--json"], Some(&text));
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let v: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
+    let e = v["solver"]["error_estimate"].as_f64().expect("an estimate");
+    assert!(e < 1e-12, "estimate {e:e}");
+    let o = run(&["solve", "-"], Some(&text));
+    assert!(o.stdout.contains("estimated error"), "{}", o.stdout);
+    // the dense path reports the condition number instead: the key is absent
+    let o = run(&["solve", &problems("cart_pendulum.json"), "--json"], None);
+    let v: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
+    assert!(
+        v["solver"].get("error_estimate").is_none(),
+        "{}",
+        v["solver"]
+    );
+    assert!(v["solver"]["condition_number"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
 fn set_overrides_a_parameter_with_an_expression() {
     let o = run(
         &[

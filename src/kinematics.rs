@@ -6,7 +6,7 @@
 //! r = (x, y) + R(φ) ρ. Every function here is generic over [`Scalar`] so that dual numbers
 //! give the derivatives of the Jacobians (the geometric stiffness) exactly.
 
-use crate::elements::joint::{Component, Hinge, Placement};
+use crate::elements::joint::{Component, Hinge, Joint, Placement};
 pub(crate) use crate::elements::row::Row;
 use crate::error::{Error, ErrorKind};
 use crate::model::{BodyId, BodyKind, CoordKind, Instance, JointId, Model, PointId};
@@ -144,18 +144,20 @@ impl<'a> Kinematics<'a> {
                 }
             }
         }
-        // point coordinates from x / y coordinates
-        let coord_of = |pt: PointId, axis: usize| -> Option<f64> {
-            model
-                .coords
-                .iter()
-                .enumerate()
-                .find_map(|(i, c)| match c.kind {
-                    CoordKind::X(q) if axis == 0 && q == pt => Some(inst.coords[i]),
-                    CoordKind::Y(q) if axis == 1 && q == pt => Some(inst.coords[i]),
-                    _ => None,
-                })
-        };
+        // point coordinates from x / y coordinates (the first one of a point's axis, looked
+        // up at once: a placement asks for them joint by joint)
+        let mut given: std::collections::HashMap<(PointId, usize), f64> =
+            std::collections::HashMap::new();
+        for (i, c) in model.coords.iter().enumerate() {
+            let key = match c.kind {
+                CoordKind::X(q) => (q, 0),
+                CoordKind::Y(q) => (q, 1),
+                _ => continue,
+            };
+            given.entry(key).or_insert(inst.coords[i]);
+        }
+        let coord_of =
+            |pt: PointId, axis: usize| -> Option<f64> { given.get(&(pt, axis)).copied() };
         let mut placed = vec![false; model.bodies.len()];
         // explicit position guesses place a body first
         for (b, g) in inst.guesses.iter().enumerate() {
@@ -177,15 +179,7 @@ impl<'a> Kinematics<'a> {
                 angles: &angle,
                 coordinate: &coord_of,
             };
-            loop {
-                let mut progress = false;
-                for joint in &inst.joints {
-                    progress |= joint.place(&mut s);
-                }
-                if !progress {
-                    break;
-                }
-            }
+            place_in_passes(model, &inst.joints, &mut s);
         }
         for (b, body) in model.bodies.iter().enumerate() {
             if !placed[b] {
@@ -1165,4 +1159,147 @@ fn scaled<S: Scalar>(
         .zip(after)
         .map(|(v, c)| v * *c)
         .collect()
+}
+
+/// Places the bodies joint by joint, in passes over the joints in the file's order until a
+/// pass places nothing: each joint places a body it fixes relative to one already placed.
+/// A joint is tried again only where one of its bodies was placed since its last try (its
+/// placement depends on its own bodies alone), so the result is the passes' and the work is
+/// proportional to the joints, in any order: the passes themselves would be one per link of a
+/// chain whose joints are listed against its order (10⁸ tries at 10⁴ links, shuffled).
+fn place_in_passes(model: &Model, joints: &[Joint], s: &mut Placement) {
+    let layout = s.layout;
+    // each joint's bodies, and the joints at each body in the file's order
+    let bodies: Vec<smallvec::SmallVec<[usize; 2]>> = model
+        .joints
+        .iter()
+        .take(joints.len())
+        .map(|jd| {
+            let mut b: smallvec::SmallVec<[usize; 2]> = jd
+                .kind
+                .points()
+                .iter()
+                .filter_map(|&pt| layout.body_of(pt).map(|b| b.index()))
+                .collect();
+            b.sort_unstable();
+            b.dedup();
+            b
+        })
+        .collect();
+    let mut at_body: Vec<Vec<usize>> = vec![Vec::new(); model.bodies.len()];
+    for (i, bs) in bodies.iter().enumerate() {
+        for &b in bs {
+            at_body[b].push(i);
+        }
+    }
+    // this pass's joints still to try, and the next pass's
+    let mut now: std::collections::BTreeSet<usize> = (0..joints.len()).collect();
+    let mut next = std::collections::BTreeSet::new();
+    while !now.is_empty() {
+        while let Some(i) = now.pop_first() {
+            let before: smallvec::SmallVec<[bool; 2]> =
+                bodies[i].iter().map(|&b| s.placed[b]).collect();
+            if !joints[i].place(s) {
+                continue;
+            }
+            // the bodies it placed (its own): their joints after it are tried in this pass,
+            // the others (and itself) in the next, as the passes would
+            for (&b, &was) in bodies[i].iter().zip(&before) {
+                if s.placed[b] && !was {
+                    for &j in &at_body[b] {
+                        if j > i {
+                            now.insert(j);
+                        } else {
+                            next.insert(j);
+                        }
+                    }
+                }
+            }
+            // a joint that placed a body not its own (none does) is tried again next pass
+            next.insert(i);
+        }
+        std::mem::swap(&mut now, &mut next);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Problem;
+
+    /// The passes over the joints as they were written before [`place_in_passes`]: every
+    /// joint tried in every pass, until a pass places nothing.
+    fn placed_by_every_joint_in_every_pass(k: &Kinematics) -> Vec<f64> {
+        let mut p = vec![0.0; k.dim()];
+        let mut placed = vec![false; k.model.bodies.len()];
+        let angles: Vec<Option<f64>> = k.inst.guesses.iter().map(|g| g[2]).collect();
+        let none = |_: PointId, _: usize| None;
+        let mut s = Placement {
+            layout: &k.inst.layout,
+            p: &mut p,
+            placed: &mut placed,
+            angles: &angles,
+            coordinate: &none,
+        };
+        loop {
+            let mut progress = false;
+            for joint in &k.inst.joints {
+                progress |= joint.place(&mut s);
+            }
+            if !progress {
+                break;
+            }
+        }
+        p
+    }
+
+    #[test]
+    fn the_bodies_are_placed_as_the_passes_placed_them_in_any_order_of_the_joints() {
+        // a closed chain of pinned bars (each body guessed by its angle, no coordinates of
+        // points): its joints in order, reversed, and interleaved
+        let n = 12;
+        let mut bodies = Vec::new();
+        let mut joints = vec![
+            serde_json::json!({"name": "A", "type": "pivot", "point": "L0.start", "at": [0, 0]}),
+        ];
+        for i in 0..n {
+            let a = if 2 * i < n { -0.7 } else { 0.7 };
+            bodies.push(serde_json::json!({"name": format!("L{i}"), "type": "bar", "length": 0.125, "guess": {"angle": a}}));
+            if i > 0 {
+                joints.push(serde_json::json!({"name": format!("P{i}"), "type": "pin", "points": [format!("L{}.end", i - 1), format!("L{i}.start")]}));
+            }
+        }
+        joints.push(serde_json::json!({"name": "B", "type": "pivot", "point": format!("L{}.end", n - 1), "at": [1, 0]}));
+        let mut reversed = joints.clone();
+        reversed.reverse();
+        let (evens, odds): (Vec<_>, Vec<_>) = joints
+            .iter()
+            .cloned()
+            .enumerate()
+            .partition(|(i, _)| i % 2 == 0);
+        let interleaved: Vec<_> = odds
+            .into_iter()
+            .rev()
+            .chain(evens)
+            .map(|(_, j)| j)
+            .collect();
+        for order in [joints, reversed, interleaved] {
+            let text = serde_json::json!({"bodies": bodies, "joints": order, "coordinates": []})
+                .to_string();
+            let problem = Problem::from_json(&text).unwrap();
+            let model = problem.model();
+            let inst = model
+                .instantiate(&problem.parameter_values().unwrap())
+                .unwrap();
+            let k = Kinematics::new(model, &inst);
+            let want = placed_by_every_joint_in_every_pass(&k);
+            let got = k.initial_guess();
+            assert_eq!(got, want);
+            // and every body was placed by a joint (none left at the origin)
+            assert!(
+                got.chunks(3).skip(1).all(|c| c[0] != 0.0 || c[1] != 0.0),
+                "{got:?}"
+            );
+        }
+    }
 }

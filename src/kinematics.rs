@@ -1203,7 +1203,7 @@ fn place_in_passes(model: &Model, joints: &[Joint], s: &mut Placement) {
                 continue;
             }
             // the bodies it placed (its own): their joints after it are tried in this pass,
-            // the others (and itself) in the next, as the passes would
+            // the others (itself among them) in the next, as the passes would
             for (&b, &was) in bodies[i].iter().zip(&before) {
                 if s.placed[b] && !was {
                     for &j in &at_body[b] {
@@ -1215,8 +1215,6 @@ fn place_in_passes(model: &Model, joints: &[Joint], s: &mut Placement) {
                     }
                 }
             }
-            // a joint that placed a body not its own (none does) is tried again next pass
-            next.insert(i);
         }
         std::mem::swap(&mut now, &mut next);
     }

@@ -52,9 +52,7 @@ struct Accuracy {
     estimate: Option<f64>,
     /// The estimate asks for one more iteration before the run may stop at its target.
     one_more: bool,
-    /// That iteration has been taken: at most one per run (past it, round-off).
-    extended: bool,
-    /// The estimate that asked for it.
+    /// The estimate that asked for it: at most one per run (past it, round-off).
     asked: Option<f64>,
     /// No extra step, whatever the estimate (a continuation stage's target).
     off: bool,
@@ -194,11 +192,7 @@ where
             o.accept(&x)?;
         }
         // the iteration that the error estimate asked for, from an iterate at the target
-        let extending = self.accuracy.one_more;
-        if extending {
-            self.accuracy.one_more = false;
-            self.accuracy.extended = true;
-        }
+        let extending = std::mem::take(&mut self.accuracy.one_more);
         let mut jac = problem.jacobian(&x)?;
         let rhs = -&r;
         let solved = self.linear.solve(&jac, &rhs);
@@ -355,7 +349,7 @@ impl<L: LinearSolve> DampedNewton<L> {
             e.is_finite().then_some(e)
         });
         self.accuracy.estimate = estimate;
-        self.accuracy.one_more = !self.accuracy.extended
+        self.accuracy.one_more = self.accuracy.asked.is_none()
             && !self.accuracy.off
             && c > ROUND_OFF_RESIDUAL
             && estimate.is_some_and(|e| e > target);
